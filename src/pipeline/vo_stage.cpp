@@ -95,29 +95,38 @@ VoRunSummary RunVisualOdometry(store::Store& store, const VoRunOptions& options)
   summary.frames_already_done = static_cast<int>(first_todo);
   if (first_todo == frames.size()) return summary;
 
-  // Starting point: the traverse's initial pose, or a resume. VO is sequential, so a resume primes
-  // the tracker by re-processing the last two stored frames (the second gives it its motion prior)
-  // and re-anchors what follows on the stored pose of the last one; that frame's stored covariance
-  // is carried forward by the adjoint of the new motion.
+  // Starting point: the traverse's initial pose, or a resume. VO is sequential: the tracker's state
+  // after the last stored frame is its keyframe K (the last frame itself when it became one) and the
+  // frames matched against K since. A resume re-processes K..last with a fresh tracker anchored on
+  // K's stored pose, so the frames after it are matched against the same keyframe as in an
+  // uninterrupted run; K's stored covariance is carried forward by the adjoint of the new motion.
   Rigid3d T_site_body_start = InitialPoseOf(frames.front(), options.initial_pose);
   store::Covariance6d covariance_start = store::Covariance6d::Zero();
-  const std::size_t primed = std::min<std::size_t>(first_todo, 2);
-  const std::size_t index_offset = first_todo - primed;
-  Rigid3d T_stored_instance = Rigid3d::Identity();  // stored pose of the last primed frame / re-estimate
-  if (primed > 0) {
+  std::size_t index_offset = first_todo;  // the first frame the tracker sees
+  if (first_todo > 0) {
     const store::VoFrameRecord last = *store::FindVoFrame(store, frames[first_todo - 1].id);
-    T_site_body_start = store::FindVoFrame(store, frames[index_offset].id)->T_site_body;
-    covariance_start = last.covariance_site_body;
+    index_offset = first_todo - 1;
+    if (!last.is_keyframe && last.keyframe_frame_id) {
+      for (std::size_t i = 0; i + 1 < first_todo; ++i)
+        if (frames[i].id == *last.keyframe_frame_id) index_offset = i;
+    }
+    const store::VoFrameRecord key = *store::FindVoFrame(store, frames[index_offset].id);
+    T_site_body_start = key.T_site_body;
+    covariance_start = key.covariance_site_body;
   }
   vo::StereoOdometry odometry(rig.rig, vo_options, T_site_body_start);
+  Rigid3d T_stored_instance = Rigid3d::Identity();  // stored pose of the last primed frame / re-estimate
   for (std::size_t i = index_offset; i < first_todo; ++i) {
     const GrayPair pair = LoadPair(store, frames[i].id);
     const vo::FrameResult result = odometry.ProcessFrame(pair.left, pair.right, frames[i].timestamp_s);
     if (i + 1 == first_todo) {
       const Rigid3d stored = store::FindVoFrame(store, frames[i].id)->T_site_body;
       T_stored_instance = stored * result.T_site_body.inverse();
-      T_site_body_start = stored;
     }
+  }
+  if (first_todo > 0) {
+    const store::VoFrameRecord last = *store::FindVoFrame(store, frames[first_todo - 1].id);
+    odometry.SetMotionPrior(last.motion_valid ? std::optional<Rigid3d>(last.T_prev_curr) : std::nullopt);
   }
 
   std::optional<Progress> progress;

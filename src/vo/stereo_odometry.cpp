@@ -186,6 +186,15 @@ void StereoOdometry::MatchStereo(Frame* frame, Workload* workload) const {
   }
 }
 
+void StereoOdometry::SetMotionPrior(const std::optional<Rigid3d>& T_prev_curr_body) {
+  if (!T_prev_curr_body) {
+    state_->velocity.reset();
+    return;
+  }
+  // The prior is kept in the left camera: T_prev_curr_left = T_body_left^-1 T_prev_curr_body T_body_left.
+  state_->velocity = rig_.T_body_left.inverse() * *T_prev_curr_body * rig_.T_body_left;
+}
+
 FrameResult StereoOdometry::ProcessFrame(const cv::Mat& left, const cv::Mat& right, double timestamp_s) {
   if (left.cols != rig_.left.width || left.rows != rig_.left.height || right.cols != rig_.right.width ||
       right.rows != rig_.right.height) {

@@ -87,6 +87,11 @@ class StereoOdometry {
   // left, right: CV_8UC1 (or BGR, converted), the rig's image size.
   FrameResult ProcessFrame(const cv::Mat& left, const cv::Mat& right, double timestamp_s);
 
+  // Sets the motion prior the next frame is predicted with, as the body motion T_prev_curr of the
+  // last step (nullopt: none). A resumed run sets it from the stored last frame, which the re-primed
+  // tracker may not have seen move.
+  void SetMotionPrior(const std::optional<Rigid3d>& T_prev_curr_body);
+
   const std::vector<Rigid3d>& trajectory() const { return trajectory_; }  // T_site_body per frame
 
  private:

@@ -90,9 +90,11 @@ TEST_F(VoStageTest, ResumesAfterTheLastStoredFrameAndRestartRecomputes) {
   const VoRunSummary resumed = RunVisualOdometry(*store_, options_);
   EXPECT_EQ(resumed.frames_processed, 2);
   EXPECT_EQ(resumed.frames_already_done, static_cast<int>(frames.size()) - 2);
-  // Every frame has its row again. (How close the resumed poses come to an uninterrupted run is
-  // not asserted yet: on the tiny scene they end 0.5 m apart, an open problem of the resume.)
+  // Every frame has its row again, and the resumed tracker, re-primed from the stored keyframe,
+  // ends where the uninterrupted run ended.
   for (const store::FrameInfo& frame : frames) EXPECT_TRUE(store::FindVoFrame(*store_, frame.id));
+  const Rigid3d resumed_last = store::FindVoFrame(*store_, frames.back().id)->T_site_body;
+  EXPECT_LT((resumed_last.translation() - full_last.translation()).norm(), 1e-6);
 
   const VoRunSummary nothing = RunVisualOdometry(*store_, options_);
   EXPECT_EQ(nothing.frames_processed, 0);
