@@ -9,6 +9,8 @@
 #include <random>
 
 #include "fpga_model/replay.h"
+#include "pipeline/replay_stage.h"
+#include "store/store.h"
 
 namespace {
 
@@ -66,9 +68,54 @@ class MedianReporter : public benchmark::ConsoleReporter {
   std::map<std::string, double> median_s;
 };
 
+// `rovernav replay --sol N` end to end on a stored sol: read the workload counters, predict, write
+// the run and its steps. Registered when --store=PATH --traverse=NAME --sol=N are given (a copy of
+// the store is advisable: every iteration adds a replay run).
+struct StoreSol {
+  std::string path, traverse;
+  int sol = -1;
+};
+
+void BM_ReplaySolFromStore(benchmark::State& state, StoreSol sol) {
+  rovernav::store::Store store(sol.path);
+  rovernav::pipeline::SolReplayOptions options;
+  options.traverse = sol.traverse;
+  options.sol = sol.sol;
+  std::size_t steps = 0;
+  for (auto _ : state) {
+    const auto replay = rovernav::pipeline::ReplaySol(store, options);
+    steps = replay.steps.size();
+    benchmark::DoNotOptimize(replay.summary);
+  }
+  state.counters["steps"] = static_cast<double>(steps);
+  state.counters["steps_per_s"] =
+      benchmark::Counter(static_cast<double>(steps) * state.iterations(), benchmark::Counter::kIsRate);
+}
+
+// Takes --store=, --traverse=, --sol= out of argv (Google Benchmark rejects unknown flags).
+StoreSol ParseStoreSol(int* argc, char** argv) {
+  StoreSol sol;
+  int kept = 1;
+  for (int i = 1; i < *argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg.rfind("--store=", 0) == 0) sol.path = arg.substr(8);
+    else if (arg.rfind("--traverse=", 0) == 0) sol.traverse = arg.substr(11);
+    else if (arg.rfind("--sol=", 0) == 0) sol.sol = std::stoi(arg.substr(6));
+    else argv[kept++] = argv[i];
+  }
+  *argc = kept;
+  return sol;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  const StoreSol store_sol = ParseStoreSol(&argc, argv);
+  if (!store_sol.path.empty())
+    benchmark::RegisterBenchmark("BM_ReplaySolFromStore", BM_ReplaySolFromStore, store_sol)
+        ->Repetitions(5)
+        ->ReportAggregatesOnly(true)
+        ->Unit(benchmark::kMillisecond);
   benchmark::Initialize(&argc, argv);
   MedianReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
