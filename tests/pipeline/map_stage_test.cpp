@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "common/test_traverse.h"
+#include "tiny_scene_fixture.h"
 #include "core/error.h"
 #include "pipeline/ingest.h"
 #include "pipeline/map_eval.h"
@@ -22,37 +23,22 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class MapStageTest : public ::testing::Test {
+class MapStageTest : public rovernav::testing::TinySceneTest {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(rovernav::testing::MakeScratchDir("map-stage"));
-    sim::Simulate(sim::Preset("tiny"), *dir_ / "scene", 2, false);
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
   void SetUp() override {
-    store_ = std::make_unique<store::Store>(":memory:");
-    IngestOptions ingest;
-    ingest.show_progress = false;
-    IngestTraverse(*store_, *dir_ / "scene" / "traverse", ingest);
+    TinySceneTest::SetUp();
     options_.show_progress = false;
     options_.pose_source = PoseSource::kTruth;
   }
-  static fs::path* dir_;
-  std::unique_ptr<store::Store> store_;
   MapRunOptions options_;
 };
-fs::path* MapStageTest::dir_ = nullptr;
 
 TEST_F(MapStageTest, StoresDepthPointsElevationAndCounters) {
   options_.frame_indices = {0, 2};
   const MapRunSummary summary = RunMapping(*store_, options_);
   EXPECT_EQ(summary.frames_processed, 2);
   EXPECT_GT(summary.mean_valid_fraction, 0.3);
-  const auto traverse = store_->ResolveTraverse("");
-  const auto frames = store_->ListFrames(traverse.id, store_->FindRig(traverse.rover_id, "navcam")->id);
+  const auto frames = Frames("navcam");
   const auto map = store::FindMapFrame(*store_, frames[2].id);
   ASSERT_TRUE(map);
   EXPECT_EQ(map->depth_m.size(), static_cast<std::size_t>(map->camera.width * map->camera.height));
@@ -82,7 +68,7 @@ TEST_F(MapStageTest, StoresDepthPointsElevationAndCounters) {
 TEST_F(MapStageTest, EvaluatesAgainstTheSimulatorDepth) {
   RunMapping(*store_, options_);
   MapEvalOptions eval;
-  eval.truth_dir = (*dir_ / "scene" / "truth").string();
+  eval.truth_dir = truth_dir().string();
   const MapEvaluation e = EvaluateMapping(*store_, eval);
   EXPECT_EQ(e.frames, 5);
   EXPECT_GT(e.completeness, 0.3);
@@ -90,7 +76,7 @@ TEST_F(MapStageTest, EvaluatesAgainstTheSimulatorDepth) {
   EXPECT_LT(e.median_error_m, 0.05) << "tiny 128x128 NavCam frames: coarse but right";
   EXPECT_LE(e.median_error_m, e.mean_error_m * 1.5);
   EXPECT_EQ(e.bins_m.size(), 8u);
-  eval.truth_dir = (*dir_ / "nowhere").string();
+  eval.truth_dir = (scene_dir() / "nowhere").string();
   EXPECT_THROW(EvaluateMapping(*store_, eval), InputError);
 }
 

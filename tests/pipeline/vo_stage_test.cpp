@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "common/test_traverse.h"
+#include "tiny_scene_fixture.h"
 #include "core/error.h"
 #include "pipeline/ingest.h"
 #include "pipeline/kitti_import.h"
@@ -20,36 +21,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class VoStageTest : public ::testing::Test {
+class VoStageTest : public rovernav::testing::TinySceneTest {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(rovernav::testing::MakeScratchDir("vo-stage"));
-    sim::Simulate(sim::Preset("tiny"), *dir_ / "scene", 2, false);
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
   void SetUp() override {
-    store_ = std::make_unique<store::Store>(":memory:");
-    IngestOptions ingest;
-    ingest.show_progress = false;
-    IngestTraverse(*store_, *dir_ / "scene" / "traverse", ingest);
+    TinySceneTest::SetUp();
     options_.show_progress = false;
   }
-  std::vector<store::FrameInfo> LocamFrames() {
-    const auto traverse = store_->ResolveTraverse("");
-    return store_->ListFrames(traverse.id, store_->FindRig(traverse.rover_id, "locam")->id);
-  }
-  static fs::path* dir_;
-  std::unique_ptr<store::Store> store_;
   VoRunOptions options_;
 };
-fs::path* VoStageTest::dir_ = nullptr;
 
 TEST_F(VoStageTest, StoresPosesDescriptorsAndWorkloadCounters) {
   const VoRunSummary summary = RunVisualOdometry(*store_, options_);
-  const auto frames = LocamFrames();
+  const auto frames = Frames("locam");
   ASSERT_GE(frames.size(), 3u);
   EXPECT_EQ(summary.frames_processed, static_cast<int>(frames.size()));
   for (const store::FrameInfo& frame : frames) {
@@ -79,7 +62,7 @@ TEST_F(VoStageTest, StoresPosesDescriptorsAndWorkloadCounters) {
 
 TEST_F(VoStageTest, ResumesAfterTheLastStoredFrameAndRestartRecomputes) {
   RunVisualOdometry(*store_, options_);
-  const auto frames = LocamFrames();
+  const auto frames = Frames("locam");
   const Rigid3d full_last = store::FindVoFrame(*store_, frames.back().id)->T_site_body;
   // Lose the last two frames' rows, as a killed run would, then resume.
   {
