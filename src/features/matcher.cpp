@@ -40,24 +40,30 @@ bool PassesRatio(float best, float second, double ratio) {
   return second == std::numeric_limits<float>::infinity() || best < ratio * ratio * second;
 }
 
+// The two nearest train descriptors seen so far (for Lowe's ratio test).
+struct TwoNearest {
+  float best = std::numeric_limits<float>::infinity();
+  float second = std::numeric_limits<float>::infinity();
+  int best_index = -1;
+  void Offer(float distance, int index) {
+    if (distance < best) {
+      second = best;
+      best = distance;
+      best_index = index;
+    } else if (distance < second) {
+      second = distance;
+    }
+  }
+};
+
 std::vector<Match> BruteForce(const cv::Mat& query, const cv::Mat& train, double ratio, MatchStats* stats) {
   std::vector<Match> matches;
   for (int q = 0; q < query.rows; ++q) {
     const float* a = query.ptr<float>(q);
-    float best = std::numeric_limits<float>::infinity(), second = best;
-    int best_index = -1;
-    for (int t = 0; t < train.rows; ++t) {
-      const float d = ChiSquaredFloat(a, train.ptr<float>(t));
-      if (d < best) {
-        second = best;
-        best = d;
-        best_index = t;
-      } else if (d < second) {
-        second = d;
-      }
-    }
-    if (best_index >= 0 && train.rows >= 2 && PassesRatio(best, second, ratio)) {
-      matches.push_back({q, best_index, best, second});
+    TwoNearest nearest;
+    for (int t = 0; t < train.rows; ++t) nearest.Offer(ChiSquaredFloat(a, train.ptr<float>(t)), t);
+    if (nearest.best_index >= 0 && train.rows >= 2 && PassesRatio(nearest.best, nearest.second, ratio)) {
+      matches.push_back({q, nearest.best_index, nearest.best, nearest.second});
     }
   }
   if (stats) stats->pairs_compared += static_cast<std::int64_t>(query.rows) * train.rows;
@@ -142,20 +148,11 @@ std::vector<Match> MatchGated(const cv::Mat& query_f32, const cv::Mat& train_f32
     candidates(q, &list);
     if (list.empty()) continue;
     const float* a = query_f32.ptr<float>(q);
-    float best = std::numeric_limits<float>::infinity(), second = best;
-    int best_index = -1;
-    for (int t : list) {
-      const float d = ChiSquaredFloat(a, train_f32.ptr<float>(t));
-      if (d < best) {
-        second = best;
-        best = d;
-        best_index = t;
-      } else if (d < second) {
-        second = d;
-      }
-    }
+    TwoNearest nearest;
+    for (int t : list) nearest.Offer(ChiSquaredFloat(a, train_f32.ptr<float>(t)), t);
     compared += static_cast<std::int64_t>(list.size());
-    if (PassesRatio(best, second, ratio)) matches.push_back({q, best_index, best, second});
+    if (PassesRatio(nearest.best, nearest.second, ratio))
+      matches.push_back({q, nearest.best_index, nearest.best, nearest.second});
   }
   if (stats) {
     stats->pairs_compared += compared;
