@@ -1,5 +1,5 @@
 # Input and output formats: traverse manifests, image decoding, GDAL rasters. No algorithms.
 rovernav_module(io
-  SOURCES traverse_manifest.cpp image_decode.cpp raster.cpp
+  SOURCES traverse_manifest.cpp image_decode.cpp raster.cpp kitti_sequence.cpp
   PUBLIC_DEPS rovernav_core rovernav_geometry ${OpenCV_LIBS}
   PRIVATE_DEPS GDAL::GDAL nlohmann_json::nlohmann_json)

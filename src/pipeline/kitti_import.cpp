@@ -1,12 +1,12 @@
 #include "pipeline/kitti_import.h"
 
 #include "core/sha256.h"
-#include "vo/kitti_check.h"
+#include "io/kitti_sequence.h"
 
 namespace rovernav::pipeline {
 
 io::TraverseManifest KittiManifest(const std::filesystem::path& sequence_dir, int max_frames) {
-  const vo::KittiSequence sequence = vo::LoadKittiSequence(sequence_dir.string(), max_frames);
+  const io::KittiSequence sequence = io::LoadKittiSequence(sequence_dir.string(), max_frames);
   io::TraverseManifest manifest;
   manifest.directory = sequence_dir;
   manifest.manifest_path = sequence_dir / "calib.txt";

@@ -2,5 +2,5 @@
 # matching with circular consistency, RANSAC + Horn, reprojection refinement, keyframes.
 rovernav_module(vo
   SOURCES motion_estimation.cpp stereo_odometry.cpp kitti_check.cpp
-  PUBLIC_DEPS rovernav_features rovernav_geometry Eigen3::Eigen opencv_core
+  PUBLIC_DEPS rovernav_features rovernav_io rovernav_geometry Eigen3::Eigen opencv_core
   PRIVATE_DEPS opencv_imgcodecs opencv_imgproc)

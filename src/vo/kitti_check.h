@@ -1,24 +1,13 @@
 #pragma once
-// A KITTI odometry sequence as a real-data check of the VO (not the importer: that is io's job).
-// Layout: calib.txt (P0 and P1, 12 numbers each, with or without "P0:"), image_l|image_0 and
-// image_r|image_1 with NNNNNN.png, optional poses.txt (3x4 [R|t] of the left camera per frame in
-// frame 0's camera coordinates).
+// A KITTI odometry sequence (io/kitti_sequence.h) as a real-data check of the VO.
 #include <string>
 #include <vector>
 
-#include "geometry/stereo_rig.h"
+#include "io/kitti_sequence.h"
 #include "vo/stereo_odometry.h"
 
 namespace rovernav::vo {
 
-struct KittiSequence {
-  StereoRig rig;                          // rectified: identity rotation, baseline from P1
-  std::vector<std::string> left_paths, right_paths;
-  std::vector<Rigid3d> T_first_left_truth;  // empty without poses.txt
-};
-
-// Throws InputError naming the file when the layout or the calibration is wrong.
-KittiSequence LoadKittiSequence(const std::string& directory, int max_frames = -1);
 
 struct KittiCheck {
   int frames = 0;
@@ -34,7 +23,7 @@ struct KittiCheck {
 };
 
 // Runs StereoOdometry over the sequence and compares with the ground truth.
-KittiCheck RunKittiCheck(const KittiSequence& sequence, const StereoOdometryOptions& options);
+KittiCheck RunKittiCheck(const io::KittiSequence& sequence, const StereoOdometryOptions& options);
 
 // Options tuned for KITTI's 1241x376 images (more corners, wider disparity range).
 StereoOdometryOptions KittiOptions();

@@ -39,7 +39,7 @@ Sequence LoadFrames() {
   Sequence sequence;
   const std::string dir = std::string(ROVERNAV_SHARED_DATA) + "/kitti-odometry-06";
   if (std::filesystem::exists(dir + "/calib.txt")) {
-    const vo::KittiSequence kitti = vo::LoadKittiSequence(dir, kFrames);
+    const io::KittiSequence kitti = io::LoadKittiSequence(dir, kFrames);
     double scale = 1;
     int x0 = 0;
     for (std::size_t i = 0; i < kitti.left_paths.size(); ++i) {

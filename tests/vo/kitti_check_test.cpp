@@ -13,7 +13,7 @@ namespace {
 TEST(KittiCheckTest, Sequence06Frames0To50) {
   const std::string dir = std::string(ROVERNAV_SHARED_DATA) + "/kitti-odometry-06";
   if (!std::filesystem::exists(dir + "/calib.txt")) GTEST_SKIP() << "no KITTI data at " << dir;
-  const KittiSequence sequence = LoadKittiSequence(dir, 51);
+  const io::KittiSequence sequence = io::LoadKittiSequence(dir, 51);
   ASSERT_EQ(sequence.left_paths.size(), 51u);
   ASSERT_EQ(sequence.T_first_left_truth.size(), 51u);
   EXPECT_NEAR(sequence.rig.BaselineM(), 0.537, 1e-3);
