@@ -50,21 +50,40 @@ double GradientNoise(std::uint64_t seed, double x, double y) {
   return 1.4 * (a + v * (b - a));
 }
 
-double Fbm(std::uint64_t seed, double x_m, double y_m, double base_wavelength_m, int octaves, double hurst) {
+namespace {
+
+// Per-octave rotations by an irrational angle, so the lattices of the octaves never line up.
+struct OctaveRotations {
+  double c[64], s[64];
+  OctaveRotations() {
+    for (int i = 0; i < 64; ++i) {
+      c[i] = std::cos(0.61803398875 * (i + 1));
+      s[i] = std::sin(0.61803398875 * (i + 1));
+    }
+  }
+};
+const OctaveRotations kRotations;
+
+}  // namespace
+
+double FbmOctaves(std::uint64_t seed, double x_m, double y_m, double base_wavelength_m, int first_octave,
+                  int end_octave, double hurst) {
   double sum = 0;
-  double wavelength = base_wavelength_m;
   const double gain = std::pow(0.5, hurst);
-  double amplitude = 1;
-  for (int i = 0; i < octaves; ++i) {
-    // Rotate each octave by an irrational angle so the lattices never line up.
-    const double angle = 0.61803398875 * (i + 1);
-    const double c = std::cos(angle), s = std::sin(angle);
+  double wavelength = base_wavelength_m * std::pow(0.5, first_octave);
+  double amplitude = std::pow(gain, first_octave);
+  for (int i = first_octave; i < end_octave && i < 64; ++i) {
+    const double c = kRotations.c[i], s = kRotations.s[i];
     const double u = (c * x_m - s * y_m) / wavelength, v = (s * x_m + c * y_m) / wavelength;
     sum += amplitude * GradientNoise(seed + 7919ULL * static_cast<std::uint64_t>(i), u + 17.3 * i, v - 5.1 * i);
     wavelength *= 0.5;
     amplitude *= gain;
   }
   return sum;
+}
+
+double Fbm(std::uint64_t seed, double x_m, double y_m, double base_wavelength_m, int octaves, double hurst) {
+  return FbmOctaves(seed, x_m, y_m, base_wavelength_m, 0, octaves, hurst);
 }
 
 WorleyResult Worley(std::uint64_t seed, double x, double y) {

@@ -18,6 +18,9 @@ double GradientNoise(std::uint64_t seed, double x, double y);
 // two; octave i has amplitude (wavelength_i / base_wavelength)^hurst, so the power spectrum falls
 // as f^-(2 hurst + 2) (the self-affine relief of planetary surfaces). Roughly in [-1.5, 1.5].
 double Fbm(std::uint64_t seed, double x_m, double y_m, double base_wavelength_m, int octaves, double hurst);
+// Octaves [first_octave, end_octave) of the same sum (Fbm = FbmOctaves(..., 0, octaves, ...)).
+double FbmOctaves(std::uint64_t seed, double x_m, double y_m, double base_wavelength_m, int first_octave,
+                  int end_octave, double hurst);
 
 // Distance to the nearest and second-nearest cell point of a jittered grid (Worley noise), in
 // lattice units; f2 - f1 is small on the cracks of a polygonal pattern.

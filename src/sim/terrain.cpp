@@ -161,17 +161,31 @@ std::vector<Crater> CratersAround(const Terrain& terrain, double min_x, double m
   return out;
 }
 
-double ReliefHeight(const SimOptions& o, double grid_m, double x, double y) {
+// Relief octaves [first, end) of the fBm, plus the aeolian ripples when asked.
+double ReliefPart(const SimOptions& o, double grid_m, double x, double y, int first, int end, bool ripples) {
   const TerrainOptions& t = o.terrain;
-  double h = t.relief_amplitude_m *
-             Fbm(o.seed ^ 0xa11ceULL, x, y, t.relief_wavelength_m, Octaves(t.relief_wavelength_m, 2 * grid_m), t.hurst);
-  if (t.ripple_amplitude_m > 0) {
+  end = std::min(end, Octaves(t.relief_wavelength_m, 2 * grid_m));
+  double h = t.relief_amplitude_m * FbmOctaves(o.seed ^ 0xa11ceULL, x, y, t.relief_wavelength_m, first, end, t.hurst);
+  if (t.ripple_amplitude_m > 0 && ripples) {
     const double angle = HashToUnit(Hash64(o.seed ^ 0x51ddULL)) * M_PI;
     const double along = x * std::cos(angle) + y * std::sin(angle);
     const double phase = 2 * M_PI * along / t.ripple_wavelength_m + 3.0 * GradientNoise(o.seed ^ 0x77ULL, x / 3, y / 3);
     h += t.ripple_amplitude_m * (0.5 + 0.5 * GradientNoise(o.seed ^ 0x78ULL, x / 5, y / 5)) * std::sin(phase);
   }
   return h;
+}
+
+// Octaves at least this long are evaluated on a lattice of kLatticeStride posts and interpolated.
+constexpr int kLatticeStride = 8;
+int CoarseOctaves(double base_wavelength_m, double grid_m) {
+  int n = 0;
+  while (base_wavelength_m * std::pow(0.5, n) >= 8.0 * kLatticeStride * grid_m) ++n;
+  return n;
+}
+
+double ReliefHeight(const SimOptions& o, double grid_m, double x, double y) {
+  const int split = CoarseOctaves(o.terrain.relief_wavelength_m, grid_m);
+  return ReliefPart(o, grid_m, x, y, 0, split, false) + ReliefPart(o, grid_m, x, y, split, 64, true);
 }
 
 }  // namespace
@@ -306,12 +320,32 @@ std::unique_ptr<TerrainTile> Terrain::GenerateHeights(std::int64_t ix, std::int6
   auto post_y = [&](int j) { return t.y0_m + (j - 1) * grid_m_; };
   std::vector<std::int8_t> outcrop_of(static_cast<std::size_t>(B) * B, -1);
 
-  // Relief, albedo patches and slabs.
+  // Relief, albedo patches and slabs. Long wavelengths and craters come from a coarse lattice
+  // (bilinear), the short ones are evaluated at every post.
   const int albedo_octaves = Octaves(4.0, 2 * grid_m_);
+  const int relief_split = CoarseOctaves(to.relief_wavelength_m, grid_m_);
+  const int albedo_split = CoarseOctaves(4.0, grid_m_);
+  const int L = (B - 1) / kLatticeStride + 2;
+  std::vector<double> coarse_h(static_cast<std::size_t>(L) * L), coarse_a(static_cast<std::size_t>(L) * L);
+  for (int lj = 0; lj < L; ++lj)
+    for (int li = 0; li < L; ++li) {
+      const double x = post_x(li * kLatticeStride), y = post_y(lj * kLatticeStride);
+      coarse_h[static_cast<std::size_t>(lj) * L + li] =
+          ReliefPart(options_, grid_m_, x, y, 0, relief_split, false) + CraterHeight(craters, x, y);
+      coarse_a[static_cast<std::size_t>(lj) * L + li] =
+          FbmOctaves(seed_ ^ 0xa1bedULL, x, y, 4.0, 0, std::min(albedo_split, albedo_octaves), 0.45);
+    }
+  auto lattice = [&](const std::vector<double>& field, int i, int j) {
+    const int li = i / kLatticeStride, lj = j / kLatticeStride;
+    const double fu = static_cast<double>(i % kLatticeStride) / kLatticeStride;
+    const double fv = static_cast<double>(j % kLatticeStride) / kLatticeStride;
+    auto at = [&](int a, int b) { return field[static_cast<std::size_t>(b) * L + a]; };
+    return (1 - fv) * ((1 - fu) * at(li, lj) + fu * at(li + 1, lj)) + fv * ((1 - fu) * at(li, lj + 1) + fu * at(li + 1, lj + 1));
+  };
   for (int j = 0; j < B; ++j) {
     for (int i = 0; i < B; ++i) {
       const double x = post_x(i), y = post_y(j);
-      double h = ReliefHeight(options_, grid_m_, x, y) + CraterHeight(craters, x, y);
+      double h = lattice(coarse_h, i, j) + ReliefPart(options_, grid_m_, x, y, relief_split, 64, true);
       const std::size_t b = static_cast<std::size_t>(j) * B + i;
       for (std::size_t k = 0; k < outcrops.size(); ++k) {
         const Outcrop& o = outcrops[k];
@@ -340,7 +374,8 @@ std::unique_ptr<TerrainTile> Terrain::GenerateHeights(std::int64_t ix, std::int6
                                                                                      : 0.7 + 0.3 * crack));
           t.label[a] = kLabelOutcrop;
         } else {
-          const double patch = Fbm(seed_ ^ 0xa1bedULL, x, y, 4.0, albedo_octaves, 0.45);
+          const double patch = lattice(coarse_a, i, j) +
+                               FbmOctaves(seed_ ^ 0xa1bedULL, x, y, 4.0, albedo_split, albedo_octaves, 0.45);
           t.albedo[a] = static_cast<float>(to.soil_albedo * std::max(0.3, 1 + to.soil_albedo_variation * patch));
         }
       }
@@ -412,8 +447,14 @@ const TerrainTile* Terrain::FindTile(std::int64_t ix, std::int64_t iy) const {
 }
 
 double Terrain::SurfaceHeight(double x, double y) const {
+  const TerrainTile* cache = nullptr;
+  return SurfaceHeight(x, y, cache);
+}
+
+double Terrain::SurfaceHeight(double x, double y, const TerrainTile*& cache) const {
   const std::int64_t ix = TileIndex(x), iy = TileIndex(y);
-  const TerrainTile* t = FindTile(ix, iy);
+  if (cache == nullptr || cache->ix != ix || cache->iy != iy) cache = FindTile(ix, iy);
+  const TerrainTile* t = cache;
   if (t == nullptr) return -std::numeric_limits<double>::infinity();
   const double u = std::clamp((x - t->x0_m) / grid_m_, 0.0, static_cast<double>(cells_) - 1e-9);
   const double v = std::clamp((y - t->y0_m) / grid_m_, 0.0, static_cast<double>(cells_) - 1e-9);
@@ -429,11 +470,12 @@ bool Terrain::InShadow(double x, double y, double z, double bound_z) const {
   if (horizontal < 1e-6) return false;
   const double dx = sun_[0] / horizontal, dy = sun_[1] / horizontal, slope = sun_[2] / horizontal;
   double step = 0.75 * grid_m_, travelled = 0;
+  const TerrainTile* cache = nullptr;
   while (travelled < tile_m_) {
     travelled += step;
     const double ray_z = z + travelled * slope;
     if (ray_z > bound_z) return false;
-    if (SurfaceHeight(x + dx * travelled, y + dy * travelled) > ray_z) return true;
+    if (SurfaceHeight(x + dx * travelled, y + dy * travelled, cache) > ray_z) return true;
     step = std::min(step * 1.07, 8 * grid_m_);
   }
   return false;

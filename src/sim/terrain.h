@@ -105,9 +105,11 @@ class Terrain {
   void Trim();
   std::size_t TileCount() const { return tiles_.size(); }
 
-  // Bilinear height of the full surface (rocks included) from generated tiles; ground height
-  // where the tile is missing.
+  // Bilinear height of the full surface (rocks included) from generated tiles; -infinity where
+  // the tile has not been generated.
   double SurfaceHeight(double x_m, double y_m) const;
+  // The same, reusing `cache` (the last tile looked up) when (x, y) falls in it.
+  double SurfaceHeight(double x_m, double y_m, const TerrainTile*& cache) const;
   // Bilinear radiance at mip `level`, nearest label / rock id. Tile must be shaded.
   struct Sample {
     float radiance = 0;
