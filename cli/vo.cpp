@@ -21,6 +21,8 @@ Command RegisterVoCommand(CLI::App& root, const GlobalOptions& global) {
       ->check(CLI::IsMember({"prior", "truth", "identity"}))
       ->capture_default_str();
   app->add_flag("--kitti-tuning", options->kitti_tuning, "Options tuned for KITTI's 1241x376 images");
+  app->add_flag("!--no-odometry-prior", options->odometry_prior,
+                "Predict each step by constant velocity, not by the frames' wheel-odometry/IMU prior poses");
   return {app, [options, arith, initial, &global] {
             options->fixed_point_harris = *arith == "fixed";
             options->initial_pose = *initial == "truth"      ? pipeline::InitialPose::kTruth

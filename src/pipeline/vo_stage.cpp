@@ -102,6 +102,12 @@ VoRunSummary RunVisualOdometry(store::Store& store, const VoRunOptions& options)
   // uninterrupted run; K's stored covariance is carried forward by the adjoint of the new motion.
   Rigid3d T_site_body_start = InitialPoseOf(frames.front(), options.initial_pose);
   store::Covariance6d covariance_start = store::Covariance6d::Zero();
+  // The rover's own motion estimate between consecutive frames, from their prior poses.
+  auto odometry_step = [&](std::size_t i) -> std::optional<Rigid3d> {
+    if (!options.odometry_prior || i == 0 || !frames[i - 1].T_site_body_prior || !frames[i].T_site_body_prior)
+      return std::nullopt;
+    return frames[i - 1].T_site_body_prior->inverse() * *frames[i].T_site_body_prior;
+  };
   std::size_t index_offset = first_todo;  // the first frame the tracker sees
   if (first_todo > 0) {
     const store::VoFrameRecord last = *store::FindVoFrame(store, frames[first_todo - 1].id);
@@ -118,7 +124,8 @@ VoRunSummary RunVisualOdometry(store::Store& store, const VoRunOptions& options)
   Rigid3d T_stored_instance = Rigid3d::Identity();  // stored pose of the last primed frame / re-estimate
   for (std::size_t i = index_offset; i < first_todo; ++i) {
     const GrayPair pair = LoadPair(store, frames[i].id);
-    const vo::FrameResult result = odometry.ProcessFrame(pair.left, pair.right, frames[i].timestamp_s);
+    const vo::FrameResult result =
+        odometry.ProcessFrame(pair.left, pair.right, frames[i].timestamp_s, odometry_step(i));
     if (i + 1 == first_todo) {
       const Rigid3d stored = store::FindVoFrame(store, frames[i].id)->T_site_body;
       T_stored_instance = stored * result.T_site_body.inverse();
@@ -137,7 +144,8 @@ VoRunSummary RunVisualOdometry(store::Store& store, const VoRunOptions& options)
     const std::size_t end = std::min(frames.size(), next + static_cast<std::size_t>(options.batch_frames));
     for (; next < end; ++next) {
       const GrayPair pair = LoadPair(store, frames[next].id);
-      const vo::FrameResult result = odometry.ProcessFrame(pair.left, pair.right, frames[next].timestamp_s);
+      const vo::FrameResult result =
+          odometry.ProcessFrame(pair.left, pair.right, frames[next].timestamp_s, odometry_step(next));
       store::VoFrameRecord record;
       record.frame_id = frames[next].id;
       record.keypoints_left = PackKeypoints(result.keypoints_left);

@@ -15,6 +15,7 @@ struct VoRunOptions {
   bool restart = false;           // drop stored VO rows and recompute from the first frame
   bool fixed_point_harris = true; // the FPGA datapath (--arith fixed) or floating point (--arith float)
   bool kitti_tuning = false;      // options tuned for KITTI's 1241x376 images
+  bool odometry_prior = true;     // predict each step with the frames' wheel-odometry/IMU prior poses
   InitialPose initial_pose = InitialPose::kPrior;  // pose of the first frame (falls back to truth, identity)
   bool show_progress = true;
   int batch_frames = 16;          // frames per transaction

@@ -195,7 +195,8 @@ void StereoOdometry::SetMotionPrior(const std::optional<Rigid3d>& T_prev_curr_bo
   state_->velocity = rig_.T_body_left.inverse() * *T_prev_curr_body * rig_.T_body_left;
 }
 
-FrameResult StereoOdometry::ProcessFrame(const cv::Mat& left, const cv::Mat& right, double timestamp_s) {
+FrameResult StereoOdometry::ProcessFrame(const cv::Mat& left, const cv::Mat& right, double timestamp_s,
+                                         const std::optional<Rigid3d>& T_prev_curr_body_prior) {
   if (left.cols != rig_.left.width || left.rows != rig_.left.height || right.cols != rig_.right.width ||
       right.rows != rig_.right.height) {
     throw InputError("image size differs from the rig calibration of " + rig_.name);
@@ -246,8 +247,12 @@ FrameResult StereoOdometry::ProcessFrame(const cv::Mat& left, const cv::Mat& rig
       for (const auto& m : matches) map[m.query] = m.train;
       return map;
     };
-    const bool have_prior = state.velocity.has_value();
-    const Rigid3d T_key_curr_predicted = have_prior ? state.T_key_prev * *state.velocity : state.T_key_prev;
+    // The step's predicted left-camera motion: the rover's odometry when given, else constant velocity.
+    std::optional<Rigid3d> step_prior = state.velocity;
+    if (T_prev_curr_body_prior)
+      step_prior = rig_.T_body_left.inverse() * *T_prev_curr_body_prior * rig_.T_body_left;
+    const bool have_prior = step_prior.has_value();
+    const Rigid3d T_key_curr_predicted = have_prior ? state.T_key_prev * *step_prior : state.T_key_prev;
     MotionEstimate estimate;
     for (int attempt = 0; attempt < 2 && !estimate.valid; ++attempt) {
       const bool wide = attempt == 1 || !have_prior;

@@ -84,8 +84,13 @@ class StereoOdometry {
   StereoOdometry(const StereoRig& rig, const StereoOdometryOptions& options,
                  const Rigid3d& T_site_body0 = Rigid3d::Identity());
 
-  // left, right: CV_8UC1 (or BGR, converted), the rig's image size.
-  FrameResult ProcessFrame(const cv::Mat& left, const cv::Mat& right, double timestamp_s);
+  // left, right: CV_8UC1 (or BGR, converted), the rig's image size. T_prev_curr_body_prior: the
+  // rover's own estimate of the body motion since the previous frame (wheel odometry + IMU), when it
+  // has one. It predicts where the keyframe's points land (instead of the constant-velocity prior)
+  // and is what the trajectory coasts on when tracking is lost: the body can pitch and roll by
+  // tens of degrees between frames on rocky ground, which constant velocity cannot follow.
+  FrameResult ProcessFrame(const cv::Mat& left, const cv::Mat& right, double timestamp_s,
+                           const std::optional<Rigid3d>& T_prev_curr_body_prior = std::nullopt);
 
   // Sets the motion prior the next frame is predicted with, as the body motion T_prev_curr of the
   // last step (nullopt: none). A resumed run sets it from the stored last frame, which the re-primed

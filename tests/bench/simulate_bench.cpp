@@ -23,6 +23,14 @@ namespace {
 double g_seconds_per_frame = 0;  // all four images of a frame
 double g_peer_seconds = 0;       // one 1024x1024 warp
 
+// User + system CPU seconds of this process: on the shared machine, wall time depends on the load,
+// CPU time much less so (the 2-core wall time is bounded below by cpu_s / 2).
+double CpuSeconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
 double PeakRssMb() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
@@ -39,10 +47,12 @@ void BM_SimulateRocky(benchmark::State& state) {
       std::filesystem::temp_directory_path() / ("rovernav_sim_bench_" + std::to_string(::getpid()));
   for (auto _ : state) {
     std::filesystem::remove_all(out);
+    const double cpu0 = CpuSeconds();
     const rovernav::sim::SimulationSummary summary = rovernav::sim::Simulate(options, out, 2);
     state.counters["frames"] = summary.frames;
     state.counters["frames_per_s"] = summary.frames / summary.seconds;
     state.counters["wall_s"] = summary.seconds;
+    state.counters["cpu_s"] = CpuSeconds() - cpu0;
     g_seconds_per_frame = summary.seconds / std::max(1, summary.frames);
   }
   state.counters["peak_rss_mb"] = PeakRssMb();

@@ -135,4 +135,36 @@ TEST(StereoOdometryTest, RejectsInvalidOptions) {
 }
 
 }  // namespace
+// Two steps of 0.2 m, then a frame that cannot be matched (a lens cap): without a prior the
+// trajectory coasts at constant velocity; with the rover's odometry prior it follows the prior,
+// which here says the body pitched 15 degrees and stopped.
+TEST(StereoOdometryTest, CoastsOnTheOdometryPriorWhenTrackingIsLost) {
+  const StereoRig rig = testing::MakeRig();
+  const testing::SyntheticScene scene;
+  const Rigid3d step = Motion(0.0, {0.0, 0.0, 0.2});
+  Rigid3d pitched = Rigid3d::Identity();
+  pitched.linear() = Eigen::AngleAxisd(15 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const cv::Mat cap(384, 512, CV_8UC1, cv::Scalar(40));
+  for (const bool with_prior : {false, true}) {
+    StereoOdometry odometry(rig, StereoOdometryOptions{});
+    Rigid3d T_first_left = Rigid3d::Identity();
+    FrameResult result;
+    for (int i = 0; i < 3; ++i) {
+      const Views views = RenderPair(scene, rig, T_first_left);
+      result = odometry.ProcessFrame(views.left, views.right, i, with_prior && i > 0 ? std::optional(step) : std::nullopt);
+      if (i > 0) {
+        ASSERT_TRUE(result.motion_valid) << result.message;
+      }
+      T_first_left = T_first_left * step;
+    }
+    const Rigid3d before = result.T_site_body;
+    result = odometry.ProcessFrame(cap, cap, 3, with_prior ? std::optional(pitched) : std::nullopt);
+    EXPECT_FALSE(result.motion_valid);
+    const Rigid3d expected_step = with_prior ? pitched : step;
+    const Rigid3d coasted = before.inverse() * result.T_site_body;
+    EXPECT_LT((coasted.translation() - expected_step.translation()).norm(), 0.01) << "with_prior " << with_prior;
+    EXPECT_LT(RotationAngleDeg(coasted.linear().transpose() * expected_step.linear()), 0.2) << "with_prior " << with_prior;
+  }
+}
+
 }  // namespace rovernav::vo
