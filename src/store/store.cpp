@@ -298,19 +298,24 @@ RigRecord Store::ResolveRig(const TraverseRecord& traverse, const std::string& r
 
 FrameId Store::InsertFrame(const FrameRecord& f) {
   auto s = db_->Cached(
-      "INSERT INTO frames (traverse_id, rig_id, sol, timestamp_s, left_image, right_image, left_sha256, "
+      "INSERT INTO frames (traverse_id, rig_id, sol, timestamp_s, left_sha256, "
       "right_sha256, left_path, right_path, width, height, bit_depth, channels, "
       "prior_x_m, prior_y_m, prior_z_m, prior_qw, prior_qx, prior_qy, prior_qz, "
       "truth_x_m, truth_y_m, truth_z_m, truth_qw, truth_qx, truth_qy, truth_qz) "
-      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   s->Bind(1, f.traverse_id.value).Bind(2, f.rig_id.value).Bind(3, f.sol).Bind(4, f.timestamp_s);
-  s->Bind(5, std::span<const std::uint8_t>(f.left_image)).Bind(6, std::span<const std::uint8_t>(f.right_image));
-  s->Bind(7, f.left_sha256).Bind(8, f.right_sha256).Bind(9, f.left_path).Bind(10, f.right_path);
-  s->Bind(11, f.width).Bind(12, f.height).Bind(13, f.bit_depth).Bind(14, f.channels);
-  BindOptionalPose(*s, 15, f.T_site_body_prior);
-  BindOptionalPose(*s, 22, f.T_site_body_truth);
+  s->Bind(5, f.left_sha256).Bind(6, f.right_sha256).Bind(7, f.left_path).Bind(8, f.right_path);
+  s->Bind(9, f.width).Bind(10, f.height).Bind(11, f.bit_depth).Bind(12, f.channels);
+  BindOptionalPose(*s, 13, f.T_site_body_prior);
+  BindOptionalPose(*s, 20, f.T_site_body_truth);
   s->Run();
-  return FrameId{db_->LastInsertRowId()};
+  const FrameId id{db_->LastInsertRowId()};
+  // The bytes live apart from the metadata (schema/0008_frame_images.sql).
+  auto images = db_->Cached("INSERT INTO frame_images (frame_id, left_image, right_image) VALUES (?, ?, ?)");
+  images->Bind(1, id.value);
+  images->Bind(2, std::span<const std::uint8_t>(f.left_image)).Bind(3, std::span<const std::uint8_t>(f.right_image));
+  images->Run();
+  return id;
 }
 
 std::optional<FrameId> Store::FindFrame(TraverseId traverse, RigId rig, double timestamp_s) {
@@ -323,7 +328,7 @@ std::optional<FrameId> Store::FindFrame(TraverseId traverse, RigId rig, double t
 FrameRecord Store::GetFrame(FrameId id) {
   auto s = db_->Cached(std::string("SELECT ") + kFrameInfoColumns +
                        ", left_image, right_image, left_path, right_path, width, height, bit_depth, channels "
-                       "FROM frames WHERE frame_id = ?");
+                       "FROM frames JOIN frame_images USING (frame_id) WHERE frame_id = ?");
   s->Bind(1, id.value);
   if (!s->Step()) throw NotFoundError("no frame with id " + std::to_string(id.value));
   const FrameInfo info = ReadFrameInfo(*s);

@@ -128,7 +128,8 @@ std::string FrameRows(const std::string& store_path) {
   std::string all;
   for (const char* query :
        {"SELECT frame_id, traverse_id, rig_id, sol, timestamp_s, left_sha256, right_sha256, width, height, "
-        "length(left_image), length(right_image), truth_x_m, prior_y_m FROM frames ORDER BY frame_id",
+        "length(left_image), length(right_image), truth_x_m, prior_y_m FROM frames JOIN frame_images "
+        "USING (frame_id) ORDER BY frame_id",
         "SELECT name, site_id, rover_id, frames_expected FROM traverses", "SELECT * FROM camera_rigs",
         "SELECT * FROM sites", "SELECT * FROM rovers"}) {
     for (const auto& row : store::RunReadOnlyQuery(db, query).rows) {

@@ -85,6 +85,32 @@ TEST(Migrations, UpgradesAnOlderStoreInOrder) {
   EXPECT_EQ(SchemaVersion(db), 2);
 }
 
+// Migration 0008 moves the image bytes out of `frames`; a store written before it keeps them.
+TEST(Migrations, FrameImagesMoveToTheirOwnTableWithTheirBytes) {
+  Database db(":memory:", OpenMode::kReadWrite);
+  std::vector<Migration> before;
+  for (const Migration& m : BuiltinMigrations())
+    if (m.version < 8) before.push_back(m);
+  Migrate(db, before);
+  db.Exec("INSERT INTO sites VALUES (1, 's', 'Mars', 3396190, 0, 18, 77, 0)");
+  db.Exec("INSERT INTO rovers VALUES (1, 'r')");
+  db.Exec("INSERT INTO camera_rigs VALUES (1, 1, 'locam', 4, 3, 1, 1, 2, 1.5, x'00', 4, 3, 1, 1, 2, 1.5, x'00', x'00', x'00', 0.1)");
+  db.Exec("INSERT INTO traverses (traverse_id, name, site_id, rover_id, source_dir, manifest_sha256, frames_expected) "
+          "VALUES (1, 't', 1, 1, '/d', 'h', 1)");
+  db.Exec("INSERT INTO frames (frame_id, traverse_id, rig_id, sol, timestamp_s, left_image, right_image, left_sha256, "
+          "right_sha256, left_path, right_path, width, height, bit_depth, channels) "
+          "VALUES (7, 1, 1, 1, 0.5, x'010203', x'0405', 'l', 'r', 'a.png', 'b.png', 4, 3, 8, 1)");
+  Migrate(db, BuiltinMigrations());
+  const auto moved = RunReadOnlyQuery(db, "SELECT frame_id, hex(left_image), hex(right_image) FROM frame_images");
+  ASSERT_EQ(moved.rows.size(), 1u);
+  EXPECT_EQ(moved.rows[0][0].text, "7");
+  EXPECT_EQ(moved.rows[0][1].text, "010203");
+  EXPECT_EQ(moved.rows[0][2].text, "0405");
+  const auto columns =
+      RunReadOnlyQuery(db, "SELECT count(*) FROM pragma_table_info('frames') WHERE name LIKE '%_image'");
+  EXPECT_EQ(columns.rows[0][0].text, "0");
+}
+
 TEST(Migrations, FailedMigrationRollsBackEntirely) {
   Database db(":memory:", OpenMode::kReadWrite);
   std::vector<Migration> migrations = {{1, "good", "CREATE TABLE a (x INTEGER);"},
