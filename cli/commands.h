@@ -15,6 +15,7 @@ Command RegisterVoCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterEvalVoCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterMapCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterEvalMapCommand(CLI::App& root, const GlobalOptions& global);
+Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global);
 
 inline constexpr CommandFactory kCommandFactories[] = {
     RegisterIngestCommand,
@@ -28,6 +29,7 @@ inline constexpr CommandFactory kCommandFactories[] = {
     RegisterEvalVoCommand,
     RegisterMapCommand,
     RegisterEvalMapCommand,
+    RegisterHazardCommand,
 };
 
 }  // namespace rovernav::cli

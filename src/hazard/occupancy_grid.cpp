@@ -78,21 +78,57 @@ std::vector<Eigen::Vector2d> OccupancyGrid::FieldOfView(const Rigid3d& T_site_bo
   return {apex, far + half_width * left, far - half_width * left};
 }
 
-GridUpdate OccupancyGrid::Update(const FrameDetections& detections, const Rigid3d& T_site_body,
-                                 const StereoRig& rig) {
-  GridUpdate summary;
+cv::Rect OccupancyGrid::FieldOfViewCells(const Rigid3d& T_site_body, const StereoRig& rig) const {
   const std::vector<Eigen::Vector2d> fov = FieldOfView(T_site_body, rig, options_.fov_depth_m);
-  Eigen::Vector2d lo = fov[0].cwiseMin(fov[1]).cwiseMin(fov[2]);
-  Eigen::Vector2d hi = fov[0].cwiseMax(fov[1]).cwiseMax(fov[2]);
+  const Eigen::Vector2d lo = fov[0].cwiseMin(fov[1]).cwiseMin(fov[2]);
+  const Eigen::Vector2d hi = fov[0].cwiseMax(fov[1]).cwiseMax(fov[2]);
   const double r = options_.resolution_m;
   const int ix0 = std::max(0, static_cast<int>(std::floor((lo.x() - options_.origin_xy_m.x()) / r)));
   const int iy0 = std::max(0, static_cast<int>(std::floor((lo.y() - options_.origin_xy_m.y()) / r)));
   const int ix1 = std::min(width() - 1, static_cast<int>(std::floor((hi.x() - options_.origin_xy_m.x()) / r)));
   const int iy1 = std::min(height() - 1, static_cast<int>(std::floor((hi.y() - options_.origin_xy_m.y()) / r)));
-  if (ix1 < ix0 || iy1 < iy0) {
+  if (ix1 < ix0 || iy1 < iy0) return {};
+  return {ix0, iy0, ix1 - ix0 + 1, iy1 - iy0 + 1};
+}
+
+cv::Mat OccupancyGrid::CropLogOdds(const cv::Rect& cells) const {
+  if ((cells & cv::Rect(0, 0, width(), height())) != cells) throw InputError("grid crop outside the grid");
+  cv::Mat crop(cells.size(), CV_32F);
+  for (int r = 0; r < cells.height; ++r) {
+    for (int c = 0; c < cells.width; ++c) {
+      const int ix = cells.x + c, iy = cells.y + r;
+      crop.at<float>(r, c) = Observed(ix, iy) ? static_cast<float>(LogOdds(ix, iy)) : std::nanf("");
+    }
+  }
+  return crop;
+}
+
+void OccupancyGrid::OverlayLogOdds(const cv::Rect& cells, const cv::Mat& log_odds) {
+  if ((cells & cv::Rect(0, 0, width(), height())) != cells) throw InputError("grid crop outside the grid");
+  if (log_odds.type() != CV_32F || log_odds.size() != cells.size()) {
+    throw InputError("grid crop: not CV_32F of the crop's size");
+  }
+  for (int r = 0; r < cells.height; ++r) {
+    for (int c = 0; c < cells.width; ++c) {
+      const float l = log_odds.at<float>(r, c);
+      if (std::isnan(l)) continue;
+      log_odds_.at<double>(cells.y + r, cells.x + c) = l;
+      observed_.at<std::uint8_t>(cells.y + r, cells.x + c) = 1;
+    }
+  }
+}
+
+GridUpdate OccupancyGrid::Update(const FrameDetections& detections, const Rigid3d& T_site_body,
+                                 const StereoRig& rig) {
+  GridUpdate summary;
+  const std::vector<Eigen::Vector2d> fov = FieldOfView(T_site_body, rig, options_.fov_depth_m);
+  const cv::Rect box = FieldOfViewCells(T_site_body, rig);
+  if (box.empty()) {
     summary.candidates_outside_fov = static_cast<int>(detections.candidates.size());
     return summary;
   }
+  const double r = options_.resolution_m;
+  const int ix0 = box.x, iy0 = box.y, ix1 = box.x + box.width - 1, iy1 = box.y + box.height - 1;
   // Sensor model p(m_i | z_t, x_t) over the triangle's bounding box; -1 = outside the triangle.
   cv::Mat sensor(iy1 - iy0 + 1, ix1 - ix0 + 1, CV_64F, cv::Scalar(-1));
   cv::Mat kind(sensor.size(), CV_8U, cv::Scalar(0));  // 0 none, 1 Eq. 10, 2 Eq. 11, 3 Eq. 12

@@ -58,6 +58,16 @@ class OccupancyGrid {
   static std::vector<Eigen::Vector2d> FieldOfView(const Rigid3d& T_site_body, const StereoRig& rig,
                                                   double depth_m);
 
+  // The cells of the field of view's bounding box (clamped to the grid; empty when outside): the
+  // only cells Update can change for this pose.
+  cv::Rect FieldOfViewCells(const Rigid3d& T_site_body, const StereoRig& rig) const;
+  // Cells `cells` as CV_32F log-odds, NaN where never observed (what the store keeps per frame).
+  cv::Mat CropLogOdds(const cv::Rect& cells) const;
+  // Writes a crop back (the non-NaN cells become observed with that log-odds): replaying the crops
+  // of Update's frames in order rebuilds the grid, since cells outside a frame's box never change.
+  // Throws InputError when the crop is not CV_32F of cells' size or cells leave the grid.
+  void OverlayLogOdds(const cv::Rect& cells, const cv::Mat& log_odds);
+
   int width() const { return options_.width_cells; }
   int height() const { return options_.height_cells; }
   double resolution_m() const { return options_.resolution_m; }

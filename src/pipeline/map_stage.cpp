@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "core/progress.h"
 #include "io/image_decode.h"
+#include "pipeline/pose_source.h"
 #include "store/map_table.h"
 #include "store/vo_table.h"
 #include "stereo/anytime.h"
@@ -14,37 +15,6 @@
 
 namespace rovernav::pipeline {
 namespace {
-
-struct PlacedPose {
-  Rigid3d T_site_body;
-  std::string source;
-};
-
-PlacedPose PoseOf(store::Store& store, const store::FrameInfo& frame, PoseSource choice) {
-  if (choice == PoseSource::kAuto || choice == PoseSource::kVo) {
-    // VO runs on the localization rig: take the VO pose of any frame at the same time.
-    std::optional<store::FrameId> vo_frame;
-    {
-      auto s = store.db().Cached(
-          "SELECT v.frame_id FROM vo_frames v JOIN frames f USING (frame_id) WHERE f.traverse_id = ? AND "
-          "f.timestamp_s = ? ORDER BY v.frame_id LIMIT 1");
-      s->Bind(1, frame.traverse_id.value).Bind(2, frame.timestamp_s);
-      if (s->Step()) vo_frame = store::FrameId{s->Int(0)};
-    }
-    if (vo_frame) return {store::FindVoFrame(store, *vo_frame)->T_site_body, "vo"};
-    if (choice == PoseSource::kVo) {
-      throw InputError(store.db().path() + ": no VO pose at timestamp_s " + std::to_string(frame.timestamp_s) +
-                       "; run rovernav vo first or choose another --pose");
-    }
-  }
-  if ((choice == PoseSource::kAuto || choice == PoseSource::kPrior) && frame.T_site_body_prior) {
-    return {*frame.T_site_body_prior, "prior"};
-  }
-  if ((choice == PoseSource::kAuto || choice == PoseSource::kTruth) && frame.T_site_body_truth) {
-    return {*frame.T_site_body_truth, "truth"};
-  }
-  throw InputError(store.db().path() + ": frame " + std::to_string(frame.id.value) + " has no pose of the requested source");
-}
 
 std::vector<float> MatToVector(const cv::Mat& m) {
   const cv::Mat continuous = m.isContinuous() ? m : m.clone();

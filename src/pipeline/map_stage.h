@@ -4,11 +4,10 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/pose_source.h"
 #include "store/store.h"
 
 namespace rovernav::pipeline {
-
-enum class PoseSource { kAuto, kVo, kPrior, kTruth };
 
 struct MapRunOptions {
   std::string traverse;          // empty: the store's only traverse

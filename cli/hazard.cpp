@@ -1,0 +1,49 @@
+// rovernav hazard: stereo obstacle detection and the occupancy grid over stored frames (docs/cli.md).
+#include <cstdio>
+
+#include "commands.h"
+#include "pipeline/hazard_stage.h"
+
+namespace rovernav::cli {
+
+Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global) {
+  auto o = std::make_shared<pipeline::HazardRunOptions>();
+  auto pose = std::make_shared<std::string>("auto");
+  CLI::App* app = root.add_subcommand(
+      "hazard", "Stereo obstacle detection and Bayesian occupancy grid (001_e93c7ad28761889e.txt section 2)");
+  app->add_option("--traverse", o->traverse, "Traverse name (default: the store's only traverse)");
+  app->add_option("--rig", o->rig, "Rig")->capture_default_str();
+  app->add_option("--frames", o->frame_indices, "Positions in the rig's frame list, increasing (default: all)");
+  app->add_flag("--restart", o->restart, "Drop stored hazard rows of these frames and recompute");
+  app->add_option("--pose", *pose, "Pose placing the detections: auto (VO, else prior, else truth), vo, prior, truth")
+      ->check(CLI::IsMember({"auto", "vo", "prior", "truth"}))
+      ->capture_default_str();
+  app->add_option("--height-threshold-m", o->grid.height_threshold_m, "Obstacles taller than this are hazards")
+      ->capture_default_str();
+  app->add_option("--occupancy-threshold", o->grid.occupancy_threshold, "Obstacle map: cells with p above this")
+      ->capture_default_str();
+  app->add_option("--c-nd", o->grid.c_nd, "Eq. 12: p of observed cells without detection, in [0, 0.5]")
+      ->capture_default_str();
+  app->add_option("--fov-depth-m", o->grid.fov_depth_m, "Depth of the field-of-view triangle")->capture_default_str();
+  app->add_option("--resolution-m", o->grid.resolution_m, "Grid cell side")->capture_default_str();
+  app->add_option("--min-ncc", o->detector.min_ncc, "Eq. 2: boxes whose best NCC is below this are dropped")
+      ->capture_default_str();
+  app->add_option("--fast-threshold", o->detector.fast_threshold, "FAST intensity threshold")->capture_default_str();
+  app->add_option("--threshold-t", o->detector.segmentation.intensity.t,
+                  "Eq. 1 threshold t (grey cameras; the V channel of colour ones follows it)")
+      ->capture_default_str();
+  return {app, [o, pose, &global] {
+            o->pose_source = pipeline::ParsePoseSource(*pose);
+            o->detector.segmentation.hsv[2].t = o->detector.segmentation.intensity.t;
+            store::Store store(global.store_path);
+            const pipeline::HazardRunSummary s = pipeline::RunHazardDetection(store, *o);
+            std::printf(
+                "hazard %s: %d frames processed (%d already stored) in %.1f s (%.3f s per frame), %d candidates, "
+                "%d obstacle cells\n",
+                o->rig.c_str(), s.frames_processed, s.frames_already_done, s.seconds, s.mean_frame_seconds,
+                s.candidates, s.obstacle_cells);
+            return 0;
+          }};
+}
+
+}  // namespace rovernav::cli

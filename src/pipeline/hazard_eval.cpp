@@ -1,0 +1,177 @@
+#include "pipeline/hazard_eval.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/file_util.h"
+#include "hazard/occupancy_grid.h"
+#include "pipeline/hazard_stage.h"
+#include "store/hazard_table.h"
+
+namespace rovernav::pipeline {
+namespace {
+
+struct TruthRock {
+  int id = 0;
+  Eigen::Vector2d xy = Eigen::Vector2d::Zero();
+  double radius_m = 0, height_m = 0;
+};
+
+std::vector<TruthRock> ReadRocks(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) throw InputError(path.string() + ": no such file");
+  std::istringstream in(ReadFileText(path));
+  std::string line;
+  if (!std::getline(in, line)) throw InputError(path.string() + ": empty");
+  std::map<std::string, int> column;
+  {
+    std::istringstream header(line);
+    std::string name;
+    for (int i = 0; std::getline(header, name, ','); ++i) column[name] = i;
+  }
+  for (const char* need : {"id", "x_m", "y_m", "diameter_m", "height_m"}) {
+    if (!column.count(need)) throw InputError(path.string() + ": no column '" + need + "'");
+  }
+  std::vector<TruthRock> rocks;
+  for (int line_no = 2; std::getline(in, line); ++line_no) {
+    if (line.empty()) continue;
+    std::vector<std::string> cells;
+    std::istringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    try {
+      auto at = [&](const char* name) { return std::stod(cells.at(static_cast<std::size_t>(column[name]))); };
+      TruthRock r;
+      r.id = static_cast<int>(at("id"));
+      r.xy = {at("x_m"), at("y_m")};
+      r.radius_m = 0.5 * at("diameter_m");
+      r.height_m = at("height_m");
+      rocks.push_back(r);
+    } catch (const std::exception&) {
+      throw InputError(path.string() + ": line " + std::to_string(line_no) + " is not a rock row");
+    }
+  }
+  return rocks;
+}
+
+bool InTriangle(const std::vector<Eigen::Vector2d>& t, const Eigen::Vector2d& p) {
+  auto cross = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); };
+  const double d0 = cross(t[1] - t[0], p - t[0]), d1 = cross(t[2] - t[1], p - t[1]), d2 = cross(t[0] - t[2], p - t[2]);
+  return (d0 >= 0 && d1 >= 0 && d2 >= 0) || (d0 <= 0 && d1 <= 0 && d2 <= 0);
+}
+
+}  // namespace
+
+HazardEvaluation EvaluateHazard(store::Store& store, const HazardEvalOptions& options) {
+  if (!(options.beta > 0) || !(options.match_tolerance_m >= 0) || !(options.near_range_m > 0)) {
+    throw InputError("eval hazard: need beta > 0, match tolerance >= 0, near range > 0");
+  }
+  const std::vector<TruthRock> rocks = ReadRocks(std::filesystem::path(options.truth_dir) / "rocks.csv");
+  const store::TraverseRecord traverse = store.ResolveTraverse(options.traverse);
+  const store::RigRecord rig = store.ResolveRig(traverse, options.rig);
+  const StoredHazardRun run = ListHazardRun(store, traverse, rig);
+  const hazard::OccupancyGrid grid = LoadFinalGrid(store, traverse, rig);
+  HazardEvaluation e;
+  e.frames = static_cast<int>(run.frames.size());
+  e.height_threshold_m = options.height_threshold_m >= 0 ? options.height_threshold_m : run.grid.height_threshold_m;
+
+  // Truth: rocks taller than the threshold with the centre inside the propagated field of view
+  // (the union of every frame's triangle); closest_m: their nearest in-FOV range from a camera.
+  std::vector<std::vector<Eigen::Vector2d>> fovs;
+  for (const Rigid3d& T : run.T_site_body) fovs.push_back(hazard::OccupancyGrid::FieldOfView(T, rig.rig, run.grid.fov_depth_m));
+  std::vector<std::size_t> truth;
+  std::vector<double> closest;
+  for (std::size_t i = 0; i < rocks.size(); ++i) {
+    if (!(rocks[i].height_m > e.height_threshold_m)) continue;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const auto& fov : fovs) {
+      if (InTriangle(fov, rocks[i].xy)) nearest = std::min(nearest, (rocks[i].xy - fov[0]).norm());
+    }
+    if (std::isfinite(nearest)) {
+      truth.push_back(i);
+      closest.push_back(nearest);
+    }
+  }
+  e.truth_rocks = static_cast<int>(truth.size());
+
+  // Detections: 8-connected components of the final obstacle map.
+  cv::Mat obstacle(grid.height(), grid.width(), CV_8U, cv::Scalar(0));
+  for (const hazard::GridCell& c : grid.ObstacleCells()) obstacle.at<std::uint8_t>(c.iy, c.ix) = 1;
+  cv::Mat labels;
+  const int n_labels = cv::connectedComponents(obstacle, labels, 8, CV_32S);
+  e.obstacles = n_labels - 1;
+  std::vector<std::vector<Eigen::Vector2d>> components(static_cast<std::size_t>(std::max(0, e.obstacles)));
+  for (int iy = 0; iy < labels.rows; ++iy) {
+    for (int ix = 0; ix < labels.cols; ++ix) {
+      const int l = labels.at<int>(iy, ix);
+      if (l > 0) components[static_cast<std::size_t>(l - 1)].push_back(grid.CellCenter(ix, iy));
+    }
+  }
+  auto hits = [&](const std::vector<Eigen::Vector2d>& cells, const TruthRock& rock) {
+    for (const auto& p : cells) {
+      if ((p - rock.xy).norm() <= rock.radius_m + options.match_tolerance_m) return true;
+    }
+    return false;
+  };
+  std::vector<bool> rock_detected(rocks.size(), false);
+  for (const auto& cells : components) {
+    bool correct = false, small = false;
+    for (std::size_t i = 0; i < rocks.size(); ++i) {
+      if (!hits(cells, rocks[i])) continue;
+      if (rocks[i].height_m > e.height_threshold_m) {
+        correct = true;
+        rock_detected[i] = true;
+      } else {
+        small = true;
+      }
+    }
+    e.correct_obstacles += correct;
+    e.false_positives_on_small_rocks += !correct && small;
+  }
+  e.false_positives = e.obstacles - e.correct_obstacles;
+  for (std::size_t k = 0; k < truth.size(); ++k) {
+    const TruthRock& r = rocks[truth[k]];
+    if (rock_detected[truth[k]]) {
+      ++e.detected_rocks;
+      continue;
+    }
+    if (closest[k] <= options.near_range_m) ++e.missed_within_5m;
+    e.misses.push_back({r.id, r.xy.x(), r.xy.y(), r.height_m, closest[k]});
+  }
+  e.precision = e.obstacles > 0 ? static_cast<double>(e.correct_obstacles) / e.obstacles : 0;
+  e.recall = e.truth_rocks > 0 ? static_cast<double>(e.detected_rocks) / e.truth_rocks : 0;
+  const double b2 = options.beta * options.beta;
+  e.f_beta = e.precision + e.recall > 0 ? (1 + b2) * e.precision * e.recall / (b2 * e.precision + e.recall) : 0;
+
+  // Per-frame candidates: range of correct hazard detections, height error on truth rocks.
+  std::vector<double> height_errors;
+  for (std::size_t k = 0; k < run.frames.size(); ++k) {
+    const store::HazardFrameRecord frame = *store::FindHazardFrame(store, run.frames[k]);
+    const Eigen::Vector2d camera = (run.T_site_body[k] * rig.rig.T_body_left).translation().head<2>();
+    for (const store::HazardCandidateRecord& c : frame.candidates) {
+      const Eigen::Vector2d p(c.x_m, c.y_m);
+      const TruthRock* best = nullptr;
+      for (const TruthRock& r : rocks) {
+        if (r.height_m > e.height_threshold_m && (p - r.xy).norm() <= r.radius_m + options.match_tolerance_m &&
+            (best == nullptr || (p - r.xy).norm() < (p - best->xy).norm())) {
+          best = &r;
+        }
+      }
+      if (best == nullptr) continue;
+      height_errors.push_back(std::abs(c.height_m - best->height_m));
+      if (c.height_m > e.height_threshold_m) e.range_m = std::max(e.range_m, (p - camera).norm());
+    }
+  }
+  e.height_samples = static_cast<int>(height_errors.size());
+  if (!height_errors.empty()) {
+    std::nth_element(height_errors.begin(), height_errors.begin() + height_errors.size() / 2, height_errors.end());
+    e.height_error_m = height_errors[height_errors.size() / 2];
+  }
+  return e;
+}
+
+}  // namespace rovernav::pipeline

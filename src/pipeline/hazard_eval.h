@@ -1,0 +1,45 @@
+#pragma once
+// `rovernav eval hazard`: the stored obstacle map against the simulator's rocks (truth/rocks.csv),
+// object-wise, as 001_e93c7ad28761889e.txt section 3 scores it (F-beta, beta = 1.5). The matching
+// rule is documented in docs/cli.md ("eval hazard").
+#include <string>
+#include <vector>
+
+#include "store/store.h"
+
+namespace rovernav::pipeline {
+
+struct HazardEvalOptions {
+  std::string traverse;
+  std::string rig = "locam";
+  std::string truth_dir;           // the simulator's truth/ folder (rocks.csv)
+  double height_threshold_m = -1;  // truth rocks taller than this count; < 0: the run's threshold
+  double match_tolerance_m = 0.3;  // a detection within rock radius + this of a rock's centre hits it
+  double near_range_m = 5;         // missed_within_5m: rocks that came this close inside the FOV
+  double beta = 1.5;               // the paper's F-beta
+};
+
+struct HazardEvaluation {
+  int frames = 0;
+  int truth_rocks = 0;             // taller than the threshold, centre inside the propagated FOV
+  int detected_rocks = 0;          // of which hit by at least one obstacle
+  int obstacles = 0;               // connected components (8-neighbour) of the final obstacle map
+  int correct_obstacles = 0;       // components hitting a rock taller than the threshold
+  int false_positives = 0;         // obstacles - correct_obstacles
+  int false_positives_on_small_rocks = 0;  // of which hit a rock below the threshold
+  double precision = 0, recall = 0, f_beta = 0;  // f_beta is f1_5 for beta = 1.5
+  int missed_within_5m = 0;
+  double range_m = 0;              // furthest correct per-frame detection from its camera
+  double height_error_m = 0;       // median |height - truth height| of per-frame detections on truth rocks
+  int height_samples = 0;
+  double height_threshold_m = 0;   // as used
+  struct Miss {
+    int rock_id = 0;
+    double x_m = 0, y_m = 0, height_m = 0, closest_m = 0;
+  };
+  std::vector<Miss> misses;        // truth rocks not detected, with their closest in-FOV range
+};
+
+HazardEvaluation EvaluateHazard(store::Store& store, const HazardEvalOptions& options);
+
+}  // namespace rovernav::pipeline

@@ -1,0 +1,54 @@
+#pragma once
+// `rovernav hazard`: the stereo obstacle detector and Bayesian occupancy grid of
+// 001_e93c7ad28761889e.txt section 2 over a traverse's stored frames of one rig. Stores per frame
+// the candidate obstacles, the grid cells the frame updated, the pose used and workload counters.
+#include <string>
+#include <vector>
+
+#include "hazard/obstacle_detector.h"
+#include "hazard/occupancy_grid.h"
+#include "pipeline/pose_source.h"
+#include "store/store.h"
+
+namespace rovernav::pipeline {
+
+struct HazardRunOptions {
+  std::string traverse;              // empty: the store's only traverse
+  std::string rig = "locam";         // the paper's LocCam-like 512x384 rig
+  std::vector<int> frame_indices;    // positions in the rig's frame list, increasing; empty = all
+  bool restart = false;              // drop stored hazard rows of these frames and recompute
+  PoseSource pose_source = PoseSource::kAuto;  // VO, else prior, else truth
+  hazard::DetectorOptions detector;  // section 2.1-2.2
+  hazard::GridOptions grid;          // section 2.3; origin and size are set from the traverse
+  double grid_margin_m = 5;          // grid: frames' positions + fov_depth_m + this, all sides
+  bool show_progress = true;
+
+  std::string Validate() const;      // empty when valid
+};
+
+struct HazardRunSummary {
+  int frames_total = 0;              // frames selected
+  int frames_processed = 0;
+  int frames_already_done = 0;
+  int candidates = 0;                // stored candidates of the processed frames
+  int obstacle_cells = 0;            // cells of the obstacle map after the run
+  double seconds = 0;
+  double mean_frame_seconds = 0;     // detection + grid update per processed frame
+};
+
+HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions& options);
+
+// The stored hazard frames of a traverse's rig, in the run's order (sequence).
+struct StoredHazardRun {
+  std::vector<store::FrameId> frames;
+  std::vector<Rigid3d> T_site_body;          // pose used per frame
+  hazard::GridOptions grid;                  // geometry and thresholds the run used
+};
+StoredHazardRun ListHazardRun(store::Store& store, const store::TraverseRecord& traverse, const store::RigRecord& rig);
+
+// The final occupancy grid of the stored run (every frame's cells replayed in order). InputError
+// naming the store when the rig has no hazard frames ("run rovernav hazard first").
+hazard::OccupancyGrid LoadFinalGrid(store::Store& store, const store::TraverseRecord& traverse,
+                                    const store::RigRecord& rig);
+
+}  // namespace rovernav::pipeline

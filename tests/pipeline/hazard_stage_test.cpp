@@ -1,0 +1,178 @@
+// rovernav hazard / eval hazard over a simulated tiny traverse: per-frame candidates, grid cells
+// and counters stored; resume and --restart; error paths leave the store untouched.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "common/test_traverse.h"
+#include "core/error.h"
+#include "pipeline/hazard_stage.h"
+#include "pipeline/ingest.h"
+#include "sim/sim_options.h"
+#include "sim/simulator.h"
+#include "store/hazard_table.h"
+#include "store/query.h"
+#include "store/vo_table.h"
+
+namespace rovernav::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+class HazardStageTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(rovernav::testing::MakeScratchDir("hazard-stage"));
+    sim::Simulate(sim::Preset("tiny"), *dir_ / "scene", 2, false);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  void SetUp() override {
+    store_path_ = (rovernav::testing::MakeScratchDir(std::string("hazard-store-") +
+                                                     ::testing::UnitTest::GetInstance()->current_test_info()->name()) /
+                   "store.sqlite")
+                      .string();
+    store_ = std::make_unique<store::Store>(store_path_);
+    IngestOptions ingest;
+    ingest.show_progress = false;
+    IngestTraverse(*store_, *dir_ / "scene" / "traverse", ingest);
+    options_.show_progress = false;
+    options_.pose_source = PoseSource::kTruth;
+  }
+  void TearDown() override {
+    store_.reset();
+    fs::remove_all(fs::path(store_path_).parent_path());
+  }
+  std::vector<store::FrameInfo> Frames(const std::string& rig = "locam") {
+    const auto traverse = store_->ResolveTraverse("");
+    return store_->ListFrames(traverse.id, store_->FindRig(traverse.rover_id, rig)->id);
+  }
+  // The run throws InputError and changes no row.
+  void ExpectRejected(const HazardRunOptions& options, const std::string& fragment) {
+    store_->db().Exec("PRAGMA wal_checkpoint(FULL)");
+    const std::string before = rovernav::testing::StoreFingerprint(store_path_);
+    try {
+      RunHazardDetection(*store_, options);
+      ADD_FAILURE() << "no InputError";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+    store_->db().Exec("PRAGMA wal_checkpoint(FULL)");
+    EXPECT_EQ(rovernav::testing::StoreFingerprint(store_path_), before) << "store changed";
+  }
+  static fs::path* dir_;
+  std::string store_path_;
+  std::unique_ptr<store::Store> store_;
+  HazardRunOptions options_;
+};
+fs::path* HazardStageTest::dir_ = nullptr;
+
+TEST_F(HazardStageTest, StoresCandidatesGridCellsAndCounters) {
+  const HazardRunSummary summary = RunHazardDetection(*store_, options_);
+  const auto frames = Frames();
+  ASSERT_GE(frames.size(), 3u);
+  EXPECT_EQ(summary.frames_processed, static_cast<int>(frames.size()));
+  int candidates = 0;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const auto h = store::FindHazardFrame(*store_, frames[k].id);
+    ASSERT_TRUE(h);
+    EXPECT_EQ(h->pose_source, "truth");
+    EXPECT_EQ(h->sequence, static_cast<int>(k));
+    EXPECT_TRUE(h->T_site_body.isApprox(*frames[k].T_site_body_truth, 1e-9));
+    EXPECT_GT(h->cells_in_fov, 100);
+    EXPECT_EQ(h->log_odds.size(), static_cast<std::size_t>(h->crop_rows * h->crop_cols));
+    // The crop holds every updated cell: at least cells_in_fov observed values.
+    int observed = 0;
+    for (float l : h->log_odds) observed += !std::isnan(l);
+    EXPECT_GE(observed, h->cells_in_fov);
+    candidates += static_cast<int>(h->candidates.size());
+    for (const auto& c : h->candidates) {
+      EXPECT_GE(c.c_h, 0.0);
+      EXPECT_LE(c.c_h, 1.0);
+      EXPECT_GT(c.box_width_px, 0);
+      EXPECT_GE(c.n_points, options_.detector.min_points);
+    }
+    const auto counters = store::GetWorkloadCounters(*store_, frames[k].id, "hazard");
+    EXPECT_GT(counters.at("pixels_filtered"), 0);
+    EXPECT_EQ(counters.at("image_width"), 160);
+    for (const char* name : {"boxes", "template_match_area_px", "fast_corners", "descriptors", "pairs_compared"}) {
+      EXPECT_TRUE(counters.count(name)) << name;
+    }
+  }
+  EXPECT_EQ(candidates, summary.candidates);
+  EXPECT_GT(summary.candidates, 0) << "the tiny scene has rocks in front of the LocCam";
+  EXPECT_FALSE(store::FindHazardFrame(*store_, Frames("navcam")[0].id)) << "only the chosen rig";
+
+  // The final grid rebuilt from the stored cells equals a fresh in-memory run's obstacle map.
+  const auto traverse = store_->ResolveTraverse("");
+  const auto rig = *store_->FindRig(traverse.rover_id, "locam");
+  const hazard::OccupancyGrid grid = LoadFinalGrid(*store_, traverse, rig);
+  EXPECT_EQ(static_cast<int>(grid.ObstacleCells().size()), summary.obstacle_cells);
+}
+
+TEST_F(HazardStageTest, ResumesAndRestarts) {
+  options_.frame_indices = {0, 1};
+  EXPECT_EQ(RunHazardDetection(*store_, options_).frames_processed, 2);
+  options_.frame_indices = {};
+  const HazardRunSummary resumed = RunHazardDetection(*store_, options_);
+  EXPECT_EQ(resumed.frames_already_done, 2);
+  EXPECT_EQ(resumed.frames_processed, static_cast<int>(Frames().size()) - 2);
+  const int obstacle_cells = resumed.obstacle_cells;
+  options_.restart = true;
+  const HazardRunSummary again = RunHazardDetection(*store_, options_);
+  EXPECT_EQ(again.frames_processed, static_cast<int>(Frames().size()));
+  EXPECT_EQ(again.frames_already_done, 0);
+  EXPECT_EQ(again.obstacle_cells, obstacle_cells) << "resume gives the same grid as one run";
+  const auto rows = store::RunReadOnlyQuery(
+      store_->db(), "SELECT count(*) FROM workload_counters WHERE stage = 'hazard' AND counter = 'boxes'");
+  EXPECT_EQ(rows.rows[0][0].text, std::to_string(Frames().size()));
+}
+
+TEST_F(HazardStageTest, UsesVoPosesWhenStored) {
+  store::VoFrameRecord vo;
+  vo.frame_id = Frames()[0].id;
+  vo.T_site_body = Rigid3d::Identity();
+  vo.T_site_body.translation() = Eigen::Vector3d(0.25, -0.5, 0);
+  store::InsertVoFrame(*store_, vo);
+  options_.pose_source = PoseSource::kAuto;
+  options_.frame_indices = {0};
+  RunHazardDetection(*store_, options_);
+  const auto h = store::FindHazardFrame(*store_, Frames()[0].id);
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->pose_source, "vo");
+  EXPECT_NEAR(h->T_site_body.translation().y(), -0.5, 1e-12);
+}
+
+TEST_F(HazardStageTest, ErrorsLeaveTheStoreUntouched) {
+  HazardRunOptions o = options_;
+  o.traverse = "no-such-traverse";
+  ExpectRejected(o, "no-such-traverse");
+  o = options_;
+  o.rig = "hazcam";
+  ExpectRejected(o, "hazcam");
+  o = options_;
+  o.frame_indices = {99};
+  ExpectRejected(o, "outside");
+  o = options_;
+  o.frame_indices = {2, 1};
+  ExpectRejected(o, "increasing");
+  o = options_;
+  o.grid.c_nd = 0.9;
+  ExpectRejected(o, "c_nd");
+  o = options_;
+  o.detector.min_ncc = 2;
+  ExpectRejected(o, "detector");
+  o = options_;
+  o.pose_source = PoseSource::kVo;
+  ExpectRejected(o, "run rovernav vo first");
+  // A traverse without frames of the rig.
+  store_->db().Exec("DELETE FROM frames WHERE rig_id = (SELECT rig_id FROM camera_rigs WHERE name = 'locam')");
+  ExpectRejected(options_, "has no frames");
+  EXPECT_THROW(ParsePoseSource("gps"), InputError);
+}
+
+}  // namespace
+}  // namespace rovernav::pipeline
