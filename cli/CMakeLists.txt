@@ -18,4 +18,4 @@ target_link_libraries(rovernav PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json
 target_link_libraries(rovernav PRIVATE rovernav_sim)
 target_link_libraries(rovernav PRIVATE rovernav_fpga_model)
 target_link_libraries(rovernav PRIVATE rovernav_stereo)
-target_sources(rovernav PRIVATE hazard.cpp)
+target_sources(rovernav PRIVATE hazard.cpp eval_hazard.cpp export_costmap.cpp export_elevation.cpp)

@@ -16,6 +16,9 @@ Command RegisterEvalVoCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterMapCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterEvalMapCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global);
+Command RegisterEvalHazardCommand(CLI::App& root, const GlobalOptions& global);
+Command RegisterExportCostmapCommand(CLI::App& root, const GlobalOptions& global);
+Command RegisterExportElevationCommand(CLI::App& root, const GlobalOptions& global);
 
 inline constexpr CommandFactory kCommandFactories[] = {
     RegisterIngestCommand,
@@ -30,6 +33,9 @@ inline constexpr CommandFactory kCommandFactories[] = {
     RegisterMapCommand,
     RegisterEvalMapCommand,
     RegisterHazardCommand,
+    RegisterEvalHazardCommand,
+    RegisterExportCostmapCommand,
+    RegisterExportElevationCommand,
 };
 
 }  // namespace rovernav::cli

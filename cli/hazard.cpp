@@ -32,9 +32,15 @@ Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_option("--threshold-t", o->detector.segmentation.intensity.t,
                   "Eq. 1 threshold t (grey cameras; the V channel of colour ones follows it)")
       ->capture_default_str();
+  app->add_option("--block-size-px", o->detector.segmentation.intensity.block_size_px,
+                  "Eq. 1 Gaussian neighbourhood (odd; the V channel of colour cameras follows it)")
+      ->capture_default_str();
+  app->add_option("--min-box-area-px", o->detector.segmentation.min_box_area_px, "Smaller boxes are noise")
+      ->capture_default_str();
   return {app, [o, pose, &global] {
             o->pose_source = pipeline::ParsePoseSource(*pose);
             o->detector.segmentation.hsv[2].t = o->detector.segmentation.intensity.t;
+            o->detector.segmentation.hsv[2].block_size_px = o->detector.segmentation.intensity.block_size_px;
             store::Store store(global.store_path);
             const pipeline::HazardRunSummary s = pipeline::RunHazardDetection(store, *o);
             std::printf(

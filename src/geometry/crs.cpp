@@ -4,6 +4,7 @@
 #include <cpl_error.h>
 #include <ogr_spatialref.h>
 
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 
@@ -143,6 +144,20 @@ std::string UtmWgs84Wkt(int zone, bool north) {
     throw InputError("PROJ database has no UTM zone " + std::to_string(zone) + LastGdalError());
   }
   return ExportWkt(srs);
+}
+
+}  // namespace rovernav
+
+namespace rovernav {
+
+std::string SiteCrsWkt(const std::string& body, double lat_deg, double lon_deg) {
+  if (!std::isfinite(lat_deg) || !std::isfinite(lon_deg)) throw InputError("site CRS: non-finite origin");
+  if (body == "Earth") {
+    const int zone = std::clamp(static_cast<int>(std::floor((lon_deg + 180.0) / 6.0)) + 1, 1, 60);
+    return UtmWgs84Wkt(zone, lat_deg >= 0);
+  }
+  if (body == "Mars") return MarsEquirectangularWkt(lon_deg, std::round(lat_deg));
+  throw InputError("site CRS: unknown body '" + body + "' (Mars or Earth)");
 }
 
 }  // namespace rovernav

@@ -45,3 +45,12 @@ std::string MarsEquirectangularWkt(double center_lon_deg, double standard_parall
 std::string UtmWgs84Wkt(int zone, bool north);
 
 }  // namespace rovernav
+
+namespace rovernav {
+
+// The site's map CRS as `rovernav simulate` writes its orbital products (docs/simulator.md):
+// Mars: equirectangular on the 3396190 m sphere, centred on the site's longitude, standard parallel
+// = the site latitude rounded to a whole degree; Earth: UTM on WGS84, the zone of the longitude.
+std::string SiteCrsWkt(const std::string& body, double lat_deg, double lon_deg);
+
+}  // namespace rovernav

@@ -3,3 +3,4 @@ rovernav_module(io
   SOURCES traverse_manifest.cpp image_decode.cpp raster.cpp
   PUBLIC_DEPS rovernav_core rovernav_geometry ${OpenCV_LIBS}
   PRIVATE_DEPS GDAL::GDAL nlohmann_json::nlohmann_json)
+target_sources(rovernav_io PRIVATE geotiff.cpp)

@@ -4,5 +4,5 @@ rovernav_module(pipeline
   PUBLIC_DEPS rovernav_core rovernav_store rovernav_io rovernav_fpga_model
   PRIVATE_DEPS rovernav_vo rovernav_stereo nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 # Hazard detection (issue 6): stage, evaluation, costmap/elevation exports.
-target_sources(rovernav_pipeline PRIVATE pose_source.cpp hazard_stage.cpp hazard_eval.cpp)
+target_sources(rovernav_pipeline PRIVATE pose_source.cpp hazard_stage.cpp hazard_eval.cpp exports.cpp)
 target_link_libraries(rovernav_pipeline PUBLIC rovernav_hazard)

@@ -18,7 +18,7 @@ namespace rovernav::pipeline {
 namespace {
 
 struct TruthRock {
-  int id = 0;
+  long long id = 0;
   Eigen::Vector2d xy = Eigen::Vector2d::Zero();
   double radius_m = 0, height_m = 0;
 };
@@ -46,7 +46,7 @@ std::vector<TruthRock> ReadRocks(const std::filesystem::path& path) {
     try {
       auto at = [&](const char* name) { return std::stod(cells.at(static_cast<std::size_t>(column[name]))); };
       TruthRock r;
-      r.id = static_cast<int>(at("id"));
+      r.id = std::stoll(cells.at(static_cast<std::size_t>(column["id"])));
       r.xy = {at("x_m"), at("y_m")};
       r.radius_m = 0.5 * at("diameter_m");
       r.height_m = at("height_m");

@@ -34,7 +34,7 @@ struct HazardEvaluation {
   int height_samples = 0;
   double height_threshold_m = 0;   // as used
   struct Miss {
-    int rock_id = 0;
+    long long rock_id = 0;
     double x_m = 0, y_m = 0, height_m = 0, closest_m = 0;
   };
   std::vector<Miss> misses;        // truth rocks not detected, with their closest in-FOV range

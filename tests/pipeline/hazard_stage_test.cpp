@@ -4,9 +4,12 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <opencv2/imgproc.hpp>
 
 #include "common/test_traverse.h"
 #include "core/error.h"
+#include "pipeline/hazard_eval.h"
 #include "pipeline/hazard_stage.h"
 #include "pipeline/ingest.h"
 #include "sim/sim_options.h"
@@ -172,6 +175,68 @@ TEST_F(HazardStageTest, ErrorsLeaveTheStoreUntouched) {
   store_->db().Exec("DELETE FROM frames WHERE rig_id = (SELECT rig_id FROM camera_rigs WHERE name = 'locam')");
   ExpectRejected(options_, "has no frames");
   EXPECT_THROW(ParsePoseSource("gps"), InputError);
+}
+
+// A hand-made rocks.csv against the stored map: one tall rock on an obstacle, one tall rock 2 m in
+// front of the first frame's camera away from every obstacle (a miss within 5 m), one short rock on
+// the same obstacle (which stays correct), one tall rock outside every field of view.
+TEST_F(HazardStageTest, EvaluationFollowsTheDocumentedMatchingRule) {
+  RunHazardDetection(*store_, options_);
+  const auto traverse = store_->ResolveTraverse("");
+  const auto rig = *store_->FindRig(traverse.rover_id, "locam");
+  const hazard::OccupancyGrid grid = LoadFinalGrid(*store_, traverse, rig);
+  cv::Mat obstacle(grid.height(), grid.width(), CV_8U, cv::Scalar(0));
+  for (const auto& c : grid.ObstacleCells()) obstacle.at<std::uint8_t>(c.iy, c.ix) = 1;
+  cv::Mat labels;
+  const int components = cv::connectedComponents(obstacle, labels, 8, CV_32S) - 1;
+  ASSERT_GE(components, 1) << "the tiny scene needs an obstacle for this test";
+  std::vector<Eigen::Vector2d> first_cell(static_cast<std::size_t>(components + 1), Eigen::Vector2d::Constant(NAN));
+  for (int iy = 0; iy < labels.rows; ++iy)
+    for (int ix = 0; ix < labels.cols; ++ix) {
+      const int l = labels.at<int>(iy, ix);
+      if (l > 0 && std::isnan(first_cell[l].x())) first_cell[l] = grid.CellCenter(ix, iy);
+    }
+  const Rigid3d T = *Frames()[0].T_site_body_truth;
+  const auto fov = hazard::OccupancyGrid::FieldOfView(T, store_->GetRig(rig.id).rig, grid.options().fov_depth_m);
+  const Eigen::Vector2d forward = ((fov[1] + fov[2]) / 2 - fov[0]).normalized();
+  Eigen::Vector2d miss = fov[0] + 2.0 * forward;
+  for (const auto& c : grid.ObstacleCells()) {
+    if ((grid.CellCenter(c.ix, c.iy) - miss).norm() < 0.5) GTEST_SKIP() << "an obstacle 2 m ahead of frame 0";
+  }
+  const Eigen::Vector2d outside = fov[0] - 30.0 * forward;
+  const fs::path truth = fs::path(store_path_).parent_path() / "truth";
+  fs::create_directories(truth);
+  {
+    std::ofstream csv(truth / "rocks.csv");
+    csv << "id,x_m,y_m,z_top_m,diameter_m,height_m\n";
+    csv << "1," << first_cell[1].x() << "," << first_cell[1].y() << ",0,0.2,0.4\n";
+    csv << "2," << miss.x() << "," << miss.y() << ",0,0.2,0.4\n";
+    csv << "3," << first_cell[1].x() << "," << first_cell[1].y() << ",0,0.2,0.05\n";
+    csv << "4," << outside.x() << "," << outside.y() << ",0,0.2,0.4\n";
+  }
+  HazardEvalOptions eval;
+  eval.truth_dir = truth.string();
+  eval.match_tolerance_m = 0;
+  const HazardEvaluation e = EvaluateHazard(*store_, eval);
+  EXPECT_EQ(e.truth_rocks, 2) << "rock 3 is short, rock 4 outside the propagated field of view";
+  EXPECT_EQ(e.detected_rocks, 1);
+  EXPECT_EQ(e.obstacles, components);
+  EXPECT_EQ(e.correct_obstacles, 1);
+  EXPECT_EQ(e.false_positives, components - 1);
+  EXPECT_EQ(e.false_positives_on_small_rocks, 0);
+  EXPECT_EQ(e.missed_within_5m, 1);
+  ASSERT_EQ(e.misses.size(), 1u);
+  EXPECT_EQ(e.misses[0].rock_id, 2);
+  EXPECT_LE(e.misses[0].closest_m, 2.0 + 1e-6) << "the nearest in-FOV range over all frames (the rover drives on)";
+  EXPECT_DOUBLE_EQ(e.precision, 1.0 / components);
+  EXPECT_DOUBLE_EQ(e.recall, 0.5);
+  const double b2 = 1.5 * 1.5;
+  EXPECT_NEAR(e.f_beta, (1 + b2) * e.precision * e.recall / (b2 * e.precision + e.recall), 1e-12);
+  eval.truth_dir = (truth / "missing").string();
+  EXPECT_THROW(EvaluateHazard(*store_, eval), InputError);
+  std::ofstream(truth / "rocks.csv") << "id,x_m\n1,2\n";
+  eval.truth_dir = truth.string();
+  EXPECT_THROW(EvaluateHazard(*store_, eval), InputError) << "columns missing";
 }
 
 }  // namespace

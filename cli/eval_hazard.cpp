@@ -1,0 +1,69 @@
+// rovernav eval hazard: the stored obstacle map against the simulator's rocks (docs/cli.md).
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "pipeline/hazard_eval.h"
+
+namespace rovernav::cli {
+
+Command RegisterEvalHazardCommand(CLI::App& root, const GlobalOptions& global) {
+  struct Options {
+    pipeline::HazardEvalOptions eval;
+    bool json = false;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* app = SubcommandGroup(root, "eval", "Evaluate a stage against ground truth")
+                      ->add_subcommand("hazard", "Object-wise obstacle detection against the simulator's rocks (001's f1.5)");
+  app->add_option("--truth", o->eval.truth_dir, "The simulator's truth/ folder")->required();
+  app->add_option("--traverse", o->eval.traverse, "Traverse name (default: the store's only traverse)");
+  app->add_option("--rig", o->eval.rig, "Rig")->capture_default_str();
+  app->add_option("--height-threshold-m", o->eval.height_threshold_m, "Truth rocks taller than this (default: the run's)");
+  app->add_option("--match-tolerance-m", o->eval.match_tolerance_m, "Hit: within rock radius + this")->capture_default_str();
+  app->add_flag("--json", o->json, "Print one JSON object");
+  return {app, [o, &global] {
+            store::Store store(global.store_path, store::OpenMode::kReadOnly);
+            const pipeline::HazardEvaluation e = pipeline::EvaluateHazard(store, o->eval);
+            if (o->json) {
+              nlohmann::json misses = nlohmann::json::array();
+              for (const auto& m : e.misses) {
+                misses.push_back({{"rock_id", m.rock_id}, {"x_m", m.x_m}, {"y_m", m.y_m}, {"height_m", m.height_m},
+                                  {"closest_m", m.closest_m}});
+              }
+              const nlohmann::json out = {{"frames", e.frames},
+                                          {"height_threshold_m", e.height_threshold_m},
+                                          {"truth_rocks", e.truth_rocks},
+                                          {"detected_rocks", e.detected_rocks},
+                                          {"obstacles", e.obstacles},
+                                          {"correct_obstacles", e.correct_obstacles},
+                                          {"false_positives", e.false_positives},
+                                          {"false_positives_on_small_rocks", e.false_positives_on_small_rocks},
+                                          {"precision", e.precision},
+                                          {"recall", e.recall},
+                                          {"f1_5", e.f_beta},
+                                          {"missed_within_5m", e.missed_within_5m},
+                                          {"range_m", e.range_m},
+                                          {"height_error_m", e.height_error_m},
+                                          {"height_samples", e.height_samples},
+                                          {"misses", misses}};
+              std::printf("%s\n", out.dump().c_str());
+              return 0;
+            }
+            std::printf("frames             %d\nheight_threshold_m %.3f\n", e.frames, e.height_threshold_m);
+            std::printf("truth_rocks        %d (detected %d)\nobstacles          %d (correct %d)\n", e.truth_rocks,
+                        e.detected_rocks, e.obstacles, e.correct_obstacles);
+            std::printf("false_positives    %d (%d on rocks below the threshold)\n", e.false_positives,
+                        e.false_positives_on_small_rocks);
+            std::printf("precision          %.3f\nrecall             %.3f\nf1_5               %.3f\n", e.precision,
+                        e.recall, e.f_beta);
+            std::printf("missed_within_5m   %d\nrange_m            %.2f\nheight_error_m     %.3f (%d detections)\n",
+                        e.missed_within_5m, e.range_m, e.height_error_m, e.height_samples);
+            for (const auto& m : e.misses) {
+              std::printf("missed rock %lld at (%.2f, %.2f), %.2f m high, closest %.1f m\n", m.rock_id, m.x_m, m.y_m,
+                          m.height_m, m.closest_m);
+            }
+            return 0;
+          }};
+}
+
+}  // namespace rovernav::cli
