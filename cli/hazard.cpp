@@ -37,6 +37,10 @@ Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global) {
       ->capture_default_str();
   app->add_option("--min-box-area-px", o->detector.segmentation.min_box_area_px, "Smaller boxes are noise")
       ->capture_default_str();
+  app->add_option("--median-px", o->detector.segmentation.median_kernel_px, "Step 3a median kernel (odd)")
+      ->capture_default_str();
+  app->add_option("--dilate-px", o->detector.segmentation.final_dilate_px, "Step 5 dilation (0 = skip)")
+      ->capture_default_str();
   return {app, [o, pose, &global] {
             o->pose_source = pipeline::ParsePoseSource(*pose);
             o->detector.segmentation.hsv[2].t = o->detector.segmentation.intensity.t;

@@ -163,7 +163,10 @@ HazardEvaluation EvaluateHazard(store::Store& store, const HazardEvalOptions& op
       }
       if (best == nullptr) continue;
       height_errors.push_back(std::abs(c.height_m - best->height_m));
-      if (c.height_m > e.height_threshold_m) e.range_m = std::max(e.range_m, (p - camera).norm());
+      // Only detections inside the frame's triangle reach the grid (section 2.3).
+      if (c.height_m > e.height_threshold_m && InTriangle(fovs[k], p)) {
+        e.range_m = std::max(e.range_m, (p - camera).norm());
+      }
     }
   }
   e.height_samples = static_cast<int>(height_errors.size());

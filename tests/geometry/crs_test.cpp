@@ -112,5 +112,17 @@ TEST(CrsConverter, BadInputThrows) {
   EXPECT_THROW(crs.GeodeticFromProjected(0, INFINITY), InputError);
 }
 
+TEST(SiteCrsWkt, MarsEquirectangularAndEarthUtmAsTheSimulatorWrites) {
+  const CrsConverter mars(SiteCrsWkt("Mars", 18.4447, 77.4508));
+  EXPECT_NE(mars.Name().find("quirectangular"), std::string::npos) << mars.Name();
+  // Centred on the site's longitude: easting 0 there.
+  EXPECT_NEAR(mars.ProjectedFromGeodetic(18.4447, 77.4508).x(), 0.0, 1e-6);
+  const CrsConverter teide(SiteCrsWkt("Earth", 28.272, -16.642));
+  EXPECT_NE(teide.Name().find("28N"), std::string::npos) << teide.Name();
+  EXPECT_NE(CrsConverter(SiteCrsWkt("Earth", -23.5, -68.2)).Name().find("19S"), std::string::npos);
+  EXPECT_THROW(SiteCrsWkt("Moon", 0, 0), InputError);
+  EXPECT_THROW(SiteCrsWkt("Mars", NAN, 0), InputError);
+}
+
 }  // namespace
 }  // namespace rovernav

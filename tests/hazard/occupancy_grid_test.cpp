@@ -200,5 +200,40 @@ TEST(OccupancyGrid, ValidateErrors) {
   EXPECT_THROW(OccupancyGrid{bad}, InputError);
 }
 
+// What the store keeps per frame: the field-of-view box after the update. Replaying the boxes of
+// two frames into a fresh grid gives the same log-odds and observed cells.
+TEST(OccupancyGrid, FieldOfViewCropsReplayIntoTheSameGrid) {
+  const StereoRig rig = testing::MakeRig();
+  OccupancyGrid grid(SmallGrid());
+  OccupancyGrid replayed(SmallGrid());
+  Rigid3d T = Rigid3d::Identity();
+  for (int step = 0; step < 2; ++step) {
+    T.translation() = Eigen::Vector3d(0.5 * step, 0, 0);
+    grid.Update(Frame({Candidate({3.0 + step, 0.2}, 0.3, 0.9)}), T, rig);
+    const cv::Rect box = grid.FieldOfViewCells(T, rig);
+    ASSERT_FALSE(box.empty());
+    const cv::Mat crop = grid.CropLogOdds(box);
+    ASSERT_EQ(crop.type(), CV_32F);
+    replayed.OverlayLogOdds(box, crop);
+  }
+  int observed = 0;
+  for (int iy = 0; iy < grid.height(); ++iy)
+    for (int ix = 0; ix < grid.width(); ++ix) {
+      ASSERT_EQ(grid.Observed(ix, iy), replayed.Observed(ix, iy));
+      if (grid.Observed(ix, iy)) {
+        ++observed;
+        ASSERT_NEAR(grid.LogOdds(ix, iy), replayed.LogOdds(ix, iy), 1e-5);
+      }
+    }
+  EXPECT_GT(observed, 1000);
+  EXPECT_EQ(grid.ObstacleCells().size(), replayed.ObstacleCells().size());
+  EXPECT_THROW(replayed.OverlayLogOdds(cv::Rect(195, 195, 10, 10), cv::Mat(10, 10, CV_32F)), InputError);
+  EXPECT_THROW(replayed.OverlayLogOdds(cv::Rect(0, 0, 10, 10), cv::Mat(10, 10, CV_64F)), InputError);
+  // Looking away from the grid: no box.
+  T.translation() = Eigen::Vector3d(-30, 0, 0);
+  T.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  EXPECT_TRUE(grid.FieldOfViewCells(T, rig).empty());
+}
+
 }  // namespace
 }  // namespace rovernav::hazard
