@@ -9,12 +9,18 @@
 
 #include "common/test_traverse.h"
 #include "core/error.h"
+#include <gdal_priv.h>
+
+#include "geometry/crs.h"
+#include "geometry/geodesy.h"
+#include "pipeline/exports.h"
 #include "pipeline/hazard_eval.h"
 #include "pipeline/hazard_stage.h"
 #include "pipeline/ingest.h"
 #include "sim/sim_options.h"
 #include "sim/simulator.h"
 #include "store/hazard_table.h"
+#include "store/map_table.h"
 #include "store/query.h"
 #include "store/vo_table.h"
 
@@ -237,6 +243,62 @@ TEST_F(HazardStageTest, EvaluationFollowsTheDocumentedMatchingRule) {
   std::ofstream(truth / "rocks.csv") << "id,x_m\n1,2\n";
   eval.truth_dir = truth.string();
   EXPECT_THROW(EvaluateHazard(*store_, eval), InputError) << "columns missing";
+}
+
+// export elevation: two hand-made elevation maps overlapping in one cell; the mosaic holds the
+// point-count weighted mean there, each map's own value elsewhere, nodata outside, in the site CRS.
+TEST_F(HazardStageTest, ElevationMosaicIsTheWeightedMeanInTheSiteCrs) {
+  const auto frames = Frames("navcam");
+  auto make = [](store::FrameId id, double min_x, float h, int n) {
+    store::ElevationMapRecord m;
+    m.frame_id = id;
+    m.cell_size_m = 0.5;
+    m.min_x_m = min_x;
+    m.max_y_m = 1.0;
+    m.rows = 2;
+    m.cols = 2;
+    m.mean_height_m.assign(4, h);
+    m.min_height_m = m.max_height_m = m.mean_height_m;
+    m.point_count.assign(4, n);
+    m.filled_cells = 4;
+    return m;
+  };
+  store::InsertElevationMap(*store_, make(frames[0].id, 0.0, 1.0f, 1));   // x 0..1, y 0..1
+  store::InsertElevationMap(*store_, make(frames[1].id, 0.5, 2.0f, 3));   // x 0.5..1.5: overlaps column 1
+  ElevationExportOptions o;
+  o.out_path = (fs::path(store_path_).parent_path() / "dem.tif").string();
+  const ElevationExport e = ExportElevation(*store_, o);
+  EXPECT_EQ(e.maps, 2);
+  EXPECT_EQ(e.cols, 3);
+  EXPECT_EQ(e.rows, 2);
+  EXPECT_EQ(e.filled_cells, 6);
+  GDALAllRegister();
+  GDALDataset* ds = static_cast<GDALDataset*>(GDALOpen(o.out_path.c_str(), GA_ReadOnly));
+  ASSERT_NE(ds, nullptr);
+  double gt[6];
+  ds->GetGeoTransform(gt);
+  const CrsConverter crs(ds->GetProjectionRef());
+  const store::SiteRecord site = store_->ListSites().at(0);
+  const SiteFrame frame(Ellipsoid{site.body, site.a_m, site.inv_f > 0 ? 1 / site.inv_f : 0},
+                        Geodetic{site.origin_lat_deg, site.origin_lon_deg, site.origin_height_m});
+  auto sample = [&](double x, double y) {
+    const Geodetic g = frame.ToGeodetic(Eigen::Vector3d(x, y, 0));
+    const Eigen::Vector2d en = crs.ProjectedFromGeodetic(g.lat_deg, g.lon_deg);
+    const int col = static_cast<int>(std::floor((en.x() - gt[0]) / gt[1]));
+    const int row = static_cast<int>(std::floor((en.y() - gt[3]) / gt[5]));
+    float v = NAN;
+    if (col < 0 || row < 0 || col >= ds->GetRasterXSize() || row >= ds->GetRasterYSize()) return v;
+    EXPECT_EQ(ds->GetRasterBand(1)->RasterIO(GF_Read, col, row, 1, 1, &v, 1, 1, GDT_Float32, 0, 0), CE_None);
+    return v;
+  };
+  const double h0 = site.origin_height_m;
+  EXPECT_NEAR(sample(0.25, 0.5), h0 + 1.0, 1e-3);
+  EXPECT_NEAR(sample(0.75, 0.5), h0 + (1.0 * 1 + 2.0 * 3) / 4, 1e-3);
+  EXPECT_NEAR(sample(1.25, 0.75), h0 + 2.0, 1e-3);
+  int has_nodata = 0;
+  EXPECT_EQ(ds->GetRasterBand(1)->GetNoDataValue(&has_nodata), -32768);
+  EXPECT_EQ(has_nodata, 1);
+  GDALClose(ds);
 }
 
 }  // namespace
