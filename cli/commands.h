@@ -15,6 +15,10 @@ Command RegisterVoCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterEvalVoCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterMapCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterEvalMapCommand(CLI::App& root, const GlobalOptions& global);
+Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global);
+Command RegisterEvalHazardCommand(CLI::App& root, const GlobalOptions& global);
+Command RegisterExportCostmapCommand(CLI::App& root, const GlobalOptions& global);
+Command RegisterExportElevationCommand(CLI::App& root, const GlobalOptions& global);
 
 inline constexpr CommandFactory kCommandFactories[] = {
     RegisterIngestCommand,
@@ -28,6 +32,10 @@ inline constexpr CommandFactory kCommandFactories[] = {
     RegisterEvalVoCommand,
     RegisterMapCommand,
     RegisterEvalMapCommand,
+    RegisterHazardCommand,
+    RegisterEvalHazardCommand,
+    RegisterExportCostmapCommand,
+    RegisterExportElevationCommand,
 };
 
 }  // namespace rovernav::cli

@@ -1,0 +1,305 @@
+// rovernav hazard / eval hazard over a simulated tiny traverse: per-frame candidates, grid cells
+// and counters stored; resume and --restart; error paths leave the store untouched.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgproc.hpp>
+
+#include "common/test_traverse.h"
+#include "core/error.h"
+#include <gdal_priv.h>
+
+#include "geometry/crs.h"
+#include "geometry/geodesy.h"
+#include "pipeline/exports.h"
+#include "pipeline/hazard_eval.h"
+#include "pipeline/hazard_stage.h"
+#include "pipeline/ingest.h"
+#include "sim/sim_options.h"
+#include "sim/simulator.h"
+#include "store/hazard_table.h"
+#include "store/map_table.h"
+#include "store/query.h"
+#include "store/vo_table.h"
+
+namespace rovernav::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+class HazardStageTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(rovernav::testing::MakeScratchDir("hazard-stage"));
+    sim::Simulate(sim::Preset("tiny"), *dir_ / "scene", 2, false);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  void SetUp() override {
+    store_path_ = (rovernav::testing::MakeScratchDir(std::string("hazard-store-") +
+                                                     ::testing::UnitTest::GetInstance()->current_test_info()->name()) /
+                   "store.sqlite")
+                      .string();
+    store_ = std::make_unique<store::Store>(store_path_);
+    IngestOptions ingest;
+    ingest.show_progress = false;
+    IngestTraverse(*store_, *dir_ / "scene" / "traverse", ingest);
+    options_.show_progress = false;
+    options_.pose_source = PoseSource::kTruth;
+  }
+  void TearDown() override {
+    store_.reset();
+    fs::remove_all(fs::path(store_path_).parent_path());
+  }
+  std::vector<store::FrameInfo> Frames(const std::string& rig = "locam") {
+    const auto traverse = store_->ResolveTraverse("");
+    return store_->ListFrames(traverse.id, store_->FindRig(traverse.rover_id, rig)->id);
+  }
+  // The run throws InputError and changes no row.
+  void ExpectRejected(const HazardRunOptions& options, const std::string& fragment) {
+    store_->db().Exec("PRAGMA wal_checkpoint(FULL)");
+    const std::string before = rovernav::testing::StoreFingerprint(store_path_);
+    try {
+      RunHazardDetection(*store_, options);
+      ADD_FAILURE() << "no InputError";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+    store_->db().Exec("PRAGMA wal_checkpoint(FULL)");
+    EXPECT_EQ(rovernav::testing::StoreFingerprint(store_path_), before) << "store changed";
+  }
+  static fs::path* dir_;
+  std::string store_path_;
+  std::unique_ptr<store::Store> store_;
+  HazardRunOptions options_;
+};
+fs::path* HazardStageTest::dir_ = nullptr;
+
+TEST_F(HazardStageTest, StoresCandidatesGridCellsAndCounters) {
+  const HazardRunSummary summary = RunHazardDetection(*store_, options_);
+  const auto frames = Frames();
+  ASSERT_GE(frames.size(), 3u);
+  EXPECT_EQ(summary.frames_processed, static_cast<int>(frames.size()));
+  int candidates = 0;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const auto h = store::FindHazardFrame(*store_, frames[k].id);
+    ASSERT_TRUE(h);
+    EXPECT_EQ(h->pose_source, "truth");
+    EXPECT_EQ(h->sequence, static_cast<int>(k));
+    EXPECT_TRUE(h->T_site_body.isApprox(*frames[k].T_site_body_truth, 1e-9));
+    EXPECT_GT(h->cells_in_fov, 100);
+    EXPECT_EQ(h->log_odds.size(), static_cast<std::size_t>(h->crop_rows * h->crop_cols));
+    // The crop holds every updated cell: at least cells_in_fov observed values.
+    int observed = 0;
+    for (float l : h->log_odds) observed += !std::isnan(l);
+    EXPECT_GE(observed, h->cells_in_fov);
+    candidates += static_cast<int>(h->candidates.size());
+    for (const auto& c : h->candidates) {
+      EXPECT_GE(c.c_h, 0.0);
+      EXPECT_LE(c.c_h, 1.0);
+      EXPECT_GT(c.box_width_px, 0);
+      EXPECT_GE(c.n_points, options_.detector.min_points);
+    }
+    const auto counters = store::GetWorkloadCounters(*store_, frames[k].id, "hazard");
+    EXPECT_GT(counters.at("pixels_filtered"), 0);
+    EXPECT_EQ(counters.at("image_width"), 160);
+    for (const char* name : {"boxes", "template_match_area_px", "fast_corners", "descriptors", "pairs_compared"}) {
+      EXPECT_TRUE(counters.count(name)) << name;
+    }
+  }
+  EXPECT_EQ(candidates, summary.candidates);
+  EXPECT_GT(summary.candidates, 0) << "the tiny scene has rocks in front of the LocCam";
+  EXPECT_FALSE(store::FindHazardFrame(*store_, Frames("navcam")[0].id)) << "only the chosen rig";
+
+  // The final grid rebuilt from the stored cells equals a fresh in-memory run's obstacle map.
+  const auto traverse = store_->ResolveTraverse("");
+  const auto rig = *store_->FindRig(traverse.rover_id, "locam");
+  const hazard::OccupancyGrid grid = LoadFinalGrid(*store_, traverse, rig);
+  EXPECT_EQ(static_cast<int>(grid.ObstacleCells().size()), summary.obstacle_cells);
+}
+
+TEST_F(HazardStageTest, ResumesAndRestarts) {
+  options_.frame_indices = {0, 1};
+  EXPECT_EQ(RunHazardDetection(*store_, options_).frames_processed, 2);
+  options_.frame_indices = {};
+  const HazardRunSummary resumed = RunHazardDetection(*store_, options_);
+  EXPECT_EQ(resumed.frames_already_done, 2);
+  EXPECT_EQ(resumed.frames_processed, static_cast<int>(Frames().size()) - 2);
+  const int obstacle_cells = resumed.obstacle_cells;
+  options_.restart = true;
+  const HazardRunSummary again = RunHazardDetection(*store_, options_);
+  EXPECT_EQ(again.frames_processed, static_cast<int>(Frames().size()));
+  EXPECT_EQ(again.frames_already_done, 0);
+  EXPECT_EQ(again.obstacle_cells, obstacle_cells) << "resume gives the same grid as one run";
+  const auto rows = store::RunReadOnlyQuery(
+      store_->db(), "SELECT count(*) FROM workload_counters WHERE stage = 'hazard' AND counter = 'boxes'");
+  EXPECT_EQ(rows.rows[0][0].text, std::to_string(Frames().size()));
+}
+
+TEST_F(HazardStageTest, UsesVoPosesWhenStored) {
+  store::VoFrameRecord vo;
+  vo.frame_id = Frames()[0].id;
+  vo.T_site_body = Rigid3d::Identity();
+  vo.T_site_body.translation() = Eigen::Vector3d(0.25, -0.5, 0);
+  store::InsertVoFrame(*store_, vo);
+  options_.pose_source = PoseSource::kAuto;
+  options_.frame_indices = {0};
+  RunHazardDetection(*store_, options_);
+  const auto h = store::FindHazardFrame(*store_, Frames()[0].id);
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->pose_source, "vo");
+  EXPECT_NEAR(h->T_site_body.translation().y(), -0.5, 1e-12);
+}
+
+TEST_F(HazardStageTest, ErrorsLeaveTheStoreUntouched) {
+  HazardRunOptions o = options_;
+  o.traverse = "no-such-traverse";
+  ExpectRejected(o, "no-such-traverse");
+  o = options_;
+  o.rig = "hazcam";
+  ExpectRejected(o, "hazcam");
+  o = options_;
+  o.frame_indices = {99};
+  ExpectRejected(o, "outside");
+  o = options_;
+  o.frame_indices = {2, 1};
+  ExpectRejected(o, "increasing");
+  o = options_;
+  o.grid.c_nd = 0.9;
+  ExpectRejected(o, "c_nd");
+  o = options_;
+  o.detector.min_ncc = 2;
+  ExpectRejected(o, "detector");
+  o = options_;
+  o.pose_source = PoseSource::kVo;
+  ExpectRejected(o, "run rovernav vo first");
+  // A traverse without frames of the rig.
+  store_->db().Exec("DELETE FROM frames WHERE rig_id = (SELECT rig_id FROM camera_rigs WHERE name = 'locam')");
+  ExpectRejected(options_, "has no frames");
+  EXPECT_THROW(ParsePoseSource("gps"), InputError);
+}
+
+// A hand-made rocks.csv against the stored map: one tall rock on an obstacle, one tall rock 2 m in
+// front of the first frame's camera away from every obstacle (a miss within 5 m), one short rock on
+// the same obstacle (which stays correct), one tall rock outside every field of view.
+TEST_F(HazardStageTest, EvaluationFollowsTheDocumentedMatchingRule) {
+  RunHazardDetection(*store_, options_);
+  const auto traverse = store_->ResolveTraverse("");
+  const auto rig = *store_->FindRig(traverse.rover_id, "locam");
+  const hazard::OccupancyGrid grid = LoadFinalGrid(*store_, traverse, rig);
+  cv::Mat obstacle(grid.height(), grid.width(), CV_8U, cv::Scalar(0));
+  for (const auto& c : grid.ObstacleCells()) obstacle.at<std::uint8_t>(c.iy, c.ix) = 1;
+  cv::Mat labels;
+  const int components = cv::connectedComponents(obstacle, labels, 8, CV_32S) - 1;
+  ASSERT_GE(components, 1) << "the tiny scene needs an obstacle for this test";
+  std::vector<Eigen::Vector2d> first_cell(static_cast<std::size_t>(components + 1), Eigen::Vector2d::Constant(NAN));
+  for (int iy = 0; iy < labels.rows; ++iy)
+    for (int ix = 0; ix < labels.cols; ++ix) {
+      const int l = labels.at<int>(iy, ix);
+      if (l > 0 && std::isnan(first_cell[l].x())) first_cell[l] = grid.CellCenter(ix, iy);
+    }
+  const Rigid3d T = *Frames()[0].T_site_body_truth;
+  const auto fov = hazard::OccupancyGrid::FieldOfView(T, store_->GetRig(rig.id).rig, grid.options().fov_depth_m);
+  const Eigen::Vector2d forward = ((fov[1] + fov[2]) / 2 - fov[0]).normalized();
+  Eigen::Vector2d miss = fov[0] + 2.0 * forward;
+  for (const auto& c : grid.ObstacleCells()) {
+    if ((grid.CellCenter(c.ix, c.iy) - miss).norm() < 0.5) GTEST_SKIP() << "an obstacle 2 m ahead of frame 0";
+  }
+  const Eigen::Vector2d outside = fov[0] - 30.0 * forward;
+  const fs::path truth = fs::path(store_path_).parent_path() / "truth";
+  fs::create_directories(truth);
+  {
+    std::ofstream csv(truth / "rocks.csv");
+    csv << "id,x_m,y_m,z_top_m,diameter_m,height_m\n";
+    csv << "1," << first_cell[1].x() << "," << first_cell[1].y() << ",0,0.2,0.4\n";
+    csv << "2," << miss.x() << "," << miss.y() << ",0,0.2,0.4\n";
+    csv << "3," << first_cell[1].x() << "," << first_cell[1].y() << ",0,0.2,0.05\n";
+    csv << "4," << outside.x() << "," << outside.y() << ",0,0.2,0.4\n";
+  }
+  HazardEvalOptions eval;
+  eval.truth_dir = truth.string();
+  eval.match_tolerance_m = 0;
+  const HazardEvaluation e = EvaluateHazard(*store_, eval);
+  EXPECT_EQ(e.truth_rocks, 2) << "rock 3 is short, rock 4 outside the propagated field of view";
+  EXPECT_EQ(e.detected_rocks, 1);
+  EXPECT_EQ(e.obstacles, components);
+  EXPECT_EQ(e.correct_obstacles, 1);
+  EXPECT_EQ(e.false_positives, components - 1);
+  EXPECT_EQ(e.false_positives_on_small_rocks, 0);
+  EXPECT_EQ(e.missed_within_5m, 1);
+  ASSERT_EQ(e.misses.size(), 1u);
+  EXPECT_EQ(e.misses[0].rock_id, 2);
+  EXPECT_LE(e.misses[0].closest_m, 2.0 + 1e-6) << "the nearest in-FOV range over all frames (the rover drives on)";
+  EXPECT_DOUBLE_EQ(e.precision, 1.0 / components);
+  EXPECT_DOUBLE_EQ(e.recall, 0.5);
+  const double b2 = 1.5 * 1.5;
+  EXPECT_NEAR(e.f_beta, (1 + b2) * e.precision * e.recall / (b2 * e.precision + e.recall), 1e-12);
+  eval.truth_dir = (truth / "missing").string();
+  EXPECT_THROW(EvaluateHazard(*store_, eval), InputError);
+  std::ofstream(truth / "rocks.csv") << "id,x_m\n1,2\n";
+  eval.truth_dir = truth.string();
+  EXPECT_THROW(EvaluateHazard(*store_, eval), InputError) << "columns missing";
+}
+
+// export elevation: two hand-made elevation maps overlapping in one cell; the mosaic holds the
+// point-count weighted mean there, each map's own value elsewhere, nodata outside, in the site CRS.
+TEST_F(HazardStageTest, ElevationMosaicIsTheWeightedMeanInTheSiteCrs) {
+  const auto frames = Frames("navcam");
+  auto make = [](store::FrameId id, double min_x, float h, int n) {
+    store::ElevationMapRecord m;
+    m.frame_id = id;
+    m.cell_size_m = 0.5;
+    m.min_x_m = min_x;
+    m.max_y_m = 1.0;
+    m.rows = 2;
+    m.cols = 2;
+    m.mean_height_m.assign(4, h);
+    m.min_height_m = m.max_height_m = m.mean_height_m;
+    m.point_count.assign(4, n);
+    m.filled_cells = 4;
+    return m;
+  };
+  store::InsertElevationMap(*store_, make(frames[0].id, 0.0, 1.0f, 1));   // x 0..1, y 0..1
+  store::InsertElevationMap(*store_, make(frames[1].id, 0.5, 2.0f, 3));   // x 0.5..1.5: overlaps column 1
+  ElevationExportOptions o;
+  o.out_path = (fs::path(store_path_).parent_path() / "dem.tif").string();
+  const ElevationExport e = ExportElevation(*store_, o);
+  EXPECT_EQ(e.maps, 2);
+  EXPECT_EQ(e.cols, 3);
+  EXPECT_EQ(e.rows, 2);
+  EXPECT_EQ(e.filled_cells, 6);
+  GDALAllRegister();
+  GDALDataset* ds = static_cast<GDALDataset*>(GDALOpen(o.out_path.c_str(), GA_ReadOnly));
+  ASSERT_NE(ds, nullptr);
+  double gt[6];
+  ds->GetGeoTransform(gt);
+  const CrsConverter crs(ds->GetProjectionRef());
+  const store::SiteRecord site = store_->ListSites().at(0);
+  const SiteFrame frame(Ellipsoid{site.body, site.a_m, site.inv_f > 0 ? 1 / site.inv_f : 0},
+                        Geodetic{site.origin_lat_deg, site.origin_lon_deg, site.origin_height_m});
+  auto sample = [&](double x, double y) {
+    const Geodetic g = frame.ToGeodetic(Eigen::Vector3d(x, y, 0));
+    const Eigen::Vector2d en = crs.ProjectedFromGeodetic(g.lat_deg, g.lon_deg);
+    const int col = static_cast<int>(std::floor((en.x() - gt[0]) / gt[1]));
+    const int row = static_cast<int>(std::floor((en.y() - gt[3]) / gt[5]));
+    float v = NAN;
+    if (col < 0 || row < 0 || col >= ds->GetRasterXSize() || row >= ds->GetRasterYSize()) return v;
+    EXPECT_EQ(ds->GetRasterBand(1)->RasterIO(GF_Read, col, row, 1, 1, &v, 1, 1, GDT_Float32, 0, 0), CE_None);
+    return v;
+  };
+  const double h0 = site.origin_height_m;
+  EXPECT_NEAR(sample(0.25, 0.5), h0 + 1.0, 1e-3);
+  EXPECT_NEAR(sample(0.75, 0.5), h0 + (1.0 * 1 + 2.0 * 3) / 4, 1e-3);
+  EXPECT_NEAR(sample(1.25, 0.75), h0 + 2.0, 1e-3);
+  int has_nodata = 0;
+  EXPECT_EQ(ds->GetRasterBand(1)->GetNoDataValue(&has_nodata), -32768);
+  EXPECT_EQ(has_nodata, 1);
+  GDALClose(ds);
+}
+
+}  // namespace
+}  // namespace rovernav::pipeline
