@@ -1,5 +1,5 @@
 #pragma once
-// Hazard-detection rows (schema/0005_hazard.sql): per frame the candidate obstacles and the
+// Hazard-detection rows (schema/0009_hazard.sql): per frame the candidate obstacles and the
 // occupancy grid after the frame's update (001_e93c7ad28761889e.txt section 2).
 #include <optional>
 #include <string>

@@ -1,4 +1,4 @@
--- 0005: stereo obstacle detection (001_e93c7ad28761889e.txt section 2) per frame: the candidate
+-- 0009: stereo obstacle detection (001_e93c7ad28761889e.txt section 2) per frame: the candidate
 -- obstacles and the Bayesian occupancy grid after the frame's update. Workload counters go to
 -- workload_counters with stage 'hazard'.
 
