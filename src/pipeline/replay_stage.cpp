@@ -44,6 +44,21 @@ fpga::Workload MappingWorkload(const store::WorkloadCounters& c) {
   return w;
 }
 
+fpga::Workload HazardWorkload(const store::WorkloadCounters& c) {
+  fpga::Workload w;
+  w.mode = fpga::Mode::kHazard;
+  w.image_width = static_cast<int>(Get(c, "image_width"));
+  w.image_height = static_cast<int>(Get(c, "image_height"));
+  w.images = 2;
+  w.pixels_filtered = Get(c, "pixels_filtered");
+  w.boxes = Get(c, "boxes");
+  w.template_match_area = Get(c, "template_match_ops");  // Eq. 2 products, costed as window terms
+  w.fast_corners = Get(c, "fast_corners");
+  w.descriptors = Get(c, "descriptors");
+  w.pairs_compared = Get(c, "pairs_compared");
+  return w;
+}
+
 }  // namespace
 
 std::vector<fpga::Workload> SolWorkloads(store::Store& store, const std::string& traverse_name, int sol,
@@ -52,16 +67,18 @@ std::vector<fpga::Workload> SolWorkloads(store::Store& store, const std::string&
   std::vector<fpga::Workload> workloads;
   for (const store::FrameInfo& frame : store.ListFrames(traverse.id)) {
     if (frame.sol != sol) continue;
-    for (const char* stage : {"vo", "map"}) {
+    for (const std::string stage : {"vo", "map", "hazard"}) {
       const store::WorkloadCounters counters = store::GetWorkloadCounters(store, frame.id, stage);
       if (counters.empty()) continue;
-      workloads.push_back(std::string(stage) == "vo" ? LocalizationWorkload(counters) : MappingWorkload(counters));
+      workloads.push_back(stage == "vo"    ? LocalizationWorkload(counters)
+                          : stage == "map" ? MappingWorkload(counters)
+                                           : HazardWorkload(counters));
       if (frame_ids) frame_ids->push_back(frame.id.value);
     }
   }
   if (workloads.empty()) {
     throw InputError(store.db().path() + ": sol " + std::to_string(sol) + " of traverse '" + traverse.name +
-                     "' has no stored workload counters; run rovernav vo or rovernav map first");
+                     "' has no stored workload counters; run rovernav vo, map or hazard first");
   }
   return workloads;
 }

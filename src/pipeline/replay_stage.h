@@ -1,6 +1,6 @@
 #pragma once
-// `rovernav replay --sol N`: every step of a sol, from the workload counters that `rovernav vo`
-// and `rovernav map` stored, through the timing model; results stored as a replay run.
+// `rovernav replay --sol N`: every step of a sol, from the workload counters that `rovernav vo`,
+// `rovernav map` and `rovernav hazard` stored, through the timing model; results stored as a replay run.
 #include <string>
 #include <vector>
 
@@ -25,7 +25,7 @@ struct SolReplay {
 };
 
 // The workloads of one sol, in time order: localization steps from 'vo' counters, mapping steps
-// from 'map' counters. InputError when the sol has no stored counters.
+// from 'map' counters, hazard steps from 'hazard' counters. InputError when the sol has no stored counters.
 std::vector<fpga::Workload> SolWorkloads(store::Store& store, const std::string& traverse, int sol,
                                          std::vector<std::int64_t>* frame_ids);
 

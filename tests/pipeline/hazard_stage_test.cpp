@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <opencv2/imgproc.hpp>
 
 #include "common/test_traverse.h"
@@ -17,6 +18,7 @@
 #include "pipeline/hazard_eval.h"
 #include "pipeline/hazard_stage.h"
 #include "pipeline/ingest.h"
+#include "pipeline/replay_stage.h"
 #include "sim/sim_options.h"
 #include "sim/simulator.h"
 #include "store/hazard_table.h"
@@ -122,6 +124,24 @@ TEST_F(HazardStageTest, StoresCandidatesGridCellsAndCounters) {
   EXPECT_EQ(static_cast<int>(grid.ObstacleCells().size()), summary.obstacle_cells);
 }
 
+// `rovernav replay --sol` costs the stored hazard counters as hazard steps.
+TEST_F(HazardStageTest, ReplayCostsTheHazardSteps) {
+  RunHazardDetection(*store_, options_);
+  const auto frames = Frames();
+  SolReplayOptions replay;
+  replay.sol = frames.front().sol;
+  const SolReplay result = ReplaySol(*store_, replay);
+  int hazard_steps = 0;
+  for (const auto& step : result.steps) {
+    if (step.prediction.mode != fpga::Mode::kHazard) continue;
+    ++hazard_steps;
+    EXPECT_GT(step.prediction.step_s, 0.0);
+  }
+  int frames_of_sol = 0;
+  for (const auto& f : frames) frames_of_sol += f.sol == replay.sol;
+  EXPECT_EQ(hazard_steps, frames_of_sol);
+}
+
 TEST_F(HazardStageTest, ResumesAndRestarts) {
   options_.frame_indices = {0, 1};
   EXPECT_EQ(RunHazardDetection(*store_, options_).frames_processed, 2);
@@ -178,7 +198,10 @@ TEST_F(HazardStageTest, ErrorsLeaveTheStoreUntouched) {
   o.pose_source = PoseSource::kVo;
   ExpectRejected(o, "run rovernav vo first");
   // A traverse without frames of the rig.
-  store_->db().Exec("DELETE FROM frames WHERE rig_id = (SELECT rig_id FROM camera_rigs WHERE name = 'locam')");
+  const std::string locam_frames =
+      "(SELECT frame_id FROM frames WHERE rig_id = (SELECT rig_id FROM camera_rigs WHERE name = 'locam'))";
+  store_->db().Exec("DELETE FROM frame_images WHERE frame_id IN " + locam_frames);
+  store_->db().Exec("DELETE FROM frames WHERE frame_id IN " + locam_frames);
   ExpectRejected(options_, "has no frames");
   EXPECT_THROW(ParsePoseSource("gps"), InputError);
 }
@@ -205,10 +228,20 @@ TEST_F(HazardStageTest, EvaluationFollowsTheDocumentedMatchingRule) {
   const Rigid3d T = *Frames()[0].T_site_body_truth;
   const auto fov = hazard::OccupancyGrid::FieldOfView(T, store_->GetRig(rig.id).rig, grid.options().fov_depth_m);
   const Eigen::Vector2d forward = ((fov[1] + fov[2]) / 2 - fov[0]).normalized();
-  Eigen::Vector2d miss = fov[0] + 2.0 * forward;
-  for (const auto& c : grid.ObstacleCells()) {
-    if ((grid.CellCenter(c.ix, c.iy) - miss).norm() < 0.5) GTEST_SKIP() << "an obstacle 2 m ahead of frame 0";
-  }
+  const Eigen::Vector2d lateral(-forward.y(), forward.x());
+  // The missed rock: in frame 0's field of view within 5 m, at least 0.5 m from every obstacle.
+  auto clear_of_obstacles = [&](const Eigen::Vector2d& p) {
+    for (const auto& c : grid.ObstacleCells())
+      if ((grid.CellCenter(c.ix, c.iy) - p).norm() < 0.5) return false;
+    return true;
+  };
+  std::optional<Eigen::Vector2d> free_spot;
+  for (double ahead_m : {2.0, 1.5, 2.5, 3.0, 3.5})
+    for (double side_m : {0.0, 0.4, -0.4, 0.8, -0.8})
+      if (!free_spot && clear_of_obstacles(fov[0] + ahead_m * forward + side_m * lateral))
+        free_spot = fov[0] + ahead_m * forward + side_m * lateral;
+  ASSERT_TRUE(free_spot) << "no obstacle-free spot 1.5-3.5 m ahead of frame 0";
+  const Eigen::Vector2d miss = *free_spot;
   const Eigen::Vector2d outside = fov[0] - 30.0 * forward;
   const fs::path truth = fs::path(store_path_).parent_path() / "truth";
   fs::create_directories(truth);
@@ -233,7 +266,8 @@ TEST_F(HazardStageTest, EvaluationFollowsTheDocumentedMatchingRule) {
   EXPECT_EQ(e.missed_within_5m, 1);
   ASSERT_EQ(e.misses.size(), 1u);
   EXPECT_EQ(e.misses[0].rock_id, 2);
-  EXPECT_LE(e.misses[0].closest_m, 2.0 + 1e-6) << "the nearest in-FOV range over all frames (the rover drives on)";
+  EXPECT_LE(e.misses[0].closest_m, (miss - fov[0]).norm() + 1e-6)
+      << "the nearest in-FOV range over all frames (the rover drives on)";
   EXPECT_DOUBLE_EQ(e.precision, 1.0 / components);
   EXPECT_DOUBLE_EQ(e.recall, 0.5);
   const double b2 = 1.5 * 1.5;
