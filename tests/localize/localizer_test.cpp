@@ -1,0 +1,208 @@
+// Localization on synthetic traverses (issue 9 tests): exact recovery without noise, within sigma
+// with noise, covariances against the spread over seeds, no confident wrong answer.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/error.h"
+#include "localize/association.h"
+#include "localize/localizer.h"
+#include "localize/synthetic_traverse.h"
+
+namespace rovernav::localize {
+namespace {
+
+using testing::HorizontalErrors;
+using testing::MakeSyntheticTraverse;
+using testing::SyntheticOptions;
+
+double WrapPi(double a) { return std::remainder(a, 2 * M_PI); }
+
+TEST(LocalizerTest, NoiseFreeConstellationRecoversOffsetAndYawExactly) {
+  SyntheticOptions o;
+  o.path_length_m = 120;
+  o.noise_free = true;
+  o.seed = 11;
+  const auto s = MakeSyntheticTraverse(o);
+  const LocalizationResult r = Localize(s.input, LocalizeOptions{});
+  ASSERT_TRUE(r.localized) << r.reason;
+  EXPECT_NEAR(WrapPi(r.yaw_rad - s.truth_yaw_rad), 0, 1e-6);
+  EXPECT_NEAR((r.translation_m - s.truth_translation_m).norm(), 0, 1e-4);
+  const auto e = HorizontalErrors(r.T_map_body, s.truth_T_map_body);
+  EXPECT_LT(e.max_m, 1e-4);
+  for (std::size_t l = 0; l < s.truth_landmark_map.size(); ++l) {
+    EXPECT_LT((r.landmark_map[l] - s.truth_landmark_map[l]).norm(), 1e-4) << "landmark " << l;
+  }
+  // Every tie is the true one.
+  for (const Tie& tie : r.ties) EXPECT_EQ(s.truth_roi[static_cast<std::size_t>(tie.landmark)], tie.roi);
+}
+
+TEST(LocalizerTest, NoisyConstellationWithinSigma) {
+  SyntheticOptions o;
+  o.path_length_m = 150;
+  o.seed = 12;
+  const auto s = MakeSyntheticTraverse(o);
+  const LocalizationResult r = Localize(s.input, LocalizeOptions{});
+  ASSERT_TRUE(r.localized) << r.reason;
+  ASSERT_TRUE(r.covariance_ok);
+  const double yaw_sigma = std::sqrt(r.alignment_covariance(0, 0));
+  EXPECT_GT(yaw_sigma, 0);
+  EXPECT_LT(std::abs(WrapPi(r.yaw_rad - s.truth_yaw_rad)), 3 * yaw_sigma);
+  // The last keyframe's horizontal position within 3 sigma of its marginal covariance.
+  const std::size_t last = r.T_map_body.size() - 1;
+  const Eigen::Vector2d d = (r.T_map_body[last].translation() - s.truth_T_map_body[last].translation()).head<2>();
+  const Eigen::Matrix2d P = r.position_covariance[last].topLeftCorner<2, 2>();
+  EXPECT_LT(std::sqrt(d.dot(P.inverse() * d)), 3.5);
+  const auto e = HorizontalErrors(r.T_map_body, s.truth_T_map_body);
+  EXPECT_LT(e.rms_m, 0.25);
+}
+
+TEST(LocalizerTest, CovarianceMatchesTheSpreadOverSeeds) {
+  // The same scene, fresh noise per seed: the predicted sigma of the last keyframe's east/north
+  // and of the alignment yaw against the empirical spread of the errors.
+  constexpr int kSeeds = 24;
+  double sum2_east = 0, sum2_north = 0, sum2_yaw = 0, pred_east = 0, pred_north = 0, pred_yaw = 0;
+  int n = 0;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    SyntheticOptions o;
+    o.path_length_m = 100;
+    o.seed = 100 + static_cast<std::uint64_t>(seed);
+    o.spurious_roi_fraction = 0;
+    o.spurious_landmark_fraction = 0;
+    const auto s = MakeSyntheticTraverse(o);
+    const LocalizationResult r = Localize(s.input, LocalizeOptions{});
+    if (!r.localized || !r.covariance_ok) continue;
+    const std::size_t last = r.T_map_body.size() - 1;
+    const Eigen::Vector3d d = r.T_map_body[last].translation() - s.truth_T_map_body[last].translation();
+    sum2_east += d.x() * d.x();
+    sum2_north += d.y() * d.y();
+    pred_east += r.position_covariance[last](0, 0);
+    pred_north += r.position_covariance[last](1, 1);
+    const double yaw_error = WrapPi(r.yaw_rad - s.truth_yaw_rad);
+    sum2_yaw += yaw_error * yaw_error;
+    pred_yaw += r.alignment_covariance(0, 0);
+    ++n;
+  }
+  ASSERT_GE(n, kSeeds - 2);
+  const double ratio_east = std::sqrt(sum2_east / pred_east), ratio_north = std::sqrt(sum2_north / pred_north);
+  const double ratio_yaw = std::sqrt(sum2_yaw / pred_yaw);
+  std::printf("empirical / predicted sigma: east %.2f north %.2f yaw %.2f over %d seeds\n", ratio_east, ratio_north,
+              ratio_yaw, n);
+  for (double ratio : {ratio_east, ratio_north, ratio_yaw}) {
+    EXPECT_GT(ratio, 0.5);
+    EXPECT_LT(ratio, 2.0);
+  }
+}
+
+TEST(LocalizerTest, TileWithoutTheTraverseIsNeverLocalized) {
+  for (int seed = 1; seed <= 6; ++seed) {
+    SyntheticOptions o;
+    o.path_length_m = 200;
+    o.wrong_tile = true;
+    o.seed = 200 + static_cast<std::uint64_t>(seed);
+    const auto s = MakeSyntheticTraverse(o);
+    const LocalizationResult r = Localize(s.input, LocalizeOptions{});
+    EXPECT_FALSE(r.localized) << "seed " << seed << ": " << r.reason;
+    EXPECT_EQ(r.decision, "not_localized");
+    EXPECT_FALSE(r.reason.empty());
+  }
+}
+
+TEST(LocalizerTest, LostModeOnAWrongTileIsNotLocalized) {
+  SyntheticOptions o;
+  o.path_length_m = 150;
+  o.wrong_tile = true;
+  o.margin_m = 80;
+  o.seed = 300;
+  const auto s = MakeSyntheticTraverse(o);
+  LocalizeOptions lo;
+  lo.lost = true;
+  EXPECT_FALSE(Localize(s.input, lo).localized);
+}
+
+TEST(LocalizerTest, LostModeFindsATraverseFarFromItsPrior) {
+  SyntheticOptions o;
+  o.path_length_m = 150;
+  o.prior_offset_m = 150;  // beyond the 2-sigma prior search
+  o.prior_yaw_deg = 60;
+  o.margin_m = 80;
+  o.seed = 301;
+  const auto s = MakeSyntheticTraverse(o);
+  const LocalizationResult with_prior = Localize(s.input, LocalizeOptions{});
+  EXPECT_FALSE(with_prior.localized) << with_prior.reason;
+  LocalizeOptions lo;
+  lo.lost = true;
+  const LocalizationResult lost = Localize(s.input, lo);
+  ASSERT_TRUE(lost.localized) << lost.reason;
+  EXPECT_LT(HorizontalErrors(lost.T_map_body, s.truth_T_map_body).max_m, 0.5);
+}
+
+TEST(LocalizerTest, TwentySeedsPriorOffLocalizeWithinAMetreOrSayNotLocalized) {
+  int localized = 0;
+  for (int seed = 1; seed <= 20; ++seed) {
+    SyntheticOptions o;
+    o.path_length_m = 250;
+    o.prior_offset_m = 30;
+    o.prior_yaw_deg = seed % 2 ? 10 : -10;
+    o.spurious_roi_fraction = 0.2;
+    o.seed = 400 + static_cast<std::uint64_t>(seed);
+    const auto s = MakeSyntheticTraverse(o);
+    LocalizeOptions lo;
+    lo.seed = static_cast<std::uint64_t>(seed);
+    const LocalizationResult r = Localize(s.input, lo);
+    if (!r.localized) continue;
+    ++localized;
+    EXPECT_LT(HorizontalErrors(r.T_map_body, s.truth_T_map_body).max_m, 1.0) << "seed " << seed << ": " << r.reason;
+  }
+  EXPECT_GE(localized, 18);  // says not_localized rarely on a tile that holds the traverse
+}
+
+TEST(LocalizerTest, WeakEvidenceIsNotLocalizedWithAReason) {
+  SyntheticOptions o;
+  o.path_length_m = 100;
+  o.rock_density_per_m2 = 0.0015;  // a handful of rocks
+  o.seed = 500;
+  const auto s = MakeSyntheticTraverse(o);
+  const LocalizationResult r = Localize(s.input, LocalizeOptions{});
+  EXPECT_FALSE(r.localized);
+  EXPECT_NE(r.reason.find("verified"), std::string::npos) << r.reason;
+  EXPECT_EQ(r.T_map_body.size(), s.input.keyframes.size());
+}
+
+TEST(LocalizerTest, BadOptionsAndInputThrowInputError) {
+  SyntheticOptions o;
+  o.path_length_m = 30;
+  auto s = MakeSyntheticTraverse(o);
+  LocalizeOptions bad;
+  bad.prior_sigma_m = -1;
+  EXPECT_THROW(Localize(s.input, bad), InputError);
+  bad = LocalizeOptions{};
+  bad.min_inliers = 2;
+  EXPECT_THROW(Localize(s.input, bad), InputError);
+  LocalizationInput empty = s.input;
+  empty.keyframes.clear();
+  EXPECT_THROW(Localize(empty, LocalizeOptions{}), InputError);
+  ASSERT_FALSE(s.input.landmarks.empty());
+  LocalizationInput broken = s.input;
+  broken.landmarks[0].observations[0].keyframe = static_cast<int>(broken.keyframes.size());
+  EXPECT_THROW(Localize(broken, LocalizeOptions{}), InputError);
+  broken = s.input;
+  broken.pixel_scale_m = 0;
+  EXPECT_THROW(Localize(broken, LocalizeOptions{}), InputError);
+}
+
+TEST(AssociationTest, AlignmentComposeAndInverse) {
+  const Alignment2d a{0.3, {1, 2}}, b{-0.7, {4, -1}};
+  const Eigen::Vector2d p(3, 5);
+  EXPECT_LT((a.Compose(b).Apply(p) - a.Apply(b.Apply(p))).norm(), 1e-12);
+  EXPECT_LT((a.Inverse().Apply(a.Apply(p)) - p).norm(), 1e-12);
+}
+
+TEST(AssociationTest, SizeCompatibility) {
+  const LocalizeOptions o;
+  EXPECT_TRUE(SizesCompatible(1.0, 1.3, o));
+  EXPECT_FALSE(SizesCompatible(0.5, 2.5, o));
+}
+
+}  // namespace
+}  // namespace rovernav::localize
