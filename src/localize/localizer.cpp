@@ -98,7 +98,8 @@ std::string LocalizeOptions::Validate() const {
   if (!(prior_sigma_m > 0) || !std::isfinite(prior_sigma_m)) return "prior_sigma_m must be > 0";
   if (!(prior_sigma_deg > 0) || !(prior_sigma_deg <= 180)) return "prior_sigma_deg must be in (0, 180]";
   if (!(search_sigmas > 0)) return "search_sigmas must be > 0";
-  if (!(window_path_m > 0)) return "window_path_m must be > 0";
+  if (!(window_path_m > 0) || !(window_max_path_m >= window_path_m)) return "need 0 < window_path_m <= window_max_path_m";
+  if (window_min_landmarks < 0) return "window_min_landmarks must be >= 0";
   if (!(pair_min_m >= 0 && pair_max_m > pair_min_m)) return "need 0 <= pair_min_m < pair_max_m";
   if (!(gate_m > 0)) return "gate_m must be > 0";
   if (min_inliers < 3) return "min_inliers must be >= 3";
@@ -122,12 +123,32 @@ LocalizationResult Localize(const LocalizationInput& input, const LocalizeOption
     path_m[k] = path_m[k - 1] + (input.keyframes[k].T_site_body.translation() -
                                  input.keyframes[k - 1].T_site_body.translation()).norm();
   }
+  // A window closes after window_path_m once it has window_min_landmarks first seen in it (sparse
+  // terrain gets longer windows), and at window_max_path_m whatever it has.
+  std::vector<int> first_seen(n_kf, 0);
+  for (const RoverLandmark& l : input.landmarks) {
+    if (l.observations.empty()) continue;
+    int first = l.observations.front().keyframe;
+    for (const Observation& o : l.observations) first = std::min(first, o.keyframe);
+    ++first_seen[static_cast<std::size_t>(first)];
+  }
   std::vector<Window> windows;
+  int window_landmarks = 0;
   for (std::size_t k = 0; k < n_kf; ++k) {
-    if (windows.empty() || path_m[k] >= path_m[static_cast<std::size_t>(windows.back().first_keyframe)] + options.window_path_m) {
+    const double length_m = windows.empty() ? 0 : path_m[k] - path_m[static_cast<std::size_t>(windows.back().first_keyframe)];
+    if (windows.empty() || (length_m >= options.window_path_m && window_landmarks >= options.window_min_landmarks) ||
+        length_m >= options.window_max_path_m) {
       windows.push_back({static_cast<int>(k), static_cast<int>(k), 0, {}});
+      window_landmarks = 0;
     }
     windows.back().last_keyframe = static_cast<int>(k);
+    window_landmarks += first_seen[k];
+  }
+  // A short tail joins the window before it.
+  if (windows.size() > 1 && path_m.back() - path_m[static_cast<std::size_t>(windows.back().first_keyframe)] <
+                                0.5 * options.window_path_m) {
+    windows[windows.size() - 2].last_keyframe = windows.back().last_keyframe;
+    windows.pop_back();
   }
   std::vector<int> window_of_keyframe(n_kf);
   for (std::size_t w = 0; w < windows.size(); ++w) {
@@ -226,10 +247,6 @@ LocalizationResult Localize(const LocalizationInput& input, const LocalizeOption
            << windows.size() << " windows; best: " << note << ")";
     return fill_unlocalized(reason.str());
   }
-  if (verified < options.min_verified_window_fraction * std::max(eligible, 1)) {
-    reason << "only " << verified << " of " << eligible << " windows with enough landmarks were verified";
-    return fill_unlocalized(reason.str());
-  }
 
   // Initial state: VO poses and landmarks moved by the interpolated window corrections.
   std::sort(knots.begin(), knots.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -308,7 +325,24 @@ LocalizationResult Localize(const LocalizationInput& input, const LocalizeOption
     result.ties.push_back(tie);
   }
   result.normalized_tie_rms = ties.empty() ? INFINITY : std::sqrt(sum2 / (2.0 * static_cast<double>(ties.size())));
+  // Windows confirmed by the refined solution: their landmarks found their ROIs again.
+  std::vector<int> landmark_window(n_lm, -1);
+  for (std::size_t w = 0; w < windows.size(); ++w) {
+    for (int l : windows[w].landmarks) landmark_window[static_cast<std::size_t>(l)] = static_cast<int>(w);
+  }
+  for (auto [l, r] : ties) ++result.windows[static_cast<std::size_t>(landmark_window[static_cast<std::size_t>(l)])].refined_ties;
+  int confirmed = 0;
+  for (WindowEvidence& e : result.windows) {
+    e.confirmed = e.refined_ties >= 3 && e.refined_ties >= options.min_confirmed_fraction * e.landmarks;
+    if (e.confirmed && e.landmarks >= options.min_inliers) ++confirmed;
+  }
   if (!refined.usable) return fill_unlocalized("the refinement failed: " + refined.brief_report);
+  // A lone window may be a fluke: a second one must agree (unless there is only one).
+  if (confirmed < options.min_verified_window_fraction * std::max(eligible, 1) || confirmed < std::min(2, eligible)) {
+    reason << "only " << confirmed << " of " << eligible << " windows with enough landmarks were confirmed by the "
+           << "refined solution (" << verified << " verified before it)";
+    return fill_unlocalized(reason.str());
+  }
   if (static_cast<int>(ties.size()) < options.min_total_ties) {
     reason << "only " << ties.size() << " ties after refinement (< " << options.min_total_ties << ")";
     return fill_unlocalized(reason.str());
@@ -320,7 +354,7 @@ LocalizationResult Localize(const LocalizationInput& input, const LocalizeOption
   }
   result.localized = true;
   result.decision = "localized";
-  reason << verified << " of " << eligible << " windows verified (anchor window " << result.anchor_window << ", "
+  reason << verified << " of " << eligible << " windows verified, " << confirmed << " confirmed (anchor window " << result.anchor_window << ", "
          << result.windows[static_cast<std::size_t>(result.anchor_window)].note << "), " << ties.size()
          << " ties, normalized tie RMS " << result.normalized_tie_rms;
   result.reason = reason.str();

@@ -76,7 +76,9 @@ struct LocalizeOptions {
   double prior_sigma_deg = 15;
   double search_sigmas = 2.0;       // search radius = search_sigmas * prior sigma
   bool lost = false;                // search the whole tile and every heading
-  double window_path_m = 80;        // landmarks are associated in windows of this much traverse
+  double window_path_m = 80;        // landmarks are associated in windows of at least this much traverse ...
+  int window_min_landmarks = 20;    // ... holding at least this many landmarks first seen in it ...
+  double window_max_path_m = 250;   // ... or this much traverse whatever they hold
   double pair_min_m = 3, pair_max_m = 30;  // landmark pairs used as hypotheses
   double pair_length_tol_m = 0.6;   // |distance(landmarks) - distance(ROIs)| allowed
   double size_tol_rel = 0.5;        // sizes compatible when |a - b| <= tol * max(a, b) + size_tol_abs_m
@@ -89,7 +91,8 @@ struct LocalizeOptions {
   double chain_radius_m = 3.0;      // search radius of a window next to a verified one ...
   double chain_drift_fraction = 0.05;  // ... plus this fraction of the path since it
   double chain_yaw_deg = 3.0;
-  double min_verified_window_fraction = 0.5;
+  double min_verified_window_fraction = 0.5;  // of windows with >= min_inliers landmarks, confirmed after refinement
+  double min_confirmed_fraction = 0.25;  // a window is confirmed when this share of its landmarks is tied
   int min_total_ties = 15;
   // Refinement.
   double tie_sigma_px = 1.0;        // horizontal tie sigma = tie_sigma_px * pixel_scale_m
@@ -119,6 +122,8 @@ struct WindowEvidence {
   double chance_inliers = 0;        // expected inliers of a random hypothesis
   double search_radius_m = 0;
   bool verified = false;
+  int refined_ties = 0;             // ties of its landmarks after the refinement
+  bool confirmed = false;           // refined_ties >= 3 and >= min_confirmed_fraction of its landmarks
   std::string note;
 };
 

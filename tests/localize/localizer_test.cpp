@@ -58,14 +58,15 @@ TEST(LocalizerTest, NoisyConstellationWithinSigma) {
 }
 
 TEST(LocalizerTest, CovarianceMatchesTheSpreadOverSeeds) {
-  // The same scene, fresh noise per seed: the predicted sigma of the last keyframe's east/north
-  // and of the alignment yaw against the empirical spread of the errors.
-  constexpr int kSeeds = 24;
-  double sum2_east = 0, sum2_north = 0, sum2_yaw = 0, pred_east = 0, pred_north = 0, pred_yaw = 0;
+  // Over seeds (a new scene and new noise each), the errors normalized by their predicted sigma
+  // (last keyframe east and north, alignment yaw, a mid-traverse landmark's east) have an RMS
+  // within a factor of 2 of 1.
+  constexpr int kSeeds = 20;
+  double sum2[4] = {0, 0, 0, 0};
   int n = 0;
   for (int seed = 1; seed <= kSeeds; ++seed) {
     SyntheticOptions o;
-    o.path_length_m = 100;
+    o.path_length_m = 150;
     o.seed = 100 + static_cast<std::uint64_t>(seed);
     o.spurious_roi_fraction = 0;
     o.spurious_landmark_fraction = 0;
@@ -74,23 +75,22 @@ TEST(LocalizerTest, CovarianceMatchesTheSpreadOverSeeds) {
     if (!r.localized || !r.covariance_ok) continue;
     const std::size_t last = r.T_map_body.size() - 1;
     const Eigen::Vector3d d = r.T_map_body[last].translation() - s.truth_T_map_body[last].translation();
-    sum2_east += d.x() * d.x();
-    sum2_north += d.y() * d.y();
-    pred_east += r.position_covariance[last](0, 0);
-    pred_north += r.position_covariance[last](1, 1);
-    const double yaw_error = WrapPi(r.yaw_rad - s.truth_yaw_rad);
-    sum2_yaw += yaw_error * yaw_error;
-    pred_yaw += r.alignment_covariance(0, 0);
+    const std::size_t mid = s.truth_landmark_map.size() / 2;
+    const double landmark_east = r.landmark_map[mid].x() - s.truth_landmark_map[mid].x();
+    const double z[4] = {d.x() / std::sqrt(r.position_covariance[last](0, 0)),
+                         d.y() / std::sqrt(r.position_covariance[last](1, 1)),
+                         WrapPi(r.yaw_rad - s.truth_yaw_rad) / std::sqrt(r.alignment_covariance(0, 0)),
+                         landmark_east / std::sqrt(r.landmark_covariance[mid](0, 0))};
+    for (int i = 0; i < 4; ++i) sum2[i] += z[i] * z[i];
     ++n;
   }
   ASSERT_GE(n, kSeeds - 2);
-  const double ratio_east = std::sqrt(sum2_east / pred_east), ratio_north = std::sqrt(sum2_north / pred_north);
-  const double ratio_yaw = std::sqrt(sum2_yaw / pred_yaw);
-  std::printf("empirical / predicted sigma: east %.2f north %.2f yaw %.2f over %d seeds\n", ratio_east, ratio_north,
-              ratio_yaw, n);
-  for (double ratio : {ratio_east, ratio_north, ratio_yaw}) {
-    EXPECT_GT(ratio, 0.5);
-    EXPECT_LT(ratio, 2.0);
+  const char* names[4] = {"east", "north", "yaw", "landmark east"};
+  for (int i = 0; i < 4; ++i) {
+    const double ratio = std::sqrt(sum2[i] / n);
+    std::printf("empirical / predicted sigma, %s: %.2f over %d seeds\n", names[i], ratio, n);
+    EXPECT_GT(ratio, 0.5) << names[i];
+    EXPECT_LT(ratio, 2.0) << names[i];
   }
 }
 
@@ -122,7 +122,7 @@ TEST(LocalizerTest, LostModeOnAWrongTileIsNotLocalized) {
 
 TEST(LocalizerTest, LostModeFindsATraverseFarFromItsPrior) {
   SyntheticOptions o;
-  o.path_length_m = 150;
+  o.path_length_m = 250;
   o.prior_offset_m = 150;  // beyond the 2-sigma prior search
   o.prior_yaw_deg = 60;
   o.margin_m = 80;

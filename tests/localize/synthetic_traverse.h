@@ -19,8 +19,8 @@ struct SyntheticOptions {
   double outcrop_fraction = 0.1;
   double margin_m = 120;               // rock field beyond the path's bounding box
   // VO noise per keyframe step (right perturbation): the covariance handed to localization.
-  double vo_yaw_sigma_deg = 0.03;
-  double vo_tilt_sigma_deg = 0.01;
+  double vo_yaw_sigma_deg = 0.06;
+  double vo_tilt_sigma_deg = 0.02;
   double vo_translation_sigma_fraction = 0.01;  // of the step, per axis
   // Prior: VO starts at the true start moved by this much (random direction) and rotated.
   double prior_offset_m = 30;
@@ -35,7 +35,7 @@ struct SyntheticOptions {
   double pixel_scale_m = 0.25;
   double min_orbital_size_m = 0.5;      // 2 pixels
   double orbital_detection_rate = 0.9;
-  double roi_sigma_px = 0.3;
+  double roi_sigma_px = 1.0;          // the tie sigma localization assumes
   double orbital_size_sigma_fraction = 0.1;
   double dem_sigma_m = 0.2;
   double spurious_roi_fraction = 0.2;   // of all ROIs
