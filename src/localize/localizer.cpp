@@ -1,5 +1,6 @@
 #include "localize/localizer.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -351,6 +352,26 @@ LocalizationResult Localize(const LocalizationInput& input, const LocalizeOption
     reason << "the refined ties do not fit: normalized RMS " << result.normalized_tie_rms << " > "
            << options.max_normalized_tie_rms;
     return fill_unlocalized(reason.str());
+  }
+  // A stretch of traverse without ties drifts with VO: "localized" claims every keyframe, so the
+  // marginal covariance must back it up everywhere.
+  if (options.compute_covariance) {
+    if (!refined.covariance_ok) return fill_unlocalized("the marginal covariance could not be computed (rank-deficient problem)");
+    double worst_sigma_m = 0;
+    std::size_t worst = 0;
+    for (std::size_t k = 0; k < n_kf; ++k) {
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(refined.position_covariance[k].topLeftCorner<2, 2>());
+      const double sigma_m = std::sqrt(std::max(0.0, eig.eigenvalues().maxCoeff()));
+      if (sigma_m > worst_sigma_m) {
+        worst_sigma_m = sigma_m;
+        worst = k;
+      }
+    }
+    if (worst_sigma_m > options.max_position_sigma_m) {
+      reason << "keyframe " << worst << " (" << path_m[worst] << " m along the traverse) has a horizontal 1-sigma of "
+             << worst_sigma_m << " m > " << options.max_position_sigma_m << " m: too few ties near it";
+      return fill_unlocalized(reason.str());
+    }
   }
   result.localized = true;
   result.decision = "localized";

@@ -100,7 +100,8 @@ struct LocalizeOptions {
   double huber_sigmas = 2.0;        // robust loss scale (whitened residual units)
   int max_iterations = 50;
   int association_rounds = 2;       // re-associate with the refined solution this many times
-  double max_normalized_tie_rms = 3.0;  // decision: refined ties must fit
+  double max_normalized_tie_rms = 3.0;  // decision: refined ties must fit ...
+  double max_position_sigma_m = 0.35;   // ... and every keyframe's horizontal 1-sigma be below this
   bool compute_covariance = true;
   std::uint64_t seed = 1;
   std::string Validate() const;     // empty when valid
