@@ -15,6 +15,8 @@ Command RegisterVoCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterEvalVoCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterMapCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterEvalMapCommand(CLI::App& root, const GlobalOptions& global);
+Command RegisterLocalizeCommand(CLI::App& root, const GlobalOptions& global);
+Command RegisterEvalLocalizeCommand(CLI::App& root, const GlobalOptions& global);
 
 inline constexpr CommandFactory kCommandFactories[] = {
     RegisterIngestCommand,
@@ -28,6 +30,8 @@ inline constexpr CommandFactory kCommandFactories[] = {
     RegisterEvalVoCommand,
     RegisterMapCommand,
     RegisterEvalMapCommand,
+    RegisterLocalizeCommand,
+    RegisterEvalLocalizeCommand,
 };
 
 }  // namespace rovernav::cli

@@ -1,0 +1,34 @@
+// rovernav localize: where the rover is on the orbital tile, and how sure (docs/cli.md).
+#include <cstdio>
+
+#include "commands.h"
+#include "pipeline/localize_stage.h"
+
+namespace rovernav::cli {
+
+Command RegisterLocalizeCommand(CLI::App& root, const GlobalOptions& global) {
+  auto o = std::make_shared<pipeline::LocalizeRunOptions>();
+  CLI::App* app = root.add_subcommand(
+      "localize", "Localize the traverse on an orbital tile: landmarks (rovernav roi) matched to the tile's ROIs, Ceres refinement");
+  app->add_option("--tile", o->tile_id, "Orbital orthoimage tile id (rovernav info lists them)")->required();
+  app->add_option("--traverse", o->traverse, "Traverse name (default: the store's only traverse)");
+  app->add_option("--rig", o->rig, "Rig of the VO keyframes and rover ROIs")->capture_default_str();
+  app->add_option("--prior-sigma-m", o->localize.prior_sigma_m, "Prior position uncertainty (search radius = 2 sigma)")
+      ->capture_default_str();
+  app->add_option("--prior-sigma-deg", o->localize.prior_sigma_deg, "Prior heading uncertainty (search = 2 sigma)")
+      ->capture_default_str();
+  app->add_flag("--lost", o->localize.lost, "Ignore the prior: search the whole tile and every heading");
+  app->add_option("--seed", o->localize.seed, "Seed of the landmark-pair sampling")->capture_default_str();
+  return {app, [o, &global] {
+            store::Store store(global.store_path);
+            const pipeline::LocalizeRunSummary s = pipeline::RunLocalization(store, *o);
+            std::printf("localize run %lld: %s\n", static_cast<long long>(s.run_id), s.decision.c_str());
+            std::printf("  %s\n", s.reason.c_str());
+            std::printf("  %d keyframes, %d landmarks (%d observations), %d orbital ROIs, %d ties; association %.2f s, "
+                        "solve %.2f s\n",
+                        s.keyframes, s.landmarks, s.observations, s.rois, s.ties, s.association_s, s.solve_s);
+            return 0;  // not_localized is an answer, not a failure
+          }};
+}
+
+}  // namespace rovernav::cli

@@ -1,0 +1,45 @@
+#pragma once
+// `rovernav localize`: the traverse's VO keyframes and rover landmarks (rovernav vo, rovernav roi on
+// the traverse) against an orbital tile's ROIs (rovernav roi on the tile); stores the run with its
+// decision and evidence and, when localized, the georeferenced keyframes, landmarks and ties.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "localize/types.h"
+#include "store/store.h"
+#include "store/vo_table.h"
+
+namespace rovernav::pipeline {
+
+struct LocalizeRunOptions {
+  std::string traverse;              // empty: the store's only traverse
+  std::string rig = "locam";         // the rig whose VO keyframes and rover ROIs are used
+  std::int64_t tile_id = 0;          // the orthoimage tile (required)
+  localize::LocalizeOptions localize;
+  double observation_sigma_px = 1.0; // of a rover ROI's stereo centroid, in u, v and disparity
+  // Between keyframes VO did not chain (tracking lost): the motion from the absolute poses with
+  // this (large) uncertainty per axis.
+  double gap_sigma_m = 1.0, gap_sigma_deg = 3.0;
+  std::string Validate() const;      // empty when valid
+};
+
+struct LocalizeRunSummary {
+  std::int64_t run_id = 0;
+  std::string decision, reason;
+  int keyframes = 0, landmarks = 0, observations = 0, rois = 0, ties = 0;
+  double association_s = 0, solve_s = 0;
+};
+
+LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions& options);
+
+// The VO keyframes localization uses, in traverse order (frames of the rig with a vo_frames row
+// flagged as a keyframe; all VO frames when none is flagged).
+struct KeyframeRow {
+  store::FrameInfo frame;
+  store::VoFrameRecord vo;
+};
+std::vector<KeyframeRow> LocalizationKeyframes(store::Store& store, const store::TraverseRecord& traverse,
+                                               const store::RigRecord& rig);
+
+}  // namespace rovernav::pipeline

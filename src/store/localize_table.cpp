@@ -1,0 +1,307 @@
+#include "store/localize_table.h"
+
+#include "core/error.h"
+#include "store/blob.h"
+
+namespace rovernav::store {
+namespace {
+
+template <int N>
+std::vector<std::uint8_t> EncodeMatrix(const Eigen::Matrix<double, N, N>& m) {
+  std::vector<double> values(N * N);
+  for (int r = 0; r < N; ++r) {
+    for (int c = 0; c < N; ++c) values[static_cast<std::size_t>(r * N + c)] = m(r, c);
+  }
+  return EncodeArray<double>(values, {N, N});
+}
+
+template <int N>
+Eigen::Matrix<double, N, N> DecodeMatrix(const std::vector<std::uint8_t>& blob, const std::string& what) {
+  std::vector<std::uint32_t> shape;
+  const auto values = DecodeArray<double>(blob, what, &shape);
+  if (shape != std::vector<std::uint32_t>{N, N}) throw StoreError(what + ": expected a " + std::to_string(N) + "x" + std::to_string(N) + " matrix");
+  Eigen::Matrix<double, N, N> m;
+  for (int r = 0; r < N; ++r) {
+    for (int c = 0; c < N; ++c) m(r, c) = values[static_cast<std::size_t>(r * N + c)];
+  }
+  return m;
+}
+
+void BindId(Statement& s, int index, std::int64_t id) {
+  if (id > 0) {
+    s.Bind(index, id);
+  } else {
+    s.BindNull(index);
+  }
+}
+
+void BindGeo(Statement& s, int first, const GeoPosition& g) {
+  s.Bind(first, g.lat_deg).Bind(first + 1, g.lon_deg).Bind(first + 2, g.height_m);
+  s.Bind(first + 3, g.easting_m).Bind(first + 4, g.northing_m);
+}
+
+GeoPosition ReadGeo(const Statement& s, int first) {
+  return {s.Double(first), s.Double(first + 1), s.Double(first + 2), s.Double(first + 3), s.Double(first + 4)};
+}
+
+}  // namespace
+
+std::int64_t InsertOrbitalRoi(Store& store, const OrbitalRoiRecord& r) {
+  auto s = store.db().Cached(
+      "INSERT INTO orbital_rois (roi_id, tile_id, class, class_score, box_x_px, box_y_px, box_w_px, box_h_px, "
+      "polygon_px, area_px, centroid_col_px, centroid_row_px, centroid_e_m, centroid_n_m, lat_deg, lon_deg, size_m, "
+      "elevation_m) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  BindId(*s, 1, r.roi_id);
+  s->Bind(2, r.tile_id.value).Bind(3, r.cls).Bind(4, r.class_score);
+  s->Bind(5, r.box_x_px).Bind(6, r.box_y_px).Bind(7, r.box_w_px).Bind(8, r.box_h_px);
+  const std::vector<double> polygon = {r.centroid_col_px, r.centroid_row_px};
+  s->Bind(9, EncodeArray<double>(polygon, {1, 2}));
+  s->Bind(10, r.area_px).Bind(11, r.centroid_col_px).Bind(12, r.centroid_row_px);
+  s->Bind(13, r.centroid_e_m).Bind(14, r.centroid_n_m).Bind(15, r.lat_deg).Bind(16, r.lon_deg).Bind(17, r.size_m);
+  s->Bind(18, r.elevation_m);
+  s->Run();
+  return store.db().LastInsertRowId();
+}
+
+std::int64_t InsertLandmark(Store& store, const LandmarkRecord& l) {
+  auto s = store.db().Cached(
+      "INSERT INTO landmarks (landmark_id, traverse_id, class, x_m, y_m, z_m, covariance, size_m, n_obs, "
+      "first_frame_id, last_frame_id, pose_source) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  BindId(*s, 1, l.landmark_id);
+  s->Bind(2, l.traverse_id.value).Bind(3, l.cls).Bind(4, l.p_site.x()).Bind(5, l.p_site.y()).Bind(6, l.p_site.z());
+  s->Bind(7, EncodeMatrix<3>(l.covariance)).Bind(8, l.size_m).Bind(9, l.n_obs);
+  s->Bind(10, l.first_frame_id.value).Bind(11, l.last_frame_id.value).Bind(12, l.pose_source);
+  s->Run();
+  return store.db().LastInsertRowId();
+}
+
+std::int64_t InsertRoverRoi(Store& store, const RoverRoiRecord& r) {
+  auto s = store.db().Cached(
+      "INSERT INTO rover_rois (rover_roi_id, frame_id, class, class_score, box_x_px, box_y_px, box_w_px, box_h_px, "
+      "area_px, x_cam_m, y_cam_m, z_cam_m, x_site_m, y_site_m, z_site_m, size_m, landmark_id) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  BindId(*s, 1, r.rover_roi_id);
+  s->Bind(2, r.frame_id.value).Bind(3, r.cls).Bind(4, r.class_score);
+  s->Bind(5, r.box_x_px).Bind(6, r.box_y_px).Bind(7, r.box_w_px).Bind(8, r.box_h_px).Bind(9, r.area_px);
+  for (int i = 0; i < 3; ++i) {
+    s->Bind(10 + i, r.p_cam ? std::optional<double>((*r.p_cam)[i]) : std::nullopt);
+    s->Bind(13 + i, r.p_site ? std::optional<double>((*r.p_site)[i]) : std::nullopt);
+  }
+  s->Bind(16, r.size_m);
+  BindId(*s, 17, r.landmark_id.value_or(0));
+  s->Run();
+  return store.db().LastInsertRowId();
+}
+
+std::vector<OrbitalRoiRecord> ListOrbitalRois(Store& store, TileId tile) {
+  auto s = store.db().Cached(
+      "SELECT roi_id, class, class_score, box_x_px, box_y_px, box_w_px, box_h_px, area_px, centroid_col_px, "
+      "centroid_row_px, centroid_e_m, centroid_n_m, lat_deg, lon_deg, size_m, elevation_m FROM orbital_rois "
+      "WHERE tile_id = ? ORDER BY roi_id");
+  s->Bind(1, tile.value);
+  std::vector<OrbitalRoiRecord> out;
+  while (s->Step()) {
+    OrbitalRoiRecord r;
+    r.roi_id = s->Int(0);
+    r.tile_id = tile;
+    r.cls = s->Text(1);
+    r.class_score = s->Double(2);
+    r.box_x_px = static_cast<int>(s->Int(3));
+    r.box_y_px = static_cast<int>(s->Int(4));
+    r.box_w_px = static_cast<int>(s->Int(5));
+    r.box_h_px = static_cast<int>(s->Int(6));
+    r.area_px = static_cast<int>(s->Int(7));
+    r.centroid_col_px = s->Double(8);
+    r.centroid_row_px = s->Double(9);
+    r.centroid_e_m = s->Double(10);
+    r.centroid_n_m = s->Double(11);
+    r.lat_deg = s->Double(12);
+    r.lon_deg = s->Double(13);
+    r.size_m = s->Double(14);
+    r.elevation_m = s->OptionalDouble(15);
+    out.push_back(r);
+  }
+  return out;
+}
+
+std::vector<LandmarkRecord> ListLandmarks(Store& store, TraverseId traverse) {
+  auto s = store.db().Cached(
+      "SELECT landmark_id, class, x_m, y_m, z_m, covariance, size_m, n_obs, first_frame_id, last_frame_id, "
+      "pose_source FROM landmarks WHERE traverse_id = ? ORDER BY landmark_id");
+  s->Bind(1, traverse.value);
+  std::vector<LandmarkRecord> out;
+  while (s->Step()) {
+    LandmarkRecord l;
+    l.landmark_id = s->Int(0);
+    l.traverse_id = traverse;
+    l.cls = s->Text(1);
+    l.p_site = {s->Double(2), s->Double(3), s->Double(4)};
+    l.covariance = DecodeMatrix<3>(s->Blob(5), "landmarks.covariance of landmark " + std::to_string(l.landmark_id));
+    l.size_m = s->Double(6);
+    l.n_obs = static_cast<int>(s->Int(7));
+    l.first_frame_id = FrameId{s->Int(8)};
+    l.last_frame_id = FrameId{s->Int(9)};
+    l.pose_source = s->Text(10);
+    out.push_back(l);
+  }
+  return out;
+}
+
+std::vector<RoverRoiRecord> ListLandmarkObservations(Store& store, TraverseId traverse) {
+  auto s = store.db().Cached(
+      "SELECT r.rover_roi_id, r.frame_id, r.class, r.class_score, r.x_cam_m, r.y_cam_m, r.z_cam_m, r.size_m, "
+      "r.landmark_id FROM rover_rois r JOIN landmarks l ON l.landmark_id = r.landmark_id "
+      "WHERE l.traverse_id = ? AND r.x_cam_m IS NOT NULL AND r.y_cam_m IS NOT NULL AND r.z_cam_m IS NOT NULL "
+      "ORDER BY r.landmark_id, r.frame_id");
+  s->Bind(1, traverse.value);
+  std::vector<RoverRoiRecord> out;
+  while (s->Step()) {
+    RoverRoiRecord r;
+    r.rover_roi_id = s->Int(0);
+    r.frame_id = FrameId{s->Int(1)};
+    r.cls = s->Text(2);
+    r.class_score = s->Double(3);
+    r.p_cam = Eigen::Vector3d(s->Double(4), s->Double(5), s->Double(6));
+    r.size_m = s->OptionalDouble(7);
+    r.landmark_id = s->Int(8);
+    out.push_back(r);
+  }
+  return out;
+}
+
+std::int64_t InsertLocalizationRun(Store& store, const LocalizationRunRecord& r) {
+  auto s = store.db().Cached(
+      "INSERT INTO localization_runs (traverse_id, rig_id, tile_id, decision, reason, options, inputs, evidence, "
+      "ceres_summary, yaw_deg, tx_m, ty_m, tz_m, alignment_covariance, n_ties, association_s, solve_s) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  s->Bind(1, r.traverse_id.value).Bind(2, r.rig_id.value).Bind(3, r.tile_id.value);
+  s->Bind(4, r.decision).Bind(5, r.reason).Bind(6, r.options_json).Bind(7, r.inputs_json).Bind(8, r.evidence_json);
+  s->Bind(9, r.ceres_summary).Bind(10, r.yaw_deg).Bind(11, r.tx_m).Bind(12, r.ty_m).Bind(13, r.tz_m);
+  if (r.alignment_covariance) {
+    s->Bind(14, EncodeMatrix<4>(*r.alignment_covariance));
+  } else {
+    s->BindNull(14);
+  }
+  s->Bind(15, r.n_ties).Bind(16, r.association_s).Bind(17, r.solve_s);
+  s->Run();
+  return store.db().LastInsertRowId();
+}
+
+void InsertLocalizedPose(Store& store, std::int64_t run_id, const LocalizedPoseRecord& p) {
+  auto s = store.db().Cached(
+      "INSERT INTO localized_poses (run_id, frame_id, x_m, y_m, z_m, qw, qx, qy, qz, position_covariance, sigma_m, "
+      "yaw_deg, yaw_sigma_deg, lat_deg, lon_deg, height_m, easting_m, northing_m) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  const Eigen::Quaterniond q = RotationOf(p.T_map_body);
+  const Eigen::Vector3d t = p.T_map_body.translation();
+  s->Bind(1, run_id).Bind(2, p.frame_id.value).Bind(3, t.x()).Bind(4, t.y()).Bind(5, t.z());
+  s->Bind(6, q.w()).Bind(7, q.x()).Bind(8, q.y()).Bind(9, q.z());
+  s->Bind(10, EncodeMatrix<3>(p.position_covariance)).Bind(11, p.sigma_m).Bind(12, p.yaw_deg).Bind(13, p.yaw_sigma_deg);
+  BindGeo(*s, 14, p.geo);
+  s->Run();
+}
+
+void InsertLandmarkPosition(Store& store, std::int64_t run_id, const LandmarkPositionRecord& l) {
+  auto s = store.db().Cached(
+      "INSERT INTO landmark_positions (run_id, landmark_id, x_m, y_m, z_m, covariance, sigma_m, lat_deg, lon_deg, "
+      "height_m, easting_m, northing_m) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  s->Bind(1, run_id).Bind(2, l.landmark_id).Bind(3, l.p_map.x()).Bind(4, l.p_map.y()).Bind(5, l.p_map.z());
+  s->Bind(6, EncodeMatrix<3>(l.covariance)).Bind(7, l.sigma_m);
+  BindGeo(*s, 8, l.geo);
+  s->Run();
+}
+
+void InsertLocalizationTie(Store& store, std::int64_t run_id, const LocalizationTieRecord& t) {
+  auto s = store.db().Cached(
+      "INSERT INTO localization_ties (run_id, landmark_id, roi_id, residual_e_m, residual_n_m, residual_up_m) "
+      "VALUES (?, ?, ?, ?, ?, ?)");
+  s->Bind(1, run_id).Bind(2, t.landmark_id).Bind(3, t.roi_id).Bind(4, t.residual_e_m).Bind(5, t.residual_n_m);
+  s->Bind(6, t.residual_up_m);
+  s->Run();
+}
+
+std::optional<LocalizationRunRecord> FindLocalizationRun(Store& store, TraverseId traverse,
+                                                         std::optional<std::int64_t> run_id) {
+  auto s = store.db().Cached(
+      "SELECT run_id, traverse_id, rig_id, tile_id, decision, reason, options, inputs, evidence, ceres_summary, "
+      "yaw_deg, tx_m, ty_m, tz_m, alignment_covariance, n_ties, association_s, solve_s FROM localization_runs "
+      "WHERE traverse_id = ? AND (? IS NULL OR run_id = ?) ORDER BY run_id DESC LIMIT 1");
+  s->Bind(1, traverse.value);
+  if (run_id) {
+    s->Bind(2, *run_id).Bind(3, *run_id);
+  } else {
+    s->BindNull(2).BindNull(3);
+  }
+  if (!s->Step()) return std::nullopt;
+  LocalizationRunRecord r;
+  r.run_id = s->Int(0);
+  r.traverse_id = TraverseId{s->Int(1)};
+  r.rig_id = RigId{s->Int(2)};
+  r.tile_id = TileId{s->Int(3)};
+  r.decision = s->Text(4);
+  r.reason = s->Text(5);
+  r.options_json = s->Text(6);
+  r.inputs_json = s->Text(7);
+  r.evidence_json = s->Text(8);
+  r.ceres_summary = s->Text(9);
+  r.yaw_deg = s->OptionalDouble(10);
+  r.tx_m = s->OptionalDouble(11);
+  r.ty_m = s->OptionalDouble(12);
+  r.tz_m = s->OptionalDouble(13);
+  if (!s->IsNull(14)) r.alignment_covariance = DecodeMatrix<4>(s->Blob(14), "localization_runs.alignment_covariance");
+  r.n_ties = static_cast<int>(s->Int(15));
+  r.association_s = s->Double(16);
+  r.solve_s = s->Double(17);
+  return r;
+}
+
+std::vector<LocalizedPoseRecord> ListLocalizedPoses(Store& store, std::int64_t run_id) {
+  auto s = store.db().Cached(
+      "SELECT frame_id, x_m, y_m, z_m, qw, qx, qy, qz, position_covariance, sigma_m, yaw_deg, yaw_sigma_deg, "
+      "lat_deg, lon_deg, height_m, easting_m, northing_m FROM localized_poses WHERE run_id = ? ORDER BY frame_id");
+  s->Bind(1, run_id);
+  std::vector<LocalizedPoseRecord> out;
+  while (s->Step()) {
+    LocalizedPoseRecord p;
+    p.frame_id = FrameId{s->Int(0)};
+    p.T_map_body = MakeRigid({s->Double(1), s->Double(2), s->Double(3)},
+                             Eigen::Quaterniond(s->Double(4), s->Double(5), s->Double(6), s->Double(7)));
+    p.position_covariance = DecodeMatrix<3>(s->Blob(8), "localized_poses.position_covariance");
+    p.sigma_m = s->Double(9);
+    p.yaw_deg = s->Double(10);
+    p.yaw_sigma_deg = s->Double(11);
+    p.geo = ReadGeo(*s, 12);
+    out.push_back(p);
+  }
+  return out;
+}
+
+std::vector<LandmarkPositionRecord> ListLandmarkPositions(Store& store, std::int64_t run_id) {
+  auto s = store.db().Cached(
+      "SELECT landmark_id, x_m, y_m, z_m, covariance, sigma_m, lat_deg, lon_deg, height_m, easting_m, northing_m "
+      "FROM landmark_positions WHERE run_id = ? ORDER BY landmark_id");
+  s->Bind(1, run_id);
+  std::vector<LandmarkPositionRecord> out;
+  while (s->Step()) {
+    LandmarkPositionRecord l;
+    l.landmark_id = s->Int(0);
+    l.p_map = {s->Double(1), s->Double(2), s->Double(3)};
+    l.covariance = DecodeMatrix<3>(s->Blob(4), "landmark_positions.covariance");
+    l.sigma_m = s->Double(5);
+    l.geo = ReadGeo(*s, 6);
+    out.push_back(l);
+  }
+  return out;
+}
+
+std::vector<LocalizationTieRecord> ListLocalizationTies(Store& store, std::int64_t run_id) {
+  auto s = store.db().Cached(
+      "SELECT landmark_id, roi_id, residual_e_m, residual_n_m, residual_up_m FROM localization_ties WHERE run_id = ? "
+      "ORDER BY landmark_id");
+  s->Bind(1, run_id);
+  std::vector<LocalizationTieRecord> out;
+  while (s->Step()) out.push_back({s->Int(0), s->Int(1), s->Double(2), s->Double(3), s->OptionalDouble(4)});
+  return out;
+}
+
+}  // namespace rovernav::store

@@ -1,0 +1,305 @@
+// rovernav localize / eval localize over a store filled from a synthetic traverse: VO rows, frames
+// with truth, the 0006 tables (written here through store/localize_table.h until rovernav roi lands).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "common/test_traverse.h"
+#include "core/error.h"
+#include "geometry/crs.h"
+#include "geometry/geodesy.h"
+#include "localize/synthetic_traverse.h"
+#include "pipeline/localize_eval.h"
+#include "pipeline/localize_geo.h"
+#include "pipeline/localize_stage.h"
+#include "store/localize_table.h"
+#include "store/vo_table.h"
+
+namespace rovernav::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+using localize::testing::MakeSyntheticTraverse;
+using localize::testing::SyntheticOptions;
+using localize::testing::SyntheticTraverse;
+
+constexpr double kPixelScale = 0.25;
+
+std::int64_t Count(store::Store& store, const std::string& sql) {
+  auto s = store.db().Cached(sql);
+  EXPECT_TRUE(s->Step());
+  return s->Int(0);
+}
+
+class LocalizeStageTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    store_ = std::make_unique<store::Store>(":memory:");
+    store::SiteRecord site;
+    site.name = "jezero";
+    site.body = "Mars";
+    site.a_m = 3396190;
+    site.inv_f = 0;
+    site.origin_lat_deg = 18.4;
+    site.origin_lon_deg = 77.5;
+    site.origin_height_m = -2500;
+    site_ = site;
+    site_.id = store_->InsertSite(site);
+    const store::RoverId rover = store_->InsertRover("simrover");
+    SyntheticOptions o;
+    o.path_length_m = 200;
+    o.seed = 21;
+    truth_ = MakeSyntheticTraverse(o);
+    StereoRig rig;
+    rig.name = "locam";
+    rig.left = {640, 480, 500, 500, 320, 240, {}};
+    rig.right = rig.left;
+    rig.T_right_left.translation() = Eigen::Vector3d(-0.3, 0, 0);
+    rig.T_body_left = truth_.input.camera.T_body_cam;
+    rig_ = store_->InsertRig(rover, rig);
+    store::TraverseRecord traverse;
+    traverse.name = "sim-200m";
+    traverse.site_id = site_.id;
+    traverse.rover_id = rover;
+    traverse.source_dir = "/nonexistent";
+    traverse.manifest_sha256 = "00";
+    traverse.frames_expected = static_cast<int>(truth_.input.keyframes.size());
+    traverse_ = store_->InsertTraverse(traverse);
+  }
+
+  // Frames with truth and VO rows for every keyframe.
+  void InsertFramesAndVo() {
+    const auto& kfs = truth_.input.keyframes;
+    for (std::size_t k = 0; k < kfs.size(); ++k) {
+      store::FrameRecord f;
+      f.traverse_id = traverse_;
+      f.rig_id = rig_;
+      f.sol = 1;
+      f.timestamp_s = static_cast<double>(k);
+      f.left_image = f.right_image = {0};
+      f.left_sha256 = "l" + std::to_string(k);
+      f.right_sha256 = "r" + std::to_string(k);
+      f.left_path = f.right_path = "none.png";
+      f.width = 640;
+      f.height = 480;
+      f.T_site_body_prior = kfs[k].T_site_body;
+      f.T_site_body_truth = truth_.truth_T_map_body[k];
+      frames_.push_back(store_->InsertFrame(f));
+      store::VoFrameRecord vo;
+      vo.frame_id = frames_.back();
+      vo.motion_valid = k > 0;
+      vo.is_keyframe = true;
+      if (k > 0) vo.keyframe_frame_id = frames_[k - 1];
+      vo.T_prev_curr = kfs[k].T_prev_curr;
+      vo.covariance_prev_curr = kfs[k].covariance_prev_curr;
+      vo.T_site_body = kfs[k].T_site_body;
+      store::InsertVoFrame(*store_, vo);
+    }
+  }
+
+  void InsertLandmarks() {
+    const auto& cam = truth_.input.camera;
+    for (const localize::RoverLandmark& l : truth_.input.landmarks) {
+      store::LandmarkRecord r;
+      r.traverse_id = traverse_;
+      r.cls = localize::ClassName(l.cls);
+      r.p_site = l.p_site;
+      r.covariance = l.covariance;
+      r.size_m = l.size_m;
+      r.n_obs = static_cast<int>(l.observations.size());
+      r.first_frame_id = frames_[static_cast<std::size_t>(l.observations.front().keyframe)];
+      r.last_frame_id = frames_[static_cast<std::size_t>(l.observations.back().keyframe)];
+      const std::int64_t id = store::InsertLandmark(*store_, r);
+      for (const localize::Observation& o : l.observations) {
+        store::RoverRoiRecord roi;
+        roi.frame_id = frames_[static_cast<std::size_t>(o.keyframe)];
+        roi.cls = r.cls;
+        const double z = cam.fx_px * cam.baseline_m / o.disparity_px;
+        roi.p_cam = Eigen::Vector3d((o.u_px - cam.cx_px) * z / cam.fx_px, (o.v_px - cam.cy_px) * z / cam.fy_px, z);
+        roi.size_m = l.size_m;
+        roi.landmark_id = id;
+        store::InsertRoverRoi(*store_, roi);
+      }
+    }
+  }
+
+  // An orthoimage tile over the synthetic bounds (its file does not exist) and its ROIs.
+  store::TileId InsertTile(const SyntheticTraverse& scene, const std::string& sha) {
+    const SiteFrame frame = SiteFrameOf(site_);
+    const CrsConverter crs(MarsEquirectangularWkt(77.5, 0));
+    const Eigen::Vector4d& b = scene.input.tile_bounds_m;
+    double e0 = INFINITY, e1 = -INFINITY, n0 = INFINITY, n1 = -INFINITY;
+    for (double x : {b[0], b[2]}) {
+      for (double y : {b[1], b[3]}) {
+        const Geodetic g = frame.ToGeodetic({x, y, 0});
+        const Eigen::Vector2d en = crs.ProjectedFromGeodetic(g.lat_deg, g.lon_deg);
+        e0 = std::min(e0, en.x());
+        e1 = std::max(e1, en.x());
+        n0 = std::min(n0, en.y());
+        n1 = std::max(n1, en.y());
+      }
+    }
+    store::TileRecord tile;
+    tile.kind = "image";
+    tile.path = "/nonexistent/ortho.tif";
+    tile.sha256 = sha;
+    tile.driver = "GTiff";
+    tile.crs_wkt = crs.Wkt();
+    tile.geotransform = {e0, kPixelScale, 0, n1, 0, -kPixelScale};
+    tile.width = static_cast<int>((e1 - e0) / kPixelScale);
+    tile.height = static_cast<int>((n1 - n0) / kPixelScale);
+    tile.band_count = 1;
+    tile.pixel_scale_m = kPixelScale;
+    const store::TileId id = store_->InsertTile(tile);
+    for (const localize::OrbitalRoi& r : scene.input.rois) {
+      store::OrbitalRoiRecord roi;
+      roi.tile_id = id;
+      roi.cls = localize::ClassName(r.cls);
+      const Geodetic g = frame.ToGeodetic({r.p_map.x(), r.p_map.y(), *r.elevation_m});
+      roi.lat_deg = g.lat_deg;
+      roi.lon_deg = g.lon_deg;
+      roi.elevation_m = g.height_m;
+      const Eigen::Vector2d en = crs.ProjectedFromGeodetic(g.lat_deg, g.lon_deg);
+      roi.centroid_e_m = en.x();
+      roi.centroid_n_m = en.y();
+      roi.centroid_col_px = (en.x() - e0) / kPixelScale;
+      roi.centroid_row_px = (n1 - en.y()) / kPixelScale;
+      roi.size_m = r.size_m;
+      roi.area_px = static_cast<int>(M_PI * std::pow(r.size_m / 2 / kPixelScale, 2)) + 1;
+      store::InsertOrbitalRoi(*store_, roi);
+    }
+    // A ground ROI that localization must ignore.
+    store::OrbitalRoiRecord ground;
+    ground.tile_id = id;
+    ground.cls = "ground";
+    ground.size_m = 1;
+    store::InsertOrbitalRoi(*store_, ground);
+    return id;
+  }
+
+  void InsertAll() {
+    InsertFramesAndVo();
+    InsertLandmarks();
+    tile_ = InsertTile(truth_, "tile-a");
+  }
+
+  LocalizeRunOptions Options() const {
+    LocalizeRunOptions o;
+    o.tile_id = tile_.value;
+    o.observation_sigma_px = 0.3;  // the synthetic observations' noise
+    return o;
+  }
+
+  std::unique_ptr<store::Store> store_;
+  store::SiteRecord site_;
+  store::RigId rig_;
+  store::TraverseId traverse_;
+  store::TileId tile_;
+  std::vector<store::FrameId> frames_;
+  SyntheticTraverse truth_;
+};
+
+TEST_F(LocalizeStageTest, LocalizesAndStoresGeoreferencedPosesLandmarksAndTies) {
+  InsertAll();
+  const LocalizeRunSummary s = RunLocalization(*store_, Options());
+  ASSERT_EQ(s.decision, "localized") << s.reason;
+  EXPECT_EQ(s.keyframes, static_cast<int>(truth_.input.keyframes.size()));
+  EXPECT_EQ(s.rois, static_cast<int>(truth_.input.rois.size()));  // the ground ROI is not used
+  EXPECT_GT(s.ties, 15);
+  EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM poses_geo"), s.keyframes);
+  EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM landmarks_geo"), s.landmarks);
+  EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM landmarks_geo WHERE orbital_roi_id IS NOT NULL"), s.ties);
+  EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM localization_ties"), s.ties);
+  // The first keyframe's geodetic position against the truth's.
+  const SiteFrame frame = SiteFrameOf(site_);
+  const Geodetic truth = frame.ToGeodetic(truth_.truth_T_map_body.front().translation());
+  auto q = store_->db().Cached("SELECT lat_deg, lon_deg, height_m, sigma_m, yaw_deg FROM poses_geo ORDER BY timestamp_s LIMIT 1");
+  ASSERT_TRUE(q->Step());
+  const double metres_per_deg = 3396190 * M_PI / 180;
+  EXPECT_NEAR(q->Double(0), truth.lat_deg, 0.5 / metres_per_deg);
+  EXPECT_NEAR(q->Double(1), truth.lon_deg, 0.5 / (metres_per_deg * std::cos(18.4 * M_PI / 180)));
+  EXPECT_NEAR(q->Double(2), truth.height_m, 1.0);
+  EXPECT_GT(q->Double(3), 0);
+  const auto run = store::FindLocalizationRun(*store_, traverse_);
+  ASSERT_TRUE(run);
+  EXPECT_NE(run->inputs_json.find("\"mapping_outputs_used\":false"), std::string::npos);
+  EXPECT_NE(run->evidence_json.find("\"windows\""), std::string::npos);
+  EXPECT_FALSE(run->ceres_summary.empty());
+  ASSERT_TRUE(run->alignment_covariance);
+
+  const fs::path plot = rovernav::testing::MakeScratchDir("localize-eval") / "top.png";
+  LocalizeEvalOptions eval;
+  eval.plot_path = plot.string();
+  const LocalizeEvaluation e = EvaluateLocalization(*store_, eval);
+  EXPECT_EQ(e.decision, "localized");
+  EXPECT_LT(e.rms_error_m, 0.25);
+  EXPECT_LT(e.max_error_m, 0.5);
+  EXPECT_GT(e.vo_only_final_error_m, e.final_error_m);
+  EXPECT_EQ(e.ties, s.ties);
+  EXPECT_TRUE(fs::exists(plot));
+  EXPECT_NE(e.plot_note.find("no orthoimage"), std::string::npos) << e.plot_note;  // its file does not exist
+  fs::remove_all(plot.parent_path());
+}
+
+TEST_F(LocalizeStageTest, TileWithoutTheTraverseIsNotLocalizedAndStoresOnlyTheRun) {
+  InsertFramesAndVo();
+  InsertLandmarks();
+  SyntheticOptions o;
+  o.path_length_m = 200;
+  o.seed = 21;
+  o.wrong_tile = true;
+  tile_ = InsertTile(MakeSyntheticTraverse(o), "tile-wrong");
+  const LocalizeRunSummary s = RunLocalization(*store_, Options());
+  EXPECT_EQ(s.decision, "not_localized");
+  EXPECT_FALSE(s.reason.empty());
+  EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM localization_runs WHERE decision = 'not_localized'"), 1);
+  EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM localized_poses"), 0);
+  EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM poses_geo"), 0);
+  const LocalizeEvaluation e = EvaluateLocalization(*store_, {});
+  EXPECT_EQ(e.decision, "not_localized");
+  EXPECT_TRUE(std::isnan(e.rms_error_m));
+  EXPECT_GT(e.vo_only_final_error_m, 0);
+}
+
+TEST_F(LocalizeStageTest, BadInputIsAnInputErrorAndLeavesTheStoreUntouched) {
+  // No VO, no landmarks, no tile yet.
+  LocalizeRunOptions o;
+  EXPECT_THROW(RunLocalization(*store_, o), InputError);  // --tile missing
+  o.tile_id = 99;
+  EXPECT_THROW(RunLocalization(*store_, o), InputError);  // no such tile
+  tile_ = InsertTile(truth_, "tile-a");
+  EXPECT_THROW(RunLocalization(*store_, Options()), InputError);  // no VO
+  InsertFramesAndVo();
+  EXPECT_THROW(RunLocalization(*store_, Options()), InputError);  // no landmarks
+  InsertLandmarks();
+  LocalizeRunOptions bad = Options();
+  bad.localize.prior_sigma_deg = -3;
+  EXPECT_THROW(RunLocalization(*store_, bad), InputError);
+  bad = Options();
+  bad.rig = "nocam";
+  EXPECT_THROW(RunLocalization(*store_, bad), InputError);
+  store::TileRecord dem;
+  dem.kind = "dem";
+  dem.path = "/nonexistent/dem.tif";
+  dem.sha256 = "dem";
+  dem.driver = "GTiff";
+  dem.crs_wkt = MarsEquirectangularWkt(77.5, 0);
+  dem.geotransform = {0, 1, 0, 0, 0, -1};
+  dem.width = dem.height = dem.band_count = 1;
+  dem.pixel_scale_m = 1;
+  bad = Options();
+  bad.tile_id = store_->InsertTile(dem).value;
+  EXPECT_THROW(RunLocalization(*store_, bad), InputError);  // a DEM, not an orthoimage
+  // A tile with only ground ROIs.
+  store::TileRecord empty = store_->GetTile(tile_);
+  empty.sha256 = "empty";
+  bad = Options();
+  bad.tile_id = store_->InsertTile(empty).value;
+  EXPECT_THROW(RunLocalization(*store_, bad), InputError);
+  EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM localization_runs"), 0);
+  EXPECT_THROW(EvaluateLocalization(*store_, {}), InputError);  // no run yet
+}
+
+}  // namespace
+}  // namespace rovernav::pipeline
