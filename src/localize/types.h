@@ -101,7 +101,7 @@ struct LocalizeOptions {
   int max_iterations = 50;
   int association_rounds = 2;       // re-associate with the refined solution this many times
   double max_normalized_tie_rms = 3.0;  // decision: refined ties must fit ...
-  double max_position_sigma_m = 0.35;   // ... and every keyframe's horizontal 1-sigma be below this
+  double max_position_sigma_m = 0.5;    // ... and every keyframe's horizontal 1-sigma be below this (2 sigma: 1 m)
   bool compute_covariance = true;
   std::uint64_t seed = 1;
   std::string Validate() const;     // empty when valid

@@ -191,3 +191,20 @@ TEST_F(CliTest, IngestKilledMidwayLosesNothingAndARerunCompletesIt) {
 
 }  // namespace
 }  // namespace rovernav
+
+TEST(CliLocalizeTest, LocalizeErrorsExitOneAndLeaveTheStoreUntouched) {
+  const fs::path dir = rovernav::testing::MakeScratchDir("cli-localize");
+  const std::string store = (dir / "store.sqlite").string();
+  rovernav::testing::WriteTestTraverse(dir / "t", {});
+  ASSERT_EQ(RunCommand(kBinary + " --store '" + store + "' ingest '" + (dir / "t").string() + "'").exit_code, 0);
+  const std::string before = rovernav::testing::StoreFingerprint(store);
+  EXPECT_EQ(RunCommand(kBinary + " --store '" + store + "' localize").exit_code, 2);  // --tile is required
+  const auto no_tile = RunCommand(kBinary + " --store '" + store + "' localize --tile 7");
+  EXPECT_EQ(no_tile.exit_code, 1);
+  EXPECT_NE(no_tile.err.find("no orbital tile with id 7"), std::string::npos) << no_tile.err;
+  const auto no_run = RunCommand(kBinary + " --store '" + store + "' eval localize --json");
+  EXPECT_EQ(no_run.exit_code, 1);
+  EXPECT_NE(no_run.err.find("no localization run"), std::string::npos) << no_run.err;
+  EXPECT_EQ(rovernav::testing::StoreFingerprint(store), before);
+  fs::remove_all(dir);
+}
