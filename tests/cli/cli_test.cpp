@@ -189,9 +189,6 @@ TEST_F(CliTest, IngestKilledMidwayLosesNothingAndARerunCompletesIt) {
   EXPECT_EQ(store::RunReadOnlyQuery(resumed.db(), "SELECT * FROM pragma_integrity_check").rows[0][0].text, "ok");
 }
 
-}  // namespace
-}  // namespace rovernav
-
 TEST(CliLocalizeTest, LocalizeErrorsExitOneAndLeaveTheStoreUntouched) {
   const fs::path dir = rovernav::testing::MakeScratchDir("cli-localize");
   const std::string store = (dir / "store.sqlite").string();
@@ -208,3 +205,6 @@ TEST(CliLocalizeTest, LocalizeErrorsExitOneAndLeaveTheStoreUntouched) {
   EXPECT_EQ(rovernav::testing::StoreFingerprint(store), before);
   fs::remove_all(dir);
 }
+
+}  // namespace
+}  // namespace rovernav
