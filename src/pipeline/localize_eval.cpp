@@ -75,14 +75,15 @@ std::string PlotTopView(const std::string& path, const GeoContext& geo, const st
     const Eigen::Vector2d q = (to_px(p) - lo) * scale;
     return cv::Point2d(q.x(), q.y());
   };
-  auto draw = [&](const std::vector<Eigen::Vector3d>& track, const cv::Scalar& colour) {
+  auto draw = [&](const std::vector<Eigen::Vector3d>& track, const cv::Scalar& colour, int thickness) {
     for (std::size_t i = 1; i < track.size(); ++i) {
-      cv::line(canvas, canvas_pt(track[i - 1]), canvas_pt(track[i]), colour, 2, cv::LINE_AA);
+      cv::line(canvas, canvas_pt(track[i - 1]), canvas_pt(track[i]), colour, thickness, cv::LINE_AA);
     }
   };
-  draw(vo, cv::Scalar(40, 40, 230));
-  draw(truth, cv::Scalar(40, 200, 40));
-  draw(localized, cv::Scalar(230, 200, 0));
+  // Truth wide underneath, localized thin on top, so that both show where they agree.
+  draw(vo, cv::Scalar(40, 40, 230), 2);
+  draw(truth, cv::Scalar(40, 200, 40), 4);
+  draw(localized, cv::Scalar(230, 200, 0), 1);
   // 1-sigma ellipses, exaggerated by the factor shown when they would be invisible.
   const double metres_per_canvas_px = tile.pixel_scale_m / scale;
   double largest_sigma = 0;
