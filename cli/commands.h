@@ -19,6 +19,8 @@ Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterEvalHazardCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterExportCostmapCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterExportElevationCommand(CLI::App& root, const GlobalOptions& global);
+Command RegisterLocalizeCommand(CLI::App& root, const GlobalOptions& global);
+Command RegisterEvalLocalizeCommand(CLI::App& root, const GlobalOptions& global);
 
 inline constexpr CommandFactory kCommandFactories[] = {
     RegisterIngestCommand,
@@ -36,6 +38,8 @@ inline constexpr CommandFactory kCommandFactories[] = {
     RegisterEvalHazardCommand,
     RegisterExportCostmapCommand,
     RegisterExportElevationCommand,
+    RegisterLocalizeCommand,
+    RegisterEvalLocalizeCommand,
 };
 
 }  // namespace rovernav::cli
