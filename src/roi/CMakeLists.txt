@@ -1,0 +1,7 @@
+# ROI detection and classification (002_cc4ba08b552528cf.txt sections 3-4): orbital blob detection
+# (two-sigma filter, multiscale Hessian, local entropy), features, PCA + k-NN with leave-one-out
+# selection; rover detection (Hessian, entropy, graph-based saliency, V-disparity) and landmarks.
+rovernav_module(roi
+  SOURCES blob_detector.cpp roi_features.cpp knn_classifier.cpp
+  PUBLIC_DEPS rovernav_geometry rovernav_core ${OpenCV_LIBS}
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)

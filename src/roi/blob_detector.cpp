@@ -1,0 +1,247 @@
+#include "roi/blob_detector.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace rovernav::roi {
+
+std::string BlobDetectorOptions::Validate() const {
+  if (two_sigma_window_px < 3 || two_sigma_window_px % 2 == 0) return "two_sigma_window_px must be odd and >= 3";
+  if (two_sigma_min_count < 0 || two_sigma_min_count >= two_sigma_window_px * two_sigma_window_px)
+    return "two_sigma_min_count must be in [0, window^2)";
+  if (hessian_sigmas_px.empty()) return "hessian_sigmas_px is empty";
+  for (double s : hessian_sigmas_px)
+    if (!(s > 0)) return "hessian sigmas must be > 0";
+  if (!(hessian_n_sigma > 0)) return "hessian_n_sigma must be > 0";
+  if (entropy_window_px < 3 || entropy_window_px % 2 == 0) return "entropy_window_px must be odd and >= 3";
+  if (entropy_bins < 2 || entropy_bins > 256) return "entropy_bins must be in [2, 256]";
+  if (!(entropy_n_sigma > 0)) return "entropy_n_sigma must be > 0";
+  if (min_blob_area_px <= 0 && !(pixel_scale_m > 0)) return "pixel_scale_m must be > 0";
+  if (!(min_blob_side_m >= 0)) return "min_blob_side_m must be >= 0";
+  if (max_blob_area_px < 0) return "max_blob_area_px must be >= 0";
+  return "";
+}
+
+cv::Mat TwoSigmaFilter(const cv::Mat& grey32, int window_px, int min_count) {
+  CV_Assert(grey32.type() == CV_32F);
+  const int r = window_px / 2;
+  cv::Mat mean, sq;
+  cv::boxFilter(grey32, mean, CV_32F, cv::Size(window_px, window_px), cv::Point(-1, -1), true, cv::BORDER_REFLECT);
+  cv::sqrBoxFilter(grey32, sq, CV_32F, cv::Size(window_px, window_px), cv::Point(-1, -1), true, cv::BORDER_REFLECT);
+  cv::Mat padded;
+  cv::copyMakeBorder(grey32, padded, r, r, r, r, cv::BORDER_REFLECT);
+  cv::Mat out(grey32.size(), CV_32F);
+  for (int y = 0; y < grey32.rows; ++y) {
+    const float* m = mean.ptr<float>(y);
+    const float* s2 = sq.ptr<float>(y);
+    float* o = out.ptr<float>(y);
+    for (int x = 0; x < grey32.cols; ++x) {
+      const float mu = m[x];
+      const float sigma = std::sqrt(std::max(0.0f, s2[x] - mu * mu));
+      const float lo = mu - 2 * sigma, hi = mu + 2 * sigma;
+      float sum_in = 0, sum_nb = 0;
+      int count_in = 0;
+      for (int dy = -r; dy <= r; ++dy) {
+        const float* p = padded.ptr<float>(y + r + dy) + x + r;
+        for (int dx = -r; dx <= r; ++dx) {
+          const float v = p[dx];
+          if (v >= lo && v <= hi) {
+            sum_in += v;
+            ++count_in;
+          }
+          if ((dx != 0 || dy != 0) && std::abs(dx) <= 1 && std::abs(dy) <= 1) sum_nb += v;
+        }
+      }
+      o[x] = count_in > min_count ? sum_in / count_in : sum_nb / 8.0f;
+    }
+  }
+  return out;
+}
+
+cv::Mat LocalEntropy(const cv::Mat& grey8, int window_px, int bins) {
+  CV_Assert(grey8.type() == CV_8U);
+  const int r = window_px / 2;
+  const int n = window_px * window_px;
+  // H = log2 N - (1/N) sum c_i log2 c_i, updated per count change (Eq. 1 with p = c / N).
+  std::vector<double> c_log_c(static_cast<std::size_t>(n) + 1, 0.0);
+  for (int c = 1; c <= n; ++c) c_log_c[static_cast<std::size_t>(c)] = c * std::log2(static_cast<double>(c));
+  cv::Mat q;
+  if (bins == 256) {
+    q = grey8;
+  } else {
+    grey8.convertTo(q, CV_8U, bins / 256.0);
+  }
+  cv::Mat padded;
+  cv::copyMakeBorder(q, padded, r, r, r, r, cv::BORDER_REFLECT);
+  cv::Mat out(grey8.size(), CV_32F);
+  std::vector<int> hist(256);
+  const double log_n = std::log2(static_cast<double>(n));
+  for (int y = 0; y < grey8.rows; ++y) {
+    std::fill(hist.begin(), hist.end(), 0);
+    double sum = 0;
+    auto add = [&](int v, int delta) {
+      int& c = hist[static_cast<std::size_t>(v)];
+      sum -= c_log_c[static_cast<std::size_t>(c)];
+      c += delta;
+      sum += c_log_c[static_cast<std::size_t>(c)];
+    };
+    for (int dy = 0; dy < window_px; ++dy) {
+      const std::uint8_t* p = padded.ptr<std::uint8_t>(y + dy);
+      for (int dx = 0; dx < window_px; ++dx) add(p[dx], 1);
+    }
+    float* o = out.ptr<float>(y);
+    for (int x = 0; x < grey8.cols; ++x) {
+      if (x > 0) {
+        for (int dy = 0; dy < window_px; ++dy) {
+          const std::uint8_t* p = padded.ptr<std::uint8_t>(y + dy);
+          add(p[x - 1], -1);
+          add(p[x - 1 + window_px], 1);
+        }
+      }
+      o[x] = static_cast<float>(log_n - sum / n);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+void MeanStd(const cv::Mat& m, double* mean, double* stddev) {
+  cv::Scalar mu, sd;
+  cv::meanStdDev(m, mu, sd);
+  *mean = mu[0];
+  *stddev = sd[0];
+}
+
+}  // namespace
+
+cv::Mat HessianBlobMask(const cv::Mat& grey32, const std::vector<double>& sigmas_px, double n_sigma) {
+  CV_Assert(grey32.type() == CV_32F);
+  cv::Mat mask = cv::Mat::zeros(grey32.size(), CV_8U);
+  for (double sigma : sigmas_px) {
+    // Gaussian derivatives: smooth, then central differences; scale-normalised by sigma^2 (3.1.2).
+    cv::Mat g, dxx, dyy, dxy;
+    const int ksize = 2 * static_cast<int>(std::ceil(3 * sigma)) + 1;
+    cv::GaussianBlur(grey32, g, cv::Size(ksize, ksize), sigma, sigma, cv::BORDER_REFLECT);
+    cv::Sobel(g, dxx, CV_32F, 2, 0, 3, sigma * sigma / 4.0, 0, cv::BORDER_REFLECT);
+    cv::Sobel(g, dyy, CV_32F, 0, 2, 3, sigma * sigma / 4.0, 0, cv::BORDER_REFLECT);
+    cv::Sobel(g, dxy, CV_32F, 1, 1, 3, sigma * sigma / 4.0, 0, cv::BORDER_REFLECT);
+    cv::Mat l1(grey32.size(), CV_32F), l2(grey32.size(), CV_32F);
+    for (int y = 0; y < grey32.rows; ++y) {
+      const float* a = dxx.ptr<float>(y);
+      const float* b = dyy.ptr<float>(y);
+      const float* c = dxy.ptr<float>(y);
+      float* e1 = l1.ptr<float>(y);
+      float* e2 = l2.ptr<float>(y);
+      for (int x = 0; x < grey32.cols; ++x) {
+        const float half_tr = 0.5f * (a[x] + b[x]);
+        const float disc = std::sqrt(0.25f * (a[x] - b[x]) * (a[x] - b[x]) + c[x] * c[x]);
+        e1[x] = half_tr + disc;  // larger
+        e2[x] = half_tr - disc;  // smaller
+      }
+    }
+    double m1, s1, m2, s2;
+    MeanStd(l1, &m1, &s1);
+    MeanStd(l2, &m2, &s2);
+    // Dark blob: both eigenvalues positive, the smaller one beyond the upper 2 sigma of its
+    // distribution; bright blob: both negative, the larger one below the lower bound.
+    cv::Mat dark = (l2 > m2 + n_sigma * s2) & (l2 > 0);
+    cv::Mat bright = (l1 < m1 - n_sigma * s1) & (l1 < 0);
+    mask |= dark | bright;
+  }
+  return mask;
+}
+
+cv::Mat FillHoles(const cv::Mat& mask8) {
+  cv::Mat padded;
+  cv::copyMakeBorder(mask8, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
+  cv::Mat flood = padded.clone();
+  cv::floodFill(flood, cv::Point(0, 0), 255);
+  cv::Mat holes;
+  cv::bitwise_not(flood, holes);
+  cv::Mat filled = padded | holes;
+  return filled(cv::Rect(1, 1, mask8.cols, mask8.rows)).clone();
+}
+
+std::vector<Blob> ConnectedBlobs(const cv::Mat& mask8, int min_area_px, int max_area_px, cv::Mat* labels_out) {
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask8, labels, stats, centroids, 8, CV_32S);
+  std::vector<int> remap(static_cast<std::size_t>(n), 0);
+  std::vector<Blob> blobs;
+  for (int i = 1; i < n; ++i) {
+    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (area < min_area_px || (max_area_px > 0 && area > max_area_px)) continue;
+    Blob b;
+    b.label = static_cast<int>(blobs.size()) + 1;
+    remap[static_cast<std::size_t>(i)] = b.label;
+    b.box = cv::Rect(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
+                     stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
+    b.area_px = area;
+    b.centroid_px = cv::Point2d(centroids.at<double>(i, 0), centroids.at<double>(i, 1));
+    blobs.push_back(b);
+  }
+  cv::Mat relabelled(labels.size(), CV_32S);
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    int* o = relabelled.ptr<int>(y);
+    for (int x = 0; x < labels.cols; ++x) o[x] = remap[static_cast<std::size_t>(l[x])];
+  }
+  for (Blob& b : blobs) {
+    const cv::Mat one = relabelled(b.box) == b.label;
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(one, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    std::size_t best = 0;
+    for (std::size_t c = 1; c < contours.size(); ++c)
+      if (contours[c].size() > contours[best].size()) best = c;
+    if (!contours.empty())
+      for (const cv::Point& p : contours[best]) b.polygon_px.emplace_back(p.x + b.box.x, p.y + b.box.y);
+  }
+  if (labels_out) *labels_out = relabelled;
+  return blobs;
+}
+
+BlobDetection DetectBlobs(const cv::Mat& image8, const BlobDetectorOptions& options) {
+  return DetectBlobs(image8, options, cv::Mat(), cv::Mat());
+}
+
+BlobDetection DetectBlobs(const cv::Mat& image8, const BlobDetectorOptions& options, const cv::Mat& extra_candidates,
+                          const cv::Mat& gate) {
+  CV_Assert(image8.depth() == CV_8U);
+  cv::Mat grey8;
+  if (image8.channels() == 3) {
+    cv::cvtColor(image8, grey8, cv::COLOR_BGR2GRAY);
+  } else {
+    grey8 = image8;
+  }
+  BlobDetection d;
+  cv::Mat grey32;
+  grey8.convertTo(grey32, CV_32F);
+  d.filtered = TwoSigmaFilter(grey32, options.two_sigma_window_px, options.two_sigma_min_count);
+  cv::Mat mask = HessianBlobMask(d.filtered, options.hessian_sigmas_px, options.hessian_n_sigma);
+  cv::Mat filtered8;
+  d.filtered.convertTo(filtered8, CV_8U);
+  d.entropy = LocalEntropy(filtered8, options.entropy_window_px, options.entropy_bins);
+  if (options.use_entropy) {
+    double mean, stddev;
+    MeanStd(d.entropy, &mean, &stddev);
+    mask |= d.entropy > mean + options.entropy_n_sigma * stddev;  // 3.1.3: OR of the two
+  }
+  if (!extra_candidates.empty()) mask |= extra_candidates;
+  if (options.fill_holes) mask = FillHoles(mask);
+  if (!gate.empty()) mask &= gate;
+  const int min_area =
+      options.min_blob_area_px > 0
+          ? options.min_blob_area_px
+          : std::max(1, static_cast<int>(std::lround(std::pow(options.min_blob_side_m / options.pixel_scale_m, 2))));
+  cv::Mat all_labels;
+  d.workload.components = cv::connectedComponents(mask, all_labels, 8, CV_32S) - 1;
+  d.blobs = ConnectedBlobs(mask, min_area, options.max_blob_area_px, &d.labels);
+  d.mask = d.labels > 0;
+  d.workload.pixels = static_cast<long long>(grey8.total());
+  d.workload.scales = static_cast<int>(options.hessian_sigmas_px.size());
+  d.workload.blobs = static_cast<int>(d.blobs.size());
+  return d;
+}
+
+}  // namespace rovernav::roi

@@ -1,0 +1,74 @@
+#pragma once
+// Multiscale blob detection of 002_cc4ba08b552528cf.txt section 3.1 (orbital) and 4.1.1 (rover,
+// larger sigmas and entropy neighbourhood): two-sigma speckle filter (3.1.1), Hessian eigenvalues
+// outside 2 sigma of their distribution (3.1.2), local entropy (Eq. 1), OR, hole filling, minimum
+// blob size, connected components.
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace rovernav::roi {
+
+struct BlobDetectorOptions {
+  int two_sigma_window_px = 3;      // 3.1.1: neighbourhood side of the two-sigma filter
+  int two_sigma_min_count = 4;      // 3.1.1: K, neighbours within mu +- 2 sigma needed to keep mu
+  std::vector<double> hessian_sigmas_px = {1.0, 2.0, 4.0, 8.0};  // 3.1.2: Gaussian derivative scales
+  double hessian_n_sigma = 2.0;     // 3.1.2: eigenvalues beyond mean +- n sigma are blob candidates
+  int entropy_window_px = 9;        // Eq. 1 neighbourhood side (odd)
+  int entropy_bins = 256;           // Eq. 1 intensity levels
+  double entropy_n_sigma = 2.0;     // entropy above mean + n sigma is a candidate
+  bool use_entropy = true;
+  bool fill_holes = true;           // 3.1.3 binary filling
+  double pixel_scale_m = 0.25;      // ground size of a pixel (orbital) ...
+  double min_blob_side_m = 0.5;     // ... and the minimum blob, 0.5 m x 0.5 m (3.1.3)
+  int min_blob_area_px = 0;         // > 0 overrides the metric minimum (rover images)
+  int max_blob_area_px = 0;         // > 0: larger components are dropped (0 = no limit)
+
+  std::string Validate() const;  // empty when valid
+};
+
+struct Blob {
+  int label = 0;                       // value in BlobDetection::labels
+  cv::Rect box;                        // pixels
+  int area_px = 0;
+  cv::Point2d centroid_px;             // (col, row)
+  std::vector<cv::Point2d> polygon_px; // outer contour (col, row)
+};
+
+struct BlobDetectionWorkload {
+  long long pixels = 0;
+  int scales = 0;
+  int components = 0;        // before the size filter
+  int blobs = 0;
+};
+
+struct BlobDetection {
+  cv::Mat filtered;          // CV_32F after the two-sigma filter
+  cv::Mat entropy;           // CV_32F local entropy, bits
+  cv::Mat mask;              // CV_8U 255 where a blob is (after filling and size filter)
+  cv::Mat labels;            // CV_32S component labels, 0 background
+  std::vector<Blob> blobs;
+  BlobDetectionWorkload workload;
+};
+
+// 3.1.1: Lee's two-sigma filter. Within each window the centre takes the mean of the values inside
+// [mu - 2 sigma, mu + 2 sigma] when more than K of them are there, else the mean of its 8 neighbours.
+cv::Mat TwoSigmaFilter(const cv::Mat& grey32, int window_px, int min_count);
+// Eq. 1 over a window_px x window_px neighbourhood (sliding histogram), bits.
+cv::Mat LocalEntropy(const cv::Mat& grey8, int window_px, int bins);
+// 3.1.2: 255 where, at some scale, a scale-normalised Hessian eigenvalue is outside mean +- n sigma
+// of its distribution with both eigenvalues of the same sign (a blob, bright or dark).
+cv::Mat HessianBlobMask(const cv::Mat& grey32, const std::vector<double>& sigmas_px, double n_sigma);
+// Holes of a binary mask filled (flood fill of the background from the border).
+cv::Mat FillHoles(const cv::Mat& mask8);
+// Connected components of a mask with their boxes, centroids and outlines; smaller than min_area_px dropped.
+std::vector<Blob> ConnectedBlobs(const cv::Mat& mask8, int min_area_px, int max_area_px, cv::Mat* labels_out);
+
+// The whole chain of 3.1 on one 8-bit image (grey or BGR; colour is converted to grey).
+BlobDetection DetectBlobs(const cv::Mat& image8, const BlobDetectorOptions& options);
+// Same, with an extra candidate mask OR-ed in before filling (rover saliency) and an optional
+// gate mask AND-ed after (rover V-disparity: above the ground line). Empty masks are ignored.
+BlobDetection DetectBlobs(const cv::Mat& image8, const BlobDetectorOptions& options, const cv::Mat& extra_candidates,
+                          const cv::Mat& gate);
+
+}  // namespace rovernav::roi

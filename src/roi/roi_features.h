@@ -1,0 +1,48 @@
+#pragma once
+// ROI feature vectors of 002_cc4ba08b552528cf.txt 3.2.1-3.2.2 (orbital) and 4.2 (rover): each ROI
+// (its box with some context) resized to 20 x 20, then grey, RGB and HSV intensities, local
+// entropy and a Gabor bank over sigma, theta and phase, concatenated per chosen feature set.
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace rovernav::roi {
+
+// Feature blocks (3.2.1); a feature set is a bit mask of them.
+enum FeatureBlock : unsigned { kGrey = 1, kRgb = 2, kHsv = 4, kEntropy = 8, kGabor = 16 };
+inline constexpr unsigned kAllBlocks = kGrey | kRgb | kHsv | kEntropy | kGabor;
+
+// "grey+gabor+entropy" <-> bit mask (order of the names is kGrey, kRgb, kHsv, kEntropy, kGabor).
+std::string FeatureSetName(unsigned set);
+// 0 when the name has an unknown block.
+unsigned ParseFeatureSet(const std::string& name);
+
+struct FeatureOptions {
+  int patch_px = 20;                           // 3.2.2: every ROI resized to 20 x 20
+  double context = 0.5;                        // box grown by this share of its size on each side ...
+  int min_context_px = 2;                      // ... and at least this many pixels (2 px rocks need context)
+  std::vector<double> gabor_sigmas_px = {2.0, 4.0};  // 3.2.1 Gabor bank, on the 20 x 20 patch
+  int gabor_orientations = 4;                  // theta = k pi / n
+  std::vector<double> gabor_phases_rad = {0.0, 1.5707963267948966};  // phi
+  double gabor_wavelength_per_sigma = 2.0;     // lambda = this x sigma
+
+  std::string Validate() const;
+};
+
+// The feature blocks of one ROI, each a flat vector, index = log2 of the FeatureBlock.
+struct RoiFeatures {
+  std::vector<std::vector<float>> blocks = std::vector<std::vector<float>>(5);
+};
+
+// Everything ExtractFeatures needs from one image, computed once per image.
+struct FeatureImage {
+  cv::Mat bgr8;      // CV_8UC3 (a grey image is replicated)
+  cv::Mat entropy;   // CV_32F local entropy (Eq. 1), bits; same size
+};
+
+FeatureImage MakeFeatureImage(const cv::Mat& image8, const cv::Mat& entropy32);
+RoiFeatures ExtractFeatures(const FeatureImage& image, const cv::Rect& box, const FeatureOptions& options);
+// The chosen blocks concatenated, each block multiplied by its scale (scales indexed like blocks).
+std::vector<float> Concatenate(const RoiFeatures& features, unsigned set, const std::vector<float>& block_scales);
+
+}  // namespace rovernav::roi

@@ -1,0 +1,2 @@
+rovernav_test(roi_test SOURCES blob_detector_test.cpp knn_classifier_test.cpp
+  DEPS rovernav_roi)

@@ -1,0 +1,115 @@
+#include "roi/blob_detector.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "roi/roi_features.h"
+
+namespace rovernav::roi {
+namespace {
+
+struct Disc {
+  cv::Point centre;
+  int radius_px;
+  int value;
+};
+
+cv::Mat Scene(const std::vector<Disc>& discs, int size_px, double noise_dn, std::uint64_t seed) {
+  cv::Mat image(size_px, size_px, CV_32F, cv::Scalar(120));
+  for (const Disc& d : discs) cv::circle(image, d.centre, d.radius_px, cv::Scalar(d.value), cv::FILLED, cv::LINE_AA);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<float> normal(0, static_cast<float>(noise_dn));
+  for (int y = 0; y < image.rows; ++y)
+    for (int x = 0; x < image.cols; ++x) image.at<float>(y, x) += normal(rng);
+  cv::Mat out;
+  image.convertTo(out, CV_8U);
+  return out;
+}
+
+TEST(TwoSigmaFilter, RemovesIsolatedSpeckleKeepsEdges) {
+  cv::Mat image(40, 40, CV_32F, cv::Scalar(100));
+  image(cv::Rect(20, 0, 20, 40)).setTo(200);  // a step edge
+  image.at<float>(10, 10) = 250;              // one speckle
+  const cv::Mat f = TwoSigmaFilter(image, 3, 4);
+  EXPECT_NEAR(f.at<float>(10, 10), 100, 1e-3);  // speckle outside 2 sigma: neighbours' mean ... or mu
+  EXPECT_NEAR(f.at<float>(20, 18), 100, 1e-3);  // both sides of the edge kept
+  EXPECT_NEAR(f.at<float>(20, 21), 200, 1e-3);
+}
+
+TEST(LocalEntropy, FlatIsZeroTwoLevelsIsOneBit) {
+  cv::Mat flat(20, 20, CV_8U, cv::Scalar(7));
+  EXPECT_NEAR(LocalEntropy(flat, 5, 256).at<float>(10, 10), 0.0, 1e-6);
+  cv::Mat checker(20, 20, CV_8U);
+  for (int y = 0; y < 20; ++y)
+    for (int x = 0; x < 20; ++x) checker.at<std::uint8_t>(y, x) = ((x + y) % 2) ? 200 : 10;
+  // 5 x 5 window: 13 of one level, 12 of the other.
+  const double p = 13.0 / 25, q = 12.0 / 25;
+  EXPECT_NEAR(LocalEntropy(checker, 5, 256).at<float>(10, 10), -(p * std::log2(p) + q * std::log2(q)), 1e-5);
+}
+
+TEST(FillHoles, FillsARing) {
+  cv::Mat ring = cv::Mat::zeros(30, 30, CV_8U);
+  cv::circle(ring, {15, 15}, 8, cv::Scalar(255), 2);
+  EXPECT_EQ(ring.at<std::uint8_t>(15, 15), 0);
+  const cv::Mat filled = FillHoles(ring);
+  EXPECT_EQ(filled.at<std::uint8_t>(15, 15), 255);
+  EXPECT_EQ(filled.at<std::uint8_t>(1, 1), 0);
+}
+
+TEST(DetectBlobs, FindsSyntheticRocksAndAnOutcrop) {
+  // 0.25 m pixels: dark rocks of 0.5-2 m, one bright 12 m salar, on noisy ground.
+  const std::vector<Disc> discs = {{{30, 30}, 1, 60},  {{80, 40}, 2, 50},   {{150, 30}, 3, 40},
+                                   {{40, 150}, 4, 50}, {{120, 130}, 24, 220}, {{170, 180}, 2, 45}};
+  const cv::Mat image = Scene(discs, 200, 2.0, 3);
+  BlobDetectorOptions o;
+  ASSERT_EQ(o.Validate(), "");
+  const BlobDetection d = DetectBlobs(image, o);
+  for (const Disc& disc : discs) {
+    bool found = false;
+    for (const Blob& b : d.blobs) {
+      cv::Rect grown(b.box.x - 1, b.box.y - 1, b.box.width + 2, b.box.height + 2);
+      found |= grown.contains(disc.centre);
+    }
+    EXPECT_TRUE(found) << "disc at " << disc.centre << " r " << disc.radius_px;
+  }
+  // The salar comes out as one filled blob covering most of its disc.
+  int salar_area = 0;
+  for (const Blob& b : d.blobs)
+    if (b.box.contains({120, 130})) salar_area = std::max(salar_area, b.area_px);
+  EXPECT_GT(salar_area, 0.7 * CV_PI * 24 * 24);
+  EXPECT_LE(d.blobs.size(), discs.size() + 6u) << "too many false blobs on flat ground";
+  for (const Blob& b : d.blobs) {
+    EXPECT_GE(b.area_px, 4);  // 0.5 m x 0.5 m at 0.25 m/px
+    EXPECT_FALSE(b.polygon_px.empty());
+  }
+}
+
+TEST(DetectBlobs, OptionsValidate) {
+  BlobDetectorOptions o;
+  o.entropy_window_px = 4;
+  EXPECT_NE(o.Validate(), "");
+  o = {};
+  o.hessian_sigmas_px.clear();
+  EXPECT_NE(o.Validate(), "");
+}
+
+TEST(RoiFeatures, BlockSizesAndNames) {
+  const cv::Mat image = Scene({{{20, 20}, 4, 40}}, 40, 1.0, 1);
+  const BlobDetection d = DetectBlobs(image, BlobDetectorOptions{});
+  const FeatureImage fi = MakeFeatureImage(image, d.entropy);
+  const RoiFeatures f = ExtractFeatures(fi, cv::Rect(16, 16, 9, 9), FeatureOptions{});
+  EXPECT_EQ(f.blocks[0].size(), 400u);
+  EXPECT_EQ(f.blocks[1].size(), 1200u);
+  EXPECT_EQ(f.blocks[2].size(), 1200u);
+  EXPECT_EQ(f.blocks[3].size(), 400u);
+  EXPECT_EQ(f.blocks[4].size(), 16u * 100u);
+  EXPECT_EQ(FeatureSetName(kGrey | kGabor | kEntropy), "grey+entropy+gabor");
+  EXPECT_EQ(ParseFeatureSet("hsv+gabor+entropy"), kHsv | kGabor | kEntropy);
+  EXPECT_EQ(ParseFeatureSet("hsv+colour"), 0u);
+  EXPECT_EQ(Concatenate(f, kGrey | kEntropy, {}).size(), 800u);
+}
+
+}  // namespace
+}  // namespace rovernav::roi

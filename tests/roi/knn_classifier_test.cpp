@@ -1,0 +1,120 @@
+#include "roi/knn_classifier.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/error.h"
+
+namespace rovernav::roi {
+namespace {
+
+// Samples with only the grey block filled: class c centred at 10 c on the first axis.
+std::vector<TrainingSample> Clusters(int per_class, int dims, double spread, double label_flip, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<float> normal(0, 1);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<TrainingSample> samples;
+  for (int c = 0; c < kNumClasses; ++c)
+    for (int i = 0; i < per_class; ++i) {
+      TrainingSample s;
+      s.features.blocks[0].resize(static_cast<std::size_t>(dims));
+      for (int d = 0; d < dims; ++d) s.features.blocks[0][static_cast<std::size_t>(d)] = static_cast<float>(spread * normal(rng));
+      s.features.blocks[0][0] += 10.0f * c;
+      s.features.blocks[0][1] += 5.0f * (c == 2);
+      s.label = u(rng) < label_flip ? (c + 1 + static_cast<int>(u(rng) * 2)) % kNumClasses : c;
+      samples.push_back(s);
+    }
+  return samples;
+}
+
+TrainOptions GreyOnly() {
+  TrainOptions o;
+  o.feature_sets = {kGrey};
+  return o;
+}
+
+TEST(TrainKnn, LooPicksOneForSmallCleanClusters) {
+  // 6 per class: k = 1 is always right, k >= 11 must take votes from other classes.
+  const TrainResult r = TrainKnn(Clusters(6, 8, 0.5, 0.0, 1), GreyOnly());
+  EXPECT_EQ(r.model.k, 1);
+  EXPECT_DOUBLE_EQ(r.model.loo_accuracy, 1.0);
+  ASSERT_EQ(r.table.size(), 5u);
+  EXPECT_LT(r.table.back().loo_accuracy, 0.8);  // k = 13
+}
+
+TEST(TrainKnn, LooPicksALargeKUnderLabelNoise) {
+  // 25 % flipped labels on separable clusters: single neighbours copy the noise, votes do not.
+  const TrainResult r = TrainKnn(Clusters(60, 8, 0.5, 0.25, 2), GreyOnly());
+  EXPECT_GE(r.model.k, 7);
+  double k1 = 0;
+  for (const SelectionRow& row : r.table)
+    if (row.k == 1) k1 = row.loo_accuracy;
+  EXPECT_GT(r.model.loo_accuracy, k1 + 0.05);
+}
+
+TEST(TrainKnn, PcaKeeps99PercentOfVariance) {
+  // Three independent strong directions (variances 100, 25, 9: two of them hold 93 %) and 37 of
+  // tiny noise: 99 % needs exactly three components.
+  std::vector<TrainingSample> samples = Clusters(30, 40, 0.001, 0.0, 3);
+  std::mt19937_64 rng(4);
+  std::normal_distribution<float> normal(0, 1);
+  for (TrainingSample& s : samples) {
+    s.features.blocks[0][0] = 10 * normal(rng);
+    s.features.blocks[0][1] = 5 * normal(rng);
+    s.features.blocks[0][2] = 3 * normal(rng);
+  }
+  const TrainResult r = TrainKnn(samples, GreyOnly());
+  EXPECT_EQ(r.model.dims(), 3);
+  TrainOptions all = GreyOnly();
+  all.retained_variance = 1.0;
+  EXPECT_GT(TrainKnn(samples, all).model.dims(), 3);
+}
+
+TEST(TrainKnn, ChoosesTheInformativeFeatureSet) {
+  // Grey carries the classes, entropy is pure noise.
+  std::vector<TrainingSample> samples = Clusters(20, 6, 0.5, 0.0, 5);
+  std::mt19937_64 rng(6);
+  std::normal_distribution<float> normal(0, 1);
+  for (TrainingSample& s : samples) {
+    s.features.blocks[3].resize(6);
+    for (float& v : s.features.blocks[3]) v = normal(rng);
+  }
+  TrainOptions o;
+  o.feature_sets = {kEntropy, kGrey};
+  const TrainResult r = TrainKnn(samples, o);
+  EXPECT_EQ(r.model.feature_set, static_cast<unsigned>(kGrey));
+  EXPECT_EQ(r.table.size(), 10u);
+}
+
+TEST(KnnModel, PredictsAndRoundTrips) {
+  const TrainResult r = TrainKnn(Clusters(20, 8, 0.5, 0.0, 7), GreyOnly());
+  const std::vector<TrainingSample> test = Clusters(5, 8, 0.5, 0.0, 8);
+  const KnnModel copy = KnnModel::Deserialize(r.model.Serialize(), "test model");
+  EXPECT_EQ(copy.k, r.model.k);
+  EXPECT_EQ(copy.feature_set, r.model.feature_set);
+  for (const TrainingSample& s : test) {
+    const Prediction p = r.model.Predict(s.features);
+    EXPECT_EQ(p.label, s.label);
+    EXPECT_EQ(copy.Predict(s.features).label, p.label);
+    EXPECT_GT(p.score, 0.5);
+  }
+}
+
+TEST(KnnModel, BadInputsThrow) {
+  EXPECT_THROW(KnnModel::Deserialize({1, 2, 3}, "junk"), InputError);
+  std::vector<TrainingSample> one_class = Clusters(20, 4, 0.5, 0.0, 9);
+  for (auto& s : one_class) s.label = kRockClass;
+  EXPECT_THROW(TrainKnn(one_class, GreyOnly()), InputError);
+  EXPECT_THROW(TrainKnn(Clusters(2, 4, 0.5, 0.0, 9), GreyOnly()), InputError);  // 6 < 14 samples
+  TrainOptions bad = GreyOnly();
+  bad.k_candidates = {0};
+  EXPECT_THROW(TrainKnn(Clusters(20, 4, 0.5, 0.0, 9), bad), InputError);
+  const TrainResult r = TrainKnn(Clusters(20, 8, 0.5, 0.0, 7), GreyOnly());
+  RoiFeatures wrong;
+  wrong.blocks[0].resize(3);
+  EXPECT_THROW(r.model.Predict(wrong), InputError);
+}
+
+}  // namespace
+}  // namespace rovernav::roi
