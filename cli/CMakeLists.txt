@@ -12,6 +12,8 @@ add_executable(rovernav
   replay.cpp
   simulate.cpp
   eval_stereo.cpp
+  roi.cpp
+  eval_roi.cpp
 )
 target_include_directories(rovernav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rovernav PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json rovernav_pipeline)

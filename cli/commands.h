@@ -15,6 +15,8 @@ Command RegisterVoCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterEvalVoCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterMapCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterEvalMapCommand(CLI::App& root, const GlobalOptions& global);
+Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global);
+Command RegisterEvalRoiCommand(CLI::App& root, const GlobalOptions& global);
 
 inline constexpr CommandFactory kCommandFactories[] = {
     RegisterIngestCommand,
@@ -28,6 +30,8 @@ inline constexpr CommandFactory kCommandFactories[] = {
     RegisterEvalVoCommand,
     RegisterMapCommand,
     RegisterEvalMapCommand,
+    RegisterRoiCommand,
+    RegisterEvalRoiCommand,
 };
 
 }  // namespace rovernav::cli

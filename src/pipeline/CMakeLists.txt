@@ -3,3 +3,8 @@ rovernav_module(pipeline
   SOURCES ingest.cpp info.cpp kitti_import.cpp vo_stage.cpp vo_eval.cpp map_stage.cpp map_eval.cpp replay_stage.cpp
   PUBLIC_DEPS rovernav_core rovernav_store rovernav_io rovernav_fpga_model
   PRIVATE_DEPS rovernav_vo rovernav_stereo nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+# rovernav roi (002_cc4ba08b552528cf.txt): orbital and rover ROIs, models, landmarks, eval.
+target_sources(rovernav_pipeline PRIVATE roi_model.cpp roi_stage.cpp)
+target_link_libraries(rovernav_pipeline PUBLIC rovernav_roi)
+target_sources(rovernav_pipeline PRIVATE roi_eval.cpp)
+target_sources(rovernav_pipeline PRIVATE roi_rover_stage.cpp)

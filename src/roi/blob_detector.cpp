@@ -245,3 +245,26 @@ BlobDetection DetectBlobs(const cv::Mat& image8, const BlobDetectorOptions& opti
 }
 
 }  // namespace rovernav::roi
+
+namespace rovernav::roi {
+
+int TruthClassOfBlob(const cv::Mat& labels8, const cv::Mat& blob_labels32, const Blob& blob, double rock_share) {
+  CV_Assert(labels8.type() == CV_8U && blob_labels32.type() == CV_32S && labels8.size() == blob_labels32.size());
+  int counts[3] = {0, 0, 0};
+  int total = 0;
+  for (int y = blob.box.y; y < blob.box.y + blob.box.height; ++y) {
+    const std::uint8_t* l = labels8.ptr<std::uint8_t>(y);
+    const int* b = blob_labels32.ptr<int>(y);
+    for (int x = blob.box.x; x < blob.box.x + blob.box.width; ++x) {
+      if (b[x] != blob.label || l[x] > 2) continue;
+      ++counts[l[x]];
+      ++total;
+    }
+  }
+  if (total == 0) return 0;
+  if (counts[1] >= rock_share * total) return 1;
+  if (2 * counts[2] >= total) return 2;
+  return 0;
+}
+
+}  // namespace rovernav::roi

@@ -72,3 +72,12 @@ BlobDetection DetectBlobs(const cv::Mat& image8, const BlobDetectorOptions& opti
                           const cv::Mat& gate);
 
 }  // namespace rovernav::roi
+
+namespace rovernav::roi {
+
+// The truth class of a blob from a label image (0 ground, 1 rock, 2 outcrop, 255 ignored): rock
+// when at least rock_share of its labelled pixels are rock, else outcrop when at least half are
+// outcrop, else ground. Used for training labels and for scoring detections.
+int TruthClassOfBlob(const cv::Mat& labels8, const cv::Mat& blob_labels32, const Blob& blob, double rock_share = 0.3);
+
+}  // namespace rovernav::roi

@@ -12,3 +12,4 @@ rovernav_module(store
   SOURCES database.cpp blob.cpp migrations.cpp store.cpp query.cpp vo_table.cpp map_table.cpp ${embedded_schema}
   PUBLIC_DEPS rovernav_core rovernav_geometry
   PRIVATE_DEPS SQLite::SQLite3)
+target_sources(rovernav_store PRIVATE roi_table.cpp)  # schema/0006_roi.sql

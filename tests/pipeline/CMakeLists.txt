@@ -1,2 +1,4 @@
 rovernav_test(pipeline_test SOURCES ingest_test.cpp vo_stage_test.cpp map_stage_test.cpp
   DEPS rovernav_pipeline rovernav_sim rovernav_test_common GDAL::GDAL nlohmann_json::nlohmann_json)
+rovernav_test(roi_stage_test SOURCES roi_stage_test.cpp
+  DEPS rovernav_pipeline rovernav_sim rovernav_test_common GDAL::GDAL nlohmann_json::nlohmann_json)

@@ -1,0 +1,82 @@
+// rovernav roi: regions of interest on an orbital tile (002 section 3) or along a traverse
+// (section 4), classified by a stored k-NN model (docs/cli.md).
+#include <cstdio>
+
+#include "commands.h"
+#include "core/error.h"
+#include "pipeline/roi_stage.h"
+
+namespace rovernav::cli {
+
+namespace {
+
+void PrintModel(const pipeline::RoiModelSummary& m) {
+  std::printf("model '%s' (%s, id %lld): features %s, k = %d, leave-one-out accuracy %.3f over %d samples\n",
+              m.name.c_str(), m.origin.c_str(), static_cast<long long>(m.model_id), m.feature_set.c_str(), m.k,
+              m.loo_accuracy, m.training_samples);
+}
+
+}  // namespace
+
+Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
+  struct Options {
+    std::int64_t tile_id = -1;
+    std::string traverse;
+    pipeline::RoiModelChoice model;
+    bool restart = false;
+    std::string overlay;
+    std::string rig = "navcam";
+    std::string pose = "auto";
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* app = root.add_subcommand("roi", "Regions of interest (002_cc4ba08b552528cf.txt): orbital tile or traverse");
+  auto* tile = app->add_option("--tile", o->tile_id, "Orbital image tile id (rovernav info lists them)");
+  auto* traverse = app->add_option("--traverse", o->traverse, "Traverse name: rover-side ROIs and landmarks");
+  tile->excludes(traverse);
+  app->add_option("--model", o->model.name, "ROI model name in the store (one per side)")->capture_default_str();
+  app->add_option("--train-from", o->model.train_from, "Simulator output folder: train the model on its labels and store it");
+  app->add_option("--model-store", o->model.model_store, "Another store to copy the --model from");
+  app->add_flag("--restart", o->restart, "Drop stored ROIs of the tile/traverse and detect again");
+  app->add_option("--overlay", o->overlay, "PNG of the ROIs over the tile (or the first frame's left image)");
+  app->add_option("--rig", o->rig, "Rig of the rover-side ROIs")->capture_default_str();
+  app->add_option("--pose", o->pose, "Poses placing rover ROIs: auto (VO, else prior, else truth), vo, prior, truth")
+      ->check(CLI::IsMember({"auto", "vo", "prior", "truth"}))
+      ->capture_default_str();
+  return {app, [o, &global, tile, traverse] {
+            if (tile->count() == 0 && traverse->count() == 0) throw InputError("give --tile ID or --traverse NAME");
+            store::Store store(global.store_path);
+            if (tile->count() > 0) {
+              pipeline::OrbitalRoiRunOptions run;
+              run.tile_id = o->tile_id;
+              run.model = o->model;
+              run.restart = o->restart;
+              run.overlay_png = o->overlay;
+              const pipeline::OrbitalRoiRunSummary s = pipeline::RunOrbitalRoi(store, run);
+              PrintModel(s.model);
+              std::printf("tile %lld: %d ROIs%s (%d rock, %d outcrop, %d ground) detected in %.2f s, %.1f s in all\n",
+                          static_cast<long long>(o->tile_id), s.rois, s.already_done ? " already stored" : "",
+                          s.per_class[1], s.per_class[2], s.per_class[0], s.detect_seconds, s.seconds);
+              return 0;
+            }
+            pipeline::RoverRoiRunOptions run;
+            run.traverse = o->traverse;
+            run.rig = o->rig;
+            run.model = o->model;
+            run.restart = o->restart;
+            run.overlay_png = o->overlay;
+            run.pose_source = o->pose == "vo"      ? pipeline::RoiPoseSource::kVo
+                              : o->pose == "prior" ? pipeline::RoiPoseSource::kPrior
+                              : o->pose == "truth" ? pipeline::RoiPoseSource::kTruth
+                                                   : pipeline::RoiPoseSource::kAuto;
+            const pipeline::RoverRoiRunSummary s = pipeline::RunRoverRoi(store, run);
+            PrintModel(s.model);
+            std::printf("traverse %s, rig %s: %d frames, %d ROIs%s (%d rock, %d outcrop, %d ground; %d with depth), "
+                        "%d landmarks (poses: %s) in %.1f s\n",
+                        o->traverse.c_str(), o->rig.c_str(), s.frames, s.rois, s.already_done ? " already stored" : "",
+                        s.per_class[1], s.per_class[2], s.per_class[0], s.rois_placed, s.landmarks,
+                        s.pose_source.c_str(), s.seconds);
+            return 0;
+          }};
+}
+
+}  // namespace rovernav::cli

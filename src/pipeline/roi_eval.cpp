@@ -1,0 +1,302 @@
+#include "pipeline/roi_eval.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/file_util.h"
+#include "geometry/crs.h"
+#include "io/raster.h"
+#include "store/roi_table.h"
+
+namespace rovernav::pipeline {
+namespace fs = std::filesystem;
+namespace {
+
+struct TruthRock {
+  double x_m = 0, y_m = 0, z_top_m = 0, lat_deg = 0, lon_deg = 0, diameter_m = 0, height_m = 0;
+  bool visible = false;
+};
+
+std::vector<TruthRock> ReadRocks(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string() + ": cannot read (is --truth the simulator's truth/ folder?)");
+  std::string line;
+  std::getline(in, line);
+  std::map<std::string, int> col;
+  {
+    std::stringstream header(line);
+    std::string name;
+    for (int i = 0; std::getline(header, name, ','); ++i) col[name] = i;
+  }
+  for (const char* need : {"x_m", "y_m", "z_top_m", "lat_deg", "lon_deg", "diameter_m", "visible"})
+    if (!col.count(need)) throw InputError(path.string() + ": no column '" + need + "'");
+  std::vector<TruthRock> rocks;
+  int line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty()) continue;
+    std::vector<std::string> f;
+    std::stringstream row(line);
+    std::string cell;
+    while (std::getline(row, cell, ',')) f.push_back(cell);
+    if (f.size() < col.size()) throw InputError(path.string() + ":" + std::to_string(line_no) + ": too few columns");
+    try {
+      TruthRock r;
+      r.x_m = std::stod(f[static_cast<std::size_t>(col["x_m"])]);
+      r.y_m = std::stod(f[static_cast<std::size_t>(col["y_m"])]);
+      r.z_top_m = std::stod(f[static_cast<std::size_t>(col["z_top_m"])]);
+      r.lat_deg = std::stod(f[static_cast<std::size_t>(col["lat_deg"])]);
+      r.lon_deg = std::stod(f[static_cast<std::size_t>(col["lon_deg"])]);
+      r.diameter_m = std::stod(f[static_cast<std::size_t>(col["diameter_m"])]);
+      r.height_m = col.count("height_m") ? std::stod(f[static_cast<std::size_t>(col["height_m"])]) : 0.0;
+      r.visible = std::stoi(f[static_cast<std::size_t>(col["visible"])]) != 0;
+      rocks.push_back(r);
+    } catch (const std::exception&) {
+      throw InputError(path.string() + ":" + std::to_string(line_no) + ": not a number");
+    }
+  }
+  return rocks;
+}
+
+int ClassIndex(const std::string& name) { return name == "rock" ? 1 : name == "outcrop" ? 2 : 0; }
+
+double Share(int num, int den) { return den > 0 ? static_cast<double>(num) / den : 0.0; }
+
+void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEvaluation* e) {
+  const fs::path truth = options.truth_dir;
+  store::TileRecord tile;
+  if (options.tile_id >= 0) {
+    try {
+      tile = store.GetTile(store::TileId{options.tile_id});
+    } catch (const NotFoundError&) {
+      throw InputError(store.db().path() + ": no orbital tile " + std::to_string(options.tile_id));
+    }
+  } else {
+    int with_rois = 0;
+    for (const store::TileRecord& t : store.ListTiles())
+      if (t.kind == "image" && !store::ListOrbitalRois(store, t.id).empty()) {
+        tile = t;
+        ++with_rois;
+      }
+    if (with_rois == 0) return;
+    if (with_rois > 1) throw InputError(store.db().path() + ": several tiles have ROIs; choose one with --tile");
+  }
+  const std::vector<store::OrbitalRoiRecord> rois = store::ListOrbitalRois(store, tile.id);
+  if (rois.empty()) throw InputError(store.db().path() + ": tile " + std::to_string(tile.id.value) + " has no ROIs; run rovernav roi --tile first");
+  e->has_orbital = true;
+  e->tile_id = tile.id.value;
+  e->orbital_rois = static_cast<int>(rois.size());
+  const fs::path labels_path = truth / "ortho_labels.tif";
+  if (!fs::exists(labels_path)) throw InputError(labels_path.string() + ": missing");
+  const cv::Mat labels = io::ReadRasterPixels(labels_path.string());
+  if (labels.type() != CV_8U || labels.cols != tile.width || labels.rows != tile.height)
+    throw InputError(labels_path.string() + ": not an 8-bit label raster of tile " + std::to_string(tile.id.value) + "'s size");
+  const std::vector<double>& gt = tile.geotransform;
+  const CrsConverter crs(tile.crs_wkt);
+  auto to_pixel = [&](double lat, double lon) {
+    const Eigen::Vector2d en = crs.ProjectedFromGeodetic(lat, lon);
+    return cv::Point2d((en.x() - gt[0]) / gt[1] - 0.5, (en.y() - gt[3]) / gt[5] - 0.5);  // pixel-centre indices
+  };
+
+  // Truth class per ROI from the label raster under its polygon.
+  std::vector<int> truth_class(rois.size(), 0);
+  for (std::size_t i = 0; i < rois.size(); ++i) {
+    const auto& r = rois[i];
+    const cv::Rect box(r.box_x_px, r.box_y_px, r.box_w_px, r.box_h_px);
+    cv::Mat mask = cv::Mat::zeros(box.size(), CV_8U);
+    std::vector<cv::Point> poly;
+    for (std::size_t k = 0; k + 1 < r.polygon_px.size(); k += 2)
+      poly.emplace_back(static_cast<int>(r.polygon_px[k]) - box.x, static_cast<int>(r.polygon_px[k + 1]) - box.y);
+    if (!poly.empty()) cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(255));
+    cv::polylines(mask, poly, true, cv::Scalar(255));
+    int counts[3] = {0, 0, 0}, total = 0;
+    const cv::Rect clipped = box & cv::Rect(0, 0, labels.cols, labels.rows);
+    for (int y = clipped.y; y < clipped.y + clipped.height; ++y)
+      for (int x = clipped.x; x < clipped.x + clipped.width; ++x) {
+        const std::uint8_t l = labels.at<std::uint8_t>(y, x);
+        if (!mask.at<std::uint8_t>(y - box.y, x - box.x) || l > 2) continue;
+        ++counts[l];
+        ++total;
+      }
+    truth_class[i] = total == 0 ? 0 : counts[1] >= 0.3 * total ? 1 : 2 * counts[2] >= total ? 2 : 0;
+    ++e->orbital_confusion[static_cast<std::size_t>(truth_class[i])][static_cast<std::size_t>(ClassIndex(r.roi_class))];
+  }
+  const Confusion& c = e->orbital_confusion;
+  e->orbital_rock_precision = Share(c[1][1], c[0][1] + c[1][1] + c[2][1]);
+  e->orbital_outcrop_precision = Share(c[2][2], c[0][2] + c[1][2] + c[2][2]);
+  e->false_detections = c[0][0] + c[0][1] + c[0][2];
+  e->orbital_ground_rejected = Share(c[0][0], e->false_detections);
+
+  // Rock recall.
+  int found = 0;
+  for (const TruthRock& rock : ReadRocks(truth / "rocks.csv")) {
+    if (rock.diameter_m < options.min_rock_diameter_m) continue;
+    const cv::Point2d p = to_pixel(rock.lat_deg, rock.lon_deg);
+    if (p.x < 2 || p.y < 2 || p.x > tile.width - 3 || p.y > tile.height - 3) continue;
+    ++e->truth_rocks;
+    const cv::Point pixel(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+    for (const auto& r : rois) {
+      if (r.roi_class != "rock") continue;
+      if (cv::Rect(r.box_x_px - 1, r.box_y_px - 1, r.box_w_px + 2, r.box_h_px + 2).contains(pixel)) {
+        ++found;
+        break;
+      }
+    }
+  }
+  e->orbital_rock_recall = Share(found, e->truth_rocks);
+
+  // Outcrop recall.
+  const fs::path outcrops_path = truth / "outcrops.json";
+  nlohmann::json outcrops;
+  try {
+    outcrops = nlohmann::json::parse(ReadFileText(outcrops_path));
+  } catch (const nlohmann::json::exception& ex) {
+    throw InputError(outcrops_path.string() + ": not valid JSON (" + ex.what() + ")");
+  }
+  int outcrops_found = 0;
+  for (const auto& o : outcrops) {
+    std::vector<cv::Point2f> poly;
+    for (const auto& v : o.at("polygon_lonlat_deg")) {
+      const cv::Point2d p = to_pixel(v.at(1).get<double>(), v.at(0).get<double>());
+      poly.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
+    }
+    if (poly.size() < 3) continue;
+    const cv::Moments m = cv::moments(poly);
+    if (m.m00 == 0) continue;
+    const cv::Point2d centre(m.m10 / m.m00, m.m01 / m.m00);
+    if (centre.x < 0 || centre.y < 0 || centre.x >= tile.width || centre.y >= tile.height) continue;
+    ++e->truth_outcrops;
+    for (const auto& r : rois) {
+      if (r.roi_class != "outcrop") continue;
+      if (cv::pointPolygonTest(poly, cv::Point2f(static_cast<float>(r.centroid_col_px), static_cast<float>(r.centroid_row_px)), true) >= -2) {
+        ++outcrops_found;
+        break;
+      }
+    }
+  }
+  e->orbital_outcrop_recall = Share(outcrops_found, e->truth_outcrops);
+  if (rois.front().model_id)
+    if (auto m = store::FindRoiModelById(store, *rois.front().model_id)) e->loo_accuracy_orbital = m->loo_accuracy;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return -1;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+void EvaluateRover(store::Store& store, const RoiEvalOptions& options, RoiEvaluation* e) {
+  const fs::path truth = options.truth_dir;
+  if (options.traverse.empty() && store.ListTraverses().size() != 1) return;
+  const store::TraverseRecord traverse = store.ResolveTraverse(options.traverse);
+  const std::vector<store::LandmarkRecord> landmarks = store::ListLandmarks(store, traverse.id);
+  const std::vector<store::FrameInfo> frames = store.ListFrames(traverse.id);
+  bool any_rois = false;
+  for (const store::FrameInfo& f : frames) any_rois |= !store::ListRoverRois(store, f.id).empty();
+  if (!any_rois) return;
+  e->has_rover = true;
+  std::vector<Eigen::Vector2d> rover;
+  for (const store::FrameInfo& f : frames) {
+    if (!f.T_site_body_truth) throw InputError(store.db().path() + ": frame " + std::to_string(f.id.value) + " has no truth pose");
+    rover.push_back(f.T_site_body_truth->translation().head<2>());
+  }
+  auto in_range = [&](double x, double y) {
+    for (const Eigen::Vector2d& p : rover)
+      if ((p - Eigen::Vector2d(x, y)).norm() <= options.landmark_range_m) return true;
+    return false;
+  };
+  const std::vector<TruthRock> rocks = ReadRocks(truth / "rocks.csv");
+  auto reference = [](const TruthRock& r) { return Eigen::Vector3d(r.x_m, r.y_m, r.z_top_m - 0.5 * r.height_m); };
+  std::vector<const store::LandmarkRecord*> rock_landmarks;
+  for (const auto& l : landmarks)
+    if (l.roi_class == "rock" && in_range(l.x_m, l.y_m)) rock_landmarks.push_back(&l);
+  e->rover_landmarks = static_cast<int>(rock_landmarks.size());
+  int found = 0;
+  for (const TruthRock& r : rocks) {
+    if (!r.visible || !in_range(r.x_m, r.y_m)) continue;
+    ++e->rover_truth_rocks;
+    for (const auto* l : rock_landmarks)
+      if ((Eigen::Vector3d(l->x_m, l->y_m, l->z_m) - reference(r)).norm() <= std::max(0.5, r.diameter_m)) {
+        ++found;
+        break;
+      }
+  }
+  e->rover_rock_recall = Share(found, e->rover_truth_rocks);
+  int correct = 0;
+  std::vector<double> errors;
+  for (const auto* l : rock_landmarks) {
+    const Eigen::Vector3d p(l->x_m, l->y_m, l->z_m);
+    double nearest = 1e300;
+    bool ok = false;
+    for (const TruthRock& r : rocks) {
+      const double d = (p - reference(r)).norm();
+      nearest = std::min(nearest, d);
+      ok |= d <= std::max(0.5, r.diameter_m);
+    }
+    correct += ok;
+    if (nearest <= 1.0) errors.push_back(nearest);
+  }
+  e->rover_rock_precision = Share(correct, e->rover_landmarks);
+  e->landmarks_matched = static_cast<int>(errors.size());
+  e->landmarks_position_error_m = Median(errors);
+
+  // Confusion of the per-frame ROIs against the truth label images (box under the label image).
+  nlohmann::json index;
+  try {
+    index = nlohmann::json::parse(ReadFileText(truth / "truth.json"));
+  } catch (const nlohmann::json::exception& ex) {
+    throw InputError((truth / "truth.json").string() + ": not valid JSON (" + ex.what() + ")");
+  }
+  std::map<std::pair<std::string, double>, std::string> label_of;
+  for (const auto& f : index.value("frames", nlohmann::json::array()))
+    if (f.contains("labels_left")) label_of[{f.value("rig", ""), f.at("timestamp_s").get<double>()}] = f.at("labels_left");
+  std::optional<std::int64_t> model_id;
+  for (const store::FrameInfo& f : frames) {
+    const std::vector<store::RoverRoiRecord> rois = store::ListRoverRois(store, f.id);
+    if (rois.empty()) continue;
+    if (!model_id) model_id = rois.front().model_id;
+    const std::string rig_name = store.GetRig(f.rig_id).rig.name;
+    const auto it = label_of.find({rig_name, f.timestamp_s});
+    if (it == label_of.end()) continue;
+    const cv::Mat labels = cv::imread((truth / it->second).string(), cv::IMREAD_GRAYSCALE);
+    if (labels.empty()) throw InputError((truth / it->second).string() + ": cannot read the label image");
+    for (const auto& r : rois) {
+      const cv::Rect box = cv::Rect(r.box_x_px, r.box_y_px, r.box_w_px, r.box_h_px) & cv::Rect(0, 0, labels.cols, labels.rows);
+      int counts[3] = {0, 0, 0}, total = 0;
+      for (int y = box.y; y < box.y + box.height; ++y)
+        for (int x = box.x; x < box.x + box.width; ++x) {
+          const std::uint8_t l = labels.at<std::uint8_t>(y, x);
+          if (l > 2) continue;
+          ++counts[l];
+          ++total;
+        }
+      const int t = total == 0 ? 0 : counts[1] >= 0.3 * total ? 1 : 2 * counts[2] >= total ? 2 : 0;
+      ++e->rover_confusion[static_cast<std::size_t>(t)][static_cast<std::size_t>(ClassIndex(r.roi_class))];
+    }
+  }
+  if (model_id && *model_id > 0)
+    if (auto m = store::FindRoiModelById(store, *model_id)) e->loo_accuracy_rover = m->loo_accuracy;
+}
+
+}  // namespace
+
+RoiEvaluation EvaluateRoi(store::Store& store, const RoiEvalOptions& options) {
+  if (options.truth_dir.empty() || !fs::is_directory(options.truth_dir))
+    throw InputError(options.truth_dir + ": not a folder (--truth is the simulator's truth/ folder)");
+  RoiEvaluation e;
+  EvaluateOrbital(store, options, &e);
+  EvaluateRover(store, options, &e);
+  if (!e.has_orbital && !e.has_rover)
+    throw InputError(store.db().path() + ": no orbital ROIs and no landmarks; run rovernav roi first");
+  return e;
+}
+
+}  // namespace rovernav::pipeline

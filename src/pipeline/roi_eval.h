@@ -1,0 +1,59 @@
+#pragma once
+// `rovernav eval roi`: stored ROIs and landmarks against the simulator's truth (truth/ folder).
+//
+// Matching rules (docs/accuracy.md):
+// - Orbital rock recall: truth rocks (rocks.csv) of diameter >= min_rock_diameter_m whose centre
+//   falls inside the tile at least 2 px from its edge; found when a ROI classified rock has its box,
+//   grown by 1 px on each side, around the rock centre's pixel.
+// - Orbital outcrop recall: truth outcrops (outcrops.json) whose polygon centroid is in the tile;
+//   found when a ROI classified outcrop has its centroid inside the polygon (2 px tolerance).
+// - Each ROI's truth class comes from truth/ortho_labels.tif under its polygon: rock when >= 30 %
+//   of its pixels are rock, else outcrop when >= 50 % are outcrop, else ground (a false detection).
+//   Precision of a class = share of the ROIs classified so whose truth class agrees;
+//   ground_rejected = share of the false detections classified ground. Confusion: [truth][predicted].
+// - Rover rock recall: truth rocks visible in some frame (rocks.csv visible = 1) within
+//   landmark_range_m of the rover at any frame; found when a rock landmark lies within
+//   max(0.5 m, diameter) of the rock's top-centre in the site frame. Rover rock precision: share of
+//   rock landmarks within that distance of some truth rock.
+// - landmarks.position_error_m: median distance from each rock landmark seen within
+//   landmark_range_m of the rover to the nearest truth rock top-centre (matched within 1 m).
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "store/store.h"
+
+namespace rovernav::pipeline {
+
+struct RoiEvalOptions {
+  std::string truth_dir;             // the simulator's truth/ folder
+  std::int64_t tile_id = -1;         // -1: the only image tile that has ROIs
+  std::string traverse;              // rover side: empty = the store's only traverse (when it has landmarks)
+  double min_rock_diameter_m = 0.5;  // orbital rocks counted for recall
+  double landmark_range_m = 5.0;     // rover side: landmarks/rocks this close to the rover
+};
+
+using Confusion = std::array<std::array<int, 3>, 3>;  // [truth][predicted], ground rock outcrop
+
+struct RoiEvaluation {
+  bool has_orbital = false;
+  std::int64_t tile_id = 0;
+  int orbital_rois = 0, truth_rocks = 0, truth_outcrops = 0, false_detections = 0;
+  double orbital_rock_recall = 0, orbital_rock_precision = 0;
+  double orbital_outcrop_recall = 0, orbital_outcrop_precision = 0;
+  double orbital_ground_rejected = 0;
+  Confusion orbital_confusion{};
+  double loo_accuracy_orbital = -1;  // -1: no model
+
+  bool has_rover = false;
+  int rover_landmarks = 0, rover_truth_rocks = 0;
+  double rover_rock_recall = 0, rover_rock_precision = 0;
+  double landmarks_position_error_m = -1;  // -1: no landmark matched
+  int landmarks_matched = 0;
+  Confusion rover_confusion{};
+  double loo_accuracy_rover = -1;
+};
+
+RoiEvaluation EvaluateRoi(store::Store& store, const RoiEvalOptions& options);
+
+}  // namespace rovernav::pipeline

@@ -1,0 +1,324 @@
+// `rovernav roi --traverse`: rover-side ROIs (002_cc4ba08b552528cf.txt 4.1-4.2) and landmarks (4.3).
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "core/file_util.h"
+#include "core/progress.h"
+#include "io/image_decode.h"
+#include "pipeline/roi_stage.h"
+#include "store/roi_table.h"
+#include "store/vo_table.h"
+
+namespace rovernav::pipeline {
+namespace fs = std::filesystem;
+namespace {
+
+struct Pose {
+  Rigid3d T_site_body;
+  std::string source;
+};
+
+Pose PoseOf(store::Store& store, const store::FrameInfo& frame, RoiPoseSource choice) {
+  if (choice == RoiPoseSource::kAuto || choice == RoiPoseSource::kVo) {
+    std::optional<store::FrameId> vo_frame;
+    {
+      auto s = store.db().Cached(
+          "SELECT v.frame_id FROM vo_frames v JOIN frames f USING (frame_id) WHERE f.traverse_id = ? AND "
+          "f.timestamp_s = ? ORDER BY v.frame_id LIMIT 1");
+      s->Bind(1, frame.traverse_id.value).Bind(2, frame.timestamp_s);
+      if (s->Step()) vo_frame = store::FrameId{s->Int(0)};
+    }
+    if (vo_frame) return {store::FindVoFrame(store, *vo_frame)->T_site_body, "vo"};
+    if (choice == RoiPoseSource::kVo)
+      throw InputError(store.db().path() + ": no VO pose at timestamp_s " + std::to_string(frame.timestamp_s) +
+                       "; run rovernav vo first or choose another --pose");
+  }
+  if ((choice == RoiPoseSource::kAuto || choice == RoiPoseSource::kPrior) && frame.T_site_body_prior)
+    return {*frame.T_site_body_prior, "prior"};
+  if ((choice == RoiPoseSource::kAuto || choice == RoiPoseSource::kTruth) && frame.T_site_body_truth)
+    return {*frame.T_site_body_truth, "truth"};
+  throw InputError(store.db().path() + ": frame " + std::to_string(frame.id.value) + " has no pose of the requested source");
+}
+
+void CheckRectified(const StereoRig& rig, const std::string& where) {
+  const bool rotation_free = (rig.T_right_left.linear() - Eigen::Matrix3d::Identity()).norm() < 1e-6;
+  bool distortion_free = true;
+  for (double k : rig.left.distortion) distortion_free &= k == 0;
+  for (double k : rig.right.distortion) distortion_free &= k == 0;
+  if (!rotation_free || !distortion_free || std::abs(rig.T_right_left.translation().x()) < 1e-6)
+    throw InputError(where + ": rig '" + rig.name + "' is not a rectified horizontal pair (rover ROIs need one)");
+}
+
+// Samples of one frame: detections labelled by the truth label image.
+void AddTrainingFrame(const cv::Mat& left, const cv::Mat& right, const cv::Mat& labels, const RoverRoiRunOptions& o,
+                      std::vector<roi::TrainingSample>* samples, int detected[3]) {
+  const roi::RoverDetection d = roi::DetectRoverRois(left, right, o.detector);
+  const roi::FeatureImage fi = roi::MakeFeatureImage(left, d.blobs.entropy);
+  for (const roi::Blob& blob : d.blobs.blobs) {
+    roi::TrainingSample s;
+    s.label = roi::TruthClassOfBlob(labels, d.blobs.labels, blob);
+    s.features = roi::ExtractFeatures(fi, blob.box, o.features);
+    ++detected[s.label];
+    samples->push_back(std::move(s));
+  }
+}
+
+TrainedModel TrainRoverFromSimulator(const RoverRoiRunOptions& o) {
+  const fs::path dir = o.model.train_from;
+  const fs::path truth_path = dir / "truth" / "truth.json", manifest_path = dir / "traverse" / "traverse.json";
+  for (const fs::path& p : {truth_path, manifest_path})
+    if (!fs::exists(p)) throw InputError(p.string() + ": missing (--train-from needs a rovernav simulate output folder)");
+  nlohmann::json truth, manifest;
+  try {
+    truth = nlohmann::json::parse(ReadFileText(truth_path));
+    manifest = nlohmann::json::parse(ReadFileText(manifest_path));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(dir.string() + ": truth.json or traverse.json is not valid JSON (" + e.what() + ")");
+  }
+  std::map<double, std::pair<std::string, std::string>> images;
+  for (const auto& f : manifest.value("frames", nlohmann::json::array()))
+    if (f.value("rig", "") == o.rig) images[f.at("timestamp_s").get<double>()] = {f.at("left"), f.at("right")};
+  std::vector<std::pair<double, std::string>> labelled;
+  for (const auto& f : truth.value("frames", nlohmann::json::array()))
+    if (f.value("rig", "") == o.rig && f.contains("labels_left"))
+      labelled.emplace_back(f.at("timestamp_s").get<double>(), f.at("labels_left").get<std::string>());
+  if (labelled.empty()) throw InputError(truth_path.string() + ": no labelled frame of rig '" + o.rig + "'");
+  const std::size_t step = std::max<std::size_t>(1, labelled.size() / static_cast<std::size_t>(std::max(1, o.max_training_frames)));
+  std::vector<roi::TrainingSample> samples;
+  int detected[3] = {0, 0, 0}, frames = 0;
+  for (std::size_t i = 0; i < labelled.size(); i += step) {
+    const auto it = images.find(labelled[i].first);
+    if (it == images.end()) throw InputError(manifest_path.string() + ": no frame at timestamp_s " + std::to_string(labelled[i].first));
+    auto read = [&](const fs::path& p, int flags) {
+      cv::Mat m = cv::imread(p.string(), flags);
+      if (m.empty()) throw InputError(p.string() + ": cannot read the image");
+      return m;
+    };
+    const cv::Mat left = io::ToGray8(read(dir / "traverse" / it->second.first, cv::IMREAD_UNCHANGED));
+    const cv::Mat right = io::ToGray8(read(dir / "traverse" / it->second.second, cv::IMREAD_UNCHANGED));
+    const cv::Mat labels = read(dir / "truth" / labelled[i].second, cv::IMREAD_GRAYSCALE);
+    if (labels.size() != left.size()) throw InputError((dir / "truth" / labelled[i].second).string() + ": label image size differs from the frame's");
+    AddTrainingFrame(left, right, labels, o, &samples, detected);
+    ++frames;
+  }
+  TrainedModel trained;
+  trained.result = roi::TrainKnn(samples, o.train);
+  const auto& n = trained.result.samples_per_class;
+  trained.provenance_json =
+      nlohmann::json{{"source", "simulator"},
+                     {"dir", fs::absolute(dir).lexically_normal().string()},
+                     {"preset", truth.value("preset", "")},
+                     {"seed", truth.value("seed", 0)},
+                     {"rig", o.rig},
+                     {"frames", frames},
+                     {"label_rule", "rock if >= 30 % of the blob's pixels are rock, else outcrop if >= 50 %, else ground"},
+                     {"detected_per_class", {{"ground", detected[0]}, {"rock", detected[1]}, {"outcrop", detected[2]}}},
+                     {"samples_per_class", {{"ground", n[0]}, {"rock", n[1]}, {"outcrop", n[2]}}}}
+          .dump();
+  return trained;
+}
+
+struct Observation {
+  std::size_t roi_index;
+  Eigen::Vector3d p_site;
+  Eigen::Matrix3d covariance;
+  double size_m;
+};
+
+struct Landmark {
+  int roi_class = 0;
+  std::vector<Observation> obs;
+  store::FrameId first, last;
+  Eigen::Vector3d Mean() const {
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (const Observation& o : obs) m += o.p_site;
+    return m / static_cast<double>(obs.size());
+  }
+};
+
+}  // namespace
+
+RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  if (const std::string p = o.detector.Validate(); !p.empty()) throw InputError("roi rover detector options: " + p);
+  if (const std::string p = o.features.Validate(); !p.empty()) throw InputError("roi feature options: " + p);
+  if (!(o.max_depth_m > 0) || !(o.merge_radius_m > 0) || !(o.disparity_sigma_px > 0))
+    throw InputError("roi: max_depth_m, merge_radius_m and disparity_sigma_px must be > 0");
+  const store::TraverseRecord traverse = store.ResolveTraverse(o.traverse);
+  const store::RigRecord rig = store.ResolveRig(traverse, o.rig);
+  CheckRectified(rig.rig, store.db().path());
+  RoverRoiRunSummary summary;
+  const ResolvedModel resolved = ResolveRoiModel(store, "rover", o.model, [&] { return TrainRoverFromSimulator(o); });
+  summary.model = resolved.summary;
+  if (!store::ListLandmarks(store, traverse.id).empty() && !o.restart) {
+    summary.already_done = true;
+    summary.landmarks = static_cast<int>(store::ListLandmarks(store, traverse.id).size());
+    if (resolved.pending) {
+      store::Transaction transaction(store.db());
+      summary.model.model_id = store::InsertRoiModel(store, *resolved.pending);
+      transaction.Commit();
+    }
+    return summary;
+  }
+
+  const std::vector<store::FrameInfo> frames = store.ListFrames(traverse.id, rig.id);
+  const double fx = rig.rig.left.fx, fy = rig.rig.left.fy, cx = rig.rig.left.cx, cy = rig.rig.left.cy;
+  const double baseline_m = std::abs(rig.rig.T_right_left.translation().x());
+  std::vector<store::RoverRoiRecord> rois;
+  std::vector<int> roi_landmark;  // index into landmarks, -1 none
+  std::vector<Landmark> landmarks;
+  std::optional<Progress> progress;
+  if (o.show_progress) progress.emplace("roi " + o.rig, frames.size());
+  std::string pose_source;
+  for (const store::FrameInfo& info : frames) {
+    if (progress) progress->Advance();
+    const Pose pose = PoseOf(store, info, o.pose_source);
+    if (pose_source.empty()) pose_source = pose.source;
+    if (pose.source != pose_source) pose_source = "mixed:" + pose_source;  // recorded as the first source
+    const store::FrameRecord frame = store.GetFrame(info.id);
+    const std::string name = "frame " + std::to_string(info.id.value);
+    const cv::Mat left = io::ToGray8(io::DecodeImage(frame.left_image, name + " left image").pixels);
+    const cv::Mat right = io::ToGray8(io::DecodeImage(frame.right_image, name + " right image").pixels);
+    const roi::RoverDetection d = roi::DetectRoverRois(left, right, o.detector);
+    const roi::FeatureImage fi = roi::MakeFeatureImage(left, d.blobs.entropy);
+    const Rigid3d T_site_left = pose.T_site_body * rig.rig.T_body_left;
+    std::vector<std::vector<cv::Point>> outlines;
+    std::vector<cv::Rect> boxes;
+    std::vector<int> classes;
+    for (const roi::Blob& blob : d.blobs.blobs) {
+      const roi::Prediction p = resolved.model.Predict(roi::ExtractFeatures(fi, blob.box, o.features));
+      store::RoverRoiRecord r;
+      r.frame_id = info.id;
+      r.roi_class = roi::ClassName(p.label);
+      r.class_score = p.score;
+      r.box_x_px = blob.box.x;
+      r.box_y_px = blob.box.y;
+      r.box_w_px = blob.box.width;
+      r.box_h_px = blob.box.height;
+      r.area_px = blob.area_px;
+      ++summary.per_class[p.label];
+      // 4.1.3 Eq. 2: the blob's 3D centroid from its pixels' disparities.
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      std::vector<double> depths;
+      for (int y = blob.box.y; y < blob.box.y + blob.box.height; ++y)
+        for (int x = blob.box.x; x < blob.box.x + blob.box.width; ++x) {
+          if (d.blobs.labels.at<int>(y, x) != blob.label) continue;
+          const float disp = d.disparity.at<float>(y, x);
+          if (!std::isfinite(disp) || disp <= 0) continue;
+          const double z = fx * baseline_m / disp;
+          sum += Eigen::Vector3d((x - cx) * z / fx, (y - cy) * z / fy, z);
+          depths.push_back(z);
+        }
+      int landmark = -1;
+      if (depths.size() >= 3) {
+        const Eigen::Vector3d p_cam = sum / static_cast<double>(depths.size());
+        r.x_cam_m = p_cam.x();
+        r.y_cam_m = p_cam.y();
+        r.z_cam_m = p_cam.z();
+        const Eigen::Vector3d p_site = T_site_left * p_cam;
+        r.x_site_m = p_site.x();
+        r.y_site_m = p_site.y();
+        r.z_site_m = p_site.z();
+        r.size_m = std::sqrt(4.0 * blob.area_px / CV_PI) * p_cam.z() / fx;
+        ++summary.rois_placed;
+        if (p.label != roi::kGroundClass && p_cam.z() <= o.max_depth_m) {
+          // Stereo covariance of one observation (Eq. 2 differentiated), into the site frame.
+          const double z = p_cam.z();
+          const double sz = z * z / (fx * baseline_m) * o.disparity_sigma_px;
+          Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
+          J(0, 0) = z / fx;  // pixel noise 1 px laterally
+          J(1, 1) = z / fy;
+          Eigen::Matrix3d cov_cam = J * J.transpose();
+          cov_cam(2, 2) += sz * sz;
+          cov_cam(0, 0) += std::pow(p_cam.x() / z * sz, 2);
+          cov_cam(1, 1) += std::pow(p_cam.y() / z * sz, 2);
+          const Eigen::Matrix3d R = T_site_left.linear();
+          Observation ob{rois.size(), p_site, R * cov_cam * R.transpose(), *r.size_m};
+          // 4.3: merged with the nearest landmark of the class within the gate, else a new one.
+          double best = 1e300;
+          for (std::size_t l = 0; l < landmarks.size(); ++l) {
+            if (landmarks[l].roi_class != p.label) continue;
+            const double dist = (landmarks[l].Mean() - p_site).norm();
+            const double gate = std::max(o.merge_radius_m, 0.5 * std::max(ob.size_m, landmarks[l].obs.front().size_m));
+            if (dist < gate && dist < best) {
+              best = dist;
+              landmark = static_cast<int>(l);
+            }
+          }
+          if (landmark < 0) {
+            landmarks.push_back({p.label, {}, info.id, info.id});
+            landmark = static_cast<int>(landmarks.size()) - 1;
+          }
+          landmarks[static_cast<std::size_t>(landmark)].obs.push_back(ob);
+          landmarks[static_cast<std::size_t>(landmark)].last = info.id;
+        }
+      }
+      rois.push_back(std::move(r));
+      roi_landmark.push_back(landmark);
+      std::vector<cv::Point> outline;
+      for (const cv::Point2d& q : blob.polygon_px) outline.emplace_back(static_cast<int>(q.x), static_cast<int>(q.y));
+      outlines.push_back(outline);
+      boxes.push_back(blob.box);
+      classes.push_back(p.label);
+    }
+    if (!o.overlay_png.empty() && summary.frames == 0) WriteRoiOverlay(left, outlines, boxes, classes, o.overlay_png);
+    ++summary.frames;
+  }
+  if (pose_source.empty()) pose_source = "truth";
+  if (pose_source.rfind("mixed:", 0) == 0) pose_source = pose_source.substr(6);
+  summary.pose_source = pose_source;
+
+  store::Transaction transaction(store.db());
+  std::optional<std::int64_t> model_id = resolved.summary.model_id;
+  if (resolved.pending) model_id = summary.model.model_id = store::InsertRoiModel(store, *resolved.pending);
+  store::DeleteRoverRois(store, traverse.id);
+  std::vector<std::int64_t> landmark_ids;
+  for (const Landmark& l : landmarks) {
+    store::LandmarkRecord rec;
+    rec.traverse_id = traverse.id;
+    rec.roi_class = roi::ClassName(l.roi_class);
+    const Eigen::Vector3d mean = l.Mean();
+    rec.x_m = mean.x();
+    rec.y_m = mean.y();
+    rec.z_m = mean.z();
+    // Covariance of the mean: observation covariances averaged and divided by n, plus the
+    // scatter of the observations about their mean divided by n.
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero(), scatter = Eigen::Matrix3d::Zero();
+    double size = 0;
+    for (const Observation& ob : l.obs) {
+      cov += ob.covariance;
+      scatter += (ob.p_site - mean) * (ob.p_site - mean).transpose();
+      size += ob.size_m;
+    }
+    const double n = static_cast<double>(l.obs.size());
+    cov = cov / (n * n) + (n > 1 ? Eigen::Matrix3d(scatter / (n * (n - 1))) : Eigen::Matrix3d::Zero());
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) rec.covariance.push_back(cov(i, j));
+    rec.size_m = size / n;
+    rec.n_obs = static_cast<int>(l.obs.size());
+    rec.first_frame_id = l.first;
+    rec.last_frame_id = l.last;
+    rec.pose_source = pose_source;
+    landmark_ids.push_back(store::InsertLandmark(store, rec));
+  }
+  for (std::size_t i = 0; i < rois.size(); ++i) {
+    rois[i].model_id = model_id;
+    if (roi_landmark[i] >= 0) rois[i].landmark_id = landmark_ids[static_cast<std::size_t>(roi_landmark[i])];
+    store::InsertRoverRoi(store, rois[i]);
+  }
+  transaction.Commit();
+  summary.rois = static_cast<int>(rois.size());
+  summary.landmarks = static_cast<int>(landmarks.size());
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+}  // namespace rovernav::pipeline

@@ -1,0 +1,254 @@
+#include "pipeline/roi_stage.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "core/file_util.h"
+#include "geometry/crs.h"
+#include "io/raster.h"
+#include "pipeline/roi_model.h"
+#include "store/roi_table.h"
+
+namespace rovernav::pipeline {
+namespace fs = std::filesystem;
+
+cv::Mat OrbitalImage8(const cv::Mat& pixels) {
+  if (pixels.depth() == CV_8U) return pixels;
+  cv::Mat grey;
+  if (pixels.channels() == 3) {
+    cv::Mat f;
+    pixels.convertTo(f, CV_32F);
+    cv::cvtColor(f, grey, cv::COLOR_BGR2GRAY);
+  } else {
+    pixels.convertTo(grey, CV_32F);
+  }
+  std::vector<float> valid;
+  valid.reserve(grey.total());
+  for (int y = 0; y < grey.rows; ++y)
+    for (int x = 0; x < grey.cols; ++x) {
+      const float v = grey.at<float>(y, x);
+      if (std::isfinite(v) && v > -1e30f) valid.push_back(v);  // ISIS special pixels are huge negatives
+    }
+  if (valid.empty()) return cv::Mat::zeros(grey.size(), CV_8U);
+  auto pct = [&](double p) {
+    std::vector<float> v = valid;
+    const std::size_t i = static_cast<std::size_t>(p * (v.size() - 1));
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(i), v.end());
+    return v[i];
+  };
+  const float lo = pct(0.01), hi = std::max(pct(0.99), lo + 1e-6f);
+  cv::Mat out(grey.size(), CV_8U);
+  for (int y = 0; y < grey.rows; ++y)
+    for (int x = 0; x < grey.cols; ++x) {
+      const float v = grey.at<float>(y, x);
+      out.at<std::uint8_t>(y, x) = std::isfinite(v) && v > -1e30f ? cv::saturate_cast<std::uint8_t>(255.0 * (v - lo) / (hi - lo)) : 0;
+    }
+  return out;
+}
+
+void WriteRoiOverlay(const cv::Mat& image8, const std::vector<std::vector<cv::Point>>& outlines,
+                     const std::vector<cv::Rect>& boxes, const std::vector<int>& classes, const std::string& png_path) {
+  cv::Mat canvas;
+  if (image8.channels() == 1) {
+    cv::cvtColor(image8, canvas, cv::COLOR_GRAY2BGR);
+  } else {
+    canvas = image8.clone();
+  }
+  const cv::Scalar colours[3] = {cv::Scalar(160, 160, 160), cv::Scalar(0, 0, 255), cv::Scalar(0, 220, 0)};
+  for (std::size_t i = 0; i < classes.size(); ++i) {
+    const cv::Scalar& c = colours[std::clamp(classes[i], 0, 2)];
+    if (i < outlines.size() && !outlines[i].empty()) cv::polylines(canvas, outlines[i], true, c, 1);
+    if (i < boxes.size() && classes[i] != roi::kGroundClass) {
+      const cv::Rect& b = boxes[i];
+      cv::rectangle(canvas, cv::Rect(b.x - 1, b.y - 1, b.width + 2, b.height + 2), c, 1);
+    }
+  }
+  if (!cv::imwrite(png_path, canvas)) throw InputError(png_path + ": cannot write the overlay PNG");
+}
+
+namespace {
+
+TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
+  const fs::path dir = options.model.train_from;
+  const fs::path ortho = dir / "orbital" / "ortho.tif", labels_path = dir / "truth" / "ortho_labels.tif";
+  const fs::path truth_json = dir / "truth" / "truth.json";
+  for (const fs::path& p : {ortho, labels_path, truth_json})
+    if (!fs::exists(p)) throw InputError(p.string() + ": missing (--train-from needs a rovernav simulate output folder)");
+  nlohmann::json truth;
+  try {
+    truth = nlohmann::json::parse(ReadFileText(truth_json));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(truth_json.string() + ": not valid JSON (" + e.what() + ")");
+  }
+  const io::RasterInfo info = io::ReadRasterInfo(ortho.string());
+  const cv::Mat image = OrbitalImage8(io::ReadRasterPixels(ortho.string(), info.band_count >= 3));
+  const cv::Mat labels = io::ReadRasterPixels(labels_path.string());
+  if (labels.size() != image.size() || labels.type() != CV_8U)
+    throw InputError(labels_path.string() + ": not an 8-bit label raster of the orthoimage's size");
+  roi::BlobDetectorOptions detector = options.detector;
+  detector.pixel_scale_m = info.pixel_scale_m;
+  const roi::BlobDetection detection = roi::DetectBlobs(image, detector);
+  const roi::FeatureImage feature_image = roi::MakeFeatureImage(image, detection.entropy);
+  std::vector<roi::TrainingSample> samples;
+  int detected[3] = {0, 0, 0};
+  for (const roi::Blob& blob : detection.blobs) {
+    roi::TrainingSample s;
+    s.label = roi::TruthClassOfBlob(labels, detection.labels, blob);
+    s.features = roi::ExtractFeatures(feature_image, blob.box, options.features);
+    ++detected[s.label];
+    samples.push_back(std::move(s));
+  }
+  TrainedModel trained;
+  trained.result = roi::TrainKnn(samples, options.train);
+  nlohmann::json selection = nlohmann::json::array();
+  for (const roi::SelectionRow& row : trained.result.table)
+    selection.push_back({{"feature_set", roi::FeatureSetName(row.feature_set)}, {"k", row.k}, {"dims", row.dims},
+                         {"loo_accuracy", row.loo_accuracy}});
+  const auto& n = trained.result.samples_per_class;
+  trained.provenance_json =
+      nlohmann::json{{"source", "simulator"},
+                     {"dir", fs::absolute(dir).lexically_normal().string()},
+                     {"preset", truth.value("preset", "")},
+                     {"seed", truth.value("seed", 0)},
+                     {"image", ortho.string()},
+                     {"labels", labels_path.string()},
+                     {"label_rule", "rock if >= 30 % of the blob's pixels are rock, else outcrop if >= 50 %, else ground"},
+                     {"detected_per_class", {{"ground", detected[0]}, {"rock", detected[1]}, {"outcrop", detected[2]}}},
+                     {"samples_per_class", {{"ground", n[0]}, {"rock", n[1]}, {"outcrop", n[2]}}},
+                     {"selection", selection}}
+          .dump();
+  return trained;
+}
+
+double SampleDem(const cv::Mat& dem, const std::vector<double>& gt, double e, double n, bool* ok) {
+  const double col = (e - gt[0]) / gt[1] - 0.5, row = (n - gt[3]) / gt[5] - 0.5;
+  *ok = false;
+  if (!(col >= 0 && row >= 0 && col <= dem.cols - 1 && row <= dem.rows - 1)) return 0;
+  const int c0 = std::min(static_cast<int>(col), dem.cols - 2 < 0 ? 0 : dem.cols - 2);
+  const int r0 = std::min(static_cast<int>(row), dem.rows - 2 < 0 ? 0 : dem.rows - 2);
+  const int c1 = std::min(c0 + 1, dem.cols - 1), r1 = std::min(r0 + 1, dem.rows - 1);
+  const double fc = col - c0, fr = row - r0;
+  double z[4] = {dem.at<float>(r0, c0), dem.at<float>(r0, c1), dem.at<float>(r1, c0), dem.at<float>(r1, c1)};
+  for (double v : z)
+    if (!std::isfinite(v) || v < -1e4) return 0;  // no-data post
+  *ok = true;
+  return (1 - fr) * ((1 - fc) * z[0] + fc * z[1]) + fr * ((1 - fc) * z[2] + fc * z[3]);
+}
+
+}  // namespace
+
+OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  if (const std::string p = options.detector.Validate(); !p.empty()) throw InputError("roi detector options: " + p);
+  if (const std::string p = options.features.Validate(); !p.empty()) throw InputError("roi feature options: " + p);
+  store::TileRecord tile;
+  try {
+    tile = store.GetTile(store::TileId{options.tile_id});
+  } catch (const NotFoundError&) {
+    throw InputError(store.db().path() + ": no orbital tile " + std::to_string(options.tile_id) + " (see rovernav info)");
+  }
+  if (tile.kind != "image") throw InputError(store.db().path() + ": tile " + std::to_string(options.tile_id) + " is a " + tile.kind + ", not an image");
+  if (!(tile.pixel_scale_m > 0) || tile.geotransform.size() != 6) throw InputError(tile.path + ": tile has no pixel scale");
+
+  OrbitalRoiRunSummary summary;
+  const ResolvedModel resolved = ResolveRoiModel(store, "orbital", options.model,
+                                                 [&] { return TrainOrbitalFromSimulator(options); });
+  summary.model = resolved.summary;
+  const std::vector<store::OrbitalRoiRecord> existing = store::ListOrbitalRois(store, tile.id);
+  if (!existing.empty() && !options.restart) {
+    summary.already_done = true;
+    summary.rois = static_cast<int>(existing.size());
+    for (const auto& r : existing) ++summary.per_class[r.roi_class == "rock" ? 1 : r.roi_class == "outcrop" ? 2 : 0];
+    if (resolved.pending) {  // a newly trained or copied model is still stored
+      store::Transaction transaction(store.db());
+      summary.model.model_id = store::InsertRoiModel(store, *resolved.pending);
+      transaction.Commit();
+    }
+    summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return summary;
+  }
+
+  if (!fs::exists(tile.path)) throw InputError(tile.path + ": the tile's image is missing (moved since ingest-orbital?)");
+  const cv::Mat image = OrbitalImage8(io::ReadRasterPixels(tile.path, tile.band_count >= 3));
+  roi::BlobDetectorOptions detector = options.detector;
+  detector.pixel_scale_m = tile.pixel_scale_m;
+  const auto detect_start = std::chrono::steady_clock::now();
+  const roi::BlobDetection detection = roi::DetectBlobs(image, detector);
+  summary.detect_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - detect_start).count();
+
+  const CrsConverter crs(tile.crs_wkt);
+  cv::Mat dem;
+  std::vector<double> dem_gt;
+  if (tile.dem_tile_id) {
+    const store::TileRecord dem_tile = store.GetTile(*tile.dem_tile_id);
+    if (!fs::exists(dem_tile.path)) throw InputError(dem_tile.path + ": the tile's DEM is missing");
+    io::ReadRasterPixels(dem_tile.path).convertTo(dem, CV_32F);
+    dem_gt = dem_tile.geotransform;
+  }
+  const roi::FeatureImage feature_image = roi::MakeFeatureImage(image, detection.entropy);
+  const std::vector<double>& gt = tile.geotransform;
+  std::vector<store::OrbitalRoiRecord> records;
+  std::vector<std::vector<cv::Point>> outlines;
+  std::vector<cv::Rect> boxes;
+  std::vector<int> classes;
+  for (const roi::Blob& blob : detection.blobs) {
+    const roi::Prediction p = resolved.model.Predict(roi::ExtractFeatures(feature_image, blob.box, options.features));
+    store::OrbitalRoiRecord r;
+    r.tile_id = tile.id;
+    r.roi_class = roi::ClassName(p.label);
+    r.class_score = p.score;
+    r.box_x_px = blob.box.x;
+    r.box_y_px = blob.box.y;
+    r.box_w_px = blob.box.width;
+    r.box_h_px = blob.box.height;
+    std::vector<cv::Point> outline;
+    for (const cv::Point2d& q : blob.polygon_px) {
+      r.polygon_px.push_back(q.x);
+      r.polygon_px.push_back(q.y);
+      outline.emplace_back(static_cast<int>(q.x), static_cast<int>(q.y));
+    }
+    r.area_px = blob.area_px;
+    r.centroid_col_px = blob.centroid_px.x;
+    r.centroid_row_px = blob.centroid_px.y;
+    // GDAL's geotransform maps pixel corners: the centre of pixel (c, r) is at (c + 0.5, r + 0.5).
+    const double c = blob.centroid_px.x + 0.5, rr = blob.centroid_px.y + 0.5;
+    r.centroid_e_m = gt[0] + c * gt[1] + rr * gt[2];
+    r.centroid_n_m = gt[3] + c * gt[4] + rr * gt[5];
+    const Geodetic g = crs.GeodeticFromProjected(r.centroid_e_m, r.centroid_n_m);
+    r.lat_deg = g.lat_deg;
+    r.lon_deg = g.lon_deg;
+    r.size_m = std::sqrt(4.0 * blob.area_px / CV_PI) * tile.pixel_scale_m;
+    if (!dem.empty()) {
+      bool ok = false;
+      const double z = SampleDem(dem, dem_gt, r.centroid_e_m, r.centroid_n_m, &ok);
+      if (ok) r.elevation_m = z;
+    }
+    ++summary.per_class[p.label];
+    records.push_back(std::move(r));
+    outlines.push_back(std::move(outline));
+    boxes.push_back(blob.box);
+    classes.push_back(p.label);
+  }
+  if (!options.overlay_png.empty()) WriteRoiOverlay(image, outlines, boxes, classes, options.overlay_png);
+
+  store::Transaction transaction(store.db());
+  std::optional<std::int64_t> model_id = resolved.summary.model_id;
+  if (resolved.pending) model_id = summary.model.model_id = store::InsertRoiModel(store, *resolved.pending);
+  store::DeleteOrbitalRois(store, tile.id);
+  for (store::OrbitalRoiRecord& r : records) {
+    r.model_id = model_id;
+    store::InsertOrbitalRoi(store, r);
+  }
+  transaction.Commit();
+  summary.rois = static_cast<int>(records.size());
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+}  // namespace rovernav::pipeline

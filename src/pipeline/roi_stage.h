@@ -1,0 +1,85 @@
+#pragma once
+// `rovernav roi`: regions of interest of 002_cc4ba08b552528cf.txt on an orbital tile (section 3)
+// or over a traverse's stereo frames (section 4), classified by a stored k-NN model that is
+// trained from the simulator's labels (--train-from) or copied from another store (--model-store).
+#include <cstdint>
+#include <string>
+
+#include "pipeline/roi_model.h"
+#include "roi/blob_detector.h"
+#include "roi/knn_classifier.h"
+#include "roi/roi_features.h"
+#include "store/store.h"
+
+namespace rovernav::pipeline {
+
+struct OrbitalRoiRunOptions {
+  std::int64_t tile_id = 0;
+  RoiModelChoice model;
+  bool restart = false;              // drop the tile's stored ROIs and detect again
+  roi::BlobDetectorOptions detector;  // pixel_scale_m comes from the tile
+  roi::FeatureOptions features;
+  roi::TrainOptions train;
+  std::string overlay_png;           // non-empty: the ROIs drawn over the tile (Figures 3-4)
+};
+
+struct OrbitalRoiRunSummary {
+  RoiModelSummary model;
+  bool already_done = false;     // the tile had ROIs and restart was not asked
+  int rois = 0;
+  int per_class[3] = {0, 0, 0};  // ground, rock, outcrop
+  double detect_seconds = 0, seconds = 0;
+};
+
+OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptions& options);
+
+// An orbital image as 8 bits: 8-bit bands as they are, deeper ones stretched from the 1st to
+// the 99th percentile of their valid pixels (HiRISE ISIS3 cubes are 16-bit or float).
+cv::Mat OrbitalImage8(const cv::Mat& pixels);
+
+// ROIs over an image: outline and box per class (rock red, outcrop green, ground grey).
+void WriteRoiOverlay(const cv::Mat& image8, const std::vector<std::vector<cv::Point>>& outlines,
+                     const std::vector<cv::Rect>& boxes, const std::vector<int>& classes, const std::string& png_path);
+
+}  // namespace rovernav::pipeline
+
+#include "roi/rover_detector.h"
+
+namespace rovernav::pipeline {
+
+enum class RoiPoseSource { kAuto, kVo, kPrior, kTruth };
+
+struct RoverRoiRunOptions {
+  std::string traverse;               // empty: the store's only traverse
+  std::string rig = "navcam";
+  RoiModelChoice model;
+  bool restart = false;               // drop the traverse's rover ROIs and landmarks and detect again
+  RoiPoseSource pose_source = RoiPoseSource::kAuto;  // VO (same timestamp), else prior, else truth
+  roi::RoverDetectorOptions detector;
+  roi::FeatureOptions features;
+  roi::TrainOptions train = [] {
+    roi::TrainOptions t;
+    t.k_candidates = {5};                                      // 4.2: k = 5
+    t.feature_sets = {roi::kGrey | roi::kGabor | roi::kEntropy};  // 4.2: {Gray, Gabor, Entropy}
+    return t;
+  }();
+  int max_training_frames = 40;       // --train-from: frames of the simulated traverse used
+  double max_depth_m = 8.0;           // ROIs placed farther than this are not merged into landmarks
+  double merge_radius_m = 0.3;        // 4.3: same class within max(this, size / 2) = same landmark
+  double disparity_sigma_px = 0.5;    // stereo covariance of one observation
+  std::string overlay_png;            // the first frame's ROIs over its left image (Figure 5)
+  bool show_progress = true;
+};
+
+struct RoverRoiRunSummary {
+  RoiModelSummary model;
+  bool already_done = false;
+  int frames = 0, rois = 0, rois_placed = 0, landmarks = 0;
+  int per_class[3] = {0, 0, 0};
+  std::string pose_source;
+  double seconds = 0;
+};
+
+RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& options);
+
+}  // namespace rovernav::pipeline

@@ -1,0 +1,199 @@
+// rovernav roi / eval roi over a simulated tiny scene: orbital tile and traverse.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "common/test_traverse.h"
+#include "core/error.h"
+#include "pipeline/ingest.h"
+#include "pipeline/roi_eval.h"
+#include "pipeline/roi_stage.h"
+#include "sim/sim_options.h"
+#include "sim/simulator.h"
+#include "store/query.h"
+#include "store/roi_table.h"
+
+namespace rovernav::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+class RoiStageTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(rovernav::testing::MakeScratchDir("roi-stage"));
+    sim::Simulate(sim::Preset("tiny"), *dir_ / "scene", 2, false);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  void SetUp() override {
+    store_ = std::make_unique<store::Store>(":memory:");
+    const auto s = IngestOrbital(*store_, (*dir_ / "scene" / "orbital" / "ortho.tif").string(),
+                                 (*dir_ / "scene" / "orbital" / "dem.tif").string());
+    tile_ = s.image_tile_id.value;
+    orbital_.tile_id = tile_;
+  }
+  int Count(const std::string& table) {
+    auto s = store_->db().Cached("SELECT COUNT(*) FROM " + table);
+    s->Step();
+    return static_cast<int>(s->Int(0));
+  }
+  static fs::path* dir_;
+  std::unique_ptr<store::Store> store_;
+  std::int64_t tile_ = 0;
+  OrbitalRoiRunOptions orbital_;
+};
+fs::path* RoiStageTest::dir_ = nullptr;
+
+TEST_F(RoiStageTest, TrainsDetectsStoresAndEvaluatesAnOrbitalTile) {
+  orbital_.model.train_from = (*dir_ / "scene").string();
+  const OrbitalRoiRunSummary s = RunOrbitalRoi(*store_, orbital_);
+  EXPECT_EQ(s.model.origin, "trained");
+  EXPECT_GT(s.model.model_id, 0);
+  EXPECT_GT(s.rois, 0);
+  EXPECT_EQ(s.per_class[0] + s.per_class[1] + s.per_class[2], s.rois);
+  const auto model = store::FindRoiModel(*store_, "orbital", "default");
+  ASSERT_TRUE(model);
+  const nlohmann::json provenance = nlohmann::json::parse(model->provenance);
+  EXPECT_EQ(provenance["source"], "simulator");
+  EXPECT_EQ(provenance["preset"], "tiny");
+  EXPECT_GE(model->loo_accuracy, 0.0);
+  EXPECT_LE(model->loo_accuracy, 1.0);
+  const auto rois = store::ListOrbitalRois(*store_, store::TileId{tile_});
+  ASSERT_EQ(static_cast<int>(rois.size()), s.rois);
+  for (const auto& r : rois) {
+    EXPECT_EQ(r.model_id, model->model_id);
+    EXPECT_GE(r.size_m, 0.5);  // the 0.5 m x 0.5 m minimum blob
+    EXPECT_TRUE(r.elevation_m.has_value());
+    EXPECT_GE(r.polygon_px.size(), 2u);
+    EXPECT_NEAR(r.lat_deg, rois.front().lat_deg, 0.01);  // a few tens of metres apart at most
+    EXPECT_GT(r.class_score, 0.0);
+  }
+  // A second run without --restart keeps what is stored.
+  orbital_.model.train_from.clear();
+  EXPECT_TRUE(RunOrbitalRoi(*store_, orbital_).already_done);
+
+  RoiEvalOptions eval;
+  eval.truth_dir = (*dir_ / "scene" / "truth").string();
+  const RoiEvaluation e = EvaluateRoi(*store_, eval);
+  EXPECT_TRUE(e.has_orbital);
+  EXPECT_EQ(e.orbital_rois, s.rois);
+  int total = 0;
+  for (const auto& row : e.orbital_confusion)
+    for (int v : row) total += v;
+  EXPECT_EQ(total, s.rois);
+  for (double v : {e.orbital_rock_recall, e.orbital_rock_precision, e.orbital_ground_rejected}) {
+    EXPECT_GE(v, 0.0);
+    EXPECT_LE(v, 1.0);
+  }
+  EXPECT_DOUBLE_EQ(e.loo_accuracy_orbital, model->loo_accuracy);
+}
+
+TEST_F(RoiStageTest, ReusesAModelFromAnotherStore) {
+  const fs::path other_path = *dir_ / "other.sqlite";
+  fs::remove(other_path);
+  {
+    store::Store other(other_path.string());
+    const auto s = IngestOrbital(other, (*dir_ / "scene" / "orbital" / "ortho.tif").string(), std::nullopt);
+    OrbitalRoiRunOptions o;
+    o.tile_id = s.image_tile_id.value;
+    o.model.name = "shared";
+    o.model.train_from = (*dir_ / "scene").string();
+    RunOrbitalRoi(other, o);
+  }
+  orbital_.model.name = "shared";
+  orbital_.model.model_store = other_path.string();
+  const OrbitalRoiRunSummary s = RunOrbitalRoi(*store_, orbital_);
+  EXPECT_EQ(s.model.origin, "copied");
+  const auto model = store::FindRoiModel(*store_, "orbital", "shared");
+  ASSERT_TRUE(model);
+  EXPECT_NE(model->provenance.find("copied_from"), std::string::npos);
+  // Copying again finds the same model already here.
+  orbital_.restart = true;
+  EXPECT_EQ(RunOrbitalRoi(*store_, orbital_).model.origin, "stored");
+}
+
+TEST_F(RoiStageTest, BadInputLeavesTheStoreUntouched) {
+  const int models = Count("roi_models"), rois = Count("orbital_rois");
+  OrbitalRoiRunOptions o = orbital_;
+  EXPECT_THROW(RunOrbitalRoi(*store_, o), InputError);  // no model stored, none to train
+  o.tile_id = 999;
+  o.model.train_from = (*dir_ / "scene").string();
+  EXPECT_THROW(RunOrbitalRoi(*store_, o), InputError);  // no such tile
+  o = orbital_;
+  o.model.train_from = (*dir_ / "nowhere").string();
+  EXPECT_THROW(RunOrbitalRoi(*store_, o), InputError);  // not a simulator folder
+  o.model.train_from = (*dir_ / "scene").string();
+  o.model.model_store = (*dir_ / "x.sqlite").string();
+  EXPECT_THROW(RunOrbitalRoi(*store_, o), InputError);  // both sources
+  o = orbital_;
+  o.model.model_store = (*dir_ / "missing.sqlite").string();
+  EXPECT_THROW(RunOrbitalRoi(*store_, o), InputError);
+  o = orbital_;
+  o.detector.entropy_window_px = 4;
+  o.model.train_from = (*dir_ / "scene").string();
+  EXPECT_THROW(RunOrbitalRoi(*store_, o), InputError);  // bad option
+  EXPECT_EQ(Count("roi_models"), models);
+  EXPECT_EQ(Count("orbital_rois"), rois);
+  // A DEM tile is not an image.
+  o = orbital_;
+  o.model.train_from = (*dir_ / "scene").string();
+  o.tile_id = store_->GetTile(store::TileId{tile_}).dem_tile_id.value().value;
+  EXPECT_THROW(RunOrbitalRoi(*store_, o), InputError);
+  // Training twice under one name.
+  o = orbital_;
+  o.model.train_from = (*dir_ / "scene").string();
+  RunOrbitalRoi(*store_, o);
+  o.restart = true;
+  EXPECT_THROW(RunOrbitalRoi(*store_, o), InputError);
+  RoiEvalOptions eval;
+  eval.truth_dir = (*dir_ / "nowhere").string();
+  EXPECT_THROW(EvaluateRoi(*store_, eval), InputError);
+}
+
+TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
+  IngestOptions ingest;
+  ingest.show_progress = false;
+  IngestTraverse(*store_, *dir_ / "scene" / "traverse", ingest);
+  RoverRoiRunOptions o;
+  o.show_progress = false;
+  o.pose_source = RoiPoseSource::kTruth;
+  o.model.train_from = (*dir_ / "scene").string();
+  o.detector.saliency.grid_cols = 16;
+  const RoverRoiRunSummary s = RunRoverRoi(*store_, o);
+  EXPECT_GT(s.frames, 0);
+  EXPECT_EQ(s.pose_source, "truth");
+  EXPECT_EQ(s.model.k, 5);  // 4.2
+  EXPECT_EQ(s.model.feature_set, "grey+entropy+gabor");
+  const auto traverse = store_->ResolveTraverse("");
+  const auto landmarks = store::ListLandmarks(*store_, traverse.id);
+  EXPECT_EQ(static_cast<int>(landmarks.size()), s.landmarks);
+  for (const auto& l : landmarks) {
+    EXPECT_EQ(l.pose_source, "truth");
+    EXPECT_EQ(l.covariance.size(), 9u);
+    EXPECT_GT(l.covariance[0], 0.0);
+    EXPECT_GE(l.n_obs, 1);
+    EXPECT_LE(l.first_frame_id.value, l.last_frame_id.value);
+    EXPECT_NE(l.roi_class, "ground");
+  }
+  EXPECT_EQ(Count("rover_rois"), s.rois);
+  // Bad rig: InputError, nothing written.
+  const int before = Count("rover_rois");
+  o.rig = "nocam";
+  o.model.train_from.clear();
+  o.restart = true;
+  EXPECT_THROW(RunRoverRoi(*store_, o), InputError);
+  EXPECT_EQ(Count("rover_rois"), before);
+  RoiEvalOptions eval;
+  eval.truth_dir = (*dir_ / "scene" / "truth").string();
+  const RoiEvaluation e = EvaluateRoi(*store_, eval);
+  EXPECT_TRUE(e.has_rover);
+  EXPECT_GE(e.rover_rock_recall, 0.0);
+  EXPECT_LE(e.rover_rock_recall, 1.0);
+}
+
+}  // namespace
+}  // namespace rovernav::pipeline
