@@ -59,6 +59,7 @@ Command RegisterEvalRoiCommand(CLI::App& root, const GlobalOptions& global) {
                 out["orbital.outcrop.recall"] = e.orbital_outcrop_recall;
                 out["orbital.outcrop.precision"] = e.orbital_outcrop_precision;
                 out["orbital.ground_rejected"] = e.orbital_ground_rejected;
+                out["orbital.rock.detected"] = e.orbital_rock_detected;
                 out["orbital.confusion"] = ConfusionJson(e.orbital_confusion);
               }
               out["loo_accuracy.orbital"] = OrNull(e.loo_accuracy_orbital);
@@ -81,6 +82,7 @@ Command RegisterEvalRoiCommand(CLI::App& root, const GlobalOptions& global) {
                           e.truth_outcrops, e.false_detections);
               std::printf("orbital.rock.recall         %.3f\norbital.rock.precision      %.3f\n", e.orbital_rock_recall,
                           e.orbital_rock_precision);
+              std::printf("orbital.rock.detected       %.3f (any class)\n", e.orbital_rock_detected);
               std::printf("orbital.outcrop.recall      %.3f\norbital.outcrop.precision   %.3f\n", e.orbital_outcrop_recall,
                           e.orbital_outcrop_precision);
               std::printf("orbital.ground_rejected     %.3f\nloo_accuracy.orbital        %.3f\n", e.orbital_ground_rejected,

@@ -27,6 +27,8 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
     std::string overlay;
     std::string rig = "navcam";
     std::string pose = "auto";
+    roi::BlobDetectorOptions orbital_detector;
+    bool plain_statistics = false;
   };
   auto o = std::make_shared<Options>();
   CLI::App* app = root.add_subcommand("roi", "Regions of interest (002_cc4ba08b552528cf.txt): orbital tile or traverse");
@@ -42,6 +44,11 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_option("--pose", o->pose, "Poses placing rover ROIs: auto (VO, else prior, else truth), vo, prior, truth")
       ->check(CLI::IsMember({"auto", "vo", "prior", "truth"}))
       ->capture_default_str();
+  app->add_option("--hessian-n-sigma", o->orbital_detector.hessian_n_sigma, "Orbital: Hessian eigenvalue threshold, sigmas")
+      ->capture_default_str();
+  app->add_option("--entropy-n-sigma", o->orbital_detector.entropy_n_sigma, "Orbital: local entropy threshold, sigmas")
+      ->capture_default_str();
+  app->add_flag("--plain-statistics", o->plain_statistics, "Mean and standard deviation (the paper) instead of median and MAD");
   return {app, [o, &global, tile, traverse] {
             if (tile->count() == 0 && traverse->count() == 0) throw InputError("give --tile ID or --traverse NAME");
             store::Store store(global.store_path);
@@ -51,6 +58,8 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
               run.model = o->model;
               run.restart = o->restart;
               run.overlay_png = o->overlay;
+              run.detector = o->orbital_detector;
+              run.detector.robust_statistics = !o->plain_statistics;
               const pipeline::OrbitalRoiRunSummary s = pipeline::RunOrbitalRoi(store, run);
               PrintModel(s.model);
               std::printf("tile %lld: %d ROIs%s (%d rock, %d outcrop, %d ground) detected in %.2f s, %.1f s in all\n",

@@ -143,15 +143,17 @@ void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEval
     if (p.x < 2 || p.y < 2 || p.x > tile.width - 3 || p.y > tile.height - 3) continue;
     ++e->truth_rocks;
     const cv::Point pixel(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+    bool detected = false, classified = false;
     for (const auto& r : rois) {
-      if (r.roi_class != "rock") continue;
-      if (cv::Rect(r.box_x_px - 1, r.box_y_px - 1, r.box_w_px + 2, r.box_h_px + 2).contains(pixel)) {
-        ++found;
-        break;
-      }
+      if (!cv::Rect(r.box_x_px - 1, r.box_y_px - 1, r.box_w_px + 2, r.box_h_px + 2).contains(pixel)) continue;
+      detected = true;
+      classified |= r.roi_class == "rock";
     }
+    found += classified;
+    e->orbital_rock_detected += detected;
   }
   e->orbital_rock_recall = Share(found, e->truth_rocks);
+  e->orbital_rock_detected = Share(static_cast<int>(e->orbital_rock_detected), e->truth_rocks);
 
   // Outcrop recall.
   const fs::path outcrops_path = truth / "outcrops.json";

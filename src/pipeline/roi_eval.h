@@ -42,6 +42,7 @@ struct RoiEvaluation {
   double orbital_rock_recall = 0, orbital_rock_precision = 0;
   double orbital_outcrop_recall = 0, orbital_outcrop_precision = 0;
   double orbital_ground_rejected = 0;
+  double orbital_rock_detected = 0;  // share of the truth rocks inside some ROI's box, whatever its class
   Confusion orbital_confusion{};
   double loo_accuracy_orbital = -1;  // -1: no model
 

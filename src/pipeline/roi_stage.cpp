@@ -127,9 +127,12 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
 }
 
 double SampleDem(const cv::Mat& dem, const std::vector<double>& gt, double e, double n, bool* ok) {
-  const double col = (e - gt[0]) / gt[1] - 0.5, row = (n - gt[3]) / gt[5] - 0.5;
+  double col = (e - gt[0]) / gt[1] - 0.5, row = (n - gt[3]) / gt[5] - 0.5;
   *ok = false;
-  if (!(col >= 0 && row >= 0 && col <= dem.cols - 1 && row <= dem.rows - 1)) return 0;
+  // Inside the DEM's footprint (half a post beyond the outer post centres is still inside).
+  if (!(col >= -0.5 && row >= -0.5 && col <= dem.cols - 0.5 && row <= dem.rows - 0.5)) return 0;
+  col = std::clamp(col, 0.0, dem.cols - 1.0);
+  row = std::clamp(row, 0.0, dem.rows - 1.0);
   const int c0 = std::min(static_cast<int>(col), dem.cols - 2 < 0 ? 0 : dem.cols - 2);
   const int r0 = std::min(static_cast<int>(row), dem.rows - 2 < 0 ? 0 : dem.rows - 2);
   const int c1 = std::min(c0 + 1, dem.cols - 1), r1 = std::min(r0 + 1, dem.rows - 1);

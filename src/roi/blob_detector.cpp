@@ -107,18 +107,40 @@ cv::Mat LocalEntropy(const cv::Mat& grey8, int window_px, int bins) {
 
 namespace {
 
+bool g_robust = true;
+
+// The centre and spread of a distribution: median and 1.4826 MAD when robust (large outcrop
+// edges would otherwise inflate sigma and hide small rocks), else mean and standard deviation.
 void MeanStd(const cv::Mat& m, double* mean, double* stddev) {
-  cv::Scalar mu, sd;
-  cv::meanStdDev(m, mu, sd);
-  *mean = mu[0];
-  *stddev = sd[0];
+  if (!g_robust) {
+    cv::Scalar mu, sd;
+    cv::meanStdDev(m, mu, sd);
+    *mean = mu[0];
+    *stddev = sd[0];
+    return;
+  }
+  const cv::Mat c = m.isContinuous() ? m : m.clone();
+  std::vector<float> v(c.ptr<float>(), c.ptr<float>() + c.total());
+  const std::size_t stride = std::max<std::size_t>(1, v.size() / 200000);  // a subsample is enough
+  std::vector<float> s;
+  for (std::size_t i = 0; i < v.size(); i += stride) s.push_back(v[i]);
+  auto median = [](std::vector<float>& x) {
+    std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2), x.end());
+    return static_cast<double>(x[x.size() / 2]);
+  };
+  *mean = median(s);
+  for (float& x : s) x = static_cast<float>(std::abs(x - *mean));
+  *stddev = 1.4826 * median(s);
 }
 
 }  // namespace
 
-cv::Mat HessianBlobMask(const cv::Mat& grey32, const std::vector<double>& sigmas_px, double n_sigma) {
+cv::Mat HessianBlobMask(const cv::Mat& grey32, const std::vector<double>& sigmas_px, double n_sigma, bool robust,
+                        cv::Mat* dark_out) {
   CV_Assert(grey32.type() == CV_32F);
+  g_robust = robust;
   cv::Mat mask = cv::Mat::zeros(grey32.size(), CV_8U);
+  cv::Mat dark_all = cv::Mat::zeros(grey32.size(), CV_8U);
   for (double sigma : sigmas_px) {
     // Gaussian derivatives: smooth, then central differences; scale-normalised by sigma^2 (3.1.2).
     cv::Mat g, dxx, dyy, dxy;
@@ -149,7 +171,9 @@ cv::Mat HessianBlobMask(const cv::Mat& grey32, const std::vector<double>& sigmas
     cv::Mat dark = (l2 > m2 + n_sigma * s2) & (l2 > 0);
     cv::Mat bright = (l1 < m1 - n_sigma * s1) & (l1 < 0);
     mask |= dark | bright;
+    dark_all |= dark;
   }
+  if (dark_out) *dark_out = dark_all;
   return mask;
 }
 
@@ -218,25 +242,53 @@ BlobDetection DetectBlobs(const cv::Mat& image8, const BlobDetectorOptions& opti
   cv::Mat grey32;
   grey8.convertTo(grey32, CV_32F);
   d.filtered = TwoSigmaFilter(grey32, options.two_sigma_window_px, options.two_sigma_min_count);
-  cv::Mat mask = HessianBlobMask(d.filtered, options.hessian_sigmas_px, options.hessian_n_sigma);
+  cv::Mat dark;
+  cv::Mat mask = HessianBlobMask(d.filtered, options.hessian_sigmas_px, options.hessian_n_sigma,
+                                 options.robust_statistics, &dark);
   cv::Mat filtered8;
   d.filtered.convertTo(filtered8, CV_8U);
   d.entropy = LocalEntropy(filtered8, options.entropy_window_px, options.entropy_bins);
   if (options.use_entropy) {
+    g_robust = options.robust_statistics;
     double mean, stddev;
     MeanStd(d.entropy, &mean, &stddev);
     mask |= d.entropy > mean + options.entropy_n_sigma * stddev;  // 3.1.3: OR of the two
   }
   if (!extra_candidates.empty()) mask |= extra_candidates;
-  if (options.fill_holes) mask = FillHoles(mask);
-  if (!gate.empty()) mask &= gate;
   const int min_area =
       options.min_blob_area_px > 0
           ? options.min_blob_area_px
           : std::max(1, static_cast<int>(std::lround(std::pow(options.min_blob_side_m / options.pixel_scale_m, 2))));
-  cv::Mat all_labels;
-  d.workload.components = cv::connectedComponents(mask, all_labels, 8, CV_32S) - 1;
-  d.blobs = ConnectedBlobs(mask, min_area, options.max_blob_area_px, &d.labels);
+  if (options.separate_dark_blobs) {
+    // Dark blobs (rocks and their shadows) stay their own components instead of being filled
+    // into the bright region around them (rocks on a salar): the bright/entropy mask loses them.
+    cv::Mat dark_filled = options.fill_holes ? FillHoles(dark) : dark;
+    if (!gate.empty()) dark_filled &= gate;
+    cv::Mat dark_grown;
+    cv::dilate(dark_filled, dark_grown, cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3}));
+    cv::Mat rest = mask & ~dark_grown;
+    if (options.fill_holes) rest = FillHoles(rest) & ~dark_grown;
+    if (!gate.empty()) rest &= gate;
+    cv::Mat dark_labels, rest_labels;
+    std::vector<Blob> dark_blobs = ConnectedBlobs(dark_filled, min_area, options.max_blob_area_px, &dark_labels);
+    std::vector<Blob> rest_blobs = ConnectedBlobs(rest, min_area, options.max_blob_area_px, &rest_labels);
+    const int offset = static_cast<int>(dark_blobs.size());
+    for (Blob& b : rest_blobs) b.label += offset;
+    rest_labels.setTo(0, rest_labels == 0);
+    cv::Mat shifted = rest_labels + offset;
+    shifted.setTo(0, rest_labels == 0);
+    d.labels = dark_labels.clone();
+    shifted.copyTo(d.labels, shifted > 0);
+    d.blobs = std::move(dark_blobs);
+    d.blobs.insert(d.blobs.end(), rest_blobs.begin(), rest_blobs.end());
+    d.workload.components = static_cast<int>(d.blobs.size());
+  } else {
+    if (options.fill_holes) mask = FillHoles(mask);
+    if (!gate.empty()) mask &= gate;
+    cv::Mat all_labels;
+    d.workload.components = cv::connectedComponents(mask, all_labels, 8, CV_32S) - 1;
+    d.blobs = ConnectedBlobs(mask, min_area, options.max_blob_area_px, &d.labels);
+  }
   d.mask = d.labels > 0;
   d.workload.pixels = static_cast<long long>(grey8.total());
   d.workload.scales = static_cast<int>(options.hessian_sigmas_px.size());

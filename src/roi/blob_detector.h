@@ -14,11 +14,13 @@ struct BlobDetectorOptions {
   int two_sigma_min_count = 4;      // 3.1.1: K, neighbours within mu +- 2 sigma needed to keep mu
   std::vector<double> hessian_sigmas_px = {1.0, 2.0, 4.0, 8.0};  // 3.1.2: Gaussian derivative scales
   double hessian_n_sigma = 2.0;     // 3.1.2: eigenvalues beyond mean +- n sigma are blob candidates
+  bool robust_statistics = true;    // mean and sigma as median and 1.4826 MAD (not in the paper)
   int entropy_window_px = 9;        // Eq. 1 neighbourhood side (odd)
   int entropy_bins = 256;           // Eq. 1 intensity levels
   double entropy_n_sigma = 2.0;     // entropy above mean + n sigma is a candidate
   bool use_entropy = true;
   bool fill_holes = true;           // 3.1.3 binary filling
+  bool separate_dark_blobs = true;  // dark Hessian blobs are components of their own (not in the paper)
   double pixel_scale_m = 0.25;      // ground size of a pixel (orbital) ...
   double min_blob_side_m = 0.5;     // ... and the minimum blob, 0.5 m x 0.5 m (3.1.3)
   int min_blob_area_px = 0;         // > 0 overrides the metric minimum (rover images)
@@ -58,7 +60,8 @@ cv::Mat TwoSigmaFilter(const cv::Mat& grey32, int window_px, int min_count);
 cv::Mat LocalEntropy(const cv::Mat& grey8, int window_px, int bins);
 // 3.1.2: 255 where, at some scale, a scale-normalised Hessian eigenvalue is outside mean +- n sigma
 // of its distribution with both eigenvalues of the same sign (a blob, bright or dark).
-cv::Mat HessianBlobMask(const cv::Mat& grey32, const std::vector<double>& sigmas_px, double n_sigma);
+cv::Mat HessianBlobMask(const cv::Mat& grey32, const std::vector<double>& sigmas_px, double n_sigma,
+                        bool robust = true, cv::Mat* dark_out = nullptr);
 // Holes of a binary mask filled (flood fill of the background from the border).
 cv::Mat FillHoles(const cv::Mat& mask8);
 // Connected components of a mask with their boxes, centroids and outlines; smaller than min_area_px dropped.

@@ -28,7 +28,7 @@ struct TrainOptions {
                                         kRgb | kHsv | kEntropy,   kGrey,                   kHsv,
                                         kGabor,                   kAllBlocks};
   double retained_variance = 0.99;  // 3.2.2: PCA keeps 99 % of the variance
-  int max_per_class = 250;          // seeded subsample per class (PCA and LOO cost grow with T^2)
+  int max_per_class = 80;           // seeded subsample per class: balances the classes (ground dominates); PCA and LOO cost grow with T^2
   std::uint64_t seed = 1;
 
   std::string Validate() const;
