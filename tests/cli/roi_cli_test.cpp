@@ -1,0 +1,61 @@
+// rovernav roi / eval roi through the binary: a tiny simulated scene, the JSON keys of the issue,
+// and bad input -> exit 1 with the store unchanged.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "common/test_traverse.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using rovernav::testing::RunCommand;
+const std::string kBinary = ROVERNAV_BINARY;
+
+class RoiCliTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(rovernav::testing::MakeScratchDir("roi-cli"));
+    ASSERT_EQ(RunCommand(kBinary + " simulate --preset tiny --seed 3 --out '" + (*dir_ / "scene").string() + "'").exit_code, 0);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  rovernav::testing::CommandResult Run(const std::string& args) {
+    return RunCommand(kBinary + " --store '" + (*dir_ / "s.sqlite").string() + "' " + args);
+  }
+  static fs::path* dir_;
+};
+fs::path* RoiCliTest::dir_ = nullptr;
+
+TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
+  const std::string scene = (*dir_ / "scene").string();
+  ASSERT_EQ(Run("ingest-orbital '" + scene + "/orbital/ortho.tif' --dem '" + scene + "/orbital/dem.tif'").exit_code, 0);
+  const std::string before = rovernav::testing::StoreFingerprint((*dir_ / "s.sqlite").string());
+  // Bad input: exit 1, one line naming the problem, store unchanged.
+  auto r = Run("roi --tile 2");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--train-from"), std::string::npos) << r.err;
+  EXPECT_EQ(Run("roi --tile 77 --train-from '" + scene + "'").exit_code, 1);
+  EXPECT_EQ(Run("roi --tile 2 --train-from '" + scene + "/nothing'").exit_code, 1);
+  EXPECT_EQ(Run("roi").exit_code, 1);
+  EXPECT_EQ(Run("roi --tile 2 --traverse x").exit_code, 2);  // exclusive options: usage
+  EXPECT_EQ(Run("eval roi --truth '" + scene + "/truth'").exit_code, 1);  // nothing to evaluate yet
+  EXPECT_EQ(rovernav::testing::StoreFingerprint((*dir_ / "s.sqlite").string()), before);
+
+  r = Run("roi --tile 2 --train-from '" + scene + "' --overlay '" + (*dir_ / "overlay.png").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(*dir_ / "overlay.png"));
+  r = Run("eval roi --json --truth '" + scene + "/truth'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  for (const char* key : {"orbital.rock.recall", "orbital.rock.precision", "orbital.outcrop.recall",
+                          "orbital.outcrop.precision", "orbital.ground_rejected", "loo_accuracy.orbital",
+                          "orbital.confusion", "loo_accuracy.rover"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(Run("eval roi --truth '" + scene + "/nothing'").exit_code, 1);
+}
+
+}  // namespace
