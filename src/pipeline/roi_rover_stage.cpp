@@ -146,14 +146,21 @@ struct Landmark {
 
 }  // namespace
 
-RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& o) {
+RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& options) {
   const auto start = std::chrono::steady_clock::now();
+  const store::TraverseRecord traverse = store.ResolveTraverse(options.traverse);
+  const store::RigRecord rig = store.ResolveRig(traverse, options.rig);
+  RoverRoiRunOptions o = options;
+  if (o.detector.num_disparities == 0) {
+    // Disparity range from the rig: down to min_depth_m, in SGBM's multiples of 16, at most 256.
+    if (!(o.min_depth_m > 0)) throw InputError("roi: min_depth_m must be > 0");
+    const double d_max = rig.rig.left.fx * std::abs(rig.rig.T_right_left.translation().x()) / o.min_depth_m;
+    o.detector.num_disparities = std::clamp(16 * static_cast<int>(std::ceil(d_max / 16)), 16, 256);
+  }
   if (const std::string p = o.detector.Validate(); !p.empty()) throw InputError("roi rover detector options: " + p);
   if (const std::string p = o.features.Validate(); !p.empty()) throw InputError("roi feature options: " + p);
   if (!(o.max_depth_m > 0) || !(o.merge_radius_m > 0) || !(o.disparity_sigma_px > 0))
     throw InputError("roi: max_depth_m, merge_radius_m and disparity_sigma_px must be > 0");
-  const store::TraverseRecord traverse = store.ResolveTraverse(o.traverse);
-  const store::RigRecord rig = store.ResolveRig(traverse, o.rig);
   CheckRectified(rig.rig, store.db().path());
   RoverRoiRunSummary summary;
   const ResolvedModel resolved = ResolveRoiModel(store, "rover", o.model, [&] { return TrainRoverFromSimulator(o); });

@@ -55,7 +55,12 @@ struct RoverRoiRunOptions {
   RoiModelChoice model;
   bool restart = false;               // drop the traverse's rover ROIs and landmarks and detect again
   RoiPoseSource pose_source = RoiPoseSource::kAuto;  // VO (same timestamp), else prior, else truth
-  roi::RoverDetectorOptions detector;
+  roi::RoverDetectorOptions detector = [] {
+    roi::RoverDetectorOptions d;
+    d.num_disparities = 0;  // 0: from the rig, down to min_depth_m
+    return d;
+  }();
+  double min_depth_m = 1.0;           // nearest stereo depth searched when num_disparities is 0
   roi::FeatureOptions features;
   roi::TrainOptions train = [] {
     roi::TrainOptions t;
