@@ -163,6 +163,7 @@ TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
   o.pose_source = RoiPoseSource::kTruth;
   o.model.train_from = (*dir_ / "scene").string();
   o.detector.saliency.grid_cols = 16;
+  o.min_depth_m = 3.0;  // 128 px images: SGBM loses the leftmost num_disparities columns
   const RoverRoiRunSummary s = RunRoverRoi(*store_, o);
   EXPECT_GT(s.frames, 0);
   EXPECT_EQ(s.pose_source, "truth");
