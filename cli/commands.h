@@ -21,6 +21,8 @@ Command RegisterExportCostmapCommand(CLI::App& root, const GlobalOptions& global
 Command RegisterExportElevationCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterLocalizeCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterEvalLocalizeCommand(CLI::App& root, const GlobalOptions& global);
+Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global);
+Command RegisterEvalRoiCommand(CLI::App& root, const GlobalOptions& global);
 
 inline constexpr CommandFactory kCommandFactories[] = {
     RegisterIngestCommand,
@@ -40,6 +42,8 @@ inline constexpr CommandFactory kCommandFactories[] = {
     RegisterExportElevationCommand,
     RegisterLocalizeCommand,
     RegisterEvalLocalizeCommand,
+    RegisterRoiCommand,
+    RegisterEvalRoiCommand,
 };
 
 }  // namespace rovernav::cli

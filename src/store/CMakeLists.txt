@@ -13,3 +13,4 @@ rovernav_module(store
   PUBLIC_DEPS rovernav_core rovernav_geometry
   PRIVATE_DEPS SQLite::SQLite3)
 target_sources(rovernav_store PRIVATE hazard_table.cpp)
+target_sources(rovernav_store PRIVATE roi_table.cpp)  # schema/0006_roi.sql
