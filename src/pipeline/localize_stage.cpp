@@ -134,23 +134,23 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
   input.camera = {stereo.left.fx, stereo.left.fy, stereo.left.cx, stereo.left.cy, stereo.BaselineM(), stereo.T_body_left};
 
   // Landmarks with their stereo observations in keyframes; placed from the first one with VO.
-  const std::vector<store::LandmarkRecord> landmarks = store::ListLandmarks(store, traverse.id);
+  const std::vector<store::LandmarkView> landmarks = store::ListLandmarkViews(store, traverse.id);
   if (landmarks.empty()) {
     throw InputError(where + ": traverse '" + traverse.name + "' has no landmarks; run rovernav roi on the traverse first");
   }
-  std::map<std::int64_t, std::vector<store::RoverRoiRecord>> observations;
+  std::map<std::int64_t, std::vector<store::RoverRoiView>> observations;
   for (auto& r : store::ListLandmarkObservations(store, traverse.id)) observations[*r.landmark_id].push_back(r);
   std::set<std::string> pose_sources;
   int skipped_observations = 0, skipped_landmarks = 0, observations_total = 0;
   std::vector<std::int64_t> landmark_ids;
-  for (const store::LandmarkRecord& l : landmarks) {
+  for (const store::LandmarkView& l : landmarks) {
     pose_sources.insert(l.pose_source);
     localize::RoverLandmark lm;
     lm.landmark_id = l.landmark_id;
     lm.cls = ClassOf(l.cls);
     lm.size_m = l.size_m;
     lm.covariance = l.covariance;
-    for (const store::RoverRoiRecord& r : observations[l.landmark_id]) {
+    for (const store::RoverRoiView& r : observations[l.landmark_id]) {
       const auto it = keyframe_of_frame.find(r.frame_id.value);
       const Eigen::Vector3d& p = *r.p_cam;
       if (it == keyframe_of_frame.end() || !(p.z() > 0.1)) {
@@ -184,7 +184,7 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
   // Orbital ROIs in the map frame.
   std::vector<std::int64_t> roi_ids;
   int ground_rois = 0;
-  for (const store::OrbitalRoiRecord& r : store::ListOrbitalRois(store, tile.id)) {
+  for (const store::OrbitalRoiView& r : store::ListOrbitalRoiViews(store, tile.id)) {
     if (r.cls == "ground") {
       ++ground_rois;
       continue;

@@ -46,7 +46,7 @@ GeoPosition ReadGeo(const Statement& s, int first) {
 
 }  // namespace
 
-std::int64_t InsertOrbitalRoi(Store& store, const OrbitalRoiRecord& r) {
+std::int64_t InsertOrbitalRoiView(Store& store, const OrbitalRoiView& r) {
   auto s = store.db().Cached(
       "INSERT INTO orbital_rois (roi_id, tile_id, class, class_score, box_x_px, box_y_px, box_w_px, box_h_px, "
       "polygon_px, area_px, centroid_col_px, centroid_row_px, centroid_e_m, centroid_n_m, lat_deg, lon_deg, size_m, "
@@ -63,7 +63,7 @@ std::int64_t InsertOrbitalRoi(Store& store, const OrbitalRoiRecord& r) {
   return store.db().LastInsertRowId();
 }
 
-std::int64_t InsertLandmark(Store& store, const LandmarkRecord& l) {
+std::int64_t InsertLandmarkView(Store& store, const LandmarkView& l) {
   auto s = store.db().Cached(
       "INSERT INTO landmarks (landmark_id, traverse_id, class, x_m, y_m, z_m, covariance, size_m, n_obs, "
       "first_frame_id, last_frame_id, pose_source) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
@@ -75,7 +75,7 @@ std::int64_t InsertLandmark(Store& store, const LandmarkRecord& l) {
   return store.db().LastInsertRowId();
 }
 
-std::int64_t InsertRoverRoi(Store& store, const RoverRoiRecord& r) {
+std::int64_t InsertRoverRoiView(Store& store, const RoverRoiView& r) {
   auto s = store.db().Cached(
       "INSERT INTO rover_rois (rover_roi_id, frame_id, class, class_score, box_x_px, box_y_px, box_w_px, box_h_px, "
       "area_px, x_cam_m, y_cam_m, z_cam_m, x_site_m, y_site_m, z_site_m, size_m, landmark_id) "
@@ -93,15 +93,15 @@ std::int64_t InsertRoverRoi(Store& store, const RoverRoiRecord& r) {
   return store.db().LastInsertRowId();
 }
 
-std::vector<OrbitalRoiRecord> ListOrbitalRois(Store& store, TileId tile) {
+std::vector<OrbitalRoiView> ListOrbitalRoiViews(Store& store, TileId tile) {
   auto s = store.db().Cached(
       "SELECT roi_id, class, class_score, box_x_px, box_y_px, box_w_px, box_h_px, area_px, centroid_col_px, "
       "centroid_row_px, centroid_e_m, centroid_n_m, lat_deg, lon_deg, size_m, elevation_m FROM orbital_rois "
       "WHERE tile_id = ? ORDER BY roi_id");
   s->Bind(1, tile.value);
-  std::vector<OrbitalRoiRecord> out;
+  std::vector<OrbitalRoiView> out;
   while (s->Step()) {
-    OrbitalRoiRecord r;
+    OrbitalRoiView r;
     r.roi_id = s->Int(0);
     r.tile_id = tile;
     r.cls = s->Text(1);
@@ -124,14 +124,14 @@ std::vector<OrbitalRoiRecord> ListOrbitalRois(Store& store, TileId tile) {
   return out;
 }
 
-std::vector<LandmarkRecord> ListLandmarks(Store& store, TraverseId traverse) {
+std::vector<LandmarkView> ListLandmarkViews(Store& store, TraverseId traverse) {
   auto s = store.db().Cached(
       "SELECT landmark_id, class, x_m, y_m, z_m, covariance, size_m, n_obs, first_frame_id, last_frame_id, "
       "pose_source FROM landmarks WHERE traverse_id = ? ORDER BY landmark_id");
   s->Bind(1, traverse.value);
-  std::vector<LandmarkRecord> out;
+  std::vector<LandmarkView> out;
   while (s->Step()) {
-    LandmarkRecord l;
+    LandmarkView l;
     l.landmark_id = s->Int(0);
     l.traverse_id = traverse;
     l.cls = s->Text(1);
@@ -147,16 +147,16 @@ std::vector<LandmarkRecord> ListLandmarks(Store& store, TraverseId traverse) {
   return out;
 }
 
-std::vector<RoverRoiRecord> ListLandmarkObservations(Store& store, TraverseId traverse) {
+std::vector<RoverRoiView> ListLandmarkObservations(Store& store, TraverseId traverse) {
   auto s = store.db().Cached(
       "SELECT r.rover_roi_id, r.frame_id, r.class, r.class_score, r.x_cam_m, r.y_cam_m, r.z_cam_m, r.size_m, "
       "r.landmark_id FROM rover_rois r JOIN landmarks l ON l.landmark_id = r.landmark_id "
       "WHERE l.traverse_id = ? AND r.x_cam_m IS NOT NULL AND r.y_cam_m IS NOT NULL AND r.z_cam_m IS NOT NULL "
       "ORDER BY r.landmark_id, r.frame_id");
   s->Bind(1, traverse.value);
-  std::vector<RoverRoiRecord> out;
+  std::vector<RoverRoiView> out;
   while (s->Step()) {
-    RoverRoiRecord r;
+    RoverRoiView r;
     r.rover_roi_id = s->Int(0);
     r.frame_id = FrameId{s->Int(1)};
     r.cls = s->Text(2);

@@ -12,7 +12,7 @@
 
 namespace rovernav::store {
 
-struct OrbitalRoiRecord {
+struct OrbitalRoiView {
   std::int64_t roi_id = 0;
   TileId tile_id;
   std::string cls;                 // rock, outcrop, ground
@@ -26,7 +26,7 @@ struct OrbitalRoiRecord {
   std::optional<double> elevation_m;
 };
 
-struct LandmarkRecord {
+struct LandmarkView {
   std::int64_t landmark_id = 0;
   TraverseId traverse_id;
   std::string cls;                 // rock, outcrop
@@ -38,7 +38,7 @@ struct LandmarkRecord {
   std::string pose_source = "vo";
 };
 
-struct RoverRoiRecord {
+struct RoverRoiView {
   std::int64_t rover_roi_id = 0;
   FrameId frame_id;
   std::string cls;
@@ -50,14 +50,15 @@ struct RoverRoiRecord {
   std::optional<std::int64_t> landmark_id;
 };
 
-// 0006 (tests and `rovernav roi`). Ids of 0 are assigned by SQLite; the id is returned.
-std::int64_t InsertOrbitalRoi(Store& store, const OrbitalRoiRecord& roi);
-std::int64_t InsertLandmark(Store& store, const LandmarkRecord& landmark);
-std::int64_t InsertRoverRoi(Store& store, const RoverRoiRecord& roi);
-std::vector<OrbitalRoiRecord> ListOrbitalRois(Store& store, TileId tile);
-std::vector<LandmarkRecord> ListLandmarks(Store& store, TraverseId traverse);
+// The 0006 tables as localization reads them (store/roi_table.h is their writer, with its own
+// records; these views and the tests' inserts are a second access path to unify). Ids of 0 are assigned by SQLite; the id is returned.
+std::int64_t InsertOrbitalRoiView(Store& store, const OrbitalRoiView& roi);
+std::int64_t InsertLandmarkView(Store& store, const LandmarkView& landmark);
+std::int64_t InsertRoverRoiView(Store& store, const RoverRoiView& roi);
+std::vector<OrbitalRoiView> ListOrbitalRoiViews(Store& store, TileId tile);
+std::vector<LandmarkView> ListLandmarkViews(Store& store, TraverseId traverse);
 // Rover ROIs of the traverse's landmarks that have a stereo centroid, by landmark then frame.
-std::vector<RoverRoiRecord> ListLandmarkObservations(Store& store, TraverseId traverse);
+std::vector<RoverRoiView> ListLandmarkObservations(Store& store, TraverseId traverse);
 
 struct LocalizationRunRecord {
   std::int64_t run_id = 0;

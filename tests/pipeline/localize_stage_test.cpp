@@ -101,7 +101,7 @@ class LocalizeStageTest : public ::testing::Test {
   void InsertLandmarks() {
     const auto& cam = truth_.input.camera;
     for (const localize::RoverLandmark& l : truth_.input.landmarks) {
-      store::LandmarkRecord r;
+      store::LandmarkView r;
       r.traverse_id = traverse_;
       r.cls = localize::ClassName(l.cls);
       r.p_site = l.p_site;
@@ -110,16 +110,16 @@ class LocalizeStageTest : public ::testing::Test {
       r.n_obs = static_cast<int>(l.observations.size());
       r.first_frame_id = frames_[static_cast<std::size_t>(l.observations.front().keyframe)];
       r.last_frame_id = frames_[static_cast<std::size_t>(l.observations.back().keyframe)];
-      const std::int64_t id = store::InsertLandmark(*store_, r);
+      const std::int64_t id = store::InsertLandmarkView(*store_, r);
       for (const localize::Observation& o : l.observations) {
-        store::RoverRoiRecord roi;
+        store::RoverRoiView roi;
         roi.frame_id = frames_[static_cast<std::size_t>(o.keyframe)];
         roi.cls = r.cls;
         const double z = cam.fx_px * cam.baseline_m / o.disparity_px;
         roi.p_cam = Eigen::Vector3d((o.u_px - cam.cx_px) * z / cam.fx_px, (o.v_px - cam.cy_px) * z / cam.fy_px, z);
         roi.size_m = l.size_m;
         roi.landmark_id = id;
-        store::InsertRoverRoi(*store_, roi);
+        store::InsertRoverRoiView(*store_, roi);
       }
     }
   }
@@ -153,7 +153,7 @@ class LocalizeStageTest : public ::testing::Test {
     tile.pixel_scale_m = kPixelScale;
     const store::TileId id = store_->InsertTile(tile);
     for (const localize::OrbitalRoi& r : scene.input.rois) {
-      store::OrbitalRoiRecord roi;
+      store::OrbitalRoiView roi;
       roi.tile_id = id;
       roi.cls = localize::ClassName(r.cls);
       const Geodetic g = frame.ToGeodetic({r.p_map.x(), r.p_map.y(), *r.elevation_m});
@@ -167,14 +167,14 @@ class LocalizeStageTest : public ::testing::Test {
       roi.centroid_row_px = (n1 - en.y()) / kPixelScale;
       roi.size_m = r.size_m;
       roi.area_px = static_cast<int>(M_PI * std::pow(r.size_m / 2 / kPixelScale, 2)) + 1;
-      store::InsertOrbitalRoi(*store_, roi);
+      store::InsertOrbitalRoiView(*store_, roi);
     }
     // A ground ROI that localization must ignore.
-    store::OrbitalRoiRecord ground;
+    store::OrbitalRoiView ground;
     ground.tile_id = id;
     ground.cls = "ground";
     ground.size_m = 1;
-    store::InsertOrbitalRoi(*store_, ground);
+    store::InsertOrbitalRoiView(*store_, ground);
     return id;
   }
 
