@@ -41,6 +41,18 @@ Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global) {
       ->capture_default_str();
   app->add_option("--dilate-px", o->detector.segmentation.final_dilate_px, "Step 5 dilation (0 = skip)")
       ->capture_default_str();
+  app->add_flag("!--box-height", o->detector.ground_relative_clusters,
+               "The paper's Eq. 4 per box (max Zw - min Zw) instead of ground-relative clusters");
+  app->add_option("--min-elevation-m", o->detector.min_elevation_m, "Clusters: obstacle points are this far above ground")
+      ->capture_default_str();
+  app->add_option("--ground-radius-m", o->detector.ground_radius_m, "Clusters: local-ground neighbourhood radius")
+      ->capture_default_str();
+  app->add_option("--cluster-link-m", o->detector.cluster_link_m, "Clusters: single-linkage distance (near range)")
+      ->capture_default_str();
+  app->add_option("--max-corners-per-box", o->detector.max_corners_per_box, "Strongest FAST corners kept per box")
+      ->capture_default_str();
+  app->add_option("--min-cluster-points", o->detector.min_cluster_points, "Clusters: smaller ones are dropped")
+      ->capture_default_str();
   return {app, [o, pose, &global] {
             o->pose_source = pipeline::ParsePoseSource(*pose);
             o->detector.segmentation.hsv[2].t = o->detector.segmentation.intensity.t;

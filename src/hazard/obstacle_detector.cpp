@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -80,6 +81,13 @@ std::string DetectorOptions::Validate() const {
   if (!(full_confidence_depth_m >= 0 && zero_confidence_depth_m > full_confidence_depth_m))
     return "need 0 <= full_confidence_depth_m < zero_confidence_depth_m";
   if (!(max_depth_std_m > 0)) return "max_depth_std_m must be > 0";
+  if (!(ground_radius_m > 0)) return "ground_radius_m must be > 0";
+  if (!(ground_percentile >= 0 && ground_percentile <= 1)) return "ground_percentile must be in [0, 1]";
+  if (ground_min_points < 1) return "ground_min_points must be >= 1";
+  if (!(min_elevation_m >= 0)) return "min_elevation_m must be >= 0";
+  if (!(cluster_link_m > 0)) return "cluster_link_m must be > 0";
+  if (!(cluster_link_per_m2 >= 0)) return "cluster_link_per_m2 must be >= 0";
+  if (min_cluster_points < 2) return "min_cluster_points must be >= 2";
   return {};
 }
 
@@ -105,8 +113,20 @@ struct ObstacleDetector::Impl {
   };
   bool MatchBox(const cv::Mat& left, const cv::Mat& right, const cv::Rect& box, Workload& work, BoxMatch* m) const;
   void DescribeAll(const cv::Mat& image, std::vector<BoxMatch>& matches, bool left_side) const;
-  void HeightOfBox(const cv::Mat& left, const cv::Mat& right, BoxMatch& m, const Rigid3d& T_site_left,
-                   FrameDetections& out) const;
+  struct Point {
+    Eigen::Vector3d p_left;
+    double v_px;
+    Eigen::Vector3d p_site = Eigen::Vector3d::Zero();
+    int box = -1;  // index into the frame's BoxMatch list
+  };
+  std::vector<Point> TriangulateBox(const cv::Mat& left, const cv::Mat& right, const BoxMatch& m,
+                                    Workload& work) const;
+  // Eq. 3 removal over `points`, then the candidate of the survivors. ground_z: NaN for the paper's
+  // Eq. 4 (max Zw - min Zw), else the height is max Zw - ground_z. False when too few survive.
+  bool Candidate(const std::vector<Point>& points, const BoxMatch& m, double ground_z, bool cluster,
+                 ObstacleCandidate* c) const;
+  void GroundRelativeClusters(const std::vector<BoxMatch>& matches, std::vector<Point>& points,
+                              FrameDetections& out) const;
 };
 
 ObstacleDetector::ObstacleDetector(const StereoRig& rig, const DetectorOptions& options)
@@ -149,7 +169,23 @@ FrameDetections ObstacleDetector::Detect(const cv::Mat& left, const cv::Mat& rig
   // SIFT descriptors of all boxes' corners at once per image (one Gaussian pyramid each).
   impl_->DescribeAll(left_grey, matches, true);
   impl_->DescribeAll(right_grey, matches, false);
-  for (Impl::BoxMatch& m : matches) impl_->HeightOfBox(left_grey, right_grey, m, T_site_left, out);
+  std::vector<Impl::Point> all_points;
+  for (std::size_t i = 0; i < matches.size(); ++i) {
+    std::vector<Impl::Point> points = impl_->TriangulateBox(left_grey, right_grey, matches[i], out.workload);
+    for (Impl::Point& p : points) {
+      p.p_site = T_site_left * p.p_left;
+      p.box = static_cast<int>(i);
+    }
+    if (!impl_->options.ground_relative_clusters) {
+      ObstacleCandidate c;  // the paper's 2.2.3: one candidate per box
+      if (impl_->Candidate(points, matches[i], std::numeric_limits<double>::quiet_NaN(), false, &c)) {
+        out.candidates.push_back(c);
+      }
+    } else {
+      all_points.insert(all_points.end(), points.begin(), points.end());
+    }
+  }
+  if (impl_->options.ground_relative_clusters) impl_->GroundRelativeClusters(matches, all_points, out);
   return out;
 }
 
@@ -212,26 +248,21 @@ bool ObstacleDetector::Impl::MatchBox(const cv::Mat& left, const cv::Mat& right,
   return m->corners_left.size() >= 2 && m->corners_right.size() >= 2;
 }
 
-void ObstacleDetector::Impl::HeightOfBox(const cv::Mat& left, const cv::Mat& right, BoxMatch& m,
-                                         const Rigid3d& T_site_left, FrameDetections& out) const {
+std::vector<ObstacleDetector::Impl::Point> ObstacleDetector::Impl::TriangulateBox(const cv::Mat& left,
+                                                                                 const cv::Mat& right,
+                                                                                 const BoxMatch& m,
+                                                                                 Workload& work) const {
   const DetectorOptions& o = options;
-  Workload& work = out.workload;
-  const cv::Rect& box = m.box;
   const std::vector<cv::KeyPoint>& corners_left = m.corners_left;
   const std::vector<cv::KeyPoint>& corners_right = m.corners_right;
   const cv::Mat& descriptors_left = m.descriptors_left;
   const cv::Mat& descriptors_right = m.descriptors_right;
   work.descriptors += descriptors_left.rows + descriptors_right.rows;
-  if (descriptors_left.rows < 1 || descriptors_right.rows < 2) return;
+  std::vector<Point> points;
+  if (descriptors_left.rows < 1 || descriptors_right.rows < 2) return points;
   std::vector<std::vector<cv::DMatch>> knn;
   matcher.knnMatch(descriptors_left, descriptors_right, knn, 2);
   work.pairs_compared += static_cast<std::int64_t>(descriptors_left.rows) * descriptors_right.rows;
-
-  struct Point {
-    Eigen::Vector3d p_left;
-    double v_px;
-  };
-  std::vector<Point> points;
   for (const auto& pair : knn) {
     if (pair.size() < 2 || !(pair[0].distance < o.ratio * pair[1].distance)) continue;
     ++work.matches;
@@ -243,9 +274,15 @@ void ObstacleDetector::Impl::HeightOfBox(const cv::Mat& left, const cv::Mat& rig
     points.push_back({point->p_left, pl.y});
   }
   work.points_triangulated += static_cast<int>(points.size());
-  if (static_cast<int>(points.size()) < o.min_points) return;
+  return points;
+}
 
-  // 2.2.3: depth D (Eq. 3) of every point, normal fit, n-sigma removal.
+bool ObstacleDetector::Impl::Candidate(const std::vector<Point>& points, const BoxMatch& m, double ground_z,
+                                       bool cluster, ObstacleCandidate* out) const {
+  const DetectorOptions& o = options;
+  const int min_points = cluster ? o.min_cluster_points : o.min_points;
+  if (static_cast<int>(points.size()) < min_points) return false;
+  // 2.2.3: depth D (Eq. 3) of every point, n-sigma removal.
   auto mean_std = [](const std::vector<double>& values) {
     double sum = 0, sum_sq = 0;
     for (double v : values) sum += v;
@@ -256,38 +293,36 @@ void ObstacleDetector::Impl::HeightOfBox(const cv::Mat& left, const cv::Mat& rig
   std::vector<double> depths;
   for (const Point& p : points) depths.push_back(p.p_left.norm());
   const auto [depth_mean, depth_sigma] = mean_std(depths);
-  std::vector<Point> inliers;
+  std::vector<const Point*> inliers;
   std::vector<double> inlier_depths;
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (std::abs(depths[i] - depth_mean) <= o.outlier_sigmas * depth_sigma) {
-      inliers.push_back(points[i]);
+      inliers.push_back(&points[i]);
       inlier_depths.push_back(depths[i]);
     }
   }
-  if (static_cast<int>(inliers.size()) < o.min_points) return;
+  if (static_cast<int>(inliers.size()) < min_points) return false;
 
   ObstacleCandidate c;
-  c.box_left = box;
+  c.box_left = m.box;
   c.box_right = m.box_right;
   c.ncc = m.ncc;
   c.n_points = static_cast<int>(inliers.size());
   double z_min = 1e300, z_max = -1e300, v_min = 1e300, v_max = -1e300;
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  std::vector<Eigen::Vector3d> site_points;
-  for (const Point& p : inliers) {
-    const Eigen::Vector3d p_site = T_site_left * p.p_left;
-    site_points.push_back(p_site);
-    sum += p_site;
-    z_min = std::min(z_min, p_site.z());
-    z_max = std::max(z_max, p_site.z());
-    v_min = std::min(v_min, p.v_px);
-    v_max = std::max(v_max, p.v_px);
+  for (const Point* p : inliers) {
+    sum += p->p_site;
+    z_min = std::min(z_min, p->p_site.z());
+    z_max = std::max(z_max, p->p_site.z());
+    v_min = std::min(v_min, p->v_px);
+    v_max = std::max(v_max, p->v_px);
   }
   c.position_site = sum / static_cast<double>(inliers.size());
-  for (const Eigen::Vector3d& p : site_points) {
-    c.radius_m = std::max(c.radius_m, (p - c.position_site).head<2>().norm());
+  for (const Point* p : inliers) {
+    c.radius_m = std::max(c.radius_m, (p->p_site - c.position_site).head<2>().norm());
   }
-  c.height_m = z_max - z_min;  // Eq. 4
+  // Eq. 4; with ground-relative clusters the lowest point is the local ground under the cluster.
+  c.height_m = std::isnan(ground_z) ? z_max - z_min : std::max(0.0, z_max - ground_z);
   std::vector<double> sorted = inlier_depths;
   std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
   c.median_depth_m = sorted[sorted.size() / 2];
@@ -296,9 +331,148 @@ void ObstacleDetector::Impl::HeightOfBox(const cv::Mat& left, const cv::Mat& rig
   c.c_md = Clamp01((o.zero_confidence_depth_m - c.median_depth_m) /
                    (o.zero_confidence_depth_m - o.full_confidence_depth_m));
   c.c_std = Clamp01(1.0 - c.depth_std_m / o.max_depth_std_m);
-  c.c_v = Clamp01((v_max - v_min) / std::max(1, box.height - 1));
+  if (cluster) {
+    // Vertical coverage of a cluster: its rows against the rows an object of its height spans at
+    // its depth (fy h / d), since the cluster is a part of its box.
+    const double expected_rows = rig.left.fy * c.height_m / std::max(c.median_depth_m, 1e-6);
+    c.c_v = expected_rows <= 1 ? 1.0 : Clamp01((v_max - v_min + 1) / expected_rows);
+  } else {
+    c.c_v = Clamp01((v_max - v_min) / std::max(1, m.box.height - 1));
+  }
   c.c_h = HarmonicConfidence(c.c_md, c.c_std, c.c_v);
-  out.candidates.push_back(c);
+  *out = c;
+  return true;
+}
+
+void ObstacleDetector::Impl::GroundRelativeClusters(const std::vector<BoxMatch>& matches, std::vector<Point>& points,
+                                                    FrameDetections& out) const {
+  const DetectorOptions& o = options;
+  const int n = static_cast<int>(points.size());
+  if (n == 0) return;
+  // The frame's robust ground plane z = a x + b y + c: least squares, then refits on the points
+  // not more than 3 cm above it (drops the obstacles), 4 times.
+  Eigen::Vector3d plane(0, 0, 0);
+  {
+    std::vector<char> use(n, 1);
+    double z_lowest = 1e300;
+    for (const Point& p : points) z_lowest = std::min(z_lowest, p.p_site.z());
+    plane = Eigen::Vector3d(0, 0, z_lowest);
+    for (int iteration = 0; iteration < 5; ++iteration) {
+      Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+      int used = 0;
+      for (int i = 0; i < n; ++i) {
+        if (!use[i]) continue;
+        const Eigen::Vector3d a(points[i].p_site.x(), points[i].p_site.y(), 1.0);
+        ata += a * a.transpose();
+        atb += a * points[i].p_site.z();
+        ++used;
+      }
+      if (used < 3 || std::abs(ata.determinant()) < 1e-9) break;
+      plane = ata.ldlt().solve(atb);
+      for (int i = 0; i < n; ++i) {
+        const Eigen::Vector3d& q = points[i].p_site;
+        use[i] = q.z() - (plane.x() * q.x() + plane.y() * q.y() + plane.z()) <= 0.03;
+      }
+    }
+  }
+  // Local ground under every point: the ground_percentile of the z of the points within
+  // ground_radius_m (widened by the depth error like the links below).
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return points[a].p_site.x() < points[b].p_site.x(); });
+  auto link_m = [&](int i) {
+    const double d = points[i].p_left.norm();
+    return o.cluster_link_m + o.cluster_link_per_m2 * d * d;
+  };
+  std::vector<double> ground(n), zs;
+  std::vector<int> rank(n);
+  for (int r = 0; r < n; ++r) rank[order[r]] = r;
+  for (int i = 0; i < n; ++i) {
+    const double radius = o.ground_radius_m + link_m(i) - o.cluster_link_m;
+    const Eigen::Vector2d xy = points[i].p_site.head<2>();
+    zs.clear();
+    for (int r = rank[i]; r >= 0 && points[order[r]].p_site.x() >= xy.x() - radius; --r) {
+      if ((points[order[r]].p_site.head<2>() - xy).norm() <= radius) zs.push_back(points[order[r]].p_site.z());
+    }
+    for (int r = rank[i] + 1; r < n && points[order[r]].p_site.x() <= xy.x() + radius; ++r) {
+      if ((points[order[r]].p_site.head<2>() - xy).norm() <= radius) zs.push_back(points[order[r]].p_site.z());
+    }
+    const Eigen::Vector3d& q = points[i].p_site;
+    const double plane_z = plane.x() * q.x() + plane.y() * q.y() + plane.z();
+    if (static_cast<int>(zs.size()) < o.ground_min_points) {
+      ground[i] = plane_z;
+    } else {
+      const std::size_t k = static_cast<std::size_t>(o.ground_percentile * (zs.size() - 1));
+      std::nth_element(zs.begin(), zs.begin() + k, zs.end());
+      ground[i] = zs[k];
+    }
+  }
+  // Obstacle points: single-linkage clusters over horizontal distance (union-find).
+  std::vector<int> parent(n);
+  for (int i = 0; i < n; ++i) parent[i] = i;
+  auto find = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  std::vector<char> elevated(n);
+  for (int i = 0; i < n; ++i) elevated[i] = points[i].p_site.z() - ground[i] > o.min_elevation_m;
+  const double max_link = [&] {
+    double m = 0;
+    for (int i = 0; i < n; ++i) m = std::max(m, link_m(i));
+    return m;
+  }();
+  for (int r = 0; r < n; ++r) {
+    const int i = order[r];
+    if (!elevated[i]) continue;
+    for (int s = r + 1; s < n && points[order[s]].p_site.x() - points[i].p_site.x() <= max_link; ++s) {
+      const int j = order[s];
+      if (!elevated[j]) continue;
+      const double limit = std::max(link_m(i), link_m(j));
+      if ((points[i].p_site.head<2>() - points[j].p_site.head<2>()).norm() <= limit) parent[find(i)] = find(j);
+    }
+  }
+  std::vector<std::vector<int>> clusters(n);
+  for (int i = 0; i < n; ++i) {
+    if (elevated[i]) clusters[find(i)].push_back(i);
+  }
+  for (const std::vector<int>& members : clusters) {
+    if (static_cast<int>(members.size()) < o.min_cluster_points) continue;
+    std::vector<Point> cluster;
+    std::vector<double> grounds;
+    std::vector<int> votes(matches.size(), 0);
+    for (int i : members) {
+      cluster.push_back(points[i]);
+      grounds.push_back(ground[i]);
+      ++votes[points[i].box];
+    }
+    std::nth_element(grounds.begin(), grounds.begin() + grounds.size() / 2, grounds.end());
+    const int box = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
+    ObstacleCandidate c;
+    if (Candidate(cluster, matches[box], grounds[grounds.size() / 2], true, &c)) out.candidates.push_back(c);
+  }
+  // Each box's ground points: one low candidate (Eq. 11 frees its cells), height = its highest
+  // point above the local ground.
+  std::vector<std::vector<int>> ground_of_box(matches.size());
+  for (int i = 0; i < n; ++i) {
+    if (!elevated[i]) ground_of_box[points[i].box].push_back(i);
+  }
+  for (std::size_t b = 0; b < matches.size(); ++b) {
+    std::vector<Point> box_points;
+    double highest = -1e300, at_ground = 0;
+    for (int i : ground_of_box[b]) {
+      box_points.push_back(points[i]);
+      if (points[i].p_site.z() - ground[i] > highest) {
+        highest = points[i].p_site.z() - ground[i];
+        at_ground = ground[i];
+      }
+    }
+    ObstacleCandidate c;
+    if (!box_points.empty() && Candidate(box_points, matches[b], at_ground, false, &c)) {
+      c.height_m = std::max(0.0, highest);
+      out.candidates.push_back(c);
+    }
+  }
 }
 
 }  // namespace rovernav::hazard

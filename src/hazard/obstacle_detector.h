@@ -35,6 +35,20 @@ struct DetectorOptions {
   double full_confidence_depth_m = 2.0;  // c_md = 1 up to this median depth ...
   double zero_confidence_depth_m = 20.0; // ... falling linearly to 0 here
   double max_depth_std_m = 1.0;   // c_std = 1 - sigma_D / max_depth_std_m (clamped to [0, 1])
+  // Ground-relative clusters (not in the paper, which takes Eq. 4 over a whole box): on gravel-rich
+  // ground a segmented box holds a rock and much ground, so max Zw - min Zw over the box's points is
+  // the ground's relief. With this on, the frame's triangulated points are split into points above
+  // the local ground (the low percentile of the points around them) and ground points; the
+  // elevated points are clustered in the site frame and each cluster is a candidate whose Eq. 4
+  // height is max Zw - local ground; each box's ground points form one low (free) candidate.
+  bool ground_relative_clusters = true;
+  double ground_radius_m = 0.6;        // local ground: points within this horizontal radius ...
+  double ground_percentile = 0.1;      // ... their z at this quantile
+  int ground_min_points = 6;           // fewer neighbours: the frame's robust plane instead
+  double min_elevation_m = 0.05;       // points higher than this above the ground are obstacle points
+  double cluster_link_m = 0.15;        // obstacle points closer than this (horizontally) link ...
+  double cluster_link_per_m2 = 0.004;  // ... plus this times depth^2 (stereo depth error grows as Z^2)
+  int min_cluster_points = 3;          // smaller clusters are dropped (mismatches)
 
   std::string Validate() const;  // empty when valid
 };
