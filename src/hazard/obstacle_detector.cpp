@@ -87,6 +87,7 @@ std::string DetectorOptions::Validate() const {
   if (!(min_elevation_m >= 0)) return "min_elevation_m must be >= 0";
   if (!(cluster_link_m > 0)) return "cluster_link_m must be > 0";
   if (!(cluster_link_per_m2 >= 0)) return "cluster_link_per_m2 must be >= 0";
+  if (!(same_box_link_m >= 0)) return "same_box_link_m must be >= 0";
   if (min_cluster_points < 2) return "min_cluster_points must be >= 2";
   return {};
 }
@@ -420,7 +421,7 @@ void ObstacleDetector::Impl::GroundRelativeClusters(const std::vector<BoxMatch>&
   const double max_link = [&] {
     double m = 0;
     for (int i = 0; i < n; ++i) m = std::max(m, link_m(i));
-    return m;
+    return std::max(m, o.same_box_link_m);
   }();
   for (int r = 0; r < n; ++r) {
     const int i = order[r];
@@ -428,7 +429,8 @@ void ObstacleDetector::Impl::GroundRelativeClusters(const std::vector<BoxMatch>&
     for (int s = r + 1; s < n && points[order[s]].p_site.x() - points[i].p_site.x() <= max_link; ++s) {
       const int j = order[s];
       if (!elevated[j]) continue;
-      const double limit = std::max(link_m(i), link_m(j));
+      double limit = std::max(link_m(i), link_m(j));
+      if (points[i].box == points[j].box) limit = std::max(limit, o.same_box_link_m);
       if ((points[i].p_site.head<2>() - points[j].p_site.head<2>()).norm() <= limit) parent[find(i)] = find(j);
     }
   }
@@ -436,6 +438,8 @@ void ObstacleDetector::Impl::GroundRelativeClusters(const std::vector<BoxMatch>&
   for (int i = 0; i < n; ++i) {
     if (elevated[i]) clusters[find(i)].push_back(i);
   }
+  // Clusters per box (by the box holding most of their points).
+  std::vector<std::vector<std::pair<std::vector<Point>, double>>> clusters_of_box(matches.size());
   for (const std::vector<int>& members : clusters) {
     if (static_cast<int>(members.size()) < o.min_cluster_points) continue;
     std::vector<Point> cluster;
@@ -448,16 +452,42 @@ void ObstacleDetector::Impl::GroundRelativeClusters(const std::vector<BoxMatch>&
     }
     std::nth_element(grounds.begin(), grounds.begin() + grounds.size() / 2, grounds.end());
     const int box = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
-    ObstacleCandidate c;
-    if (Candidate(cluster, matches[box], grounds[grounds.size() / 2], true, &c)) out.candidates.push_back(c);
+    clusters_of_box[box].emplace_back(std::move(cluster), grounds[grounds.size() / 2]);
   }
-  // Each box's ground points: one low candidate (Eq. 11 frees its cells), height = its highest
-  // point above the local ground.
+  std::vector<char> has_cluster(matches.size(), 0);
+  for (std::size_t b = 0; b < matches.size(); ++b) {
+    if (clusters_of_box[b].size() == 1) {
+      // One obstacle in the box: the paper's one candidate over all the box's points, with the
+      // ground-relative height (max Zw - local ground under the cluster).
+      std::vector<Point> box_points;
+      for (const Point& p : points) {
+        if (p.box == static_cast<int>(b)) box_points.push_back(p);
+      }
+      ObstacleCandidate c;
+      if (Candidate(box_points, matches[b], clusters_of_box[b][0].second, false, &c)) {
+        out.candidates.push_back(c);
+        has_cluster[b] = 1;
+        continue;
+      }
+    }
+    // Several obstacles in one box (a rock among gravel, the far band): one candidate each.
+    for (const auto& [cluster, ground_z] : clusters_of_box[b]) {
+      ObstacleCandidate c;
+      if (Candidate(cluster, matches[b], ground_z, true, &c)) {
+        out.candidates.push_back(c);
+        has_cluster[b] = 1;
+      }
+    }
+  }
+  // The ground points of each box without a cluster: one low candidate (Eq. 11 frees its cells),
+  // height = its highest point above the local ground. Boxes with clusters give only those, one
+  // candidate per obstacle as the paper's one per box.
   std::vector<std::vector<int>> ground_of_box(matches.size());
   for (int i = 0; i < n; ++i) {
     if (!elevated[i]) ground_of_box[points[i].box].push_back(i);
   }
   for (std::size_t b = 0; b < matches.size(); ++b) {
+    if (has_cluster[b]) continue;
     std::vector<Point> box_points;
     double highest = -1e300, at_ground = 0;
     for (int i : ground_of_box[b]) {

@@ -24,7 +24,8 @@ struct DetectorOptions {
   double min_ncc = 0.5;           // best R(u, v) below this: the box has no right counterpart
   // 2.2.2 features.
   int fast_threshold = 15;        // FAST intensity threshold
-  int max_corners_per_box = 150;  // strongest FAST corners kept per box and image
+  int max_corners_per_box = 600;  // strongest FAST corners kept per box and image (150 kept the
+                                  // bright pebbles only in gravel boxes, not the darker rock)
   double descriptor_size_px = 9;  // keypoint size handed to the SIFT descriptor
   double ratio = 0.8;             // Lowe's ratio test: best / second-best distance below this
   bool subpixel_refine = true;    // refine the right point by a 9x9 NCC parabola fit (not in the paper)
@@ -48,7 +49,8 @@ struct DetectorOptions {
   double min_elevation_m = 0.05;       // points higher than this above the ground are obstacle points
   double cluster_link_m = 0.15;        // obstacle points closer than this (horizontally) link ...
   double cluster_link_per_m2 = 0.004;  // ... plus this times depth^2 (stereo depth error grows as Z^2)
-  int min_cluster_points = 3;          // smaller clusters are dropped (mismatches)
+  double same_box_link_m = 0.8;        // points of one segmented box link up to this distance
+  int min_cluster_points = 2;          // smaller clusters are dropped (mismatches)
 
   std::string Validate() const;  // empty when valid
 };
