@@ -88,7 +88,7 @@ std::string DetectorOptions::Validate() const {
   if (!(cluster_link_m > 0)) return "cluster_link_m must be > 0";
   if (!(cluster_link_per_m2 >= 0)) return "cluster_link_per_m2 must be >= 0";
   if (!(same_box_link_m >= 0)) return "same_box_link_m must be >= 0";
-  if (min_cluster_points < 2) return "min_cluster_points must be >= 2";
+  if (min_cluster_points < min_points) return "min_cluster_points must be >= min_points";
   return {};
 }
 

@@ -50,7 +50,7 @@ struct DetectorOptions {
   double cluster_link_m = 0.15;        // obstacle points closer than this (horizontally) link ...
   double cluster_link_per_m2 = 0.004;  // ... plus this times depth^2 (stereo depth error grows as Z^2)
   double same_box_link_m = 0.8;        // points of one segmented box link up to this distance
-  int min_cluster_points = 2;          // smaller clusters are dropped (mismatches)
+  int min_cluster_points = 4;          // smaller clusters are dropped (mismatches); >= min_points
 
   std::string Validate() const;  // empty when valid
 };
