@@ -32,7 +32,8 @@ struct DetectorOptions {
   double max_reprojection_px = 1.5;  // triangulated points with a larger mean error are dropped
   // 2.2.3 height and confidences.
   double outlier_sigmas = 2.0;    // n: points with |D - mean(D)| > n sigma(D) are removed
-  int min_points = 4;             // candidates with fewer surviving points are dropped
+  int min_points = 2;             // candidates with fewer surviving points are dropped (4 before
+                                  // the ground-relative clusters; rocks get few corners)
   double full_confidence_depth_m = 2.0;  // c_md = 1 up to this median depth ...
   double zero_confidence_depth_m = 20.0; // ... falling linearly to 0 here
   double max_depth_std_m = 1.0;   // c_std = 1 - sigma_D / max_depth_std_m (clamped to [0, 1])
@@ -50,7 +51,7 @@ struct DetectorOptions {
   double cluster_link_m = 0.15;        // obstacle points closer than this (horizontally) link ...
   double cluster_link_per_m2 = 0.004;  // ... plus this times depth^2 (stereo depth error grows as Z^2)
   double same_box_link_m = 0.8;        // points of one segmented box link up to this distance
-  int min_cluster_points = 4;          // smaller clusters are dropped (mismatches); >= min_points
+  int min_cluster_points = 2;          // smaller clusters are dropped (mismatches); >= min_points
 
   std::string Validate() const;  // empty when valid
 };
