@@ -24,17 +24,34 @@ struct DetectorOptions {
   double min_ncc = 0.5;           // best R(u, v) below this: the box has no right counterpart
   // 2.2.2 features.
   int fast_threshold = 15;        // FAST intensity threshold
-  int max_corners_per_box = 150;  // strongest FAST corners kept per box and image
+  int max_corners_per_box = 600;  // strongest FAST corners kept per box and image (150 kept the
+                                  // bright pebbles only in gravel boxes, not the darker rock)
   double descriptor_size_px = 9;  // keypoint size handed to the SIFT descriptor
   double ratio = 0.8;             // Lowe's ratio test: best / second-best distance below this
   bool subpixel_refine = true;    // refine the right point by a 9x9 NCC parabola fit (not in the paper)
   double max_reprojection_px = 1.5;  // triangulated points with a larger mean error are dropped
   // 2.2.3 height and confidences.
   double outlier_sigmas = 2.0;    // n: points with |D - mean(D)| > n sigma(D) are removed
-  int min_points = 4;             // candidates with fewer surviving points are dropped
+  int min_points = 2;             // candidates with fewer surviving points are dropped (4 before
+                                  // the ground-relative clusters; rocks get few corners)
   double full_confidence_depth_m = 2.0;  // c_md = 1 up to this median depth ...
   double zero_confidence_depth_m = 20.0; // ... falling linearly to 0 here
   double max_depth_std_m = 1.0;   // c_std = 1 - sigma_D / max_depth_std_m (clamped to [0, 1])
+  // Ground-relative clusters (not in the paper, which takes Eq. 4 over a whole box): on gravel-rich
+  // ground a segmented box holds a rock and much ground, so max Zw - min Zw over the box's points is
+  // the ground's relief. With this on, the frame's triangulated points are split into points above
+  // the local ground (the low percentile of the points around them) and ground points; the
+  // elevated points are clustered in the site frame and each cluster is a candidate whose Eq. 4
+  // height is max Zw - local ground; each box's ground points form one low (free) candidate.
+  bool ground_relative_clusters = true;
+  double ground_radius_m = 0.6;        // local ground: points within this horizontal radius ...
+  double ground_percentile = 0.1;      // ... their z at this quantile
+  int ground_min_points = 6;           // fewer neighbours: the frame's robust plane instead
+  double min_elevation_m = 0.05;       // points higher than this above the ground are obstacle points
+  double cluster_link_m = 0.15;        // obstacle points closer than this (horizontally) link ...
+  double cluster_link_per_m2 = 0.004;  // ... plus this times depth^2 (stereo depth error grows as Z^2)
+  double same_box_link_m = 0.8;        // points of one segmented box link up to this distance
+  int min_cluster_points = 2;          // smaller clusters are dropped (mismatches); >= min_points
 
   std::string Validate() const;  // empty when valid
 };
