@@ -73,10 +73,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
             run.model = o->model;
             run.restart = o->restart;
             run.overlay_png = o->overlay;
-            run.pose_source = o->pose == "vo"      ? pipeline::RoiPoseSource::kVo
-                              : o->pose == "prior" ? pipeline::RoiPoseSource::kPrior
-                              : o->pose == "truth" ? pipeline::RoiPoseSource::kTruth
-                                                   : pipeline::RoiPoseSource::kAuto;
+            run.pose_source = pipeline::ParsePoseSource(o->pose);
             const pipeline::RoverRoiRunSummary s = pipeline::RunRoverRoi(store, run);
             PrintModel(s.model);
             std::printf("traverse %s, rig %s: %d frames, %d ROIs%s (%d rock, %d outcrop, %d ground; %d with depth), "

@@ -21,33 +21,6 @@ namespace rovernav::pipeline {
 namespace fs = std::filesystem;
 namespace {
 
-struct Pose {
-  Rigid3d T_site_body;
-  std::string source;
-};
-
-Pose PoseOf(store::Store& store, const store::FrameInfo& frame, RoiPoseSource choice) {
-  if (choice == RoiPoseSource::kAuto || choice == RoiPoseSource::kVo) {
-    std::optional<store::FrameId> vo_frame;
-    {
-      auto s = store.db().Cached(
-          "SELECT v.frame_id FROM vo_frames v JOIN frames f USING (frame_id) WHERE f.traverse_id = ? AND "
-          "f.timestamp_s = ? ORDER BY v.frame_id LIMIT 1");
-      s->Bind(1, frame.traverse_id.value).Bind(2, frame.timestamp_s);
-      if (s->Step()) vo_frame = store::FrameId{s->Int(0)};
-    }
-    if (vo_frame) return {store::FindVoFrame(store, *vo_frame)->T_site_body, "vo"};
-    if (choice == RoiPoseSource::kVo)
-      throw InputError(store.db().path() + ": no VO pose at timestamp_s " + std::to_string(frame.timestamp_s) +
-                       "; run rovernav vo first or choose another --pose");
-  }
-  if ((choice == RoiPoseSource::kAuto || choice == RoiPoseSource::kPrior) && frame.T_site_body_prior)
-    return {*frame.T_site_body_prior, "prior"};
-  if ((choice == RoiPoseSource::kAuto || choice == RoiPoseSource::kTruth) && frame.T_site_body_truth)
-    return {*frame.T_site_body_truth, "truth"};
-  throw InputError(store.db().path() + ": frame " + std::to_string(frame.id.value) + " has no pose of the requested source");
-}
-
 void CheckRectified(const StereoRig& rig, const std::string& where) {
   const bool rotation_free = (rig.T_right_left.linear() - Eigen::Matrix3d::Identity()).norm() < 1e-6;
   bool distortion_free = true;
@@ -187,7 +160,7 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   std::string pose_source;
   for (const store::FrameInfo& info : frames) {
     if (progress) progress->Advance();
-    const Pose pose = PoseOf(store, info, o.pose_source);
+    const PlacedPose pose = PoseOf(store, info, o.pose_source);
     if (pose_source.empty()) pose_source = pose.source;
     if (pose.source != pose_source) pose_source = "mixed:" + pose_source;  // recorded as the first source
     const store::FrameRecord frame = store.GetFrame(info.id);

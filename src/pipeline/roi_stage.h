@@ -43,18 +43,17 @@ void WriteRoiOverlay(const cv::Mat& image8, const std::vector<std::vector<cv::Po
 
 }  // namespace rovernav::pipeline
 
+#include "pipeline/pose_source.h"
 #include "roi/rover_detector.h"
 
 namespace rovernav::pipeline {
-
-enum class RoiPoseSource { kAuto, kVo, kPrior, kTruth };
 
 struct RoverRoiRunOptions {
   std::string traverse;               // empty: the store's only traverse
   std::string rig = "navcam";
   RoiModelChoice model;
   bool restart = false;               // drop the traverse's rover ROIs and landmarks and detect again
-  RoiPoseSource pose_source = RoiPoseSource::kAuto;  // VO (same timestamp), else prior, else truth
+  PoseSource pose_source = PoseSource::kAuto;  // VO (same timestamp), else prior, else truth
   roi::RoverDetectorOptions detector = [] {
     roi::RoverDetectorOptions d;
     d.num_disparities = 0;  // 0: from the rig, down to min_depth_m

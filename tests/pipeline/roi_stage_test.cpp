@@ -160,7 +160,7 @@ TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
   IngestTraverse(*store_, *dir_ / "scene" / "traverse", ingest);
   RoverRoiRunOptions o;
   o.show_progress = false;
-  o.pose_source = RoiPoseSource::kTruth;
+  o.pose_source = PoseSource::kTruth;
   o.model.train_from = (*dir_ / "scene").string();
   o.detector.saliency.grid_cols = 16;
   o.min_depth_m = 3.0;  // 128 px images: SGBM loses the leftmost num_disparities columns
