@@ -12,6 +12,7 @@
 #include "localize/localizer.h"
 #include "pipeline/localize_geo.h"
 #include "store/localize_table.h"
+#include "store/roi_table.h"
 
 namespace rovernav::pipeline {
 namespace {
@@ -134,25 +135,25 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
   input.camera = {stereo.left.fx, stereo.left.fy, stereo.left.cx, stereo.left.cy, stereo.BaselineM(), stereo.T_body_left};
 
   // Landmarks with their stereo observations in keyframes; placed from the first one with VO.
-  const std::vector<store::LandmarkView> landmarks = store::ListLandmarkViews(store, traverse.id);
+  const std::vector<store::LandmarkRecord> landmarks = store::ListLandmarks(store, traverse.id);
   if (landmarks.empty()) {
     throw InputError(where + ": traverse '" + traverse.name + "' has no landmarks; run rovernav roi on the traverse first");
   }
-  std::map<std::int64_t, std::vector<store::RoverRoiView>> observations;
+  std::map<std::int64_t, std::vector<store::RoverRoiRecord>> observations;
   for (auto& r : store::ListLandmarkObservations(store, traverse.id)) observations[*r.landmark_id].push_back(r);
   std::set<std::string> pose_sources;
   int skipped_observations = 0, skipped_landmarks = 0, observations_total = 0;
   std::vector<std::int64_t> landmark_ids;
-  for (const store::LandmarkView& l : landmarks) {
+  for (const store::LandmarkRecord& l : landmarks) {
     pose_sources.insert(l.pose_source);
     localize::RoverLandmark lm;
     lm.landmark_id = l.landmark_id;
-    lm.cls = ClassOf(l.cls);
+    lm.cls = ClassOf(l.roi_class);
     lm.size_m = l.size_m;
-    lm.covariance = l.covariance;
-    for (const store::RoverRoiView& r : observations[l.landmark_id]) {
+    lm.covariance = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(l.covariance.data());
+    for (const store::RoverRoiRecord& r : observations[l.landmark_id]) {
       const auto it = keyframe_of_frame.find(r.frame_id.value);
-      const Eigen::Vector3d& p = *r.p_cam;
+      const Eigen::Vector3d p(*r.x_cam_m, *r.y_cam_m, *r.z_cam_m);  // not NULL: ListLandmarkObservations
       if (it == keyframe_of_frame.end() || !(p.z() > 0.1)) {
         ++skipped_observations;
         continue;
@@ -184,14 +185,14 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
   // Orbital ROIs in the map frame.
   std::vector<std::int64_t> roi_ids;
   int ground_rois = 0;
-  for (const store::OrbitalRoiView& r : store::ListOrbitalRoiViews(store, tile.id)) {
-    if (r.cls == "ground") {
+  for (const store::OrbitalRoiRecord& r : store::ListOrbitalRois(store, tile.id)) {
+    if (r.roi_class == "ground") {
       ++ground_rois;
       continue;
     }
     localize::OrbitalRoi roi;
     roi.roi_id = r.roi_id;
-    roi.cls = ClassOf(r.cls);
+    roi.cls = ClassOf(r.roi_class);
     roi.size_m = r.size_m;
     const Eigen::Vector3d p = geo.site.FromGeodetic({r.lat_deg, r.lon_deg, r.elevation_m.value_or(geo.site.origin().height_m)});
     roi.p_map = p.head<2>();

@@ -1,7 +1,6 @@
 #pragma once
-// Rows of the ROI/landmark tables that localization reads (schema/0006_roi.sql, written by
-// `rovernav roi`; the Insert functions here serve tests until then) and of the localization
-// tables (schema/0010_localize.sql).
+// Rows of the localization tables (schema/0010_localize.sql). The ROI and landmark rows that
+// localization reads are store/roi_table.h's.
 #include <Eigen/Core>
 #include <optional>
 #include <string>
@@ -11,54 +10,6 @@
 #include "store/store.h"
 
 namespace rovernav::store {
-
-struct OrbitalRoiView {
-  std::int64_t roi_id = 0;
-  TileId tile_id;
-  std::string cls;                 // rock, outcrop, ground
-  double class_score = 1;
-  int box_x_px = 0, box_y_px = 0, box_w_px = 0, box_h_px = 0;
-  int area_px = 0;
-  double centroid_col_px = 0, centroid_row_px = 0;
-  double centroid_e_m = 0, centroid_n_m = 0;
-  double lat_deg = 0, lon_deg = 0;
-  double size_m = 0;
-  std::optional<double> elevation_m;
-};
-
-struct LandmarkView {
-  std::int64_t landmark_id = 0;
-  TraverseId traverse_id;
-  std::string cls;                 // rock, outcrop
-  Eigen::Vector3d p_site = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
-  double size_m = 0;
-  int n_obs = 1;
-  FrameId first_frame_id, last_frame_id;
-  std::string pose_source = "vo";
-};
-
-struct RoverRoiView {
-  std::int64_t rover_roi_id = 0;
-  FrameId frame_id;
-  std::string cls;
-  double class_score = 1;
-  int box_x_px = 0, box_y_px = 0, box_w_px = 0, box_h_px = 0, area_px = 0;
-  std::optional<Eigen::Vector3d> p_cam;   // x/y/z_cam_m
-  std::optional<Eigen::Vector3d> p_site;
-  std::optional<double> size_m;
-  std::optional<std::int64_t> landmark_id;
-};
-
-// The 0006 tables as localization reads them (store/roi_table.h is their writer, with its own
-// records; these views and the tests' inserts are a second access path to unify). Ids of 0 are assigned by SQLite; the id is returned.
-std::int64_t InsertOrbitalRoiView(Store& store, const OrbitalRoiView& roi);
-std::int64_t InsertLandmarkView(Store& store, const LandmarkView& landmark);
-std::int64_t InsertRoverRoiView(Store& store, const RoverRoiView& roi);
-std::vector<OrbitalRoiView> ListOrbitalRoiViews(Store& store, TileId tile);
-std::vector<LandmarkView> ListLandmarkViews(Store& store, TraverseId traverse);
-// Rover ROIs of the traverse's landmarks that have a stereo centroid, by landmark then frame.
-std::vector<RoverRoiView> ListLandmarkObservations(Store& store, TraverseId traverse);
 
 struct LocalizationRunRecord {
   std::int64_t run_id = 0;

@@ -36,6 +36,34 @@ RoiModelRecord ReadModel(Statement& s) {
 constexpr const char* kModelColumns =
     "SELECT model_id, side, name, feature_set, k, loo_accuracy, provenance, model, created_at FROM roi_models ";
 
+
+constexpr const char* kRoverRoiColumns =
+    "SELECT rover_roi_id, frame_id, model_id, class, class_score, box_x_px, box_y_px, box_w_px, box_h_px, area_px, "
+    "x_cam_m, y_cam_m, z_cam_m, x_site_m, y_site_m, z_site_m, size_m, landmark_id FROM rover_rois ";
+
+RoverRoiRecord ReadRoverRoi(Statement& s) {
+  RoverRoiRecord r;
+  r.rover_roi_id = s.Int(0);
+  r.frame_id = FrameId{s.Int(1)};
+  r.model_id = OptionalInt(s, 2);
+  r.roi_class = s.Text(3);
+  r.class_score = s.Double(4);
+  r.box_x_px = static_cast<int>(s.Int(5));
+  r.box_y_px = static_cast<int>(s.Int(6));
+  r.box_w_px = static_cast<int>(s.Int(7));
+  r.box_h_px = static_cast<int>(s.Int(8));
+  r.area_px = static_cast<int>(s.Int(9));
+  r.x_cam_m = s.OptionalDouble(10);
+  r.y_cam_m = s.OptionalDouble(11);
+  r.z_cam_m = s.OptionalDouble(12);
+  r.x_site_m = s.OptionalDouble(13);
+  r.y_site_m = s.OptionalDouble(14);
+  r.z_site_m = s.OptionalDouble(15);
+  r.size_m = s.OptionalDouble(16);
+  r.landmark_id = OptionalInt(s, 17);
+  return r;
+}
+
 }  // namespace
 
 std::int64_t InsertRoiModel(Store& store, const RoiModelRecord& r) {
@@ -129,34 +157,20 @@ std::int64_t InsertRoverRoi(Store& store, const RoverRoiRecord& r) {
 }
 
 std::vector<RoverRoiRecord> ListRoverRois(Store& store, FrameId frame) {
-  auto s = store.db().Cached(
-      "SELECT rover_roi_id, frame_id, model_id, class, class_score, box_x_px, box_y_px, box_w_px, box_h_px, area_px, "
-      "x_cam_m, y_cam_m, z_cam_m, x_site_m, y_site_m, z_site_m, size_m, landmark_id FROM rover_rois WHERE frame_id = ? "
-      "ORDER BY rover_roi_id");
+  auto s = store.db().Cached(std::string(kRoverRoiColumns) + "WHERE frame_id = ? ORDER BY rover_roi_id");
   s->Bind(1, frame.value);
   std::vector<RoverRoiRecord> out;
-  while (s->Step()) {
-    RoverRoiRecord r;
-    r.rover_roi_id = s->Int(0);
-    r.frame_id = FrameId{s->Int(1)};
-    r.model_id = OptionalInt(*s, 2);
-    r.roi_class = s->Text(3);
-    r.class_score = s->Double(4);
-    r.box_x_px = static_cast<int>(s->Int(5));
-    r.box_y_px = static_cast<int>(s->Int(6));
-    r.box_w_px = static_cast<int>(s->Int(7));
-    r.box_h_px = static_cast<int>(s->Int(8));
-    r.area_px = static_cast<int>(s->Int(9));
-    r.x_cam_m = s->OptionalDouble(10);
-    r.y_cam_m = s->OptionalDouble(11);
-    r.z_cam_m = s->OptionalDouble(12);
-    r.x_site_m = s->OptionalDouble(13);
-    r.y_site_m = s->OptionalDouble(14);
-    r.z_site_m = s->OptionalDouble(15);
-    r.size_m = s->OptionalDouble(16);
-    r.landmark_id = OptionalInt(*s, 17);
-    out.push_back(std::move(r));
-  }
+  while (s->Step()) out.push_back(ReadRoverRoi(*s));
+  return out;
+}
+
+std::vector<RoverRoiRecord> ListLandmarkObservations(Store& store, TraverseId traverse) {
+  auto s = store.db().Cached(std::string(kRoverRoiColumns) +
+                             "WHERE x_cam_m IS NOT NULL AND y_cam_m IS NOT NULL AND z_cam_m IS NOT NULL AND landmark_id IN "
+                             "(SELECT landmark_id FROM landmarks WHERE traverse_id = ?) ORDER BY landmark_id, frame_id");
+  s->Bind(1, traverse.value);
+  std::vector<RoverRoiRecord> out;
+  while (s->Step()) out.push_back(ReadRoverRoi(*s));
   return out;
 }
 

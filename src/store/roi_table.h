@@ -75,6 +75,8 @@ void DeleteOrbitalRois(Store& store, TileId tile);
 
 std::int64_t InsertRoverRoi(Store& store, const RoverRoiRecord& record);
 std::vector<RoverRoiRecord> ListRoverRois(Store& store, FrameId frame);
+// Rover ROIs of the traverse's landmarks that have a stereo centroid, by landmark then frame.
+std::vector<RoverRoiRecord> ListLandmarkObservations(Store& store, TraverseId traverse);
 std::int64_t InsertLandmark(Store& store, const LandmarkRecord& record);
 std::vector<LandmarkRecord> ListLandmarks(Store& store, TraverseId traverse);
 // Rover ROIs of the traverse's frames and its landmarks.

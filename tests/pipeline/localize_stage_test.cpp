@@ -14,6 +14,7 @@
 #include "pipeline/localize_geo.h"
 #include "pipeline/localize_stage.h"
 #include "store/localize_table.h"
+#include "store/roi_table.h"
 #include "store/vo_table.h"
 
 namespace rovernav::pipeline {
@@ -101,25 +102,31 @@ class LocalizeStageTest : public ::testing::Test {
   void InsertLandmarks() {
     const auto& cam = truth_.input.camera;
     for (const localize::RoverLandmark& l : truth_.input.landmarks) {
-      store::LandmarkView r;
+      store::LandmarkRecord r;
       r.traverse_id = traverse_;
-      r.cls = localize::ClassName(l.cls);
-      r.p_site = l.p_site;
-      r.covariance = l.covariance;
+      r.roi_class = localize::ClassName(l.cls);
+      r.x_m = l.p_site.x();
+      r.y_m = l.p_site.y();
+      r.z_m = l.p_site.z();
+      const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> covariance = l.covariance;
+      r.covariance.assign(covariance.data(), covariance.data() + 9);
+      r.pose_source = "vo";
       r.size_m = l.size_m;
       r.n_obs = static_cast<int>(l.observations.size());
       r.first_frame_id = frames_[static_cast<std::size_t>(l.observations.front().keyframe)];
       r.last_frame_id = frames_[static_cast<std::size_t>(l.observations.back().keyframe)];
-      const std::int64_t id = store::InsertLandmarkView(*store_, r);
+      const std::int64_t id = store::InsertLandmark(*store_, r);
       for (const localize::Observation& o : l.observations) {
-        store::RoverRoiView roi;
+        store::RoverRoiRecord roi;
         roi.frame_id = frames_[static_cast<std::size_t>(o.keyframe)];
-        roi.cls = r.cls;
+        roi.roi_class = r.roi_class;
         const double z = cam.fx_px * cam.baseline_m / o.disparity_px;
-        roi.p_cam = Eigen::Vector3d((o.u_px - cam.cx_px) * z / cam.fx_px, (o.v_px - cam.cy_px) * z / cam.fy_px, z);
+        roi.x_cam_m = (o.u_px - cam.cx_px) * z / cam.fx_px;
+        roi.y_cam_m = (o.v_px - cam.cy_px) * z / cam.fy_px;
+        roi.z_cam_m = z;
         roi.size_m = l.size_m;
         roi.landmark_id = id;
-        store::InsertRoverRoiView(*store_, roi);
+        store::InsertRoverRoi(*store_, roi);
       }
     }
   }
@@ -153,9 +160,9 @@ class LocalizeStageTest : public ::testing::Test {
     tile.pixel_scale_m = kPixelScale;
     const store::TileId id = store_->InsertTile(tile);
     for (const localize::OrbitalRoi& r : scene.input.rois) {
-      store::OrbitalRoiView roi;
+      store::OrbitalRoiRecord roi;
       roi.tile_id = id;
-      roi.cls = localize::ClassName(r.cls);
+      roi.roi_class = localize::ClassName(r.cls);
       const Geodetic g = frame.ToGeodetic({r.p_map.x(), r.p_map.y(), *r.elevation_m});
       roi.lat_deg = g.lat_deg;
       roi.lon_deg = g.lon_deg;
@@ -167,14 +174,14 @@ class LocalizeStageTest : public ::testing::Test {
       roi.centroid_row_px = (n1 - en.y()) / kPixelScale;
       roi.size_m = r.size_m;
       roi.area_px = static_cast<int>(M_PI * std::pow(r.size_m / 2 / kPixelScale, 2)) + 1;
-      store::InsertOrbitalRoiView(*store_, roi);
+      store::InsertOrbitalRoi(*store_, roi);
     }
     // A ground ROI that localization must ignore.
-    store::OrbitalRoiView ground;
+    store::OrbitalRoiRecord ground;
     ground.tile_id = id;
-    ground.cls = "ground";
+    ground.roi_class = "ground";
     ground.size_m = 1;
-    store::InsertOrbitalRoiView(*store_, ground);
+    store::InsertOrbitalRoi(*store_, ground);
     return id;
   }
 
