@@ -15,11 +15,9 @@
 namespace rovernav::sim {
 
 std::string SiteCrsWkt(const SiteOptions& site) {
-  if (site.crs == "utm") {
-    const int zone = std::clamp(static_cast<int>(std::floor((site.lon_deg + 180.0) / 6.0)) + 1, 1, 60);
-    return UtmWgs84Wkt(zone, site.lat_deg >= 0);
-  }
-  return MarsEquirectangularWkt(site.lon_deg, std::round(site.lat_deg));
+  // SimOptions::Validate ties crs to body (utm: Earth, equirectangular: Mars), so the body picks it,
+  // through the one site-CRS function the exporters use too.
+  return rovernav::SiteCrsWkt(site.body, site.lat_deg, site.lon_deg);
 }
 
 namespace {
