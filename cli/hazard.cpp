@@ -53,6 +53,31 @@ Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global) {
       ->capture_default_str();
   app->add_option("--min-cluster-points", o->detector.min_cluster_points, "Clusters: smaller ones are dropped")
       ->capture_default_str();
+  app->add_flag("!--sparse", o->detector.dense_disparity,
+               "The paper's FAST + SIFT corners (2.2.2) instead of the dense disparity inside the boxes; with "
+               "--box-height the paper's whole path (also set --min-cluster-points/--max-corners-per-box as wanted)");
+  app->add_option("--dense-block-px", o->detector.dense_block_px, "Dense: block-matching window (odd)")
+      ->capture_default_str();
+  app->add_option("--dense-uniqueness", o->detector.dense_uniqueness_percent, "Dense: uniqueness ratio (%)")
+      ->capture_default_str();
+  app->add_option("--dense-texture-threshold", o->detector.dense_texture_threshold,
+                  "Dense: windows with less texture get no disparity")
+      ->capture_default_str();
+  app->add_option("--dense-stride-px", o->detector.dense_stride_px, "Dense: sample every n-th box pixel")
+      ->capture_default_str();
+  app->add_option("--dense-max-points-per-box", o->detector.dense_max_points_per_box,
+                  "Dense: the stride widens so one box gives at most about this many points")
+      ->capture_default_str();
+  app->add_option("--dense-min-points", o->detector.dense_min_points, "Dense: smaller clusters/boxes are dropped")
+      ->capture_default_str();
+  app->add_option("--dense-cell-m", o->detector.dense_cell_m, "Dense: cell side of the local ground and clusters")
+      ->capture_default_str();
+  app->add_option("--height-quantile", o->detector.height_quantile, "Dense: Eq. 4's max Zw as this quantile")
+      ->capture_default_str();
+  app->add_flag("!--dense-boxes-only", o->detector.dense_whole_image,
+               "Dense: points from the segmented boxes only (default: every pixel)");
+  app->add_option("--ground-percentile", o->detector.ground_percentile, "Clusters: local ground quantile")
+      ->capture_default_str();
   return {app, [o, pose, &global] {
             o->pose_source = pipeline::ParsePoseSource(*pose);
             o->detector.segmentation.hsv[2].t = o->detector.segmentation.intensity.t;

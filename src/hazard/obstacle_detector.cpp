@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -64,6 +65,26 @@ cv::Point2f RefineSubpixel(const cv::Mat& left, const cv::Mat& right, cv::Point2
 
 double Clamp01(double value) { return std::clamp(value, 0.0, 1.0); }
 
+// The q-quantile of values (reordered), q in [0, 1]; values non-empty.
+double Quantile(std::vector<double>& values, double q) {
+  const std::size_t k = static_cast<std::size_t>(std::lround(q * static_cast<double>(values.size() - 1)));
+  std::nth_element(values.begin(), values.begin() + k, values.end());
+  return values[k];
+}
+
+// True when the rig's images are already row-aligned: no distortion, equal intrinsics, the right
+// camera displaced along the left camera's x axis without rotation.
+bool IsRectified(const StereoRig& rig) {
+  const PinholeIntrinsics &l = rig.left, &r = rig.right;
+  for (int i = 0; i < 5; ++i) {
+    if (l.distortion[i] != 0 || r.distortion[i] != 0) return false;
+  }
+  if (l.fx != r.fx || l.fy != r.fy || l.cy != r.cy || l.width != r.width || l.height != r.height) return false;
+  const Eigen::Vector3d t = rig.T_right_left.translation();
+  const double angle = Eigen::AngleAxisd(rig.T_right_left.rotation()).angle();
+  return angle < 1e-9 && t.x() < 0 && std::abs(t.y()) < 1e-9 * -t.x() && std::abs(t.z()) < 1e-9 * -t.x();
+}
+
 }  // namespace
 
 std::string DetectorOptions::Validate() const {
@@ -89,6 +110,17 @@ std::string DetectorOptions::Validate() const {
   if (!(cluster_link_per_m2 >= 0)) return "cluster_link_per_m2 must be >= 0";
   if (!(same_box_link_m >= 0)) return "same_box_link_m must be >= 0";
   if (min_cluster_points < min_points) return "min_cluster_points must be >= min_points";
+  if (!(dense_min_depth_m > 0)) return "dense_min_depth_m must be > 0";
+  if (!(dense_max_depth_m > dense_min_depth_m)) return "dense_max_depth_m must be > dense_min_depth_m";
+  if (dense_block_px < 5 || dense_block_px > 51 || dense_block_px % 2 == 0)
+    return "dense_block_px must be odd and in [5, 51]";
+  if (dense_uniqueness_percent < 0 || dense_uniqueness_percent > 100) return "dense_uniqueness_percent in [0, 100]";
+  if (dense_texture_threshold < 0) return "dense_texture_threshold must be >= 0";
+  if (dense_stride_px < 1) return "dense_stride_px must be >= 1";
+  if (dense_max_points_per_box < 1) return "dense_max_points_per_box must be >= 1";
+  if (dense_min_points < 2) return "dense_min_points must be >= 2";
+  if (!(dense_cell_m > 0)) return "dense_cell_m must be > 0";
+  if (!(height_quantile > 0.5 && height_quantile <= 1)) return "height_quantile must be in (0.5, 1]";
   return {};
 }
 
@@ -104,6 +136,20 @@ struct ObstacleDetector::Impl {
   int max_disparity_px = 0;
   cv::Ptr<cv::SIFT> sift = cv::SIFT::create();
   cv::BFMatcher matcher{cv::NORM_L2};
+  // Dense path: rectification (identity maps skipped when the rig is rectified already), the
+  // rectified projection (p_rect = R_rect_left p_left; u = fx X/Z + cx_left, disparity
+  // u_left - u_right = fx B / Z + cx_left - cx_right) and the block matcher.
+  bool remap = false;
+  cv::Mat map_left_1, map_left_2, map_right_1, map_right_2;
+  Eigen::Matrix3d R_left_rect = Eigen::Matrix3d::Identity();
+  double rect_fx = 0, rect_fy = 0, rect_cx_left = 0, rect_cx_right = 0, rect_cy = 0, rect_baseline_m = 0;
+  int dense_disparities = 0;  // multiple of 16
+  cv::Ptr<cv::StereoBM> block_matcher;
+  void SetUpDense();
+  int MinPoints(bool cluster) const {
+    if (options.dense_disparity) return options.dense_min_points;
+    return cluster ? options.min_cluster_points : options.min_points;
+  }
 
   // One segmented box through 2.2.1 and the FAST step of 2.2.2.
   struct BoxMatch {
@@ -118,7 +164,8 @@ struct ObstacleDetector::Impl {
     Eigen::Vector3d p_left;
     double v_px;
     Eigen::Vector3d p_site = Eigen::Vector3d::Zero();
-    int box = -1;  // index into the frame's BoxMatch list
+    int box = -1;  // index into the frame's BoxMatch list (-1: outside every box, dense whole image)
+    int u_px = 0, disparity_px = 0;  // dense path
   };
   std::vector<Point> TriangulateBox(const cv::Mat& left, const cv::Mat& right, const BoxMatch& m,
                                     Workload& work) const;
@@ -128,6 +175,12 @@ struct ObstacleDetector::Impl {
                  ObstacleCandidate* c) const;
   void GroundRelativeClusters(const std::vector<BoxMatch>& matches, std::vector<Point>& points,
                               FrameDetections& out) const;
+  // Dense path: block-matched points of every matched box (site frame filled by the caller), and
+  // the ground-relative clusters on cells.
+  std::vector<Point> DensePoints(const cv::Mat& left, const cv::Mat& right, const std::vector<BoxMatch>& matches,
+                                 Workload& work) const;
+  void DenseClusters(const std::vector<BoxMatch>& matches, const std::vector<Point>& points,
+                     FrameDetections& out) const;
 };
 
 ObstacleDetector::ObstacleDetector(const StereoRig& rig, const DetectorOptions& options)
@@ -139,6 +192,61 @@ ObstacleDetector::ObstacleDetector(const StereoRig& rig, const DetectorOptions& 
   impl_->T_body_left = rig.T_body_left;
   impl_->max_disparity_px =
       static_cast<int>(std::ceil(rig.left.fx * rig.BaselineM() / options.min_depth_m)) + options.band_margin_px;
+  if (options.dense_disparity) impl_->SetUpDense();
+}
+
+void ObstacleDetector::Impl::SetUpDense() {
+  if (IsRectified(rig)) {
+    remap = false;
+    R_left_rect.setIdentity();
+    rect_fx = rig.left.fx;
+    rect_fy = rig.left.fy;
+    rect_cx_left = rig.left.cx;
+    rect_cx_right = rig.right.cx;
+    rect_cy = rig.left.cy;
+    rect_baseline_m = rig.BaselineM();
+  } else {
+    // cv::stereoRectify on the calibration; the boxes (left-image pixels) are used as they are on
+    // the rectified left image, which is close for a well-aligned rig.
+    auto to_cv = [](const PinholeIntrinsics& in, cv::Mat* K, cv::Mat* D) {
+      *K = (cv::Mat_<double>(3, 3) << in.fx, 0, in.cx, 0, in.fy, in.cy, 0, 0, 1);
+      *D = (cv::Mat_<double>(1, 5) << in.distortion[0], in.distortion[1], in.distortion[2], in.distortion[3],
+            in.distortion[4]);
+    };
+    cv::Mat K1, D1, K2, D2, R, T, R1, R2, P1, P2, Q;
+    to_cv(rig.left, &K1, &D1);
+    to_cv(rig.right, &K2, &D2);
+    const Eigen::Matrix3d rotation = rig.T_right_left.rotation();
+    const Eigen::Vector3d translation = rig.T_right_left.translation();
+    R = (cv::Mat_<double>(3, 3) << rotation(0, 0), rotation(0, 1), rotation(0, 2), rotation(1, 0), rotation(1, 1),
+         rotation(1, 2), rotation(2, 0), rotation(2, 1), rotation(2, 2));
+    T = (cv::Mat_<double>(3, 1) << translation.x(), translation.y(), translation.z());
+    const cv::Size size(rig.left.width, rig.left.height);
+    cv::stereoRectify(K1, D1, K2, D2, size, R, T, R1, R2, P1, P2, Q, cv::CALIB_ZERO_DISPARITY, 0, size);
+    if (!(P2.at<double>(0, 3) < 0)) {
+      throw InputError("obstacle detector rig: the right camera is not to the right of the left one after "
+                       "rectification (dense disparity needs a horizontal rig; use the sparse path)");
+    }
+    cv::initUndistortRectifyMap(K1, D1, R1, P1, size, CV_16SC2, map_left_1, map_left_2);
+    cv::initUndistortRectifyMap(K2, D2, R2, P2, size, CV_16SC2, map_right_1, map_right_2);
+    remap = true;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) R_left_rect(r, c) = R1.at<double>(c, r);  // transpose: rect -> left
+    }
+    rect_fx = P1.at<double>(0, 0);
+    rect_fy = P1.at<double>(1, 1);
+    rect_cx_left = P1.at<double>(0, 2);
+    rect_cx_right = P2.at<double>(0, 2);
+    rect_cy = P1.at<double>(1, 2);
+    rect_baseline_m = -P2.at<double>(0, 3) / P2.at<double>(0, 0);
+  }
+  const double max_disparity = rect_fx * rect_baseline_m / options.dense_min_depth_m + (rect_cx_left - rect_cx_right);
+  dense_disparities = std::max(16, static_cast<int>(std::ceil(max_disparity / 16.0)) * 16);
+  block_matcher = cv::StereoBM::create(dense_disparities, options.dense_block_px);
+  block_matcher->setUniquenessRatio(options.dense_uniqueness_percent);
+  block_matcher->setTextureThreshold(options.dense_texture_threshold);
+  block_matcher->setSpeckleWindowSize(40);  // disparity blobs smaller than this (px) are mismatches
+  block_matcher->setSpeckleRange(32);       // ... within 2 px of each other (fixed point x16)
 }
 
 ObstacleDetector::~ObstacleDetector() = default;
@@ -166,6 +274,23 @@ FrameDetections ObstacleDetector::Detect(const cv::Mat& left, const cv::Mat& rig
   for (const cv::Rect& box : segmentation.boxes) {
     Impl::BoxMatch m;
     if (impl_->MatchBox(left_grey, right_grey, box, out.workload, &m)) matches.push_back(std::move(m));
+  }
+  if (impl_->options.dense_disparity) {
+    std::vector<Impl::Point> points = impl_->DensePoints(left_grey, right_grey, matches, out.workload);
+    for (Impl::Point& p : points) p.p_site = T_site_left * p.p_left;
+    if (impl_->options.ground_relative_clusters) {
+      impl_->DenseClusters(matches, points, out);
+    } else {
+      std::vector<std::vector<Impl::Point>> of_box(matches.size());
+      for (const Impl::Point& p : points) of_box[p.box].push_back(p);
+      for (std::size_t i = 0; i < matches.size(); ++i) {
+        ObstacleCandidate c;  // the paper's 2.2.3 on the dense points: one candidate per box
+        if (impl_->Candidate(of_box[i], matches[i], std::numeric_limits<double>::quiet_NaN(), false, &c)) {
+          out.candidates.push_back(c);
+        }
+      }
+    }
+    return out;
   }
   // SIFT descriptors of all boxes' corners at once per image (one Gaussian pyramid each).
   impl_->DescribeAll(left_grey, matches, true);
@@ -243,6 +368,7 @@ bool ObstacleDetector::Impl::MatchBox(const cv::Mat& left, const cv::Mat& right,
   m->box = box;
   m->box_right = box_right;
   m->ncc = best_score;
+  if (o.dense_disparity) return true;  // the box's points come from the dense disparity
   m->corners_left = FastCorners(left, box, o);
   m->corners_right = FastCorners(right, box_right, o);
   work.fast_corners += static_cast<int>(m->corners_left.size() + m->corners_right.size());
@@ -281,7 +407,7 @@ std::vector<ObstacleDetector::Impl::Point> ObstacleDetector::Impl::TriangulateBo
 bool ObstacleDetector::Impl::Candidate(const std::vector<Point>& points, const BoxMatch& m, double ground_z,
                                        bool cluster, ObstacleCandidate* out) const {
   const DetectorOptions& o = options;
-  const int min_points = cluster ? o.min_cluster_points : o.min_points;
+  const int min_points = MinPoints(cluster);
   if (static_cast<int>(points.size()) < min_points) return false;
   // 2.2.3: depth D (Eq. 3) of every point, n-sigma removal.
   auto mean_std = [](const std::vector<double>& values) {
@@ -322,6 +448,13 @@ bool ObstacleDetector::Impl::Candidate(const std::vector<Point>& points, const B
   for (const Point* p : inliers) {
     c.radius_m = std::max(c.radius_m, (p->p_site - c.position_site).head<2>().norm());
   }
+  if (o.dense_disparity && o.height_quantile < 1) {
+    // Dense points: max / min Zw as quantiles, so that a few mismatched pixels set no height.
+    std::vector<double> zs;
+    for (const Point* p : inliers) zs.push_back(p->p_site.z());
+    z_max = Quantile(zs, o.height_quantile);
+    z_min = Quantile(zs, 1 - o.height_quantile);
+  }
   // Eq. 4; with ground-relative clusters the lowest point is the local ground under the cluster.
   c.height_m = std::isnan(ground_z) ? z_max - z_min : std::max(0.0, z_max - ground_z);
   std::vector<double> sorted = inlier_depths;
@@ -355,9 +488,9 @@ void ObstacleDetector::Impl::GroundRelativeClusters(const std::vector<BoxMatch>&
   Eigen::Vector3d plane(0, 0, 0);
   {
     std::vector<char> use(n, 1);
-    double z_lowest = 1e300;
-    for (const Point& p : points) z_lowest = std::min(z_lowest, p.p_site.z());
-    plane = Eigen::Vector3d(0, 0, z_lowest);
+    double z_medianest = 1e300;
+    for (const Point& p : points) z_medianest = std::min(z_medianest, p.p_site.z());
+    plane = Eigen::Vector3d(0, 0, z_medianest);
     for (int iteration = 0; iteration < 5; ++iteration) {
       Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
       Eigen::Vector3d atb = Eigen::Vector3d::Zero();
@@ -500,6 +633,213 @@ void ObstacleDetector::Impl::GroundRelativeClusters(const std::vector<BoxMatch>&
     ObstacleCandidate c;
     if (!box_points.empty() && Candidate(box_points, matches[b], at_ground, false, &c)) {
       c.height_m = std::max(0.0, highest);
+      out.candidates.push_back(c);
+    }
+  }
+}
+
+
+std::vector<ObstacleDetector::Impl::Point> ObstacleDetector::Impl::DensePoints(const cv::Mat& left,
+                                                                              const cv::Mat& right,
+                                                                              const std::vector<BoxMatch>& matches,
+                                                                              Workload& work) const {
+  const DetectorOptions& o = options;
+  std::vector<Point> points;
+  if (matches.empty() && !o.dense_whole_image) return points;
+  cv::Mat left_rect = left, right_rect = right;
+  if (remap) {
+    cv::remap(left, left_rect, map_left_1, map_left_2, cv::INTER_LINEAR);
+    cv::remap(right, right_rect, map_right_1, map_right_2, cv::INTER_LINEAR);
+  }
+  // Block matching on the rows of the boxes only, the pair padded on the left by the disparity
+  // range so that boxes at the left border get disparities too (StereoBM leaves that many columns
+  // invalid).
+  int y0 = left.rows, y1 = 0;
+  for (const BoxMatch& m : matches) {
+    y0 = std::min(y0, m.box.y);
+    y1 = std::max(y1, m.box.br().y);
+  }
+  if (o.dense_whole_image) y0 = 0, y1 = left.rows;
+  const int half = o.dense_block_px / 2 + 1;
+  y0 = std::max(0, y0 - half);
+  y1 = std::min(left.rows, y1 + half);
+  if (y1 - y0 < o.dense_block_px) return points;
+  const int pad = dense_disparities + half;
+  cv::Mat left_band, right_band, disparity;
+  cv::copyMakeBorder(left_rect.rowRange(y0, y1), left_band, 0, 0, pad, 0, cv::BORDER_REPLICATE);
+  cv::copyMakeBorder(right_rect.rowRange(y0, y1), right_band, 0, 0, pad, 0, cv::BORDER_REPLICATE);
+  block_matcher->compute(left_band, right_band, disparity);  // CV_16S, disparity x 16, < 0 invalid
+  work.disparity_ops += static_cast<std::int64_t>(left_band.total()) * dense_disparities;
+  const double offset_px = rect_cx_left - rect_cx_right, fb = rect_fx * rect_baseline_m;
+  const double max_depth_m = std::min(o.dense_max_depth_m, o.zero_confidence_depth_m);
+  auto sample = [&](const cv::Rect& region, int stride, const cv::Mat* box_of_pixel, int box) {
+    for (int v = region.y + stride / 2; v < region.br().y; v += stride) {
+      const std::int16_t* row = disparity.ptr<std::int16_t>(v - y0) + pad;
+      for (int u = region.x + stride / 2; u < region.br().x; u += stride) {
+        if (row[u] <= 0) continue;
+        const double d = row[u] / 16.0 - offset_px;
+        if (!(d > 0)) continue;
+        const double z = fb / d;
+        if (z > max_depth_m) continue;
+        const Eigen::Vector3d p_rect((u - rect_cx_left) * z / rect_fx, (v - rect_cy) * z / rect_fy, z);
+        Point p;
+        p.p_left = R_left_rect * p_rect;
+        p.v_px = v;
+        p.u_px = u;
+        p.disparity_px = static_cast<int>(std::lround(row[u] / 16.0));
+        p.box = box_of_pixel ? box_of_pixel->at<int>(v, u) : box;
+        points.push_back(p);
+      }
+    }
+  };
+  if (o.dense_whole_image) {
+    cv::Mat box_of_pixel(left.rows, left.cols, CV_32S, cv::Scalar(-1));
+    for (std::size_t i = 0; i < matches.size(); ++i) box_of_pixel(matches[i].box).setTo(static_cast<int>(i));
+    sample(cv::Rect(0, 0, left.cols, left.rows), o.dense_stride_px, &box_of_pixel, -1);
+  } else {
+    for (std::size_t i = 0; i < matches.size(); ++i) {
+      const cv::Rect box = matches[i].box & cv::Rect(0, y0, left.cols, y1 - y0);
+      const int stride = std::max(o.dense_stride_px, static_cast<int>(std::ceil(std::sqrt(
+                                                         static_cast<double>(box.area()) / o.dense_max_points_per_box))));
+      sample(box, stride, nullptr, static_cast<int>(i));
+    }
+  }
+  work.points_triangulated += static_cast<int>(points.size());
+  return points;
+}
+
+void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches, const std::vector<Point>& points,
+                                           FrameDetections& out) const {
+  const DetectorOptions& o = options;
+  const int n = static_cast<int>(points.size());
+  if (n == 0) return;
+  // Cells of dense_cell_m in the site frame over the points' extent.
+  const double g = o.dense_cell_m;
+  double x_min = 1e300, y_min = 1e300, x_max = -1e300, y_max = -1e300;
+  for (const Point& p : points) {
+    x_min = std::min(x_min, p.p_site.x());
+    y_min = std::min(y_min, p.p_site.y());
+    x_max = std::max(x_max, p.p_site.x());
+    y_max = std::max(y_max, p.p_site.y());
+  }
+  const int nx = static_cast<int>((x_max - x_min) / g) + 1, ny = static_cast<int>((y_max - y_min) / g) + 1;
+  std::vector<int> cell_of_point(n), cell_index(static_cast<std::size_t>(nx) * ny, -1);
+  struct Cell {
+    int ix, iy;
+    std::vector<int> members;
+    double z_median = 0, depth_m = 0, ground_z = 0;
+  };
+  std::vector<Cell> cells;
+  for (int i = 0; i < n; ++i) {
+    const int ix = static_cast<int>((points[i].p_site.x() - x_min) / g);
+    const int iy = static_cast<int>((points[i].p_site.y() - y_min) / g);
+    int& c = cell_index[static_cast<std::size_t>(iy) * nx + ix];
+    if (c < 0) {
+      c = static_cast<int>(cells.size());
+      cells.push_back({ix, iy, {}});
+    }
+    cells[c].members.push_back(i);
+    cell_of_point[i] = c;
+  }
+  std::vector<double> zs;
+  for (Cell& cell : cells) {
+    zs.clear();
+    double depth_sum = 0;
+    for (int i : cell.members) {
+      zs.push_back(points[i].p_site.z());
+      depth_sum += points[i].p_left.norm();
+    }
+    cell.z_median = Quantile(zs, 0.5);
+    cell.depth_m = depth_sum / cell.members.size();
+  }
+  auto link_m = [&](double depth_m) { return o.cluster_link_m + o.cluster_link_per_m2 * depth_m * depth_m; };
+  // Local ground of every cell: the ground_percentile of the median z of the cells within
+  // ground_radius_m (widened by the stereo depth error), as the corner path's per-point ground.
+  // (The cells' 10th percentile instead: the same f1_5 on tenerife s1, 2 cm high on the rotated
+  // rig's test box.)
+  for (Cell& cell : cells) {
+    const double radius = o.ground_radius_m + link_m(cell.depth_m) - o.cluster_link_m;
+    const int reach = static_cast<int>(radius / g);
+    zs.clear();
+    for (int iy = std::max(0, cell.iy - reach); iy <= std::min(ny - 1, cell.iy + reach); ++iy) {
+      for (int ix = std::max(0, cell.ix - reach); ix <= std::min(nx - 1, cell.ix + reach); ++ix) {
+        const int c = cell_index[static_cast<std::size_t>(iy) * nx + ix];
+        if (c < 0 || (ix - cell.ix) * (ix - cell.ix) + (iy - cell.iy) * (iy - cell.iy) > reach * reach) continue;
+        zs.push_back(cells[c].z_median);
+      }
+    }
+    cell.ground_z = Quantile(zs, o.ground_percentile);
+  }
+  // Elevated cells (holding points higher than min_elevation_m above their ground) linked within
+  // the cluster distance: the clusters (union-find).
+  std::vector<char> elevated(n, 0), cell_elevated(cells.size(), 0);
+  for (int i = 0; i < n; ++i) {
+    elevated[i] = points[i].p_site.z() - cells[cell_of_point[i]].ground_z > o.min_elevation_m;
+    if (elevated[i]) cell_elevated[cell_of_point[i]] = 1;
+  }
+  std::vector<int> parent(cells.size());
+  for (std::size_t c = 0; c < cells.size(); ++c) parent[c] = static_cast<int>(c);
+  auto find = [&](int c) {
+    while (parent[c] != c) c = parent[c] = parent[parent[c]];
+    return c;
+  };
+  for (std::size_t a = 0; a < cells.size(); ++a) {
+    if (!cell_elevated[a]) continue;
+    const int reach = static_cast<int>(link_m(cells[a].depth_m) / g);
+    for (int iy = std::max(0, cells[a].iy - reach); iy <= std::min(ny - 1, cells[a].iy + reach); ++iy) {
+      for (int ix = std::max(0, cells[a].ix - reach); ix <= std::min(nx - 1, cells[a].ix + reach); ++ix) {
+        const int b = cell_index[static_cast<std::size_t>(iy) * nx + ix];
+        if (b >= 0 && cell_elevated[b]) parent[find(static_cast<int>(a))] = find(b);
+      }
+    }
+  }
+  std::vector<std::vector<int>> clusters(cells.size());
+  for (int i = 0; i < n; ++i) {
+    if (elevated[i]) clusters[find(cell_of_point[i])].push_back(i);
+  }
+  // One candidate per cluster, attached to the box holding most of its points; the height is
+  // the height_quantile of the cluster's Zw above the median local ground under it.
+  std::vector<char> has_cluster(matches.size(), 0);
+  std::vector<int> votes(matches.size() + 1, 0);  // [0]: outside every box
+  for (const std::vector<int>& members : clusters) {
+    if (static_cast<int>(members.size()) < o.dense_min_points) continue;
+    std::vector<Point> cluster;
+    std::vector<double> grounds, disparities;
+    std::fill(votes.begin(), votes.end(), 0);
+    cv::Rect pixels;
+    for (int i : members) {
+      cluster.push_back(points[i]);
+      grounds.push_back(cells[cell_of_point[i]].ground_z);
+      disparities.push_back(points[i].disparity_px);
+      ++votes[points[i].box + 1];
+      const cv::Rect px(points[i].u_px, static_cast<int>(points[i].v_px), 1, 1);
+      pixels = pixels.empty() ? px : (pixels | px);
+    }
+    const int box = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin()) - 1;
+    BoxMatch own;  // a cluster outside the boxes: the box of its pixels, no NCC peak (0)
+    if (box < 0) {
+      own.box = pixels;
+      own.box_right = pixels - cv::Point(static_cast<int>(Quantile(disparities, 0.5)), 0);
+    }
+    ObstacleCandidate c;
+    if (Candidate(cluster, box < 0 ? own : matches[box], Quantile(grounds, 0.5), true, &c)) {
+      out.candidates.push_back(c);
+      if (box >= 0) has_cluster[box] = 1;
+    }
+  }
+  // The ground points of each box without a cluster: one low candidate (Eq. 11 frees its cells).
+  std::vector<std::vector<Point>> ground_of_box(matches.size());
+  std::vector<double> highest(matches.size(), 0.0);
+  for (int i = 0; i < n; ++i) {
+    const int b = points[i].box;
+    if (b < 0 || elevated[i] || has_cluster[b]) continue;
+    ground_of_box[b].push_back(points[i]);
+    highest[b] = std::max(highest[b], points[i].p_site.z() - cells[cell_of_point[i]].ground_z);
+  }
+  for (std::size_t b = 0; b < matches.size(); ++b) {
+    ObstacleCandidate c;
+    if (!ground_of_box[b].empty() && Candidate(ground_of_box[b], matches[b], 0.0, false, &c)) {
+      c.height_m = highest[b];
       out.candidates.push_back(c);
     }
   }

@@ -52,6 +52,30 @@ struct DetectorOptions {
   double cluster_link_per_m2 = 0.004;  // ... plus this times depth^2 (stereo depth error grows as Z^2)
   double same_box_link_m = 0.8;        // points of one segmented box link up to this distance
   int min_cluster_points = 2;          // smaller clusters are dropped (mismatches); >= min_points
+  // Dense disparity inside the boxes (not in the paper, whose 2.2.2 triangulates FAST corners): on
+  // the gravel-textured rocks of the simulated scenes few corners triangulate and a rock's top is
+  // rarely one, so Eq. 4's max Zw is underestimated. With this on, block matching (cv::StereoBM on
+  // the rectified pair) gives a disparity for every pixel, a grid of them (every pixel, or the
+  // boxes' only) is triangulated, and the ground-relative clusters are formed from those points
+  // on 5 cm cells; FAST + SIFT are skipped. With ground_relative_clusters off, the paper's per-box Eq. 4 runs on
+  // the dense points (quantiles for max / min Zw). Off: the corner path above.
+  bool dense_disparity = true;
+  double dense_min_depth_m = 0.5;      // nearest point searched by block matching (the ground at
+                                       // the image bottom is nearer than min_depth_m)
+  double dense_max_depth_m = 15;       // farther points dropped (the grid's triangle is 10 m deep;
+                                       // noise clusters at 19 m on flat ground otherwise)
+  int dense_block_px = 9;              // StereoBM SAD window (odd, 5..51)
+  int dense_uniqueness_percent = 25;   // StereoBM uniqueness ratio (15, 20, 35 scored lower on tenerife s1)
+  int dense_texture_threshold = 10;    // StereoBM: windows with less texture give no disparity
+  int dense_stride_px = 2;             // every n-th pixel of a box in both directions ...
+  int dense_max_points_per_box = 600;  // ... widened so that one box gives at most about this many
+  int dense_min_points = 20;           // min_points and min_cluster_points of the dense path (5, 8,
+                                       // 12 and 30 scored lower on tenerife s1)
+  double dense_cell_m = 0.05;          // local ground and clusters on cells of this side
+  bool dense_whole_image = true;       // points from every pixel, not only the boxes' (obstacles
+                                       // the segmentation missed get a box of their own pixels;
+                                       // boxes only: f1_5 0.33 against 0.56 on tenerife s1)
+  double height_quantile = 0.97;       // dense Eq. 4: max Zw taken as this quantile (mismatches)
 
   std::string Validate() const;  // empty when valid
 };
@@ -66,6 +90,7 @@ struct Workload {
   int fast_corners = 0;                       // FAST corners kept, left + right
   int descriptors = 0;                        // SIFT descriptors computed, left + right
   std::int64_t pairs_compared = 0;            // descriptor distances in the brute-force matcher
+  std::int64_t disparity_ops = 0;             // dense path: pixels x disparities of block matching
   int matches = 0;                            // pairs passing the ratio test
   int points_triangulated = 0;                // after the reprojection check
 };

@@ -20,7 +20,9 @@ struct GridOptions {
   int width_cells = 1000;             // along x (east)
   int height_cells = 1000;            // along y (north)
   double height_threshold_m = 0.15;   // obstacles taller than this are hazards (Eq. 10 vs Eq. 11)
-  double c_nd = 0.4;                  // Eq. 12: p(m_i | z_t, x_t) of observed cells without detection
+  double c_nd = 0.45;                 // Eq. 12: p(m_i | z_t, x_t) of observed cells without detection
+                                      // (0.4 before the dense detector: far rocks, seen tall in a
+                                      // few frames only, were erased by the frames that missed them)
   double prior_probability = 0.5;     // p(m_i); the paper's unknown prior
   double occupancy_threshold = 0.7;   // cells with p above this form the obstacle map
   double fov_depth_m = 10;            // height of the field-of-view triangle

@@ -199,6 +199,7 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
                                    {"fast_corners", w.fast_corners},
                                    {"descriptors", w.descriptors},
                                    {"pairs_compared", w.pairs_compared},
+                                   {"disparity_ops", w.disparity_ops},
                                    {"matches", w.matches},
                                    {"points_triangulated", w.points_triangulated},
                                    {"cells_in_fov", update.cells_in_fov},

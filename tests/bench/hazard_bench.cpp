@@ -1,9 +1,10 @@
 // Throughput of the stereo obstacle detector (001_e93c7ad28761889e.txt section 2; issue 6 target:
 // >= 10 frames/s at 512x384 on one core for segmentation, matching, height and the grid update).
 // Frames: a ray-cast 512x384 pair of textured ground with eight textured boxes 2-9 m ahead (the
-// hazard tests' renderer). Peer, in the same run: OpenCV SIFT detect+compute over both full
-// images plus a brute-force ratio-test match, i.e. the whole-image feature matching that the
-// paper's box matching (2.2.1) avoids. Single-threaded (cv::setNumThreads(1)); medians.
+// hazard tests' renderer). Ours twice: the default (dense disparity in the boxes) and the paper's
+// FAST + SIFT corners. Peer, in the same run: OpenCV SIFT detect+compute over both full images
+// plus a brute-force ratio-test match, i.e. the whole-image feature matching that the paper's box
+// matching (2.2.1) avoids. Single-threaded (cv::setNumThreads(1)); medians.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -38,10 +39,12 @@ const Scene& GetScene() {
   return scene;
 }
 
-void BM_DetectAndGridUpdate(benchmark::State& state) {
+void DetectAndGridUpdate(benchmark::State& state, bool dense) {
   cv::setNumThreads(1);
   const Scene& scene = GetScene();
-  const hazard::ObstacleDetector detector(scene.rig, hazard::DetectorOptions{});
+  hazard::DetectorOptions options;
+  options.dense_disparity = dense;
+  const hazard::ObstacleDetector detector(scene.rig, options);
   hazard::GridOptions grid_options;
   grid_options.origin_xy_m = {-20, -20};
   grid_options.width_cells = grid_options.height_cells = 400;
@@ -59,9 +62,15 @@ void BM_DetectAndGridUpdate(benchmark::State& state) {
   state.counters["boxes"] = workload.boxes;
   state.counters["descriptors"] = workload.descriptors;
   state.counters["pairs_compared"] = static_cast<double>(workload.pairs_compared);
+  state.counters["points"] = workload.points_triangulated;
   state.counters["frames_per_s"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
 }
+// The default detector: dense block matching inside the boxes.
+void BM_DetectAndGridUpdate(benchmark::State& state) { DetectAndGridUpdate(state, true); }
 BENCHMARK(BM_DetectAndGridUpdate)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
+// The paper's FAST + SIFT corners (2.2.2), `rovernav hazard --sparse`.
+void BM_DetectAndGridUpdateCorners(benchmark::State& state) { DetectAndGridUpdate(state, false); }
+BENCHMARK(BM_DetectAndGridUpdateCorners)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
 
 void BM_OpenCvSiftWholeImage(benchmark::State& state) {
   cv::setNumThreads(1);
@@ -97,6 +106,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
       const double seconds = run.GetAdjustedCPUTime() / 1e3;  // kMillisecond
       const double wall_s = run.GetAdjustedRealTime() / 1e3;
       if (run.run_name.function_name == "BM_DetectAndGridUpdate") ours_s_ = seconds, ours_wall_s_ = wall_s;
+      if (run.run_name.function_name == "BM_DetectAndGridUpdateCorners") corners_s_ = seconds;
       if (run.run_name.function_name == "BM_OpenCvSiftWholeImage") peer_s_ = seconds;
     }
   }
@@ -108,10 +118,14 @@ class RatioReporter : public benchmark::ConsoleReporter {
       std::printf("OpenCV SIFT whole-image stereo matching: %.1f frames/s; ratio ours/peer = %.2fx\n",
                   1 / peer_s_, peer_s_ / ours_s_);
     }
+    if (corners_s_ > 0 && peer_s_ > 0) {
+      std::printf("hazard Detect+grid, FAST + SIFT corners (--sparse): %.1f frames/s; ratio to peer = %.2fx\n",
+                  1 / corners_s_, peer_s_ / corners_s_);
+    }
   }
 
  private:
-  double ours_s_ = 0, ours_wall_s_ = 0, peer_s_ = 0;
+  double ours_s_ = 0, ours_wall_s_ = 0, corners_s_ = 0, peer_s_ = 0;
 };
 
 }  // namespace

@@ -25,7 +25,17 @@ const ObstacleCandidate* Nearest(const FrameDetections& d, const Eigen::Vector2d
   return best;
 }
 
-TEST(ObstacleDetector, BoxOfKnownHeightAt3mWithin2cm) {
+DetectorOptions Options(bool dense) {
+  DetectorOptions o;
+  o.dense_disparity = dense;
+  return o;
+}
+
+// The box at 3 m through the dense path (default) and the paper's corner path (2.2.2).
+class BoxAt3m : public ::testing::TestWithParam<bool> {};
+
+TEST_P(BoxAt3m, KnownHeightWithin2cm) {
+  const bool dense = GetParam();
   const StereoRig rig = testing::MakeRig();
   const Rigid3d T_site_body = RoverPose();
   // 3 m ahead of the left camera along the rover's heading.
@@ -34,7 +44,7 @@ TEST(ObstacleDetector, BoxOfKnownHeightAt3mWithin2cm) {
     const SyntheticBox box{ahead.head<2>(), Eigen::Vector2d(0.4, 0.4), height_m};
     cv::Mat left, right;
     testing::RenderPair(rig, T_site_body, {box}, &left, &right);
-    const ObstacleDetector detector(rig, DetectorOptions{});
+    const ObstacleDetector detector(rig, Options(dense));
     const FrameDetections detections = detector.Detect(left, right, T_site_body);
     const ObstacleCandidate* c = Nearest(detections, box.center_xy_m);
     ASSERT_NE(c, nullptr);
@@ -53,18 +63,51 @@ TEST(ObstacleDetector, BoxOfKnownHeightAt3mWithin2cm) {
     EXPECT_GE(w.boxes_matched, 1);
     EXPECT_GT(w.template_match_area_px, 0);
     EXPECT_GT(w.template_match_ops, w.template_match_area_px);
-    EXPECT_GE(w.fast_corners, w.descriptors);
-    EXPECT_GT(w.pairs_compared, w.matches);
-    EXPECT_GE(w.matches, w.points_triangulated);
+    if (dense) {
+      EXPECT_GT(w.disparity_ops, 0);
+      EXPECT_EQ(w.descriptors, 0);  // no FAST + SIFT on the dense path
+      EXPECT_GT(w.points_triangulated, 100);
+    } else {
+      EXPECT_EQ(w.disparity_ops, 0);
+      EXPECT_GE(w.fast_corners, w.descriptors);
+      EXPECT_GT(w.pairs_compared, w.matches);
+      EXPECT_GE(w.matches, w.points_triangulated);
+    }
   }
 }
 
-TEST(ObstacleDetector, FlatGroundHasNoTallCandidates) {
+TEST_P(BoxAt3m, FlatGroundHasNoTallCandidates) {
   const StereoRig rig = testing::MakeRig();
   cv::Mat left, right;
   testing::RenderPair(rig, RoverPose(), {}, &left, &right);
-  const FrameDetections detections = ObstacleDetector(rig, DetectorOptions{}).Detect(left, right, RoverPose());
-  for (const ObstacleCandidate& c : detections.candidates) EXPECT_LT(c.height_m, 0.1);
+  const FrameDetections detections = ObstacleDetector(rig, Options(GetParam())).Detect(left, right, RoverPose());
+  for (const ObstacleCandidate& c : detections.candidates) {
+    EXPECT_LT(c.height_m, 0.1) << "at depth " << c.median_depth_m << " m, box " << c.box_left << ", "
+                               << c.n_points << " points, c_h " << c.c_h << ", ncc " << c.ncc;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(DenseAndCorners, BoxAt3m, ::testing::Values(true, false),
+                         [](const ::testing::TestParamInfo<bool>& info) { return info.param ? "Dense" : "Corners"; });
+
+// A rig whose right camera is rotated (not row-aligned): the dense path rectifies the pair first.
+TEST(ObstacleDetector, DenseOnUnrectifiedRigWithin2cm) {
+  StereoRig rig = testing::MakeRig();
+  rig.T_right_left.linear() = (Eigen::AngleAxisd(0.6 * M_PI / 180, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(0.4 * M_PI / 180, Eigen::Vector3d::UnitZ()))
+                                  .toRotationMatrix();
+  rig.right.cx += 3.0;
+  const Rigid3d T_site_body = RoverPose();
+  const Eigen::Vector3d ahead = T_site_body * Eigen::Vector3d(3.0, 0.3, 0.0);
+  const SyntheticBox box{ahead.head<2>(), Eigen::Vector2d(0.4, 0.4), 0.25};
+  cv::Mat left, right;
+  testing::RenderPair(rig, T_site_body, {box}, &left, &right);
+  const FrameDetections detections = ObstacleDetector(rig, DetectorOptions{}).Detect(left, right, T_site_body);
+  const ObstacleCandidate* c = Nearest(detections, box.center_xy_m);
+  ASSERT_NE(c, nullptr);
+  EXPECT_NEAR(c->height_m, box.height_m, 0.02) << "n_points " << c->n_points;
+  EXPECT_LT((c->position_site.head<2>() - box.center_xy_m).norm(), 0.35);
+  EXPECT_NEAR(c->median_depth_m, 3.1, 0.4);
 }
 
 TEST(ObstacleDetector, HarmonicMeanIsEq5) {
@@ -91,6 +134,12 @@ TEST(ObstacleDetector, ValidateAndInputErrors) {
   EXPECT_TRUE(invalid([](DetectorOptions& o) { o.zero_confidence_depth_m = 1; }));
   EXPECT_TRUE(invalid([](DetectorOptions& o) { o.max_depth_std_m = 0; }));
   EXPECT_TRUE(invalid([](DetectorOptions& o) { o.segmentation.final_dilate_px = -1; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_block_px = 8; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_block_px = 3; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_min_points = 1; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_stride_px = 0; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.height_quantile = 0.4; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_cell_m = 0; }));
   const StereoRig rig = testing::MakeRig();
   DetectorOptions bad;
   bad.ratio = 0;

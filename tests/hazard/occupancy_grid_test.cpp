@@ -16,6 +16,7 @@ GridOptions SmallGrid() {
   o.origin_xy_m = Eigen::Vector2d(-10, -10);
   o.width_cells = 200;
   o.height_cells = 200;
+  o.c_nd = 0.4;  // the hand-computed values below
   return o;
 }
 
