@@ -756,19 +756,30 @@ void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches,
   // Local ground of every cell: the ground_percentile of the median z of the cells within
   // ground_radius_m (widened by the stereo depth error), as the corner path's per-point ground.
   // (The cells' 10th percentile instead: the same f1_5 on tenerife s1, 2 cm high on the rotated
-  // rig's test box.)
+  // rig's test box.) Evaluated once per block of kBlock x kBlock cells, around the block's centre
+  // cell with the radius of the first of its cells met (the ground varies little over 15 cm; per
+  // cell this step took 2/3 of the detector's time).
+  constexpr int kBlock = 3;
+  const int nbx = (nx + kBlock - 1) / kBlock, nby = (ny + kBlock - 1) / kBlock;
+  std::vector<double> block_ground(static_cast<std::size_t>(nbx) * nby, std::numeric_limits<double>::quiet_NaN());
   for (Cell& cell : cells) {
-    const double radius = o.ground_radius_m + link_m(cell.depth_m) - o.cluster_link_m;
-    const int reach = static_cast<int>(radius / g);
-    zs.clear();
-    for (int iy = std::max(0, cell.iy - reach); iy <= std::min(ny - 1, cell.iy + reach); ++iy) {
-      for (int ix = std::max(0, cell.ix - reach); ix <= std::min(nx - 1, cell.ix + reach); ++ix) {
-        const int c = cell_index[static_cast<std::size_t>(iy) * nx + ix];
-        if (c < 0 || (ix - cell.ix) * (ix - cell.ix) + (iy - cell.iy) * (iy - cell.iy) > reach * reach) continue;
-        zs.push_back(cells[c].z_median);
+    double& ground = block_ground[static_cast<std::size_t>(cell.iy / kBlock) * nbx + cell.ix / kBlock];
+    if (std::isnan(ground)) {
+      const int cx = std::min(nx - 1, cell.ix / kBlock * kBlock + kBlock / 2);
+      const int cy = std::min(ny - 1, cell.iy / kBlock * kBlock + kBlock / 2);
+      const double radius = o.ground_radius_m + link_m(cell.depth_m) - o.cluster_link_m;
+      const int reach = static_cast<int>(radius / g);
+      zs.clear();
+      for (int iy = std::max(0, cy - reach); iy <= std::min(ny - 1, cy + reach); ++iy) {
+        for (int ix = std::max(0, cx - reach); ix <= std::min(nx - 1, cx + reach); ++ix) {
+          const int c = cell_index[static_cast<std::size_t>(iy) * nx + ix];
+          if (c < 0 || (ix - cx) * (ix - cx) + (iy - cy) * (iy - cy) > reach * reach) continue;
+          zs.push_back(cells[c].z_median);
+        }
       }
+      ground = Quantile(zs, o.ground_percentile);  // zs holds at least the cell itself
     }
-    cell.ground_z = Quantile(zs, o.ground_percentile);
+    cell.ground_z = ground;
   }
   // Elevated cells (holding points higher than min_elevation_m above their ground) linked within
   // the cluster distance: the clusters (union-find).
