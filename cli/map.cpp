@@ -25,6 +25,15 @@ Command RegisterMapCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_option("--window", o->window_px, "Photo-consistency window side (odd), pixels")->capture_default_str();
   app->add_option("--cost", *cost, "zncc or sad")->check(CLI::IsMember({"zncc", "sad"}))->capture_default_str();
   app->add_flag("--no-aggregation", *no_aggregation, "Plain winner-take-all, as the paper's FPGA sweep");
+  app->add_option("--refine-step-px", o->refine_step_px,
+                  "Sub-plane refinement on the raw ZNCC: image motion per sample, px (0: parabola on aggregated costs)")
+      ->capture_default_str();
+  app->add_option("--refine-reject-edge", o->refine_reject_at_edge, "Invalidate pixels whose raw optimum is 1 plane off the winner")
+      ->capture_default_str();
+  app->add_option("--min-zncc", o->min_refined_zncc, "Refined ZNCC below this: invalid (-1: keep all)")->capture_default_str();
+  app->add_option("--lr-max-planes", o->left_right_max_planes, "Left-right check tolerance, plane steps")->capture_default_str();
+  app->add_option("--speckle-px", o->speckle_max_px, "Speckle removal: regions smaller than this, px (0: off)")
+      ->capture_default_str();
   app->add_option("--budget-s", o->budget_s, "Time budget per frame: picks pyramid level and planes (anytime)");
   app->add_option("--cell-size-m", o->cell_size_m, "Elevation map cell size")->capture_default_str();
   app->add_option("--pose", *pose, "Pose placing the points: auto (VO, else prior, else truth), vo, prior, truth")

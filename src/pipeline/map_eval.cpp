@@ -39,6 +39,7 @@ MapEvaluation EvaluateMapping(store::Store& store, const MapEvalOptions& options
   std::vector<long long> bin_count(bins, 0);
   std::vector<float> errors;
   long long truth_in_range = 0, matched = 0;
+  double signed_sum_m = 0;
   MapEvaluation e;
   for (const store::FrameInfo& info : store.ListFrames(traverse.id, rig.id)) {
     const auto map = store::FindMapFrame(store, info.id);
@@ -67,6 +68,7 @@ MapEvaluation EvaluateMapping(store::Store& store, const MapEvalOptions& options
         const double x_n = (u - map->camera.cx) / map->camera.fx;
         const double y_n = (v - map->camera.cy) / map->camera.fy;
         const double error_m = std::abs(z - z_truth) * std::sqrt(x_n * x_n + y_n * y_n + 1.0);
+        signed_sum_m += (z - z_truth) * std::sqrt(x_n * x_n + y_n * y_n + 1.0);
         errors.push_back(static_cast<float>(error_m));
         const int bin = std::min(bins - 1, static_cast<int>(z_truth / kBinM));
         bin_sum[bin] += error_m;
@@ -86,6 +88,9 @@ MapEvaluation EvaluateMapping(store::Store& store, const MapEvalOptions& options
     }
     e.mean_error_m = sum / errors.size();
     e.pct_over_2cm = 100.0 * over / errors.size();
+    e.mean_signed_error_m = signed_sum_m / errors.size();
+    std::nth_element(errors.begin(), errors.begin() + errors.size() * 9 / 10, errors.end());
+    e.p90_error_m = errors[errors.size() * 9 / 10];
     std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
     e.median_error_m = errors[errors.size() / 2];
   }

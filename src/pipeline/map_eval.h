@@ -13,6 +13,8 @@ struct MapEvaluation {
   double mean_error_m = 0;     // 3D error of points up to max_range_m
   double median_error_m = 0;
   double pct_over_2cm = 0;
+  double mean_signed_error_m = 0;  // mean of (range - true range): > 0 too far, a bias when far from 0
+  double p90_error_m = 0;          // 90th percentile of the 3D error
   double completeness = 0;     // share of truth pixels within range that have a valid depth
   std::vector<double> bins_m;  // mean error per 0.5 m depth bin up to max_range_m (NaN: empty)
   long long points = 0;

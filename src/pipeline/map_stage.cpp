@@ -67,6 +67,11 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
   sweep.family = options.ground_parallel ? stereo::PlaneFamily::kGroundParallel : stereo::PlaneFamily::kFrontoParallel;
   sweep.min_height_m = options.min_height_m;
   sweep.max_height_m = options.max_height_m;
+  sweep.refine_step_px = options.refine_step_px;
+  sweep.refine_reject_at_edge = options.refine_reject_at_edge;
+  sweep.min_refined_zncc = options.min_refined_zncc;
+  sweep.left_right_max_planes = options.left_right_max_planes;
+  sweep.speckle_max_px = options.speckle_max_px;
   sweep.min_depth_m = 0.5;
   sweep.max_depth_m = 2.5 * options.max_range_m;
   if (options.budget_s > 0) {

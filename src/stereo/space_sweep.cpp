@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "core/error.h"
+#include "stereo/sub_plane.h"
 #include "stereo/sweep_kernel.h"
 
 namespace rovernav::stereo {
@@ -76,6 +77,13 @@ std::string SweepOptions::Validate() const {
   if (5 * (max_cost + p2) > 32767 || p1 > 16000) return "max_cost + p2 must not exceed 6553";
   if (!(uniqueness_ratio >= 0 && uniqueness_ratio < 1)) return "uniqueness_ratio must be in [0, 1)";
   if (!(min_texture_std >= 0)) return "min_texture_std must be >= 0";
+  if (!(left_right_max_planes > 0)) return "left_right_max_planes must be positive";
+  if (!(refine_step_px == 0 || (refine_step_px >= 0.05 && refine_step_px <= 10))) {
+    return "refine_step_px must be 0 (off) or in [0.05, 10]";
+  }
+  if (!(min_refined_zncc >= -1 && min_refined_zncc <= 1)) return "min_refined_zncc must be in [-1, 1]";
+  if (speckle_max_px < 0) return "speckle_max_px must be >= 0";
+  if (!(speckle_max_diff_planes > 0)) return "speckle_max_diff_planes must be positive";
   if (family == PlaneFamily::kFrontoParallel) {
     if (!(min_depth_m > 0 && max_depth_m > min_depth_m && std::isfinite(max_depth_m))) {
       return "fronto-parallel planes need 0 < min_depth_m < max_depth_m";
@@ -163,6 +171,16 @@ DepthResult SweepOnce(const cv::Mat& left, const cv::Mat& right, const StereoRig
   params.min_texture_std = o.min_texture_std;
   params.fill_unobserved = o.fill_unobserved;
   internal::KernelOutput k_out = internal::RunSweepKernel(L, R, H, params);
+  if (o.refine_step_px > 0) {
+    internal::RefineParams refine;
+    refine.window_size = o.window_size;
+    refine.step_px = o.refine_step_px;
+    refine.min_zncc = o.min_refined_zncc;
+    refine.reject_at_edge = o.refine_reject_at_edge;
+    const internal::RefineCounts counts =
+        internal::RefineSubPlane(L, R, H[0], H[1] - H[0], K, refine, &k_out.plane, &k_out.reason, nullptr);
+    result.invalid_refine = counts.at_edge + counts.low_score;
+  }
 
   SweepWorkload& w = result.workload;
   w.pixel_planes = static_cast<std::int64_t>(L.cols) * L.rows * K;
@@ -276,7 +294,8 @@ DepthResult SpaceSweep::Run(const cv::Mat& left, const cv::Mat& right, const Ste
             const int u = static_cast<int>(std::lround(uv.x())), v = static_cast<int>(std::lround(uv.y()));
             if (u >= 0 && v >= 0 && u < other.depth_m.cols && v < other.depth_m.rows) {
               const float z_right = other.depth_m.at<float>(v, u);
-              consistent = std::isfinite(z_right) && std::abs(1.0 / z_right - 1.0 / p_right.z()) <= 2 * s_step;
+              consistent = std::isfinite(z_right) && std::abs(1.0 / z_right - 1.0 / p_right.z()) <=
+                                                                options_.left_right_max_planes * s_step;
             }
           }
           if (!consistent) {
@@ -287,6 +306,19 @@ DepthResult SpaceSweep::Run(const cv::Mat& left, const cv::Mat& right, const Ste
         }
       }
       result.workload.pixel_planes += other.workload.pixel_planes;
+    }
+  }
+
+  if (options_.speckle_max_px > 0) {
+    result.invalid_speckle = internal::RemoveSpeckles(options_.speckle_max_px, options_.speckle_max_diff_planes,
+                                                      &result.plane, &reason_map);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (int y = 0; y < result.depth_m.rows; ++y) {
+      const float* plane = result.plane.ptr<float>(y);
+      float* depth = result.depth_m.ptr<float>(y);
+      for (int x = 0; x < result.depth_m.cols; ++x) {
+        if (std::isnan(plane[x])) depth[x] = nan;
+      }
     }
   }
 

@@ -55,6 +55,15 @@ struct SweepOptions {
   bool occlusion_check = true;      // invalidate pixels hidden in the right view (z-buffer test)
   bool left_right_check = true;     // sweep again from the right camera, keep consistent pixels (2x time)
   bool fill_unobserved = false;     // keep pixels whose best plane falls outside the right image
+  double left_right_max_planes = 2.0;  // left-right check: inverse depths agree within this many plane steps
+  // Sub-plane refinement (sub_plane.h): the raw ZNCC window re-evaluated at sub-plane positions
+  // within one plane of the aggregated winner, one sample per refine_step_px of image motion,
+  // parabola through the best three. 0 = off: the parabola on the three aggregated costs only.
+  double refine_step_px = 0.0;
+  bool refine_reject_at_edge = true;  // raw optimum at the end of the +-1 plane interval: invalid
+  double min_refined_zncc = -1.0;     // refined ZNCC below this: invalid (-1 = keep all)
+  int speckle_max_px = 0;             // speckle removal: regions smaller than this are invalid (0 = off)
+  double speckle_max_diff_planes = 1.0;  // neighbours within this many planes belong to one region
 
   std::string Validate() const;  // empty when valid
 };
@@ -81,6 +90,8 @@ struct DepthResult {
   SweepWorkload workload;
   int valid_pixels = 0;
   int invalid_texture = 0, invalid_unique = 0, invalid_occluded = 0, invalid_unobserved = 0;
+  int invalid_refine = 0;   // of invalid_unique: refinement's edge or low-score tests (left sweep)
+  int invalid_speckle = 0;  // of invalid_unique: removed as speckles
 };
 
 class SpaceSweep {
