@@ -1,5 +1,6 @@
 #include "pipeline/map_stage.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -77,6 +78,8 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
   if (options.budget_s > 0) {
     sweep = stereo::AnytimeOptionsForBudget(options.budget_s, cv::Size(rig.rig.left.width, rig.rig.left.height), sweep);
   }
+  // The speckle size is in full-resolution pixels: a region covers 4x fewer per pyramid level.
+  if (sweep.speckle_max_px > 0) sweep.speckle_max_px = std::max(1, sweep.speckle_max_px >> (2 * sweep.pyramid_level));
   if (const std::string problem = sweep.Validate(); !problem.empty()) throw InputError("map options: " + problem);
 
   std::optional<Progress> progress;

@@ -21,12 +21,13 @@ struct MapRunOptions {
   bool zncc = true;              // false: SAD
   bool aggregate = true;         // semi-global aggregation over the sweep volume
   // Accuracy post-passes (stereo::SweepOptions): sub-plane refinement on the raw ZNCC, its
-  // optimum-at-edge and score tests, left-right tolerance, speckle removal.
-  double refine_step_px = 0.0;
+  // optimum-at-edge and score tests, left-right tolerance, speckle removal. Defaults chosen on the
+  // simulated rocky/flat NavCam frames (docs/accuracy.md, "Mapping").
+  double refine_step_px = 0.5;
   bool refine_reject_at_edge = true;
   double min_refined_zncc = -1.0;
   double left_right_max_planes = 2.0;
-  int speckle_max_px = 0;
+  int speckle_max_px = 100;
   double budget_s = 0;           // > 0: pick pyramid level and planes to fit (anytime)
   double min_height_m = -0.3;    // ground-parallel sweep range around the ground plane
   double max_height_m = 0.8;

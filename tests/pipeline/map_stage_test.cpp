@@ -75,6 +75,8 @@ TEST_F(MapStageTest, EvaluatesAgainstTheSimulatorDepth) {
   EXPECT_GT(e.points, 1000);
   EXPECT_LT(e.median_error_m, 0.05) << "tiny 128x128 NavCam frames: coarse but right";
   EXPECT_LE(e.median_error_m, e.mean_error_m * 1.5);
+  EXPECT_GE(e.p90_error_m, e.median_error_m);
+  EXPECT_LE(std::abs(e.mean_signed_error_m), e.mean_error_m + 1e-12);  // |mean(e)| <= mean(|e|)
   EXPECT_EQ(e.bins_m.size(), 8u);
   eval.truth_dir = (scene_dir() / "nowhere").string();
   EXPECT_THROW(EvaluateMapping(*store_, eval), InputError);

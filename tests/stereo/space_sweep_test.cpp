@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "stereo/sub_plane.h"
+#include "stereo/sweep_kernel.h"
 #include "synthetic_scene.h"
 
 namespace rovernav::stereo {
@@ -170,8 +172,13 @@ TEST(SpaceSweep, MarksTexturelessAndOccludedPixelsInvalid) {
     testing::DrawPlane(front, pair.rig.left, T, image, fmask);
   }
 
+  // Plain, then with the map stage's post-passes (refinement, speckle removal): both must still
+  // mark the occluded strip and the flat patch invalid.
+  for (const bool post : {false, true}) {
+  SCOPED_TRACE(post ? "refined, speckles removed" : "plain");
   SweepOptions o;
   o.min_depth_m = 1.0, o.max_depth_m = 4.0, o.num_planes = 40;
+  if (post) o.refine_step_px = 0.5, o.speckle_max_px = 50;
   const DepthResult result = SpaceSweep(o).Run(pair.left, pair.right, pair.rig);
 
   int flat = 0, flat_nan = 0, occluded = 0, occluded_nan = 0, visible = 0, visible_valid = 0;
@@ -206,6 +213,43 @@ TEST(SpaceSweep, MarksTexturelessAndOccludedPixelsInvalid) {
   EXPECT_GT(visible_valid, 0.85 * visible);  // the left-right check costs a few good pixels
   EXPECT_GT(result.invalid_texture, 0);
   EXPECT_GT(result.invalid_occluded + result.invalid_unique, 0);
+  }
+}
+
+// Coarse planes (about 3 px of disparity per step at 2 m): the parabola through three aggregated
+// costs is off by a good part of a step; the raw-ZNCC refinement must recover the plane much better.
+TEST(SpaceSweep, SubPlaneRefinementBeatsTheAggregatedParabolaOnCoarsePlanes) {
+  const Pair pair = FrontoScene(2.0, 1.5);
+  SweepOptions o;
+  o.min_depth_m = 1.0, o.max_depth_m = 4.0, o.num_planes = 24;
+  const cv::Mat mask = InteriorMask(80);
+  const DepthResult coarse = SpaceSweep(o).Run(pair.left, pair.right, pair.rig);
+  o.refine_step_px = 0.5;
+  const DepthResult refined = SpaceSweep(o).Run(pair.left, pair.right, pair.rig);
+  const auto e_coarse = CompareDepth(coarse.depth_m, pair.depth, mask);
+  const auto e_refined = CompareDepth(refined.depth_m, pair.depth, mask);
+  EXPECT_GT(e_refined.valid, 0.9 * e_refined.considered);
+  EXPECT_LT(e_refined.mean_abs_m, 0.5 * e_coarse.mean_abs_m) << "parabola " << e_coarse.mean_abs_m;
+  EXPECT_LT(e_refined.mean_abs_m, 0.005);  // 2 m at 100 px disparity: 0.1 px is 2 mm
+  EXPECT_EQ(refined.workload.pixel_planes, coarse.workload.pixel_planes);  // a post-pass, not more planes
+}
+
+// A small blob at a wrong depth inside a large consistent region is removed; the region, and a
+// blob larger than the size limit, stay.
+TEST(SpaceSweep, SpeckleRemovalDropsSmallRegionsOnly) {
+  cv::Mat plane(60, 80, CV_32F, cv::Scalar(10.f));
+  cv::Mat reason(60, 80, CV_8U, cv::Scalar(internal::kValid));
+  plane(cv::Rect(10, 10, 5, 5)).setTo(20.f);   // 25 px speckle
+  plane(cv::Rect(40, 20, 20, 20)).setTo(30.f);  // 400 px region
+  for (int x = 0; x < 80; ++x) plane.at<float>(50, x) = 10.f + 0.01f * x;  // a smooth ramp is one region
+  const int removed = internal::RemoveSpeckles(100, 1.0, &plane, &reason);
+  EXPECT_EQ(removed, 25);
+  EXPECT_TRUE(std::isnan(plane.at<float>(12, 12)));
+  EXPECT_EQ(reason.at<std::uint8_t>(12, 12), internal::kNotUnique);
+  EXPECT_FLOAT_EQ(plane.at<float>(30, 50), 30.f);
+  EXPECT_FLOAT_EQ(plane.at<float>(0, 0), 10.f);
+  EXPECT_NEAR(plane.at<float>(50, 79), 10.79f, 1e-5);
+  EXPECT_EQ(reason.at<std::uint8_t>(0, 0), internal::kValid);
 }
 
 TEST(SpaceSweep, HandlesLensDistortionAndPyramidLevels) {
@@ -260,6 +304,15 @@ TEST(SpaceSweep, ValidatesOptionsAndInputs) {
   EXPECT_NE(o.Validate(), "");
   o = {};
   o.p2 = 9000;
+  EXPECT_NE(o.Validate(), "");
+  o = {};
+  o.refine_step_px = 0.01;
+  EXPECT_NE(o.Validate(), "");
+  o = {};
+  o.speckle_max_px = -1;
+  EXPECT_NE(o.Validate(), "");
+  o = {};
+  o.left_right_max_planes = 0;
   EXPECT_NE(o.Validate(), "");
   o = {};
   o.family = PlaneFamily::kGroundParallel;
