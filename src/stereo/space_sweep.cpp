@@ -250,6 +250,7 @@ DepthResult SweepOnce(const cv::Mat& left, const cv::Mat& right, const StereoRig
 SweepOptions SwappedOptions(const SweepOptions& o, const StereoRig& rig) {
   SweepOptions s = o;
   s.left_right_check = false;
+  s.refine_step_px = 0;  // the check compares within left_right_max_planes: whole planes suffice
   if (o.family == PlaneFamily::kGroundParallel) {
     const Eigen::Vector3d up = o.ground.up_left.normalized();
     const Eigen::Vector3d centre_right = -(rig.T_right_left.linear().transpose() * rig.T_right_left.translation());

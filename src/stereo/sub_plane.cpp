@@ -3,7 +3,6 @@
 #include <opencv2/calib3d.hpp>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
 
@@ -28,29 +27,38 @@ RefineCounts RefineSubPlane(const cv::Mat& left, const cv::Mat& right, const Eig
   RefineCounts counts;
 
   std::vector<float> l0(n);
-  std::vector<std::array<float, 6>> ab(n);  // per window pixel: H0 p and dH p
-  const auto sample = [&](float u, float v, float* value) {
-    if (!(u >= 0.f && v >= 0.f && u <= W - 1.f && v <= Ht - 1.f)) return false;
-    const int x0 = std::min(static_cast<int>(u), W - 2), y0 = std::min(static_cast<int>(v), Ht - 2);
-    const float fx = u - x0, fy = v - y0;
-    const float* row0 = right.ptr<float>(y0) + x0;
-    const float* row1 = right.ptr<float>(y0 + 1) + x0;
-    const float top = row0[0] + fx * (row0[1] - row0[0]);
-    const float bottom = row1[0] + fx * (row1[1] - row1[0]);
-    *value = top + fy * (bottom - top);
-    return true;
-  };
-  // ZNCC of the left window (zero-mean l0, norm norm_l) with the right window warped through plane t;
-  // NaN when a sample falls outside the right image.
-  const auto zncc_at = [&](double t, float norm_l) {
-    const float tf = static_cast<float>(t);
+  // ZNCC of the left window (zero-mean l0, norm norm_l) centred on (x, y) with the right window
+  // warped through plane t; NaN when the window leaves the right image. Over a window the warp is
+  // taken as affine (its Jacobian at the centre): the second-order term of a NavCam homography
+  // over +-15 px is far below a thousandth of a pixel.
+  const std::size_t right_step = right.step1();
+  const auto zncc_at = [&](int x, int y, double t, float norm_l) {
+    const Eigen::Matrix3d H = H0 + t * dH;
+    const Eigen::Vector3d hc = H * Eigen::Vector3d(x, y, 1.0);
+    const double uc = hc.x() / hc.z(), vc = hc.y() / hc.z();
+    const float du_dx = static_cast<float>((H(0, 0) - uc * H(2, 0)) / hc.z());
+    const float du_dy = static_cast<float>((H(0, 1) - uc * H(2, 1)) / hc.z());
+    const float dv_dx = static_cast<float>((H(1, 0) - vc * H(2, 0)) / hc.z());
+    const float dv_dy = static_cast<float>((H(1, 1) - vc * H(2, 1)) / hc.z());
+    const float u0 = static_cast<float>(uc) - r * (du_dx + du_dy), v0 = static_cast<float>(vc) - r * (dv_dx + dv_dy);
+    // The window's corners bound its samples (affine map of a square).
+    for (int corner = 0; corner < 4; ++corner) {
+      const float i = (corner & 1) ? 2.f * r : 0.f, j = (corner & 2) ? 2.f * r : 0.f;
+      const float u = u0 + i * du_dx + j * du_dy, v = v0 + i * dv_dx + j * dv_dy;
+      if (!(u >= 0.f && v >= 0.f && u < W - 1.f && v < Ht - 1.f)) return nan;
+    }
     float s = 0, ss = 0, sl = 0;
-    for (int i = 0; i < n; ++i) {
-      const auto& c = ab[i];
-      const float den = c[2] + tf * c[5];
-      float w;
-      if (!sample((c[0] + tf * c[3]) / den, (c[1] + tf * c[4]) / den, &w)) return nan;
-      s += w, ss += w * w, sl += l0[i] * w;
+    for (int j = 0, k = 0; j < ws; ++j) {
+      float u = u0 + j * du_dy, v = v0 + j * dv_dy;
+      for (int i = 0; i < ws; ++i, ++k, u += du_dx, v += dv_dx) {
+        const int xi = static_cast<int>(u), yi = static_cast<int>(v);
+        const float fx = u - xi, fy = v - yi;
+        const float* row0 = right.ptr<float>(yi) + xi;
+        const float* row1 = row0 + right_step;
+        const float top = row0[0] + fx * (row0[1] - row0[0]);
+        const float w = top + fy * (row1[0] + fx * (row1[1] - row1[0]) - top);
+        s += w, ss += w * w, sl += l0[k] * w;
+      }
     }
     const float var = ss - s * s / n;
     return var > 1e-6f ? sl / (norm_l * std::sqrt(var)) : 0.f;
@@ -70,10 +78,6 @@ RefineCounts RefineSubPlane(const cv::Mat& left, const cv::Mat& right, const Eig
         for (int k = -r; k <= r; ++k, ++i) {
           l0[i] = L[std::clamp(x + k, 0, W - 1)];
           mean += l0[i];
-          const Eigen::Vector3d q(x + k, y + j, 1.0);
-          const Eigen::Vector3d a = H0 * q, b = dH * q;
-          ab[i] = {static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(a.z()),
-                   static_cast<float>(b.x()), static_cast<float>(b.y()), static_cast<float>(b.z())};
         }
       }
       mean /= n;
@@ -90,7 +94,7 @@ RefineCounts RefineSubPlane(const cv::Mat& left, const cv::Mat& right, const Eig
       const Eigen::Vector3d h0 = (H0 + best * dH) * centre, h1 = (H0 + (best + 1) * dH) * centre;
       const double motion_px = (h1.head<2>() / h1.z() - h0.head<2>() / h0.z()).norm();
       const int m = std::clamp(static_cast<int>(std::ceil(motion_px / (2 * params.step_px))), 1, 64);
-      const auto rho_at = [&](double t) { return t < 0 || t > last ? nan : zncc_at(t, norm_l); };
+      const auto rho_at = [&](double t) { return t < 0 || t > last ? nan : zncc_at(x, y, t, norm_l); };
       float best_rho = nan;
       int best_j = 0;
       rho_coarse.assign(2 * m + 1, nan);
