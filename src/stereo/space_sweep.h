@@ -57,8 +57,10 @@ struct SweepOptions {
   bool fill_unobserved = false;     // keep pixels whose best plane falls outside the right image
   double left_right_max_planes = 2.0;  // left-right check: inverse depths agree within this many plane steps
   // Sub-plane refinement (sub_plane.h): the raw ZNCC window re-evaluated at sub-plane positions
-  // within one plane of the aggregated winner, one sample per refine_step_px of image motion,
-  // parabola through the best three. 0 = off: the parabola on the three aggregated costs only.
+  // within one plane of the aggregated winner (coarse samples 2 x refine_step_px of image motion
+  // apart, then the half-steps around the best), parabola through the best three samples,
+  // refine_step_px apart. Left-reference sweep only. 0 = off: the parabola on the three
+  // aggregated costs only (the default here; `rovernav map` turns it on).
   double refine_step_px = 0.0;
   bool refine_reject_at_edge = true;  // raw optimum at the end of the +-1 plane interval: invalid
   double min_refined_zncc = -1.0;     // refined ZNCC below this: invalid (-1 = keep all)

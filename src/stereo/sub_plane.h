@@ -16,7 +16,7 @@ namespace rovernav::stereo::internal {
 
 struct RefineParams {
   int window_size = 5;
-  double step_px = 0.5;          // image motion between two refinement samples (centre pixel)
+  double step_px = 0.5;          // image motion (centre pixel) between the final samples; coarse ones 2x
   double min_zncc = 0.0;         // refined correlation below this: invalid (kNotUnique)
   bool reject_at_edge = true;    // raw optimum at +-1 plane from the winner: invalid (kNotUnique)
 };
