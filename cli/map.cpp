@@ -34,6 +34,11 @@ Command RegisterMapCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_option("--lr-max-planes", o->left_right_max_planes, "Left-right check tolerance, plane steps")->capture_default_str();
   app->add_option("--speckle-px", o->speckle_max_px, "Speckle removal: regions smaller than this, px (0: off)")
       ->capture_default_str();
+  app->add_option("--speckle-max-diff-planes", o->speckle_max_diff_planes,
+                  "Speckle removal: neighbours within this many planes are one region")
+      ->capture_default_str();
+  app->add_option("--uniqueness", o->uniqueness_ratio, "Uniqueness ratio on the aggregated costs (0: off)")
+      ->capture_default_str();
   app->add_option("--budget-s", o->budget_s, "Time budget per frame: picks pyramid level and planes (anytime)");
   app->add_option("--cell-size-m", o->cell_size_m, "Elevation map cell size")->capture_default_str();
   app->add_option("--pose", *pose, "Pose placing the points: auto (VO, else prior, else truth), vo, prior, truth")

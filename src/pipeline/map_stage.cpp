@@ -73,6 +73,8 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
   sweep.min_refined_zncc = options.min_refined_zncc;
   sweep.left_right_max_planes = options.left_right_max_planes;
   sweep.speckle_max_px = options.speckle_max_px;
+  sweep.speckle_max_diff_planes = options.speckle_max_diff_planes;
+  sweep.uniqueness_ratio = options.uniqueness_ratio;
   sweep.min_depth_m = 0.5;
   sweep.max_depth_m = 2.5 * options.max_range_m;
   if (options.budget_s > 0) {

@@ -28,6 +28,8 @@ struct MapRunOptions {
   double min_refined_zncc = -1.0;
   double left_right_max_planes = 2.0;
   int speckle_max_px = 100;
+  double speckle_max_diff_planes = 1.0;
+  double uniqueness_ratio = 0.05;  // best aggregated cost must beat non-neighbouring planes by this fraction
   double budget_s = 0;           // > 0: pick pyramid level and planes to fit (anytime)
   double min_height_m = -0.3;    // ground-parallel sweep range around the ground plane
   double max_height_m = 0.8;
