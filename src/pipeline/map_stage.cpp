@@ -1,5 +1,6 @@
 #include "pipeline/map_stage.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -67,11 +68,20 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
   sweep.family = options.ground_parallel ? stereo::PlaneFamily::kGroundParallel : stereo::PlaneFamily::kFrontoParallel;
   sweep.min_height_m = options.min_height_m;
   sweep.max_height_m = options.max_height_m;
+  sweep.refine_step_px = options.refine_step_px;
+  sweep.refine_reject_at_edge = options.refine_reject_at_edge;
+  sweep.min_refined_zncc = options.min_refined_zncc;
+  sweep.left_right_max_planes = options.left_right_max_planes;
+  sweep.speckle_max_px = options.speckle_max_px;
+  sweep.speckle_max_diff_planes = options.speckle_max_diff_planes;
+  sweep.uniqueness_ratio = options.uniqueness_ratio;
   sweep.min_depth_m = 0.5;
   sweep.max_depth_m = 2.5 * options.max_range_m;
   if (options.budget_s > 0) {
     sweep = stereo::AnytimeOptionsForBudget(options.budget_s, cv::Size(rig.rig.left.width, rig.rig.left.height), sweep);
   }
+  // The speckle size is in full-resolution pixels: a region covers 4x fewer per pyramid level.
+  if (sweep.speckle_max_px > 0) sweep.speckle_max_px = std::max(1, sweep.speckle_max_px >> (2 * sweep.pyramid_level));
   if (const std::string problem = sweep.Validate(); !problem.empty()) throw InputError("map options: " + problem);
 
   std::optional<Progress> progress;
