@@ -20,13 +20,15 @@ std::string AnytimeModel::Validate() const {
     return "seconds per pixel-plane must be positive";
   }
   if (min_planes < 2) return "min_planes must be >= 2";
+  if (!(refinement_factor >= 1)) return "refinement_factor must be >= 1";
   return {};
 }
 
 double PredictSweepSeconds(const SweepOptions& options, cv::Size image_size, const AnytimeModel& model) {
   const cv::Size size = SizeAtLevel(image_size, options.pyramid_level);
   const double per = model.rectified ? model.seconds_per_pixel_plane_shifted : model.seconds_per_pixel_plane_warped;
-  return per * static_cast<double>(size.area()) * options.num_planes;
+  const double refinement = options.refine_step_px > 0 ? model.refinement_factor : 1.0;
+  return refinement * per * static_cast<double>(size.area()) * options.num_planes;
 }
 
 SweepOptions AnytimeOptionsForBudget(double budget_s, cv::Size image_size, const SweepOptions& base,

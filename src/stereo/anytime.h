@@ -16,6 +16,9 @@ struct AnytimeModel {
   double seconds_per_pixel_plane_warped = 1.5e-8;   // unrectified pairs: homography resampling
   double seconds_per_pixel_plane_shifted = 3.0e-9;  // rectified pairs: whole-disparity shifts
   bool rectified = false;                           // which of the two applies
+  // Raw-ZNCC sub-plane refinement (SweepOptions::refine_step_px > 0) and its post-passes, as a
+  // factor on the sweep: 8.4 s against 6.0 s per 1024x1024 NavCam frame (docs/accuracy.md "Mapping").
+  double refinement_factor = 1.4;
   int min_planes = 16;                              // never sweep fewer planes than this
 
   std::string Validate() const;

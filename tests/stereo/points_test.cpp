@@ -121,5 +121,25 @@ TEST(Anytime, BudgetPicksResolutionThenPlanes) {
   EXPECT_THROW(AnytimeOptionsForBudget(0, size, base), std::invalid_argument);
 }
 
+// The refinement costs time, so a budget that fits the plain sweep picks a coarser one with it.
+TEST(Anytime, RefinementCountsAgainstTheBudget) {
+  SweepOptions plain;
+  plain.num_planes = 128;
+  SweepOptions refined = plain;
+  refined.refine_step_px = 0.5;
+  const cv::Size size(1024, 1024);
+  const AnytimeModel model;
+  EXPECT_NEAR(PredictSweepSeconds(refined, size, model), model.refinement_factor * PredictSweepSeconds(plain, size, model),
+              1e-12);
+  const double budget_s = 1.1 * PredictSweepSeconds(plain, size, model);  // plain fits, refined does not
+  EXPECT_EQ(AnytimeOptionsForBudget(budget_s, size, plain, model).pyramid_level, 0);
+  const SweepOptions chosen = AnytimeOptionsForBudget(budget_s, size, refined, model);
+  EXPECT_GT(chosen.pyramid_level, 0);
+  EXPECT_LE(PredictSweepSeconds(chosen, size, model), budget_s);
+  AnytimeModel bad = model;
+  bad.refinement_factor = 0.5;
+  EXPECT_THROW(AnytimeOptionsForBudget(1.0, size, refined, bad), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace rovernav::stereo
