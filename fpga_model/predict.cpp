@@ -77,18 +77,25 @@ void Mapping(const Workload& w, Costing& c) {
 
 // The hazard detector (001_e93c7ad28761889e.txt) costed with the SPARTAN units: the pre-filter
 // is one convolution pass, template matching a window of photo-consistency terms, FAST corners
-// get upright-SIFT descriptors and brute-force matching. Boxes are not costed.
+// get upright-SIFT descriptors and brute-force matching; the dense path's block matching is a
+// fronto-parallel sweep (one plane per disparity, the sweep unit's pixel-planes). Boxes are not costed.
 void Hazard(const Workload& w, Costing& c) {
   c.Put(Stage::kDetection, double(w.pixels_filtered), LeonConvolutionPassInstr(w.pixels_filtered));
   c.Put(Stage::kDescription, SiftCycles(w.descriptors, c.partition.sift_lanes), LeonSiftInstr(w.descriptors));
   c.Put(Stage::kMatching,
-        SweepCycles(w.template_match_area, c.partition.sweep_lanes) + MatchCycles(w.pairs_compared, c.partition.match_lanes),
-        LeonWindowTermInstr(w.template_match_area) + LeonMatchInstr(w.pairs_compared));
+        SweepCycles(w.template_match_area + w.disparity_ops, c.partition.sweep_lanes) +
+            MatchCycles(w.pairs_compared, c.partition.match_lanes),
+        LeonWindowTermInstr(w.template_match_area) + LeonSweepInstr(w.disparity_ops, w.disparity_window_px) +
+            LeonMatchInstr(w.pairs_compared));
   for (Stage s : {Stage::kDetection, Stage::kDescription, Stage::kMatching})
     if (c.OnFpga(s)) c.out.link_bytes += double(w.pixels_filtered) * paper::kBytesPerPixel;
   c.Cross(Stage::kDetection, Stage::kDescription, double(w.fast_corners) * paper::kBytesPerCorner);
   c.Cross(Stage::kDescription, Stage::kMatching, double(w.descriptors) * paper::kBytesPerDescriptor);
-  if (c.OnFpga(Stage::kMatching)) c.out.link_bytes += double(w.fast_corners) * paper::kBytesPerMatch;
+  if (c.OnFpga(Stage::kMatching)) {
+    c.out.link_bytes += double(w.fast_corners) * paper::kBytesPerMatch;
+    // A 16-bit disparity per pixel of the left image back.
+    if (w.disparity_ops > 0) c.out.link_bytes += double(w.pixels_filtered) / w.images * paper::kBytesPerDepth;
+  }
   c.FinishComm(c.partition.overlap_localization);
 }
 

@@ -59,9 +59,10 @@ std::string Workload::Validate() const {
   if (images <= 0) return "images must be positive";
   const int64_t counts[] = {pixels_convolved, corners_before_selection, corners_after_selection,
                             descriptors, ransac_iterations, triangulated_points, pixel_planes,
-                            pixels_filtered, boxes, template_match_area, fast_corners, pairs_compared};
+                            pixels_filtered, boxes, template_match_area, fast_corners, pairs_compared, disparity_ops};
   for (int64_t c : counts)
     if (c < 0) return "workload counters must be non-negative";
+  if (disparity_window_px <= 0) return "disparity_window_px must be positive";
   for (int64_t p : pairs_per_matching_step)
     if (p < 0) return "pairs_per_matching_step entries must be non-negative";
   if (mode == Mode::kMapping) {
@@ -111,7 +112,9 @@ nlohmann::json ToJson(const Workload& w) {
           {"boxes", w.boxes},
           {"template_match_area", w.template_match_area},
           {"fast_corners", w.fast_corners},
-          {"pairs_compared", w.pairs_compared}};
+          {"pairs_compared", w.pairs_compared},
+          {"disparity_ops", w.disparity_ops},
+          {"disparity_window_px", w.disparity_window_px}};
 }
 
 Workload WorkloadFromJson(const nlohmann::json& j, const std::string& source) {
@@ -146,6 +149,8 @@ Workload WorkloadFromJson(const nlohmann::json& j, const std::string& source) {
     get("template_match_area", w.template_match_area);
     get("fast_corners", w.fast_corners);
     get("pairs_compared", w.pairs_compared);
+    get("disparity_ops", w.disparity_ops);
+    get("disparity_window_px", w.disparity_window_px);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(source + ": bad workload: " + e.what());
   } catch (const InputError& e) {

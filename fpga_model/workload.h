@@ -47,6 +47,8 @@ struct Workload {
   int64_t template_match_area = 0;   // pixel comparisons of the left-right template match
   int64_t fast_corners = 0;          // FAST corners inside the boxes
   int64_t pairs_compared = 0;        // descriptor pairs compared (descriptors counted above)
+  int64_t disparity_ops = 0;         // dense path: pixels x disparities of block matching
+  int disparity_window_px = 9;       // its SAD window side
 
   // The paper's workload for one step of the given case.
   static Workload Paper(PaperCase which);

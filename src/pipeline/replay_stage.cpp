@@ -56,6 +56,8 @@ fpga::Workload HazardWorkload(const store::WorkloadCounters& c) {
   w.fast_corners = Get(c, "fast_corners");
   w.descriptors = Get(c, "descriptors");
   w.pairs_compared = Get(c, "pairs_compared");
+  w.disparity_ops = Get(c, "disparity_ops");
+  if (const std::int64_t window = Get(c, "disparity_window_px"); window > 0) w.disparity_window_px = static_cast<int>(window);
   return w;
 }
 

@@ -101,6 +101,18 @@ TEST(ReplaySummary, HazardStepsUseTheSpartanUnits) {
   EXPECT_FALSE(hw.stages.present[static_cast<int>(Stage::kSweep)]);
   EXPECT_GT(sw.step_s, 10 * hw.step_s);
   EXPECT_GT(hw.stages[Stage::kComm], 0.0);
+
+  // The dense path's block matching is costed: more disparity evaluations, a longer step.
+  Workload dense = hazard;
+  dense.disparity_ops = int64_t{512} * 384 * 64;
+  for (const char* target : {"v5qv", "leon3"}) {
+    const Prediction without = Predict(hazard, Target::FromName(target), Partition::Figure3());
+    const Prediction with = Predict(dense, Target::FromName(target), Partition::Figure3());
+    EXPECT_GT(with.stages[Stage::kMatching], without.stages[Stage::kMatching]) << target;
+    EXPECT_GT(with.step_s, without.step_s) << target;
+  }
+  dense.disparity_ops = -1;
+  EXPECT_THROW(Predict(dense, Target::FromName("v5qv"), Partition::Figure3()), InputError);
 }
 
 TEST(Sweep, ParsesSpecsAndReportsTheMarginAlongTheParameter) {
