@@ -1,10 +1,12 @@
 // rovernav simulate: a seeded Mars-analog scene with ground truth (docs/simulator.md).
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 
 #include "commands.h"
 #include "core/error.h"
 #include "core/file_util.h"
+#include "sim/realism.h"
 #include "sim/simulator.h"
 
 namespace rovernav::cli {
@@ -15,6 +17,8 @@ Command RegisterSimulateCommand(CLI::App& root, const GlobalOptions& /*global*/)
     std::uint64_t seed = 1;
     std::string out_dir;
     std::string options_file;
+    std::string realism_dir;
+    bool report_only = false;
     std::optional<double> length_m, frame_spacing_m, speckle, sun_azimuth_deg, sun_elevation_deg, rock_k, glare,
         blur_sigma_px, exposure_ratio_right;
     std::vector<double> misregistration_m;
@@ -45,6 +49,10 @@ Command RegisterSimulateCommand(CLI::App& root, const GlobalOptions& /*global*/)
   app->add_flag("--no-orbital", o->no_orbital, "Do not write the orbital GeoTIFFs");
   app->add_flag("--no-depth", o->no_depth, "Do not write truth depth maps");
   app->add_flag("--dump-options", o->dump_options, "Print the resolved options as JSON and exit");
+  app->add_option("--realism-report", o->realism_dir,
+                  "After simulating, print image statistics of the left frames next to the real Navcam images "
+                  "under this directory (docs/simulator.md, e.g. ../shared/data/mars-rover)");
+  app->add_flag("--report-only", o->report_only, "With --realism-report: measure an existing --out DIR, do not simulate");
   app->add_option("--threads", o->threads, "Worker threads (output does not depend on it)")->capture_default_str();
   return {app, [o] {
             sim::SimOptions options = sim::Preset(o->preset);
@@ -70,9 +78,36 @@ Command RegisterSimulateCommand(CLI::App& root, const GlobalOptions& /*global*/)
               return 0;
             }
             if (o->out_dir.empty()) throw InputError("simulate: --out DIR is required");
-            const sim::SimulationSummary summary = sim::Simulate(options, o->out_dir, o->threads, true);
-            std::printf("simulated %s seed %llu into %s: %s\n", options.preset.c_str(),
-                        static_cast<unsigned long long>(options.seed), o->out_dir.c_str(), summary.Brief().c_str());
+            namespace fs = std::filesystem;
+            const fs::path real(o->realism_dir);
+            if (o->report_only && o->realism_dir.empty()) throw InputError("simulate: --report-only needs --realism-report DIR");
+            // Checked before simulating, so a typo does not cost a whole render.
+            std::vector<fs::path> real_edr, real_png;
+            if (!o->realism_dir.empty()) {
+              real_edr = sim::FindImages(real, ".IMG");
+              real_png = sim::FindImages(real / "m2020-navcam-raw", ".png");
+              if (real_edr.empty() && real_png.empty()) {
+                throw InputError(o->realism_dir + ": no real Navcam images (*.IMG, m2020-navcam-raw/*.png) under it");
+              }
+            }
+            if (o->report_only) {
+              if (!fs::is_directory(fs::path(o->out_dir) / "traverse")) {
+                throw InputError(o->out_dir + ": no traverse/ folder to measure (simulate into it first)");
+              }
+            } else {
+              const sim::SimulationSummary summary = sim::Simulate(options, o->out_dir, o->threads, true);
+              std::printf("simulated %s seed %llu into %s: %s\n", options.preset.c_str(),
+                          static_cast<unsigned long long>(options.seed), o->out_dir.c_str(), summary.Brief().c_str());
+            }
+            if (!o->realism_dir.empty()) {
+              const fs::path traverse = fs::path(o->out_dir) / "traverse";
+              std::fputs(sim::RealismTable({{"real MSL Navcam (PDS EDR)", real_edr},
+                                            {"real M2020 Navcam (PNG)", real_png},
+                                            {"sim " + options.preset + " NavCam", sim::FindImages(traverse / options.navcam.name, "_L.png")},
+                                            {"sim " + options.preset + " LocCam", sim::FindImages(traverse / options.locam.name, "_L.png")}})
+                             .c_str(),
+                         stdout);
+            }
             return 0;
           }};
 }

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "common/test_traverse.h"
 #include "store/query.h"
@@ -87,6 +88,24 @@ TEST_F(CliTest, ReplayOfASolWithoutCountersExitsOne) {
   EXPECT_EQ(result.exit_code, 1);
   EXPECT_NE(result.err.find("no stored workload counters"), std::string::npos) << result.err;
   EXPECT_EQ(Run("replay --sol 1 --workload paper").exit_code, 2);  // exclusive options
+}
+
+TEST_F(CliTest, SimulateRealismReportErrorsNameWhatIsWrong) {
+  const std::string out = (dir_ / "scene").string();
+  auto result = Run("simulate --preset tiny --out '" + out + "' --report-only");
+  EXPECT_EQ(result.exit_code, 1);
+  EXPECT_NE(result.err.find("--report-only needs --realism-report"), std::string::npos) << result.err;
+  fs::create_directories(dir_ / "empty");
+  result = Run("simulate --preset tiny --out '" + out + "' --realism-report '" + (dir_ / "empty").string() + "'");
+  EXPECT_EQ(result.exit_code, 1);
+  EXPECT_NE(result.err.find((dir_ / "empty").string() + ": no real Navcam images"), std::string::npos) << result.err;
+  EXPECT_FALSE(fs::exists(dir_ / "scene" / "traverse")) << "checked before simulating";
+  // A real image (any PNG under m2020-navcam-raw) but nothing simulated to measure.
+  fs::create_directories(dir_ / "real" / "m2020-navcam-raw");
+  ASSERT_TRUE(cv::imwrite((dir_ / "real" / "m2020-navcam-raw" / "a.png").string(), cv::Mat(64, 64, CV_8U, cv::Scalar(90))));
+  result = Run("simulate --preset tiny --out '" + out + "' --report-only --realism-report '" + (dir_ / "real").string() + "'");
+  EXPECT_EQ(result.exit_code, 1);
+  EXPECT_NE(result.err.find("no traverse/ folder"), std::string::npos) << result.err;
 }
 
 TEST_F(CliTest, SqlRefusesToWrite) {
