@@ -1,5 +1,6 @@
 // rovernav roi: regions of interest on an orbital tile (002 section 3) or along a traverse
 // (section 4), classified by a stored k-NN model (docs/cli.md).
+#include <cmath>
 #include <cstdio>
 
 #include "commands.h"
@@ -29,6 +30,8 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
     std::string pose = "auto";
     roi::BlobDetectorOptions orbital_detector;
     bool plain_statistics = false;
+    double sun_azimuth_deg = std::nan("");
+    int max_per_class = roi::TrainOptions{}.max_per_class;
   };
   auto o = std::make_shared<Options>();
   CLI::App* app = root.add_subcommand("roi", "Regions of interest (002_cc4ba08b552528cf.txt): orbital tile or traverse");
@@ -49,6 +52,11 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_option("--entropy-n-sigma", o->orbital_detector.entropy_n_sigma, "Orbital: local entropy threshold, sigmas")
       ->capture_default_str();
   app->add_flag("--plain-statistics", o->plain_statistics, "Mean and standard deviation (the paper) instead of median and MAD");
+  app->add_option("--sun-azimuth-deg", o->sun_azimuth_deg,
+                  "Orbital: sun azimuth of the tile, clockwise from north (image metadata), for models with the "
+                  "blob features; default: the simulator's (--train-from) or the model's training tile's");
+  app->add_option("--max-per-class", o->max_per_class, "Training: samples kept per class (seeded subsample)")
+      ->capture_default_str();
   return {app, [o, &global, tile, traverse] {
             if (tile->count() == 0 && traverse->count() == 0) throw InputError("give --tile ID or --traverse NAME");
             store::Store store(global.store_path);
@@ -60,11 +68,16 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
               run.overlay_png = o->overlay;
               run.detector = o->orbital_detector;
               run.detector.robust_statistics = !o->plain_statistics;
+              run.sun_azimuth_deg = o->sun_azimuth_deg;
+              run.train.max_per_class = o->max_per_class;
               const pipeline::OrbitalRoiRunSummary s = pipeline::RunOrbitalRoi(store, run);
               PrintModel(s.model);
               std::printf("tile %lld: %d ROIs%s (%d rock, %d outcrop, %d ground) detected in %.2f s, %.1f s in all\n",
                           static_cast<long long>(o->tile_id), s.rois, s.already_done ? " already stored" : "",
                           s.per_class[1], s.per_class[2], s.per_class[0], s.detect_seconds, s.seconds);
+              if (std::isfinite(s.shading_azimuth_deg))
+                std::printf("blob shading features: sun azimuth %.1f deg (%s)\n", s.shading_azimuth_deg,
+                            s.sun_source.c_str());
               return 0;
             }
             pipeline::RoverRoiRunOptions run;

@@ -74,6 +74,20 @@ void WriteRoiOverlay(const cv::Mat& image8, const std::vector<std::vector<cv::Po
 
 namespace {
 
+// The feature image of a tile with its blobs; the sun azimuth (clockwise from north, NaN when
+// unknown) orients the kBlob shading descriptors, which are zero without it.
+roi::FeatureImage OrbitalFeatureImage(const cv::Mat& image, const roi::BlobDetection& detection, double sun_azimuth_deg) {
+  roi::FeatureImage fi = roi::MakeFeatureImage(image, detection.entropy, detection.labels);
+  if (std::isfinite(sun_azimuth_deg)) fi.shading_dir = roi::SunDirectionPx(sun_azimuth_deg);
+  return fi;
+}
+
+double AzimuthDeg(const cv::Point2d& dir_px) {
+  if (dir_px.x == 0 && dir_px.y == 0) return std::nan("");
+  const double a = std::atan2(dir_px.x, -dir_px.y) * 180.0 / CV_PI;
+  return a < 0 ? a + 360.0 : a;
+}
+
 TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
   const fs::path dir = options.model.train_from;
   const fs::path ortho = dir / "orbital" / "ortho.tif", labels_path = dir / "truth" / "ortho_labels.tif";
@@ -94,13 +108,17 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
   roi::BlobDetectorOptions detector = options.detector;
   detector.pixel_scale_m = info.pixel_scale_m;
   const roi::BlobDetection detection = roi::DetectBlobs(image, detector);
-  const roi::FeatureImage feature_image = roi::MakeFeatureImage(image, detection.entropy);
+  // The training tile's sun: given, else the simulator's (its image metadata).
+  double sun_azimuth_deg = options.sun_azimuth_deg;
+  if (!std::isfinite(sun_azimuth_deg) && truth.contains("sun") && truth["sun"].contains("azimuth_deg"))
+    sun_azimuth_deg = truth["sun"]["azimuth_deg"].get<double>();
+  const roi::FeatureImage feature_image = OrbitalFeatureImage(image, detection, sun_azimuth_deg);
   std::vector<roi::TrainingSample> samples;
   int detected[3] = {0, 0, 0};
   for (const roi::Blob& blob : detection.blobs) {
     roi::TrainingSample s;
     s.label = roi::TruthClassOfBlob(labels, detection.labels, blob);
-    s.features = roi::ExtractFeatures(feature_image, blob.box, options.features);
+    s.features = roi::ExtractFeatures(feature_image, blob.box, options.features, blob.label);
     ++detected[s.label];
     samples.push_back(std::move(s));
   }
@@ -121,6 +139,9 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
                      {"label_rule", "rock if >= 30 % of the blob's pixels are rock, else outcrop if >= 50 %, else ground"},
                      {"detected_per_class", {{"ground", detected[0]}, {"rock", detected[1]}, {"outcrop", detected[2]}}},
                      {"samples_per_class", {{"ground", n[0]}, {"rock", n[1]}, {"outcrop", n[2]}}},
+                     {"sun_azimuth_deg", std::isfinite(sun_azimuth_deg) ? nlohmann::json(sun_azimuth_deg)
+                                                                        : nlohmann::json(nullptr)},
+                     {"max_per_class", options.train.max_per_class},
                      {"selection", selection}}
           .dump();
   return trained;
@@ -194,14 +215,36 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
     io::ReadRasterPixels(dem_tile.path).convertTo(dem, CV_32F);
     dem_gt = dem_tile.geotransform;
   }
-  const roi::FeatureImage feature_image = roi::MakeFeatureImage(image, detection.entropy);
+  double sun_azimuth_deg = options.sun_azimuth_deg;
+  summary.sun_source = std::isfinite(sun_azimuth_deg) ? "given" : "";
+  if ((resolved.model.feature_set & roi::kBlob) && !std::isfinite(sun_azimuth_deg)) {
+    // Not given: assume the sun of the model's training tile (the simulator's presets keep it per
+    // preset); a real tile needs --sun-azimuth-deg from its metadata.
+    nlohmann::json provenance;
+    try {
+      provenance = nlohmann::json::parse(resolved.summary.provenance);
+    } catch (const nlohmann::json::exception&) {
+    }
+    if (provenance.is_object() && provenance.contains("original") && provenance["original"].is_object())
+      provenance = provenance["original"];  // a model copied from another store
+    if (provenance.is_object() && provenance.contains("sun_azimuth_deg") && provenance["sun_azimuth_deg"].is_number()) {
+      sun_azimuth_deg = provenance["sun_azimuth_deg"].get<double>();
+      summary.sun_source = "model's training tile";
+    } else {
+      throw InputError("model '" + resolved.summary.name + "' uses the blob shading features (" +
+                       roi::FeatureSetName(resolved.model.feature_set) +
+                       "): give the tile's sun azimuth (--sun-azimuth-deg, from the image's metadata)");
+    }
+  }
+  const roi::FeatureImage feature_image = OrbitalFeatureImage(image, detection, sun_azimuth_deg);
+  summary.shading_azimuth_deg = AzimuthDeg(feature_image.shading_dir);
   const std::vector<double>& gt = tile.geotransform;
   std::vector<store::OrbitalRoiRecord> records;
   std::vector<std::vector<cv::Point>> outlines;
   std::vector<cv::Rect> boxes;
   std::vector<int> classes;
   for (const roi::Blob& blob : detection.blobs) {
-    const roi::Prediction p = resolved.model.Predict(roi::ExtractFeatures(feature_image, blob.box, options.features));
+    const roi::Prediction p = resolved.model.Predict(roi::ExtractFeatures(feature_image, blob.box, options.features, blob.label));
     store::OrbitalRoiRecord r;
     r.tile_id = tile.id;
     r.roi_class = roi::ClassName(p.label);

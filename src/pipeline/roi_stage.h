@@ -2,6 +2,7 @@
 // `rovernav roi`: regions of interest of 002_cc4ba08b552528cf.txt on an orbital tile (section 3)
 // or over a traverse's stereo frames (section 4), classified by a stored k-NN model that is
 // trained from the simulator's labels (--train-from) or copied from another store (--model-store).
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -21,6 +22,10 @@ struct OrbitalRoiRunOptions {
   roi::FeatureOptions features;
   roi::TrainOptions train;
   std::string overlay_png;           // non-empty: the ROIs drawn over the tile (Figures 3-4)
+  // Sun azimuth of the tile (clockwise from north, from the image's metadata) for the kBlob
+  // shading features. NaN: training on a simulator folder takes its truth.json sun, and a run
+  // with a kBlob model takes the azimuth recorded with the model (its training tile's).
+  double sun_azimuth_deg = std::nan("");
 };
 
 struct OrbitalRoiRunSummary {
@@ -29,6 +34,8 @@ struct OrbitalRoiRunSummary {
   int rois = 0;
   int per_class[3] = {0, 0, 0};  // ground, rock, outcrop
   double detect_seconds = 0, seconds = 0;
+  double shading_azimuth_deg = std::nan("");  // the sun azimuth used for the kBlob features; NaN: none
+  std::string sun_source;                     // "given", "model's training tile" or empty
 };
 
 OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptions& options);

@@ -67,7 +67,7 @@ std::string TrainOptions::Validate() const {
     if (k < 1) return "k candidates must be >= 1";
   if (feature_sets.empty()) return "feature_sets is empty";
   for (unsigned s : feature_sets)
-    if (s == 0 || (s & ~kAllBlocks)) return "bad feature set";
+    if (s == 0 || (s & ~kValidBlocks)) return "bad feature set";
   if (!(retained_variance > 0 && retained_variance <= 1)) return "retained_variance must be in (0, 1]";
   if (max_per_class < 2) return "max_per_class must be >= 2";
   return "";
@@ -151,8 +151,8 @@ TrainResult TrainKnn(const std::vector<TrainingSample>& all, const TrainOptions&
     throw InputError("ROI training needs at least " + std::to_string(k_max + 1) + " samples, got " + std::to_string(samples.size()));
 
   // Equal weight per feature block: each block scaled to unit total standard deviation.
-  std::vector<float> scales(5, 1.0f);
-  for (unsigned b = 0; b < 5; ++b) {
+  std::vector<float> scales(kNumBlocks, 1.0f);
+  for (unsigned b = 0; b < kNumBlocks; ++b) {
     double sum = 0, sum2 = 0;
     std::size_t n = 0;
     for (const TrainingSample* s : samples)

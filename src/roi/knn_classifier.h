@@ -24,9 +24,11 @@ struct TrainingSample {
 
 struct TrainOptions {
   std::vector<int> k_candidates = {1, 5, 7, 11, 13};  // 3.2.3
+  // The paper's sets, then the same with the blob descriptors (kBlob, not in the paper).
   std::vector<unsigned> feature_sets = {kHsv | kGabor | kEntropy, kGrey | kGabor | kEntropy, kGrey | kEntropy,
                                         kRgb | kHsv | kEntropy,   kGrey,                   kHsv,
-                                        kGabor,                   kAllBlocks};
+                                        kGabor,                   kAllBlocks,              kBlob,
+                                        kBlob | kGrey,            kBlob | kGabor | kEntropy, kBlob | kGrey | kGabor | kEntropy};
   double retained_variance = 0.99;  // 3.2.2: PCA keeps 99 % of the variance
   int max_per_class = 80;           // seeded subsample per class: balances the classes (ground dominates); PCA and LOO cost grow with T^2
   std::uint64_t seed = 1;

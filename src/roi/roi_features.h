@@ -8,11 +8,15 @@
 
 namespace rovernav::roi {
 
-// Feature blocks (3.2.1); a feature set is a bit mask of them.
-enum FeatureBlock : unsigned { kGrey = 1, kRgb = 2, kHsv = 4, kEntropy = 8, kGabor = 16 };
-inline constexpr unsigned kAllBlocks = kGrey | kRgb | kHsv | kEntropy | kGabor;
+// Feature blocks (3.2.1); a feature set is a bit mask of them. kBlob is not in the paper: a few
+// descriptors of the blob against its surroundings (size, shape, contrast to the local noise,
+// the sunlit/shadow asymmetry along the shading direction), see BlobDescriptors.
+enum FeatureBlock : unsigned { kGrey = 1, kRgb = 2, kHsv = 4, kEntropy = 8, kGabor = 16, kBlob = 32 };
+inline constexpr unsigned kAllBlocks = kGrey | kRgb | kHsv | kEntropy | kGabor;  // the paper's five
+inline constexpr unsigned kValidBlocks = kAllBlocks | kBlob;
+inline constexpr unsigned kNumBlocks = 6;
 
-// "grey+gabor+entropy" <-> bit mask (order of the names is kGrey, kRgb, kHsv, kEntropy, kGabor).
+// "grey+gabor+entropy" <-> bit mask (order of the names is kGrey, kRgb, kHsv, kEntropy, kGabor, kBlob).
 std::string FeatureSetName(unsigned set);
 // 0 when the name has an unknown block.
 unsigned ParseFeatureSet(const std::string& name);
@@ -25,23 +29,42 @@ struct FeatureOptions {
   int gabor_orientations = 4;                  // theta = k pi / n
   std::vector<double> gabor_phases_rad = {0.0, 1.5707963267948966};  // phi
   double gabor_wavelength_per_sigma = 2.0;     // lambda = this x sigma
+  int ring_px = 3;                             // kBlob: width of the ring of background around the blob
 
   std::string Validate() const;
 };
 
 // The feature blocks of one ROI, each a flat vector, index = log2 of the FeatureBlock.
 struct RoiFeatures {
-  std::vector<std::vector<float>> blocks = std::vector<std::vector<float>>(5);
+  std::vector<std::vector<float>> blocks = std::vector<std::vector<float>>(kNumBlocks);
 };
 
 // Everything ExtractFeatures needs from one image, computed once per image.
 struct FeatureImage {
   cv::Mat bgr8;      // CV_8UC3 (a grey image is replicated)
+  cv::Mat grey8;     // CV_8U
   cv::Mat entropy;   // CV_32F local entropy (Eq. 1), bits; same size
+  cv::Mat labels;    // CV_32S blob labels (BlobDetection::labels); empty: the blob is its whole box
+  double noise_dn = 1;                 // robust image noise, DN (EstimateNoiseDn)
+  cv::Point2d shading_dir{0, 0};       // unit (col, row) towards the sun; (0, 0): unknown
 };
 
 FeatureImage MakeFeatureImage(const cv::Mat& image8, const cv::Mat& entropy32);
-RoiFeatures ExtractFeatures(const FeatureImage& image, const cv::Rect& box, const FeatureOptions& options);
+// With the blob labels (for kBlob): the noise is estimated from the image; the shading direction
+// stays unknown (its descriptors zero) until set with SunDirectionPx.
+FeatureImage MakeFeatureImage(const cv::Mat& image8, const cv::Mat& entropy32, const cv::Mat& labels32);
+// label: the blob's value in image.labels (0: the whole box is the blob).
+RoiFeatures ExtractFeatures(const FeatureImage& image, const cv::Rect& box, const FeatureOptions& options,
+                            int label = 0);
+
+// Robust noise of an image: 1.4826 MAD of the difference to its 3 x 3 median, over a subsample, DN.
+double EstimateNoiseDn(const cv::Mat& grey8);
+// (col, row) unit vector towards the sun on a north-up image, the sun azimuth clockwise from north.
+cv::Point2d SunDirectionPx(double sun_azimuth_deg);
+// kBlob: log2 area, fill of the box, elongation, contrast of mean / min / max to the ring's median
+// in noise units, ring spread in noise units, intensity moment along and across the shading
+// direction, shadow-minus-sunlit brightness just outside the blob along it (asinh-compressed).
+std::vector<float> BlobDescriptors(const FeatureImage& image, const cv::Rect& box, int label, const FeatureOptions& options);
 // The chosen blocks concatenated, each block multiplied by its scale (scales indexed like blocks).
 std::vector<float> Concatenate(const RoiFeatures& features, unsigned set, const std::vector<float>& block_scales);
 

@@ -1,6 +1,6 @@
 // Orbital ROI extraction over a 2000 x 2000 tile (002_cc4ba08b552528cf.txt section 3.1-3.2.2;
 // issue 8 target: <= 10 s on one core): two-sigma filter, four Hessian scales, local entropy,
-// fill, components, and the feature vectors of every ROI. The tile: seeded noisy ground at
+// fill, components, and the feature vectors of every ROI (the paper's blocks and kBlob). The tile: seeded noisy ground at
 // 0.25 m/px with 3000 dark rocks of 0.5-2 m and 40 bright salars of 3-10 m radius.
 // Peer, in the same run: OpenCV's SimpleBlobDetector on the same tile (its default blob
 // extraction: thresholds, contours, filters). Single-threaded (cv::setNumThreads(1)); medians.
@@ -45,9 +45,10 @@ void BM_OrbitalExtraction(benchmark::State& state) {
   int blobs = 0;
   for (auto _ : state) {
     const roi::BlobDetection d = roi::DetectBlobs(tile, options);
-    const roi::FeatureImage fi = roi::MakeFeatureImage(tile, d.entropy);
+    roi::FeatureImage fi = roi::MakeFeatureImage(tile, d.entropy, d.labels);
+    fi.shading_dir = roi::SunDirectionPx(135.0);  // the blob block's shading descriptors too
     std::size_t dims = 0;
-    for (const roi::Blob& b : d.blobs) dims += roi::ExtractFeatures(fi, b.box, features).blocks[4].size();
+    for (const roi::Blob& b : d.blobs) dims += roi::ExtractFeatures(fi, b.box, features, b.label).blocks[4].size();
     benchmark::DoNotOptimize(dims);
     blobs = static_cast<int>(d.blobs.size());
   }
