@@ -32,6 +32,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
     bool plain_statistics = false;
     double sun_azimuth_deg = std::nan("");
     int max_per_class = roi::TrainOptions{}.max_per_class;
+    bool no_dem = false;
   };
   auto o = std::make_shared<Options>();
   CLI::App* app = root.add_subcommand("roi", "Regions of interest (002_cc4ba08b552528cf.txt): orbital tile or traverse");
@@ -57,6 +58,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
                   "blob features; default: the simulator's (--train-from) or the model's training tile's");
   app->add_option("--max-per-class", o->max_per_class, "Training: samples kept per class (seeded subsample)")
       ->capture_default_str();
+  app->add_flag("--no-dem", o->no_dem, "Orbital: no DEM relief in the blob features (training and run alike)");
   return {app, [o, &global, tile, traverse] {
             if (tile->count() == 0 && traverse->count() == 0) throw InputError("give --tile ID or --traverse NAME");
             store::Store store(global.store_path);
@@ -70,11 +72,13 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
               run.detector.robust_statistics = !o->plain_statistics;
               run.sun_azimuth_deg = o->sun_azimuth_deg;
               run.train.max_per_class = o->max_per_class;
+              run.use_dem = !o->no_dem;
               const pipeline::OrbitalRoiRunSummary s = pipeline::RunOrbitalRoi(store, run);
               PrintModel(s.model);
               std::printf("tile %lld: %d ROIs%s (%d rock, %d outcrop, %d ground) detected in %.2f s, %.1f s in all\n",
                           static_cast<long long>(o->tile_id), s.rois, s.already_done ? " already stored" : "",
                           s.per_class[1], s.per_class[2], s.per_class[0], s.detect_seconds, s.seconds);
+              std::printf("blob DEM relief: %s\n", s.dem_relief ? "yes" : "no (no DEM linked, or --no-dem)");
               if (std::isfinite(s.shading_azimuth_deg))
                 std::printf("blob shading features: sun azimuth %.1f deg (%s)\n", s.shading_azimuth_deg,
                             s.sun_source.c_str());

@@ -112,7 +112,14 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
   double sun_azimuth_deg = options.sun_azimuth_deg;
   if (!std::isfinite(sun_azimuth_deg) && truth.contains("sun") && truth["sun"].contains("azimuth_deg"))
     sun_azimuth_deg = truth["sun"]["azimuth_deg"].get<double>();
-  const roi::FeatureImage feature_image = OrbitalFeatureImage(image, detection, sun_azimuth_deg);
+  roi::FeatureImage feature_image = OrbitalFeatureImage(image, detection, sun_azimuth_deg);
+  const fs::path dem_path = dir / "orbital" / "dem.tif";
+  if (options.use_dem && fs::exists(dem_path)) {
+    const io::RasterInfo dem_info = io::ReadRasterInfo(dem_path.string());
+    cv::Mat dem;
+    io::ReadRasterPixels(dem_path.string()).convertTo(dem, CV_32F);
+    feature_image.relief_m = roi::DemReliefOnImage(dem, dem_info.geotransform, info.geotransform, image.size());
+  }
   std::vector<roi::TrainingSample> samples;
   int detected[3] = {0, 0, 0};
   for (const roi::Blob& blob : detection.blobs) {
@@ -139,6 +146,7 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
                      {"label_rule", "rock if >= 30 % of the blob's pixels are rock, else outcrop if >= 50 %, else ground"},
                      {"detected_per_class", {{"ground", detected[0]}, {"rock", detected[1]}, {"outcrop", detected[2]}}},
                      {"samples_per_class", {{"ground", n[0]}, {"rock", n[1]}, {"outcrop", n[2]}}},
+                     {"dem_relief", !feature_image.relief_m.empty()},
                      {"sun_azimuth_deg", std::isfinite(sun_azimuth_deg) ? nlohmann::json(sun_azimuth_deg)
                                                                         : nlohmann::json(nullptr)},
                      {"max_per_class", options.train.max_per_class},
@@ -206,15 +214,6 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   const roi::BlobDetection detection = roi::DetectBlobs(image, detector);
   summary.detect_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - detect_start).count();
 
-  const CrsConverter crs(tile.crs_wkt);
-  cv::Mat dem;
-  std::vector<double> dem_gt;
-  if (tile.dem_tile_id) {
-    const store::TileRecord dem_tile = store.GetTile(*tile.dem_tile_id);
-    if (!fs::exists(dem_tile.path)) throw InputError(dem_tile.path + ": the tile's DEM is missing");
-    io::ReadRasterPixels(dem_tile.path).convertTo(dem, CV_32F);
-    dem_gt = dem_tile.geotransform;
-  }
   double sun_azimuth_deg = options.sun_azimuth_deg;
   summary.sun_source = std::isfinite(sun_azimuth_deg) ? "given" : "";
   if ((resolved.model.feature_set & roi::kBlob) && !std::isfinite(sun_azimuth_deg)) {
@@ -236,7 +235,23 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
                        "): give the tile's sun azimuth (--sun-azimuth-deg, from the image's metadata)");
     }
   }
-  const roi::FeatureImage feature_image = OrbitalFeatureImage(image, detection, sun_azimuth_deg);
+  const CrsConverter crs(tile.crs_wkt);
+  cv::Mat dem;
+  std::vector<double> dem_gt;
+  if (tile.dem_tile_id) {
+    const store::TileRecord dem_tile = store.GetTile(*tile.dem_tile_id);
+    if (!fs::exists(dem_tile.path)) throw InputError(dem_tile.path + ": the tile's DEM is missing");
+    io::ReadRasterPixels(dem_tile.path).convertTo(dem, CV_32F);
+    dem_gt = dem_tile.geotransform;
+  }
+  roi::FeatureImage feature_image = OrbitalFeatureImage(image, detection, sun_azimuth_deg);
+  if (options.use_dem && !dem.empty() && dem_gt.size() == 6) {
+    std::array<double, 6> dem_gt6{}, tile_gt6{};
+    std::copy(dem_gt.begin(), dem_gt.end(), dem_gt6.begin());
+    std::copy(tile.geotransform.begin(), tile.geotransform.end(), tile_gt6.begin());
+    feature_image.relief_m = roi::DemReliefOnImage(dem, dem_gt6, tile_gt6, image.size());
+  }
+  summary.dem_relief = !feature_image.relief_m.empty();
   summary.shading_azimuth_deg = AzimuthDeg(feature_image.shading_dir);
   const std::vector<double>& gt = tile.geotransform;
   std::vector<store::OrbitalRoiRecord> records;

@@ -26,6 +26,7 @@ struct OrbitalRoiRunOptions {
   // shading features. NaN: training on a simulator folder takes its truth.json sun, and a run
   // with a kBlob model takes the azimuth recorded with the model (its training tile's).
   double sun_azimuth_deg = std::nan("");
+  bool use_dem = true;               // kBlob: the DEM's relief under each blob (the tile's DEM / the simulator's dem.tif)
 };
 
 struct OrbitalRoiRunSummary {
@@ -36,6 +37,7 @@ struct OrbitalRoiRunSummary {
   double detect_seconds = 0, seconds = 0;
   double shading_azimuth_deg = std::nan("");  // the sun azimuth used for the kBlob features; NaN: none
   std::string sun_source;                     // "given", "model's training tile" or empty
+  bool dem_relief = false;                    // the kBlob DEM relief descriptors had a DEM
 };
 
 OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptions& options);

@@ -24,11 +24,12 @@ Prediction Vote(const std::vector<std::pair<float, int>>& sorted, int k) {
   return {};
 }
 
-cv::Mat DataMatrix(const std::vector<const TrainingSample*>& samples, unsigned set, const std::vector<float>& scales) {
-  const std::size_t n = Concatenate(samples[0]->features, set, scales).size();
+cv::Mat DataMatrix(const std::vector<const TrainingSample*>& samples, unsigned set, const std::vector<float>& scales,
+                   const std::vector<float>& blob_dim_scales) {
+  const std::size_t n = Concatenate(samples[0]->features, set, scales, blob_dim_scales).size();
   cv::Mat data(static_cast<int>(samples.size()), static_cast<int>(n), CV_32F);
   for (std::size_t i = 0; i < samples.size(); ++i) {
-    const std::vector<float> v = Concatenate(samples[i]->features, set, scales);
+    const std::vector<float> v = Concatenate(samples[i]->features, set, scales, blob_dim_scales);
     if (v.size() != n) throw InputError("ROI feature vectors of different lengths");
     std::copy(v.begin(), v.end(), data.ptr<float>(static_cast<int>(i)));
   }
@@ -74,7 +75,7 @@ std::string TrainOptions::Validate() const {
 }
 
 Prediction KnnModel::Predict(const RoiFeatures& features) const {
-  const std::vector<float> v = Concatenate(features, feature_set, block_scales);
+  const std::vector<float> v = Concatenate(features, feature_set, block_scales, blob_dim_scales);
   if (static_cast<int>(v.size()) != mean.cols) throw InputError("ROI feature vector does not match the model's length");
   cv::Mat x(1, mean.cols, CV_32F, const_cast<float*>(v.data()));
   const cv::Mat p = (x - mean) * basis.t();
@@ -91,6 +92,7 @@ std::vector<std::uint8_t> KnnModel::Serialize() const {
                       {"feature_set", FeatureSetName(feature_set)},
                       {"k", k},
                       {"block_scales", block_scales},
+                      {"blob_dim_scales", blob_dim_scales},
                       {"mean", MatJson(mean)},
                       {"basis", MatJson(basis)},
                       {"train", MatJson(train)},
@@ -108,6 +110,7 @@ KnnModel KnnModel::Deserialize(const std::vector<std::uint8_t>& bytes, const std
     m.feature_set = ParseFeatureSet(j.at("feature_set").get<std::string>());
     m.k = j.at("k").get<int>();
     m.block_scales = j.at("block_scales").get<std::vector<float>>();
+    if (j.contains("blob_dim_scales")) m.blob_dim_scales = j.at("blob_dim_scales").get<std::vector<float>>();
     m.mean = MatFrom(j.at("mean"), what + " mean");
     m.basis = MatFrom(j.at("basis"), what + " basis");
     m.train = MatFrom(j.at("train"), what + " train");
@@ -167,10 +170,32 @@ TrainResult TrainKnn(const std::vector<TrainingSample>& all, const TrainOptions&
     scales[b] = var > 1e-12 ? static_cast<float>(1.0 / std::sqrt(var * dims)) : 1.0f;
   }
 
+  // kBlob's descriptors have different units (log area, shares, noise-scaled contrasts): each to
+  // unit variance, times 1 / sqrt(dims) so that the block keeps unit total weight.
+  std::vector<float> blob_dim_scales;
+  const std::size_t blob_dims = samples[0]->features.blocks[5].size();
+  if (options.standardize_blob && blob_dims > 0) {
+    std::vector<double> sum(blob_dims, 0), sum2(blob_dims, 0);
+    for (const TrainingSample* s : samples) {
+      if (s->features.blocks[5].size() != blob_dims) throw InputError("ROI blob descriptors of different lengths");
+      for (std::size_t d = 0; d < blob_dims; ++d) {
+        sum[d] += s->features.blocks[5][d];
+        sum2[d] += static_cast<double>(s->features.blocks[5][d]) * s->features.blocks[5][d];
+      }
+    }
+    blob_dim_scales.assign(blob_dims, 0.0f);
+    for (std::size_t d = 0; d < blob_dims; ++d) {
+      const double mean = sum[d] / samples.size(), var = std::max(0.0, sum2[d] / samples.size() - mean * mean);
+      // A constant descriptor (e.g. no sun direction) carries nothing: weight 0.
+      blob_dim_scales[d] = var > 1e-12 ? static_cast<float>(1.0 / std::sqrt(var * blob_dims)) : 0.0f;
+    }
+    scales[5] = 1.0f;
+  }
+
   const int t = static_cast<int>(samples.size());
   double best_accuracy = -1;
   for (unsigned set : options.feature_sets) {
-    const cv::Mat data = DataMatrix(samples, set, scales);
+    const cv::Mat data = DataMatrix(samples, set, scales, blob_dim_scales);
     // All components, then the fewest whose eigenvalues reach retained_variance of the total
     // (cv::PCA's own retainedVariance keeps one component fewer than that).
     cv::PCA pca(data, cv::noArray(), cv::PCA::DATA_AS_ROW, 0);
@@ -209,6 +234,7 @@ TrainResult TrainKnn(const std::vector<TrainingSample>& all, const TrainOptions&
         m.feature_set = set;
         m.k = k;
         m.block_scales = scales;
+        m.blob_dim_scales = blob_dim_scales;
         m.mean = pca.mean.clone();
         m.basis = pca.eigenvectors.clone();
         m.train = projected.clone();

@@ -30,6 +30,7 @@ struct TrainOptions {
                                         kGabor,                   kAllBlocks,              kBlob,
                                         kBlob | kGrey,            kBlob | kGabor | kEntropy, kBlob | kGrey | kGabor | kEntropy};
   double retained_variance = 0.99;  // 3.2.2: PCA keeps 99 % of the variance
+  bool standardize_blob = false;    // kBlob descriptors scaled one by one to unit variance (lower LOO on atacama/rocky)
   int max_per_class = 80;           // seeded subsample per class: balances the classes (ground dominates); PCA and LOO cost grow with T^2
   std::uint64_t seed = 1;
 
@@ -46,6 +47,7 @@ class KnnModel {
   unsigned feature_set = 0;
   int k = 1;
   std::vector<float> block_scales;  // per feature block (equal weight per block)
+  std::vector<float> blob_dim_scales;  // per kBlob descriptor (TrainOptions::standardize_blob); empty: none
   cv::Mat mean;                     // 1 x N, CV_32F
   cv::Mat basis;                    // M x N principal axes, CV_32F
   cv::Mat train;                    // T x M projected training vectors

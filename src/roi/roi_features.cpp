@@ -228,7 +228,49 @@ std::vector<float> BlobDescriptors(const FeatureImage& im, const cv::Rect& box, 
   const bool known = s.x != 0 || s.y != 0;
   d.push_back(known ? squash(Grey3x3(im.grey8, b.centroid + inner * s) - Grey3x3(im.grey8, b.centroid - inner * s)) : 0.0f);
   d.push_back(known ? squash(Grey3x3(im.grey8, b.centroid + outer * s) - Grey3x3(im.grey8, b.centroid - outer * s)) : 0.0f);
+  // The DEM under the blob: a rock stands above the local ground, a noise blob does not.
+  double relief_max = 0, relief_mean = 0;
+  if (!im.relief_m.empty()) {
+    relief_max = -1e9;
+    for (const cv::Point& p : b.blob) {
+      const double r = im.relief_m.at<float>(p);
+      relief_max = std::max(relief_max, r);
+      relief_mean += r;
+    }
+    relief_mean /= area;
+  }
+  d.push_back(static_cast<float>(std::asinh(relief_max / 0.05)));
+  d.push_back(static_cast<float>(std::asinh(relief_mean / 0.05)));
   return d;
+}
+
+cv::Mat DemReliefOnImage(const cv::Mat& dem32, const std::array<double, 6>& dem_gt, const std::array<double, 6>& image_gt,
+                         cv::Size image_size, int window_posts) {
+  CV_Assert(dem32.type() == CV_32F && (window_posts == 3 || window_posts == 5));
+  CV_Assert(dem_gt[1] != 0 && dem_gt[5] != 0);
+  cv::Mat valid = (dem32 > -1e4) & (dem32 == dem32);  // no-data posts and NaN out
+  cv::Mat dem = dem32.clone();
+  const double fill = cv::mean(dem32, valid)[0];
+  dem.setTo(fill, ~valid);
+  cv::Mat median;
+  cv::medianBlur(dem, median, window_posts);  // float median: 3 or 5 only
+  cv::Mat relief = dem - median;
+  relief.setTo(0, ~valid);
+  // Image pixel centre (c + 0.5, r + 0.5) -> map -> DEM post index (pixel-centre convention).
+  cv::Mat map_x(image_size, CV_32F), map_y(image_size, CV_32F);
+  for (int r = 0; r < image_size.height; ++r) {
+    float* mx = map_x.ptr<float>(r);
+    float* my = map_y.ptr<float>(r);
+    const double n = image_gt[3] + (r + 0.5) * image_gt[5];
+    for (int c = 0; c < image_size.width; ++c) {
+      const double e = image_gt[0] + (c + 0.5) * image_gt[1];
+      mx[c] = static_cast<float>((e - dem_gt[0]) / dem_gt[1] - 0.5);
+      my[c] = static_cast<float>((n - dem_gt[3]) / dem_gt[5] - 0.5);
+    }
+  }
+  cv::Mat out;
+  cv::remap(relief, out, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+  return out;
 }
 
 namespace {
@@ -336,12 +378,15 @@ RoiFeatures ExtractFeatures(const FeatureImage& image, const cv::Rect& box, cons
   return f;
 }
 
-std::vector<float> Concatenate(const RoiFeatures& features, unsigned set, const std::vector<float>& block_scales) {
+std::vector<float> Concatenate(const RoiFeatures& features, unsigned set, const std::vector<float>& block_scales,
+                               const std::vector<float>& blob_dim_scales) {
   std::vector<float> out;
   for (unsigned b = 0; b < kNumBlocks; ++b) {
     if (!(set & (1u << b))) continue;
     const float s = b < block_scales.size() ? block_scales[b] : 1.0f;
-    for (float v : features.blocks[b]) out.push_back(v * s);
+    const std::vector<float>& block = features.blocks[b];
+    const bool per_dim = b == 5 && blob_dim_scales.size() == block.size();
+    for (std::size_t i = 0; i < block.size(); ++i) out.push_back(block[i] * s * (per_dim ? blob_dim_scales[i] : 1.0f));
   }
   return out;
 }

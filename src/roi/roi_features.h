@@ -2,6 +2,7 @@
 // ROI feature vectors of 002_cc4ba08b552528cf.txt 3.2.1-3.2.2 (orbital) and 4.2 (rover): each ROI
 // (its box with some context) resized to 20 x 20, then grey, RGB and HSV intensities, local
 // entropy and a Gabor bank over sigma, theta and phase, concatenated per chosen feature set.
+#include <array>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -47,7 +48,14 @@ struct FeatureImage {
   cv::Mat labels;    // CV_32S blob labels (BlobDetection::labels); empty: the blob is its whole box
   double noise_dn = 1;                 // robust image noise, DN (EstimateNoiseDn)
   cv::Point2d shading_dir{0, 0};       // unit (col, row) towards the sun; (0, 0): unknown
+  cv::Mat relief_m;  // CV_32F on the image's grid: DEM minus its local median (DemReliefOnImage); empty: no DEM
 };
+
+// The DEM's local relief (each post minus the median of the window_posts x window_posts posts
+// around it, no-data as 0) resampled bilinearly onto an image grid; both geotransforms north-up
+// (GDAL order), in the same CRS. A rock of a post or more stands out; smooth ground does not.
+cv::Mat DemReliefOnImage(const cv::Mat& dem32, const std::array<double, 6>& dem_gt, const std::array<double, 6>& image_gt,
+                         cv::Size image_size, int window_posts = 5);
 
 FeatureImage MakeFeatureImage(const cv::Mat& image8, const cv::Mat& entropy32);
 // With the blob labels (for kBlob): the noise is estimated from the image; the shading direction
@@ -63,9 +71,13 @@ double EstimateNoiseDn(const cv::Mat& grey8);
 cv::Point2d SunDirectionPx(double sun_azimuth_deg);
 // kBlob: log2 area, fill of the box, elongation, contrast of mean / min / max to the ring's median
 // in noise units, ring spread in noise units, intensity moment along and across the shading
-// direction, shadow-minus-sunlit brightness just outside the blob along it (asinh-compressed).
+// direction, shadow-minus-sunlit brightness inside and just outside the blob along it
+// (asinh-compressed), then the DEM relief under the blob, maximum and mean (asinh of 5 cm units;
+// 0 without a DEM).
 std::vector<float> BlobDescriptors(const FeatureImage& image, const cv::Rect& box, int label, const FeatureOptions& options);
-// The chosen blocks concatenated, each block multiplied by its scale (scales indexed like blocks).
-std::vector<float> Concatenate(const RoiFeatures& features, unsigned set, const std::vector<float>& block_scales);
+// The chosen blocks concatenated, each block multiplied by its scale (scales indexed like blocks);
+// kBlob's values are also multiplied one by one by blob_dim_scales when it is not empty.
+std::vector<float> Concatenate(const RoiFeatures& features, unsigned set, const std::vector<float>& block_scales,
+                               const std::vector<float>& blob_dim_scales = {});
 
 }  // namespace rovernav::roi

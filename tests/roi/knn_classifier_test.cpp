@@ -101,6 +101,36 @@ TEST(KnnModel, PredictsAndRoundTrips) {
   }
 }
 
+TEST(TrainKnn, StandardizesTheBlobDescriptorsOneByOne) {
+  // kBlob: the class is in a descriptor of small spread (0.01 per class step), the other two are
+  // noise of spread 5. Scaled one by one the informative one counts; with one scale for the block
+  // it is lost in the noise. The standardized model also survives serialization.
+  std::mt19937_64 rng(11);
+  std::normal_distribution<float> normal(0, 1);
+  std::vector<TrainingSample> samples;
+  for (int c = 0; c < kNumClasses; ++c)
+    for (int i = 0; i < 30; ++i) {
+      TrainingSample s;
+      s.label = c;
+      s.features.blocks[5] = {0.01f * c + 0.001f * normal(rng), 5 * normal(rng), 5 * normal(rng)};
+      samples.push_back(s);
+    }
+  TrainOptions o;
+  o.feature_sets = {kBlob};
+  const TrainResult plain = TrainKnn(samples, o);  // the default: one scale for the block
+  o.standardize_blob = true;
+  const TrainResult standardized = TrainKnn(samples, o);
+  EXPECT_TRUE(plain.model.blob_dim_scales.empty());
+  EXPECT_GT(standardized.model.loo_accuracy, 0.9);
+  EXPECT_LT(plain.model.loo_accuracy, 0.7);
+  ASSERT_EQ(standardized.model.blob_dim_scales.size(), 3u);
+  const KnnModel copy = KnnModel::Deserialize(standardized.model.Serialize(), "test model");
+  EXPECT_EQ(copy.blob_dim_scales, standardized.model.blob_dim_scales);
+  TrainingSample probe;
+  probe.features.blocks[5] = {0.02f, 0.0f, 0.0f};
+  EXPECT_EQ(copy.Predict(probe.features).label, kOutcropClass);
+}
+
 TEST(KnnModel, BadInputsThrow) {
   EXPECT_THROW(KnnModel::Deserialize({1, 2, 3}, "junk"), InputError);
   std::vector<TrainingSample> one_class = Clusters(20, 4, 0.5, 0.0, 9);

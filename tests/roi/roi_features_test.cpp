@@ -59,7 +59,7 @@ TEST(BlobDescriptors, RockHasSunSideAsymmetryNoiseBlobHasNot) {
   const FeatureOptions o;
   const std::vector<float> rock = BlobDescriptors(fi, cv::Rect(rocks[0].x - 3, rocks[0].y - 3, 7, 7), 0, o);
   const std::vector<float> blob = BlobDescriptors(fi, cv::Rect(blobs[0].x - 3, blobs[0].y - 3, 7, 7), 0, o);
-  ASSERT_EQ(rock.size(), 11u);
+  ASSERT_EQ(rock.size(), 13u);
   EXPECT_GT(rock[kAlongSun], 1.0f);
   EXPECT_LT(std::abs(blob[kAlongSun]), 0.5f);
   EXPECT_GT(rock[kOuterStep], 1.5f);  // ground on the sun side, shadow on the other
@@ -105,6 +105,36 @@ TEST(RoiFeatures, GaborBankEqualsFilteringThenPooling) {
   }
   EXPECT_GT(scale, 0.1);
   EXPECT_LT(worst, 1e-4 * scale);
+}
+
+TEST(BlobDescriptors, DemReliefUnderTheBlob) {
+  // A 20 x 20 DEM of 1 m posts on a 0.1 m / post slope with one 0.4 m bump at post (12, 7); the
+  // image at 0.25 m / px over the same corner. The slope is no relief, the bump is.
+  cv::Mat dem(20, 20, CV_32F);
+  for (int r = 0; r < 20; ++r)
+    for (int c = 0; c < 20; ++c) dem.at<float>(r, c) = 100.0f + 0.1f * c;
+  dem.at<float>(7, 12) += 0.4f;
+  dem.at<float>(0, 0) = -32768.0f;  // no-data post
+  const std::array<double, 6> dem_gt{5000, 1.0, 0, 2000, 0, -1.0}, image_gt{5000, 0.25, 0, 2000, 0, -0.25};
+  const cv::Mat relief = DemReliefOnImage(dem, dem_gt, image_gt, cv::Size(80, 80));
+  ASSERT_EQ(relief.size(), cv::Size(80, 80));
+  // The post's centre is at image (49.5, 29.5): pixels 49-50 x 29-30 are 1/8 post from it each
+  // way, bilinear weight 0.875^2; one post off (pixel 45) the bump is gone.
+  for (int r : {29, 30})
+    for (int c : {49, 50}) EXPECT_NEAR(relief.at<float>(r, c), 0.4f * 0.875f * 0.875f, 0.01f) << r << ", " << c;
+  EXPECT_LT(relief.at<float>(29, 45), 0.06f);
+  EXPECT_NEAR(relief.at<float>(60, 20), 0.0f, 1e-4f);
+  EXPECT_NEAR(relief.at<float>(1, 1), 0.0f, 1e-4f);
+  // As a descriptor: a blob on the bump against one on the slope.
+  cv::Mat image(80, 80, CV_8U, cv::Scalar(100));
+  FeatureImage fi = MakeFeatureImage(image, cv::Mat(image.size(), CV_32F, cv::Scalar(0)), cv::Mat());
+  fi.relief_m = relief;
+  const std::vector<float> on = BlobDescriptors(fi, cv::Rect(48, 28, 3, 3), 0, FeatureOptions{});
+  const std::vector<float> off = BlobDescriptors(fi, cv::Rect(20, 60, 3, 3), 0, FeatureOptions{});
+  EXPECT_GT(on[11], 2.0f);  // asinh(0.3 / 0.05)
+  EXPECT_LT(std::abs(off[11]), 0.01f);
+  fi.relief_m = cv::Mat();
+  EXPECT_FLOAT_EQ(BlobDescriptors(fi, cv::Rect(48, 28, 3, 3), 0, FeatureOptions{})[11], 0.0f);
 }
 
 TEST(BlobDescriptors, NoiseEstimate) {
