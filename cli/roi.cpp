@@ -33,6 +33,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
     double sun_azimuth_deg = std::nan("");
     int max_per_class = roi::TrainOptions{}.max_per_class;
     bool no_dem = false;
+    bool try_weighted = false;
   };
   auto o = std::make_shared<Options>();
   CLI::App* app = root.add_subcommand("roi", "Regions of interest (002_cc4ba08b552528cf.txt): orbital tile or traverse");
@@ -58,6 +59,8 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
                   "blob features; default: the simulator's (--train-from) or the model's training tile's");
   app->add_option("--max-per-class", o->max_per_class, "Training: samples kept per class (seeded subsample)")
       ->capture_default_str();
+  app->add_flag("--try-distance-weighted", o->try_weighted,
+                "Training: leave-one-out also tries votes weighted by 1 / distance");
   app->add_flag("--no-dem", o->no_dem, "Orbital: no DEM relief in the blob features (training and run alike)");
   return {app, [o, &global, tile, traverse] {
             if (tile->count() == 0 && traverse->count() == 0) throw InputError("give --tile ID or --traverse NAME");
@@ -73,6 +76,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
               run.sun_azimuth_deg = o->sun_azimuth_deg;
               run.train.max_per_class = o->max_per_class;
               run.use_dem = !o->no_dem;
+              if (o->try_weighted) run.train.weightings = {false, true};
               const pipeline::OrbitalRoiRunSummary s = pipeline::RunOrbitalRoi(store, run);
               PrintModel(s.model);
               std::printf("tile %lld: %d ROIs%s (%d rock, %d outcrop, %d ground) detected in %.2f s, %.1f s in all\n",

@@ -133,7 +133,7 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
   trained.result = roi::TrainKnn(samples, options.train);
   nlohmann::json selection = nlohmann::json::array();
   for (const roi::SelectionRow& row : trained.result.table)
-    selection.push_back({{"feature_set", roi::FeatureSetName(row.feature_set)}, {"k", row.k}, {"dims", row.dims},
+    selection.push_back({{"feature_set", roi::FeatureSetName(row.feature_set)}, {"k", row.k}, {"distance_weighted", row.distance_weighted}, {"dims", row.dims},
                          {"loo_accuracy", row.loo_accuracy}});
   const auto& n = trained.result.samples_per_class;
   trained.provenance_json =

@@ -11,15 +11,22 @@
 namespace rovernav::roi {
 namespace {
 
-// k-NN vote over neighbours sorted by distance: majority, ties to the class of the nearest.
-Prediction Vote(const std::vector<std::pair<float, int>>& sorted, int k) {
-  std::array<int, kNumClasses> votes{};
+// k-NN vote over neighbours sorted by squared distance: majority (or, weighted, the sum of
+// 1 / distance), ties to the class of the nearest.
+Prediction Vote(const std::vector<std::pair<float, int>>& sorted, int k, bool weighted = false) {
+  std::array<double, kNumClasses> votes{};
   const int n = std::min<int>(k, static_cast<int>(sorted.size()));
-  for (int i = 0; i < n; ++i) ++votes[static_cast<std::size_t>(sorted[static_cast<std::size_t>(i)].second)];
-  const int best_votes = *std::max_element(votes.begin(), votes.end());
+  double total = 0;
+  for (int i = 0; i < n; ++i) {
+    const auto& [d2, c] = sorted[static_cast<std::size_t>(i)];
+    const double w = weighted ? 1.0 / (std::sqrt(static_cast<double>(d2)) + 1e-6) : 1.0;
+    votes[static_cast<std::size_t>(c)] += w;
+    total += w;
+  }
+  const double best_votes = *std::max_element(votes.begin(), votes.end());
   for (int i = 0; i < n; ++i) {
     const int c = sorted[static_cast<std::size_t>(i)].second;
-    if (votes[static_cast<std::size_t>(c)] == best_votes) return {c, static_cast<double>(best_votes) / n};
+    if (votes[static_cast<std::size_t>(c)] == best_votes) return {c, total > 0 ? best_votes / total : 0.0};
   }
   return {};
 }
@@ -71,6 +78,7 @@ std::string TrainOptions::Validate() const {
     if (s == 0 || (s & ~kValidBlocks)) return "bad feature set";
   if (!(retained_variance > 0 && retained_variance <= 1)) return "retained_variance must be in (0, 1]";
   if (max_per_class < 2) return "max_per_class must be >= 2";
+  if (weightings.empty()) return "weightings is empty";
   return "";
 }
 
@@ -84,13 +92,14 @@ Prediction KnnModel::Predict(const RoiFeatures& features) const {
   const int n = std::min<int>(k, train.rows);
   std::partial_sort(d.begin(), d.begin() + n, d.end());
   d.resize(static_cast<std::size_t>(n));
-  return Vote(d, k);
+  return Vote(d, k, distance_weighted);
 }
 
 std::vector<std::uint8_t> KnnModel::Serialize() const {
   nlohmann::json j = {{"format", "rovernav-roi-knn/1"},
                       {"feature_set", FeatureSetName(feature_set)},
                       {"k", k},
+                      {"distance_weighted", distance_weighted},
                       {"block_scales", block_scales},
                       {"blob_dim_scales", blob_dim_scales},
                       {"mean", MatJson(mean)},
@@ -109,6 +118,7 @@ KnnModel KnnModel::Deserialize(const std::vector<std::uint8_t>& bytes, const std
     if (j.value("format", "") != "rovernav-roi-knn/1") throw InputError(what + ": not a rovernav ROI model");
     m.feature_set = ParseFeatureSet(j.at("feature_set").get<std::string>());
     m.k = j.at("k").get<int>();
+    m.distance_weighted = j.value("distance_weighted", false);
     m.block_scales = j.at("block_scales").get<std::vector<float>>();
     if (j.contains("blob_dim_scales")) m.blob_dim_scales = j.at("blob_dim_scales").get<std::vector<float>>();
     m.mean = MatFrom(j.at("mean"), what + " mean");
@@ -217,22 +227,25 @@ TrainResult TrainKnn(const std::vector<TrainingSample>& all, const TrainOptions&
       d.resize(static_cast<std::size_t>(k_max));
       neighbours[static_cast<std::size_t>(i)] = std::move(d);
     }
+    for (int weighting = 0; weighting < static_cast<int>(options.weightings.size()); ++weighting)
     for (int k : options.k_candidates) {
+      const bool weighted = options.weightings[static_cast<std::size_t>(weighting)];
       std::array<std::array<int, kNumClasses>, kNumClasses> confusion{};
       int correct = 0;
       for (int i = 0; i < t; ++i) {
         const int truth = samples[static_cast<std::size_t>(i)]->label;
-        const int predicted = Vote(neighbours[static_cast<std::size_t>(i)], k).label;
+        const int predicted = Vote(neighbours[static_cast<std::size_t>(i)], k, weighted).label;
         ++confusion[static_cast<std::size_t>(truth)][static_cast<std::size_t>(predicted)];
         correct += predicted == truth;
       }
       const double accuracy = static_cast<double>(correct) / t;
-      result.table.push_back({set, k, pca.eigenvectors.rows, accuracy});
+      result.table.push_back({set, k, pca.eigenvectors.rows, accuracy, weighted});
       if (accuracy > best_accuracy) {  // strict: ties keep the earlier (smaller k, earlier set)
         best_accuracy = accuracy;
         KnnModel& m = result.model;
         m.feature_set = set;
         m.k = k;
+        m.distance_weighted = weighted;
         m.block_scales = scales;
         m.blob_dim_scales = blob_dim_scales;
         m.mean = pca.mean.clone();

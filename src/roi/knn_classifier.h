@@ -24,6 +24,7 @@ struct TrainingSample {
 
 struct TrainOptions {
   std::vector<int> k_candidates = {1, 5, 7, 11, 13};  // 3.2.3
+  std::vector<bool> weightings = {false};            // votes tried: false = majority (the paper), true = 1 / distance
   // The paper's sets, then the same with the blob descriptors (kBlob, not in the paper).
   std::vector<unsigned> feature_sets = {kHsv | kGabor | kEntropy, kGrey | kGabor | kEntropy, kGrey | kEntropy,
                                         kRgb | kHsv | kEntropy,   kGrey,                   kHsv,
@@ -46,6 +47,7 @@ class KnnModel {
  public:
   unsigned feature_set = 0;
   int k = 1;
+  bool distance_weighted = false;   // votes weighted by 1 / distance
   std::vector<float> block_scales;  // per feature block (equal weight per block)
   std::vector<float> blob_dim_scales;  // per kBlob descriptor (TrainOptions::standardize_blob); empty: none
   cv::Mat mean;                     // 1 x N, CV_32F
@@ -68,6 +70,7 @@ struct SelectionRow {
   int k = 0;
   int dims = 0;
   double loo_accuracy = 0;
+  bool distance_weighted = false;
 };
 
 struct TrainResult {

@@ -131,6 +131,35 @@ TEST(TrainKnn, StandardizesTheBlobDescriptorsOneByOne) {
   EXPECT_EQ(copy.Predict(probe.features).label, kOutcropClass);
 }
 
+TEST(KnnModel, DistanceWeightedVotes) {
+  // One rock right next to the query, two ground samples far off: the majority of k = 3 says
+  // ground, 1 / distance weights say rock. The flag survives serialization.
+  KnnModel m;
+  m.feature_set = kGrey;
+  m.k = 3;
+  m.block_scales = std::vector<float>(kNumBlocks, 1.0f);
+  m.mean = cv::Mat::zeros(1, 1, CV_32F);
+  m.basis = cv::Mat::ones(1, 1, CV_32F);
+  m.train = (cv::Mat_<float>(3, 1) << 0.1f, 5.0f, 5.1f);
+  m.labels = {kRockClass, kGroundClass, kGroundClass};
+  RoiFeatures q;
+  q.blocks[0] = {0.0f};
+  EXPECT_EQ(m.Predict(q).label, kGroundClass);
+  m.distance_weighted = true;
+  const Prediction p = m.Predict(q);
+  EXPECT_EQ(p.label, kRockClass);
+  EXPECT_GT(p.score, 0.9);
+  EXPECT_TRUE(KnnModel::Deserialize(m.Serialize(), "test model").distance_weighted);
+  // Training tries both when asked and records which won.
+  TrainOptions o = GreyOnly();
+  o.weightings = {false, true};
+  const TrainResult r = TrainKnn(Clusters(20, 8, 0.5, 0.0, 12), o);
+  EXPECT_EQ(r.table.size(), 10u);
+  int weighted_rows = 0;
+  for (const SelectionRow& row : r.table) weighted_rows += row.distance_weighted;
+  EXPECT_EQ(weighted_rows, 5);
+}
+
 TEST(KnnModel, BadInputsThrow) {
   EXPECT_THROW(KnnModel::Deserialize({1, 2, 3}, "junk"), InputError);
   std::vector<TrainingSample> one_class = Clusters(20, 4, 0.5, 0.0, 9);
