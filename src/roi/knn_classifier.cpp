@@ -11,24 +11,32 @@
 namespace rovernav::roi {
 namespace {
 
-// k-NN vote over neighbours sorted by distance: majority, ties to the class of the nearest.
-Prediction Vote(const std::vector<std::pair<float, int>>& sorted, int k) {
-  std::array<int, kNumClasses> votes{};
+// k-NN vote over neighbours sorted by squared distance: majority (or, weighted, the sum of
+// 1 / distance), ties to the class of the nearest.
+Prediction Vote(const std::vector<std::pair<float, int>>& sorted, int k, bool weighted = false) {
+  std::array<double, kNumClasses> votes{};
   const int n = std::min<int>(k, static_cast<int>(sorted.size()));
-  for (int i = 0; i < n; ++i) ++votes[static_cast<std::size_t>(sorted[static_cast<std::size_t>(i)].second)];
-  const int best_votes = *std::max_element(votes.begin(), votes.end());
+  double total = 0;
+  for (int i = 0; i < n; ++i) {
+    const auto& [d2, c] = sorted[static_cast<std::size_t>(i)];
+    const double w = weighted ? 1.0 / (std::sqrt(static_cast<double>(d2)) + 1e-6) : 1.0;
+    votes[static_cast<std::size_t>(c)] += w;
+    total += w;
+  }
+  const double best_votes = *std::max_element(votes.begin(), votes.end());
   for (int i = 0; i < n; ++i) {
     const int c = sorted[static_cast<std::size_t>(i)].second;
-    if (votes[static_cast<std::size_t>(c)] == best_votes) return {c, static_cast<double>(best_votes) / n};
+    if (votes[static_cast<std::size_t>(c)] == best_votes) return {c, total > 0 ? best_votes / total : 0.0};
   }
   return {};
 }
 
-cv::Mat DataMatrix(const std::vector<const TrainingSample*>& samples, unsigned set, const std::vector<float>& scales) {
-  const std::size_t n = Concatenate(samples[0]->features, set, scales).size();
+cv::Mat DataMatrix(const std::vector<const TrainingSample*>& samples, unsigned set, const std::vector<float>& scales,
+                   const std::vector<float>& blob_dim_scales) {
+  const std::size_t n = Concatenate(samples[0]->features, set, scales, blob_dim_scales).size();
   cv::Mat data(static_cast<int>(samples.size()), static_cast<int>(n), CV_32F);
   for (std::size_t i = 0; i < samples.size(); ++i) {
-    const std::vector<float> v = Concatenate(samples[i]->features, set, scales);
+    const std::vector<float> v = Concatenate(samples[i]->features, set, scales, blob_dim_scales);
     if (v.size() != n) throw InputError("ROI feature vectors of different lengths");
     std::copy(v.begin(), v.end(), data.ptr<float>(static_cast<int>(i)));
   }
@@ -67,14 +75,15 @@ std::string TrainOptions::Validate() const {
     if (k < 1) return "k candidates must be >= 1";
   if (feature_sets.empty()) return "feature_sets is empty";
   for (unsigned s : feature_sets)
-    if (s == 0 || (s & ~kAllBlocks)) return "bad feature set";
+    if (s == 0 || (s & ~kValidBlocks)) return "bad feature set";
   if (!(retained_variance > 0 && retained_variance <= 1)) return "retained_variance must be in (0, 1]";
   if (max_per_class < 2) return "max_per_class must be >= 2";
+  if (weightings.empty()) return "weightings is empty";
   return "";
 }
 
 Prediction KnnModel::Predict(const RoiFeatures& features) const {
-  const std::vector<float> v = Concatenate(features, feature_set, block_scales);
+  const std::vector<float> v = Concatenate(features, feature_set, block_scales, blob_dim_scales);
   if (static_cast<int>(v.size()) != mean.cols) throw InputError("ROI feature vector does not match the model's length");
   cv::Mat x(1, mean.cols, CV_32F, const_cast<float*>(v.data()));
   const cv::Mat p = (x - mean) * basis.t();
@@ -83,14 +92,16 @@ Prediction KnnModel::Predict(const RoiFeatures& features) const {
   const int n = std::min<int>(k, train.rows);
   std::partial_sort(d.begin(), d.begin() + n, d.end());
   d.resize(static_cast<std::size_t>(n));
-  return Vote(d, k);
+  return Vote(d, k, distance_weighted);
 }
 
 std::vector<std::uint8_t> KnnModel::Serialize() const {
   nlohmann::json j = {{"format", "rovernav-roi-knn/1"},
                       {"feature_set", FeatureSetName(feature_set)},
                       {"k", k},
+                      {"distance_weighted", distance_weighted},
                       {"block_scales", block_scales},
+                      {"blob_dim_scales", blob_dim_scales},
                       {"mean", MatJson(mean)},
                       {"basis", MatJson(basis)},
                       {"train", MatJson(train)},
@@ -107,7 +118,9 @@ KnnModel KnnModel::Deserialize(const std::vector<std::uint8_t>& bytes, const std
     if (j.value("format", "") != "rovernav-roi-knn/1") throw InputError(what + ": not a rovernav ROI model");
     m.feature_set = ParseFeatureSet(j.at("feature_set").get<std::string>());
     m.k = j.at("k").get<int>();
+    m.distance_weighted = j.value("distance_weighted", false);
     m.block_scales = j.at("block_scales").get<std::vector<float>>();
+    if (j.contains("blob_dim_scales")) m.blob_dim_scales = j.at("blob_dim_scales").get<std::vector<float>>();
     m.mean = MatFrom(j.at("mean"), what + " mean");
     m.basis = MatFrom(j.at("basis"), what + " basis");
     m.train = MatFrom(j.at("train"), what + " train");
@@ -151,8 +164,8 @@ TrainResult TrainKnn(const std::vector<TrainingSample>& all, const TrainOptions&
     throw InputError("ROI training needs at least " + std::to_string(k_max + 1) + " samples, got " + std::to_string(samples.size()));
 
   // Equal weight per feature block: each block scaled to unit total standard deviation.
-  std::vector<float> scales(5, 1.0f);
-  for (unsigned b = 0; b < 5; ++b) {
+  std::vector<float> scales(kNumBlocks, 1.0f);
+  for (unsigned b = 0; b < kNumBlocks; ++b) {
     double sum = 0, sum2 = 0;
     std::size_t n = 0;
     for (const TrainingSample* s : samples)
@@ -167,10 +180,32 @@ TrainResult TrainKnn(const std::vector<TrainingSample>& all, const TrainOptions&
     scales[b] = var > 1e-12 ? static_cast<float>(1.0 / std::sqrt(var * dims)) : 1.0f;
   }
 
+  // kBlob's descriptors have different units (log area, shares, noise-scaled contrasts): each to
+  // unit variance, times 1 / sqrt(dims) so that the block keeps unit total weight.
+  std::vector<float> blob_dim_scales;
+  const std::size_t blob_dims = samples[0]->features.blocks[5].size();
+  if (options.standardize_blob && blob_dims > 0) {
+    std::vector<double> sum(blob_dims, 0), sum2(blob_dims, 0);
+    for (const TrainingSample* s : samples) {
+      if (s->features.blocks[5].size() != blob_dims) throw InputError("ROI blob descriptors of different lengths");
+      for (std::size_t d = 0; d < blob_dims; ++d) {
+        sum[d] += s->features.blocks[5][d];
+        sum2[d] += static_cast<double>(s->features.blocks[5][d]) * s->features.blocks[5][d];
+      }
+    }
+    blob_dim_scales.assign(blob_dims, 0.0f);
+    for (std::size_t d = 0; d < blob_dims; ++d) {
+      const double mean = sum[d] / samples.size(), var = std::max(0.0, sum2[d] / samples.size() - mean * mean);
+      // A constant descriptor (e.g. no sun direction) carries nothing: weight 0.
+      blob_dim_scales[d] = var > 1e-12 ? static_cast<float>(1.0 / std::sqrt(var * blob_dims)) : 0.0f;
+    }
+    scales[5] = 1.0f;
+  }
+
   const int t = static_cast<int>(samples.size());
   double best_accuracy = -1;
   for (unsigned set : options.feature_sets) {
-    const cv::Mat data = DataMatrix(samples, set, scales);
+    const cv::Mat data = DataMatrix(samples, set, scales, blob_dim_scales);
     // All components, then the fewest whose eigenvalues reach retained_variance of the total
     // (cv::PCA's own retainedVariance keeps one component fewer than that).
     cv::PCA pca(data, cv::noArray(), cv::PCA::DATA_AS_ROW, 0);
@@ -192,23 +227,27 @@ TrainResult TrainKnn(const std::vector<TrainingSample>& all, const TrainOptions&
       d.resize(static_cast<std::size_t>(k_max));
       neighbours[static_cast<std::size_t>(i)] = std::move(d);
     }
+    for (int weighting = 0; weighting < static_cast<int>(options.weightings.size()); ++weighting)
     for (int k : options.k_candidates) {
+      const bool weighted = options.weightings[static_cast<std::size_t>(weighting)];
       std::array<std::array<int, kNumClasses>, kNumClasses> confusion{};
       int correct = 0;
       for (int i = 0; i < t; ++i) {
         const int truth = samples[static_cast<std::size_t>(i)]->label;
-        const int predicted = Vote(neighbours[static_cast<std::size_t>(i)], k).label;
+        const int predicted = Vote(neighbours[static_cast<std::size_t>(i)], k, weighted).label;
         ++confusion[static_cast<std::size_t>(truth)][static_cast<std::size_t>(predicted)];
         correct += predicted == truth;
       }
       const double accuracy = static_cast<double>(correct) / t;
-      result.table.push_back({set, k, pca.eigenvectors.rows, accuracy});
+      result.table.push_back({set, k, pca.eigenvectors.rows, accuracy, weighted});
       if (accuracy > best_accuracy) {  // strict: ties keep the earlier (smaller k, earlier set)
         best_accuracy = accuracy;
         KnnModel& m = result.model;
         m.feature_set = set;
         m.k = k;
+        m.distance_weighted = weighted;
         m.block_scales = scales;
+        m.blob_dim_scales = blob_dim_scales;
         m.mean = pca.mean.clone();
         m.basis = pca.eigenvectors.clone();
         m.train = projected.clone();

@@ -24,10 +24,14 @@ struct TrainingSample {
 
 struct TrainOptions {
   std::vector<int> k_candidates = {1, 5, 7, 11, 13};  // 3.2.3
+  std::vector<bool> weightings = {false};            // votes tried: false = majority (the paper), true = 1 / distance
+  // The paper's sets, then the same with the blob descriptors (kBlob, not in the paper).
   std::vector<unsigned> feature_sets = {kHsv | kGabor | kEntropy, kGrey | kGabor | kEntropy, kGrey | kEntropy,
                                         kRgb | kHsv | kEntropy,   kGrey,                   kHsv,
-                                        kGabor,                   kAllBlocks};
+                                        kGabor,                   kAllBlocks,              kBlob,
+                                        kBlob | kGrey,            kBlob | kGabor | kEntropy, kBlob | kGrey | kGabor | kEntropy};
   double retained_variance = 0.99;  // 3.2.2: PCA keeps 99 % of the variance
+  bool standardize_blob = false;    // kBlob descriptors scaled one by one to unit variance (lower LOO on atacama/rocky)
   int max_per_class = 80;           // seeded subsample per class: balances the classes (ground dominates); PCA and LOO cost grow with T^2
   std::uint64_t seed = 1;
 
@@ -43,7 +47,9 @@ class KnnModel {
  public:
   unsigned feature_set = 0;
   int k = 1;
+  bool distance_weighted = false;   // votes weighted by 1 / distance
   std::vector<float> block_scales;  // per feature block (equal weight per block)
+  std::vector<float> blob_dim_scales;  // per kBlob descriptor (TrainOptions::standardize_blob); empty: none
   cv::Mat mean;                     // 1 x N, CV_32F
   cv::Mat basis;                    // M x N principal axes, CV_32F
   cv::Mat train;                    // T x M projected training vectors
@@ -64,6 +70,7 @@ struct SelectionRow {
   int k = 0;
   int dims = 0;
   double loo_accuracy = 0;
+  bool distance_weighted = false;
 };
 
 struct TrainResult {
