@@ -488,9 +488,9 @@ void ObstacleDetector::Impl::GroundRelativeClusters(const std::vector<BoxMatch>&
   Eigen::Vector3d plane(0, 0, 0);
   {
     std::vector<char> use(n, 1);
-    double z_medianest = 1e300;
-    for (const Point& p : points) z_medianest = std::min(z_medianest, p.p_site.z());
-    plane = Eigen::Vector3d(0, 0, z_medianest);
+    double z_lowest = 1e300;
+    for (const Point& p : points) z_lowest = std::min(z_lowest, p.p_site.z());
+    plane = Eigen::Vector3d(0, 0, z_lowest);
     for (int iteration = 0; iteration < 5; ++iteration) {
       Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
       Eigen::Vector3d atb = Eigen::Vector3d::Zero();
