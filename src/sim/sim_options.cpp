@@ -146,13 +146,14 @@ SimOptions Preset(const std::string& name) {
     // 000 Sec. 5.1 "rocky": dense rock field, k ~ 0.12 (between the Viking Lander sites).
     o.rocks.k = 0.12;
     o.terrain.relief_amplitude_m = 0.6;
+    o.terrain.gravel_fraction = 0.1;  // Harris density of the real Navcam images (docs/simulator.md)
   } else if (name == "flat") {
     // 000 Sec. 5.1 "flat": smooth plains, few rocks, sand with ripples.
     o.rocks.k = 0.02;
     o.terrain.relief_amplitude_m = 0.25;
     o.terrain.crater_density_per_km2 = 150;
     o.terrain.ripple_amplitude_m = 0.02;
-    o.terrain.gravel_fraction = 0.35;
+    o.terrain.gravel_fraction = 0.1;
     o.outcrops.area_fraction = 0.01;
   } else if (name == "atacama") {
     // 002: bright salars and scattered large rocks.
@@ -187,7 +188,6 @@ SimOptions Preset(const std::string& name) {
     o.rocks.albedo_min = 0.07;
     o.rocks.albedo_max = 0.14;
     o.terrain.soil_albedo = 0.13;
-    o.terrain.gravel_fraction = 0.8;
     o.terrain.crater_density_per_km2 = 0;
     o.outcrops.albedo = 0.10;
     o.sun.elevation_deg = 45.0;
@@ -202,7 +202,6 @@ SimOptions Preset(const std::string& name) {
     o.terrain.soil_albedo = 0.32;
     o.terrain.relief_amplitude_m = 0.3;
     o.terrain.crater_density_per_km2 = 0;
-    o.terrain.gravel_fraction = 0.2;
     o.terrain.ripple_amplitude_m = 0.015;
     o.outcrops.area_fraction = 0.0;
     o.sun.elevation_deg = 25.0;

@@ -28,8 +28,8 @@ struct TerrainOptions {
   double crater_max_diameter_m = 24.0;
   double soil_albedo = 0.24;          // mean Lambert albedo of sand/soil
   double soil_albedo_variation = 0.25;  // relative amplitude of decimetre-to-metre albedo patches
-  double gravel_fraction = 0.5;       // 0..1 density of pebbles in the fine texture
-  double gravel_contrast = 0.35;      // relative albedo contrast of pebbles
+  double gravel_fraction = 0.2;       // 0..1 density of pebbles in the fine texture
+  double gravel_contrast = 0.2;       // relative albedo contrast of pebbles
   double ripple_amplitude_m = 0.0;    // aeolian ripple height (0: none)
   double ripple_wavelength_m = 0.6;
 };
@@ -77,7 +77,7 @@ struct ImagingOptions {
   double gain = 1.0;               // DN = 255 * gain * exposure * radiance / reference radiance
   double noise_sigma_dn = 1.2;     // read noise, DN (8-bit)
   double shot_noise = 0.2;         // shot noise sigma = shot_noise * sqrt(DN)
-  double blur_sigma_px = 0.45;     // optics blur (Gaussian sigma, at the 1024 px NavCam scale)
+  double blur_sigma_px = 0.55;     // optics blur (Gaussian sigma, pixels)
   double vignetting = 0.25;        // fractional darkening at the image corners
   double glare = 0.0;              // veiling glare toward the sun, fraction of full scale
   double exposure_ratio_right = 1.0;  // right camera exposure / left camera exposure

@@ -163,14 +163,23 @@ TEST_F(SceneTest, KnownRocksProjectWhereTheCameraModelSays) {
     const auto px = camera.Project(p);
     if (!px || p.z() > 6 || px->x() < 2 || px->y() < 2 || px->x() > camera.width() - 3 || px->y() > camera.height() - 3)
       continue;
-    ++tried;
+    // Within 1 px (as for the orthoimage): the face point of a low rock seen from 0.5 m sits close
+    // to its top silhouette, where the mesh's 4 cm posts move the edge by a pixel.
     const int u = static_cast<int>(std::lround(px->x())), v = static_cast<int>(std::lround(px->y()));
-    const bool is_rock = label.at<std::uint8_t>(v, u) == 1;
-    const bool depth_ok = std::abs(depth.at<float>(v, u) - p.z()) < 0.03 * p.z() + 0.02;
-    hit += is_rock && depth_ok;
+    const double tolerance_m = 0.03 * p.z() + 0.02;
+    bool found = false, occluded = true;
+    for (int dv = -1; dv <= 1; ++dv)
+      for (int du = -1; du <= 1; ++du) {
+        const float d = depth.at<float>(v + dv, u + du);
+        found = found || (label.at<std::uint8_t>(v + dv, u + du) == 1 && std::abs(d - p.z()) < tolerance_m);
+        occluded = occluded && d > 0 && d < p.z() - tolerance_m;
+      }
+    if (occluded) continue;  // a nearer rock or ridge hides it: nothing to check
+    ++tried;
+    hit += found;
   }
   ASSERT_GE(tried, 3);
-  EXPECT_GE(hit, 0.8 * tried) << hit << " of " << tried;  // the others hide behind nearer rocks
+  EXPECT_GE(hit, 0.8 * tried) << hit << " of " << tried;
 }
 
 // Rocks appear in the orthoimage labels and the DEM at their georeferenced position within 1 px.
