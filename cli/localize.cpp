@@ -1,5 +1,7 @@
 // rovernav localize: where the rover is on the orbital tile, and how sure (docs/cli.md).
 #include <cstdio>
+#include <memory>
+#include <vector>
 
 #include "commands.h"
 #include "pipeline/localize_stage.h"
@@ -18,8 +20,19 @@ Command RegisterLocalizeCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_option("--prior-sigma-deg", o->localize.prior_sigma_deg, "Prior heading uncertainty (search = 2 sigma)")
       ->capture_default_str();
   app->add_flag("--lost", o->localize.lost, "Ignore the prior: search the whole tile and every heading");
+  auto offset_m = std::make_shared<std::vector<double>>();
+  app->add_option("--prior-offset-m", *offset_m,
+                  "Experiments: shift the prior by E,N metres before the search (the truth is untouched)")
+      ->expected(2)
+      ->delimiter(',');
+  app->add_option("--prior-offset-deg", o->prior_offset_deg,
+                  "Experiments: turn the prior by this yaw (degrees, counter-clockwise) about the first keyframe");
   app->add_option("--seed", o->localize.seed, "Seed of the landmark-pair sampling")->capture_default_str();
-  return {app, [o, &global] {
+  return {app, [o, offset_m, &global] {
+            if (offset_m->size() == 2) {
+              o->prior_offset_east_m = (*offset_m)[0];
+              o->prior_offset_north_m = (*offset_m)[1];
+            }
             store::Store store(global.store_path);
             const pipeline::LocalizeRunSummary s = pipeline::RunLocalization(store, *o);
             std::printf("localize run %lld: %s\n", static_cast<long long>(s.run_id), s.decision.c_str());

@@ -28,6 +28,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
     std::string overlay;
     std::string rig = "navcam";
     std::string pose = "auto";
+    double min_spacing_m = 0;
     roi::BlobDetectorOptions orbital_detector;
     bool plain_statistics = false;
     double sun_azimuth_deg = std::nan("");
@@ -48,6 +49,9 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_option("--rig", o->rig, "Rig of the rover-side ROIs")->capture_default_str();
   app->add_option("--pose", o->pose, "Poses placing rover ROIs: auto (VO, else prior, else truth), vo, prior, truth")
       ->check(CLI::IsMember({"auto", "vo", "prior", "truth"}))
+      ->capture_default_str();
+  app->add_option("--min-spacing-m", o->min_spacing_m,
+                  "Rover: process a frame only once the rover moved this far (metres) since the last processed one")
       ->capture_default_str();
   app->add_option("--hessian-n-sigma", o->orbital_detector.hessian_n_sigma, "Orbital: Hessian eigenvalue threshold, sigmas")
       ->capture_default_str();
@@ -95,11 +99,12 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
             run.restart = o->restart;
             run.overlay_png = o->overlay;
             run.pose_source = pipeline::ParsePoseSource(o->pose);
+            run.min_spacing_m = o->min_spacing_m;
             const pipeline::RoverRoiRunSummary s = pipeline::RunRoverRoi(store, run);
             PrintModel(s.model);
-            std::printf("traverse %s, rig %s: %d frames, %d ROIs%s (%d rock, %d outcrop, %d ground; %d with depth), "
+            std::printf("traverse %s, rig %s: %d frames (%d skipped by --min-spacing-m), %d ROIs%s (%d rock, %d outcrop, %d ground; %d with depth), "
                         "%d landmarks (poses: %s) in %.1f s\n",
-                        o->traverse.c_str(), o->rig.c_str(), s.frames, s.rois, s.already_done ? " already stored" : "",
+                        o->traverse.c_str(), o->rig.c_str(), s.frames, s.frames_skipped, s.rois, s.already_done ? " already stored" : "",
                         s.per_class[1], s.per_class[2], s.per_class[0], s.rois_placed, s.landmarks,
                         s.pose_source.c_str(), s.seconds);
             return 0;

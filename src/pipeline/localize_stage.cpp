@@ -55,6 +55,8 @@ nlohmann::json OptionsJson(const LocalizeRunOptions& o) {
           {"observation_sigma_px", o.observation_sigma_px},
           {"gap_sigma_m", o.gap_sigma_m},
           {"gap_sigma_deg", o.gap_sigma_deg},
+          {"prior_offset_m", {o.prior_offset_east_m, o.prior_offset_north_m}},
+          {"prior_offset_deg", o.prior_offset_deg},
           {"seed", l.seed}};
 }
 
@@ -68,6 +70,8 @@ double SemiMajor(const Eigen::Matrix3d& covariance) {
 std::string LocalizeRunOptions::Validate() const {
   if (tile_id <= 0) return "--tile is required (an orbital_tiles id of an orthoimage)";
   if (!(observation_sigma_px > 0) || !(gap_sigma_m > 0) || !(gap_sigma_deg > 0)) return "sigmas must be > 0";
+  if (!std::isfinite(prior_offset_east_m) || !std::isfinite(prior_offset_north_m) || !(std::abs(prior_offset_deg) <= 180))
+    return "--prior-offset-m must be finite and --prior-offset-deg within [-180, 180]";
   return localize.Validate();
 }
 
@@ -206,6 +210,18 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
   }
   input.pixel_scale_m = tile.pixel_scale_m;
   input.tile_bounds_m = geo.TileBoundsMap();
+  if (options.prior_offset_east_m != 0 || options.prior_offset_north_m != 0 || options.prior_offset_deg != 0) {
+    const Eigen::Vector3d pivot = input.keyframes.front().T_site_body.translation();
+    Rigid3d T_offset = Rigid3d::Identity();
+    T_offset.linear() = Eigen::AngleAxisd(options.prior_offset_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    T_offset.translation() = pivot - T_offset.linear() * pivot +
+                             Eigen::Vector3d(options.prior_offset_east_m, options.prior_offset_north_m, 0);
+    for (localize::Keyframe& kf : input.keyframes) kf.T_site_body = T_offset * kf.T_site_body;  // relative motions unchanged
+    for (localize::RoverLandmark& lm : input.landmarks) {
+      lm.p_site = T_offset * lm.p_site;
+      lm.covariance = T_offset.linear() * lm.covariance * T_offset.linear().transpose();
+    }
+  }
 
   const localize::LocalizationResult result = localize::Localize(input, options.localize);
 

@@ -21,6 +21,10 @@ struct LocalizeRunOptions {
   // Between keyframes VO did not chain (tracking lost): the motion from the absolute poses with
   // this (large) uncertainty per axis.
   double gap_sigma_m = 1.0, gap_sigma_deg = 3.0;
+  // Experiments: displace the prior (what VO placed) by a yaw about the first keyframe and a
+  // horizontal shift (east, north), as a wrong initial pose would, to test that the association
+  // recovers; the truth and the stored VO poses are untouched.
+  double prior_offset_east_m = 0, prior_offset_north_m = 0, prior_offset_deg = 0;
   std::string Validate() const;      // empty when valid
 };
 

@@ -134,6 +134,7 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   if (const std::string p = o.features.Validate(); !p.empty()) throw InputError("roi feature options: " + p);
   if (!(o.max_depth_m > 0) || !(o.merge_radius_m > 0) || !(o.disparity_sigma_px > 0))
     throw InputError("roi: max_depth_m, merge_radius_m and disparity_sigma_px must be > 0");
+  if (!(o.min_spacing_m >= 0)) throw InputError("roi: --min-spacing-m must be >= 0");
   CheckRectified(rig.rig, store.db().path());
   RoverRoiRunSummary summary;
   const ResolvedModel resolved = ResolveRoiModel(store, "rover", o.model, [&] { return TrainRoverFromSimulator(o); });
@@ -158,9 +159,15 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   std::optional<Progress> progress;
   if (o.show_progress) progress.emplace("roi " + o.rig, frames.size());
   std::string pose_source;
+  std::optional<Eigen::Vector3d> last_processed_m;
   for (const store::FrameInfo& info : frames) {
     if (progress) progress->Advance();
     const PlacedPose pose = PoseOf(store, info, o.pose_source);
+    if (last_processed_m && (pose.T_site_body.translation() - *last_processed_m).norm() < o.min_spacing_m) {
+      ++summary.frames_skipped;
+      continue;
+    }
+    last_processed_m = pose.T_site_body.translation();
     if (pose_source.empty()) pose_source = pose.source;
     if (pose.source != pose_source) pose_source = "mixed:" + pose_source;  // recorded as the first source
     const store::FrameRecord frame = store.GetFrame(info.id);

@@ -78,6 +78,9 @@ struct RoverRoiRunOptions {
   }();
   int max_training_frames = 40;       // --train-from: frames of the simulated traverse used
   double max_depth_m = 8.0;           // ROIs placed farther than this are not merged into landmarks
+  // A frame is processed only once its pose is this far from the last processed one (0: every
+  // frame); a long traverse's landmarks need a frame every metre or two, not every 0.5 m.
+  double min_spacing_m = 0.0;
   double merge_radius_m = 0.3;        // 4.3: same class within max(this, size / 2) = same landmark
   double disparity_sigma_px = 0.5;    // stereo covariance of one observation
   std::string overlay_png;            // the first frame's ROIs over its left image (Figure 5)
@@ -87,7 +90,7 @@ struct RoverRoiRunOptions {
 struct RoverRoiRunSummary {
   RoiModelSummary model;
   bool already_done = false;
-  int frames = 0, rois = 0, rois_placed = 0, landmarks = 0;
+  int frames = 0, frames_skipped = 0, rois = 0, rois_placed = 0, landmarks = 0;
   int per_class[3] = {0, 0, 0};
   std::string pose_source;
   double seconds = 0;

@@ -249,6 +249,26 @@ TEST_F(LocalizeStageTest, LocalizesAndStoresGeoreferencedPosesLandmarksAndTies) 
   fs::remove_all(plot.parent_path());
 }
 
+// --prior-offset-m/-deg on top of the synthetic prior's own 30 m / 10 deg: still found, as accurately.
+TEST_F(LocalizeStageTest, APriorDisplacedFurtherIsStillRecovered) {
+  InsertAll();
+  LocalizeRunOptions o = Options();
+  o.prior_offset_east_m = 25;
+  o.prior_offset_north_m = -20;
+  o.prior_offset_deg = -8;
+  const LocalizeRunSummary s = RunLocalization(*store_, o);
+  ASSERT_EQ(s.decision, "localized") << s.reason;
+  const LocalizeEvaluation e = EvaluateLocalization(*store_, {});
+  EXPECT_LT(e.rms_error_m, 0.25);
+  EXPECT_LT(e.max_error_m, 0.5);
+  const auto run = store::FindLocalizationRun(*store_, traverse_);
+  ASSERT_TRUE(run);
+  EXPECT_NE(run->options_json.find("\"prior_offset_deg\":-8"), std::string::npos) << run->options_json;
+  o.prior_offset_deg = 200;  // outside [-180, 180]: an InputError, nothing stored
+  EXPECT_THROW(RunLocalization(*store_, o), InputError);
+  EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM localization_runs"), 1);
+}
+
 TEST_F(LocalizeStageTest, TileWithoutTheTraverseIsNotLocalizedAndStoresOnlyTheRun) {
   InsertFramesAndVo();
   InsertLandmarks();

@@ -181,6 +181,19 @@ TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
     EXPECT_NE(l.roi_class, "ground");
   }
   EXPECT_EQ(Count("rover_rois"), s.rois);
+  // --min-spacing-m: a spacing longer than the traverse keeps the first frame only.
+  o.restart = true;
+  o.model.train_from.clear();
+  o.min_spacing_m = 1e6;
+  const RoverRoiRunSummary first_only = RunRoverRoi(*store_, o);
+  EXPECT_EQ(first_only.frames, 1);
+  EXPECT_EQ(first_only.frames_skipped, s.frames - 1);
+  EXPECT_EQ(Count("rover_rois"), first_only.rois);
+  const int kept = Count("rover_rois");
+  o.min_spacing_m = -1;
+  EXPECT_THROW(RunRoverRoi(*store_, o), InputError);
+  EXPECT_EQ(Count("rover_rois"), kept);
+  o.min_spacing_m = 0;
   // Bad rig: InputError, nothing written.
   const int before = Count("rover_rois");
   o.rig = "nocam";
