@@ -264,9 +264,14 @@ TEST_F(LocalizeStageTest, APriorDisplacedFurtherIsStillRecovered) {
   const auto run = store::FindLocalizationRun(*store_, traverse_);
   ASSERT_TRUE(run);
   EXPECT_NE(run->options_json.find("\"prior_offset_deg\":-8"), std::string::npos) << run->options_json;
+  // Displaced beyond the 2-sigma search (100 m): not found, and no confident wrong answer.
+  o.prior_offset_east_m = 150;
+  o.prior_offset_north_m = 0;
+  o.prior_offset_deg = 0;
+  EXPECT_EQ(RunLocalization(*store_, o).decision, "not_localized");
   o.prior_offset_deg = 200;  // outside [-180, 180]: an InputError, nothing stored
   EXPECT_THROW(RunLocalization(*store_, o), InputError);
-  EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM localization_runs"), 1);
+  EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM localization_runs"), 2);
 }
 
 TEST_F(LocalizeStageTest, TileWithoutTheTraverseIsNotLocalizedAndStoresOnlyTheRun) {
