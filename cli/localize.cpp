@@ -27,6 +27,14 @@ Command RegisterLocalizeCommand(CLI::App& root, const GlobalOptions& global) {
       ->delimiter(',');
   app->add_option("--prior-offset-deg", o->prior_offset_deg,
                   "Experiments: turn the prior by this yaw (degrees, counter-clockwise) about the first keyframe");
+  app->add_option("--min-landmark-size-m", o->min_landmark_size_m,
+                  "Rover landmarks smaller than this are not used (the tile cannot show them)")
+      ->capture_default_str();
+  app->add_option("--gate-m", o->localize.gate_m, "Association gate: a landmark ties to a ROI within this distance")
+      ->capture_default_str();
+  app->add_option("--window-path-m", o->localize.window_path_m,
+                  "Association windows hold at least this much traverse (and enough landmarks)")
+      ->capture_default_str();
   app->add_option("--seed", o->localize.seed, "Seed of the landmark-pair sampling")->capture_default_str();
   return {app, [o, offset_m, &global] {
             if (offset_m->size() == 2) {

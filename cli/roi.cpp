@@ -29,6 +29,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
     std::string rig = "navcam";
     std::string pose = "auto";
     double min_spacing_m = 0;
+    bool whole_rocks = false;
     roi::BlobDetectorOptions orbital_detector;
     bool plain_statistics = false;
     double sun_azimuth_deg = std::nan("");
@@ -53,6 +54,9 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_option("--min-spacing-m", o->min_spacing_m,
                   "Rover: process a frame only once the rover moved this far (metres) since the last processed one")
       ->capture_default_str();
+  app->add_flag("--whole-rocks", o->whole_rocks,
+                "Rover: a rock ROI takes the centroid and extent of the stereo cluster (points above the local "
+                "ground) that holds it, so that fragments of one large rock make one landmark of its size");
   app->add_option("--hessian-n-sigma", o->orbital_detector.hessian_n_sigma, "Orbital: Hessian eigenvalue threshold, sigmas")
       ->capture_default_str();
   app->add_option("--entropy-n-sigma", o->orbital_detector.entropy_n_sigma, "Orbital: local entropy threshold, sigmas")
@@ -100,6 +104,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
             run.overlay_png = o->overlay;
             run.pose_source = pipeline::ParsePoseSource(o->pose);
             run.min_spacing_m = o->min_spacing_m;
+            run.whole_rocks = o->whole_rocks;
             const pipeline::RoverRoiRunSummary s = pipeline::RunRoverRoi(store, run);
             PrintModel(s.model);
             std::printf("traverse %s, rig %s: %d frames (%d skipped by --min-spacing-m), %d ROIs%s (%d rock, %d outcrop, %d ground; %d with depth), "

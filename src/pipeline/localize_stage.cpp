@@ -57,6 +57,7 @@ nlohmann::json OptionsJson(const LocalizeRunOptions& o) {
           {"gap_sigma_deg", o.gap_sigma_deg},
           {"prior_offset_m", {o.prior_offset_east_m, o.prior_offset_north_m}},
           {"prior_offset_deg", o.prior_offset_deg},
+          {"min_landmark_size_m", o.min_landmark_size_m},
           {"seed", l.seed}};
 }
 
@@ -72,6 +73,7 @@ std::string LocalizeRunOptions::Validate() const {
   if (!(observation_sigma_px > 0) || !(gap_sigma_m > 0) || !(gap_sigma_deg > 0)) return "sigmas must be > 0";
   if (!std::isfinite(prior_offset_east_m) || !std::isfinite(prior_offset_north_m) || !(std::abs(prior_offset_deg) <= 180))
     return "--prior-offset-m must be finite and --prior-offset-deg within [-180, 180]";
+  if (!(min_landmark_size_m >= 0)) return "--min-landmark-size-m must be >= 0";
   return localize.Validate();
 }
 
@@ -148,8 +150,13 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
   std::set<std::string> pose_sources;
   int skipped_observations = 0, skipped_landmarks = 0, observations_total = 0;
   std::vector<std::int64_t> landmark_ids;
+  int small_landmarks = 0, inconsistent_observations = 0;
   for (const store::LandmarkRecord& l : landmarks) {
     pose_sources.insert(l.pose_source);
+    if (l.size_m < options.min_landmark_size_m) {
+      ++small_landmarks;
+      continue;
+    }
     localize::RoverLandmark lm;
     lm.landmark_id = l.landmark_id;
     lm.cls = ClassOf(l.roi_class);
@@ -170,6 +177,14 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
       o.sigma_px = options.observation_sigma_px;
       if (lm.observations.empty()) {
         lm.p_site = input.keyframes[static_cast<std::size_t>(o.keyframe)].T_site_body * stereo.T_body_left * p;
+      } else {
+        // A merge the first observation's position cannot explain (the point behind this camera:
+        // the reprojection has no value there, and Ceres would fail at its first evaluation).
+        const Rigid3d T_site_cam = input.keyframes[static_cast<std::size_t>(o.keyframe)].T_site_body * stereo.T_body_left;
+        if (!((T_site_cam.inverse() * lm.p_site).z() > 0.1)) {
+          ++inconsistent_observations;
+          continue;
+        }
       }
       lm.observations.push_back(o);
     }
@@ -180,6 +195,11 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
     observations_total += static_cast<int>(lm.observations.size());
     landmark_ids.push_back(l.landmark_id);
     input.landmarks.push_back(std::move(lm));
+  }
+  if (input.landmarks.empty() && small_landmarks > 0) {
+    throw InputError(where + ": " + std::to_string(small_landmarks) + " of the " + std::to_string(landmarks.size()) +
+                     " landmarks of traverse '" + traverse.name + "' are smaller than --min-landmark-size-m " +
+                     std::to_string(options.min_landmark_size_m) + " and none of the others has a stereo observation in a VO keyframe");
   }
   if (input.landmarks.empty()) {
     throw InputError(where + ": none of the " + std::to_string(landmarks.size()) + " landmarks of traverse '" +
@@ -230,6 +250,8 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
                            {"vo_gaps", vo_gaps},
                            {"landmarks", input.landmarks.size()},
                            {"landmarks_without_observations", skipped_landmarks},
+                           {"landmarks_below_min_size", small_landmarks},
+                           {"observations_behind_their_camera", inconsistent_observations},
                            {"observations", observations_total},
                            {"observations_not_in_keyframes", skipped_observations},
                            {"orbital_rois", input.rois.size()},

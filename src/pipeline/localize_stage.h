@@ -25,6 +25,9 @@ struct LocalizeRunOptions {
   // horizontal shift (east, north), as a wrong initial pose would, to test that the association
   // recovers; the truth and the stored VO poses are untouched.
   double prior_offset_east_m = 0, prior_offset_north_m = 0, prior_offset_deg = 0;
+  // Landmarks smaller than this are not used: the orbital detector keeps blobs of 0.5 m and more
+  // (2 px at 0.25 m/px), so smaller rover rocks have no counterpart and only dilute the ties.
+  double min_landmark_size_m = 0;
   std::string Validate() const;      // empty when valid
 };
 

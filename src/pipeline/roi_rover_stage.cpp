@@ -160,6 +160,8 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   if (o.show_progress) progress.emplace("roi " + o.rig, frames.size());
   std::string pose_source;
   std::optional<Eigen::Vector3d> last_processed_m;
+  std::optional<hazard::ObstacleDetector> whole_rocks;
+  if (o.whole_rocks) whole_rocks.emplace(rig.rig, o.whole_rock_detector);
   for (const store::FrameInfo& info : frames) {
     if (progress) progress->Advance();
     const PlacedPose pose = PoseOf(store, info, o.pose_source);
@@ -177,6 +179,8 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
     const roi::RoverDetection d = roi::DetectRoverRois(left, right, o.detector);
     const roi::FeatureImage fi = roi::MakeFeatureImage(left, d.blobs.entropy);
     const Rigid3d T_site_left = pose.T_site_body * rig.rig.T_body_left;
+    std::vector<hazard::ObstacleCandidate> rock_clusters;
+    if (whole_rocks) rock_clusters = whole_rocks->Detect(left, right, pose.T_site_body).candidates;
     std::vector<std::vector<cv::Point>> outlines;
     std::vector<cv::Rect> boxes;
     std::vector<int> classes;
@@ -206,7 +210,25 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
         }
       int landmark = -1;
       if (depths.size() >= 3) {
-        const Eigen::Vector3d p_cam = sum / static_cast<double>(depths.size());
+        Eigen::Vector3d p_cam = sum / static_cast<double>(depths.size());
+        double size_m = std::sqrt(4.0 * blob.area_px / CV_PI) * p_cam.z() / fx;
+        if (p.label == roi::kRockClass) {
+          // Whole rocks: the nearest cluster whose footprint holds the fragment's centroid.
+          const Eigen::Vector3d fragment_site = T_site_left * p_cam;
+          const hazard::ObstacleCandidate* best = nullptr;
+          double best_m = 1e300;
+          for (const hazard::ObstacleCandidate& c : rock_clusters) {
+            const double d = (c.position_site - fragment_site).head<2>().norm();
+            if (c.height_m >= o.whole_rock_min_height_m && d <= c.radius_m + o.whole_rock_margin_m && d < best_m) {
+              best_m = d;
+              best = &c;
+            }
+          }
+          if (best != nullptr) {
+            p_cam = T_site_left.inverse() * best->position_site;
+            size_m = std::max(size_m, 2 * best->radius_m);
+          }
+        }
         r.x_cam_m = p_cam.x();
         r.y_cam_m = p_cam.y();
         r.z_cam_m = p_cam.z();
@@ -214,7 +236,7 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
         r.x_site_m = p_site.x();
         r.y_site_m = p_site.y();
         r.z_site_m = p_site.z();
-        r.size_m = std::sqrt(4.0 * blob.area_px / CV_PI) * p_cam.z() / fx;
+        r.size_m = size_m;
         ++summary.rois_placed;
         if (p.label != roi::kGroundClass && p_cam.z() <= o.max_depth_m) {
           // Stereo covariance of one observation (Eq. 2 differentiated), into the site frame.

@@ -52,6 +52,7 @@ void WriteRoiOverlay(const cv::Mat& image8, const std::vector<std::vector<cv::Po
 
 }  // namespace rovernav::pipeline
 
+#include "hazard/obstacle_detector.h"
 #include "pipeline/pose_source.h"
 #include "roi/rover_detector.h"
 
@@ -81,6 +82,23 @@ struct RoverRoiRunOptions {
   // A frame is processed only once its pose is this far from the last processed one (0: every
   // frame); a long traverse's landmarks need a frame every metre or two, not every 0.5 m.
   double min_spacing_m = 0.0;
+  // Whole rocks (not in the paper): the detector's blobs are often fragments of a large rock
+  // (Hessian scales of 2-8 px), so its landmark would sit on a fragment with the fragment's size,
+  // and orbital-visible rocks could not be told from pebbles. With this on, the frame's stereo
+  // points above the local ground are clustered (hazard::ObstacleDetector's dense ground-relative
+  // clusters) and a rock ROI inside a cluster's footprint takes the cluster's centroid and extent.
+  // Off by default (the paper's landmarks; the rover figures in docs/accuracy.md are without it).
+  bool whole_rocks = false;
+  hazard::DetectorOptions whole_rock_detector = [] {
+    hazard::DetectorOptions d;
+    d.dense_max_depth_m = 10;
+    d.cluster_link_m = 0.05;          // tighter than for hazards: dense small rocks must not merge
+    d.cluster_link_per_m2 = 0.002;
+    d.min_elevation_m = 0.08;
+    return d;
+  }();
+  double whole_rock_margin_m = 0.1;  // a ROI belongs to a cluster within its radius + this ...
+  double whole_rock_min_height_m = 0.1;  // ... standing this high (the boxes' ground candidates do not)
   double merge_radius_m = 0.3;        // 4.3: same class within max(this, size / 2) = same landmark
   double disparity_sigma_px = 0.5;    // stereo covariance of one observation
   std::string overlay_png;            // the first frame's ROIs over its left image (Figure 5)

@@ -274,6 +274,48 @@ TEST_F(LocalizeStageTest, APriorDisplacedFurtherIsStillRecovered) {
   EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM localization_runs"), 2);
 }
 
+// A landmark merged with an observation from a camera that has it behind (a wrong merge upstream)
+// loses that observation instead of failing the Ceres solve; too large a minimum size is an error.
+TEST_F(LocalizeStageTest, ObservationsBehindTheirCameraAreDroppedAndSmallLandmarksFiltered) {
+  InsertAll();
+  const localize::RoverLandmark& first = truth_.input.landmarks.front();
+  const auto& cam = truth_.input.camera;
+  int behind = -1;
+  for (std::size_t k = static_cast<std::size_t>(first.observations.front().keyframe) + 1;
+       k < truth_.input.keyframes.size() && behind < 0; ++k) {
+    const Rigid3d T_site_cam = truth_.input.keyframes[k].T_site_body * cam.T_body_cam;
+    if ((T_site_cam.inverse() * first.p_site).z() < -1) behind = static_cast<int>(k);
+  }
+  ASSERT_GE(behind, 0);
+  store::RoverRoiRecord roi;
+  roi.frame_id = frames_[static_cast<std::size_t>(behind)];
+  roi.roi_class = localize::ClassName(first.cls);
+  roi.x_cam_m = 0;
+  roi.y_cam_m = 0;
+  roi.z_cam_m = 5;
+  roi.size_m = first.size_m;
+  roi.landmark_id = store::ListLandmarks(*store_, traverse_).front().landmark_id;
+  store::InsertRoverRoi(*store_, roi);
+  const LocalizeRunSummary s = RunLocalization(*store_, Options());
+  EXPECT_EQ(s.decision, "localized") << s.reason;
+  const auto run = store::FindLocalizationRun(*store_, traverse_);
+  ASSERT_TRUE(run);
+  EXPECT_NE(run->inputs_json.find("\"observations_behind_their_camera\":1"), std::string::npos) << run->inputs_json;
+  EXPECT_NE(run->inputs_json.find("\"landmarks_below_min_size\":0"), std::string::npos);
+
+  LocalizeRunOptions o = Options();
+  o.min_landmark_size_m = 1e6;  // every landmark is smaller: an error naming the option
+  try {
+    RunLocalization(*store_, o);
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--min-landmark-size-m"), std::string::npos) << e.what();
+  }
+  o.min_landmark_size_m = -1;
+  EXPECT_THROW(RunLocalization(*store_, o), InputError);
+  EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM localization_runs"), 1);
+}
+
 TEST_F(LocalizeStageTest, TileWithoutTheTraverseIsNotLocalizedAndStoresOnlyTheRun) {
   InsertFramesAndVo();
   InsertLandmarks();

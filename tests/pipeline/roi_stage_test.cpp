@@ -194,6 +194,27 @@ TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
   EXPECT_THROW(RunRoverRoi(*store_, o), InputError);
   EXPECT_EQ(Count("rover_rois"), kept);
   o.min_spacing_m = 0;
+  // Whole rocks: the same detections; some rock ROI takes its stereo cluster's larger extent.
+  const auto rock_sizes = [&] {
+    std::vector<double> sizes;
+    auto q = store_->db().Cached("SELECT size_m FROM rover_rois WHERE class = 'rock' AND size_m IS NOT NULL ORDER BY frame_id, box_y_px, box_x_px, box_w_px");
+    while (q->Step()) sizes.push_back(q->Double(0));
+    return sizes;
+  };
+  const RoverRoiRunSummary fragments = RunRoverRoi(*store_, o);
+  const std::vector<double> fragment_sizes = rock_sizes();
+  o.whole_rocks = true;
+  const RoverRoiRunSummary whole = RunRoverRoi(*store_, o);
+  const std::vector<double> whole_sizes = rock_sizes();
+  EXPECT_EQ(whole.rois, fragments.rois);
+  ASSERT_EQ(whole_sizes.size(), fragment_sizes.size());
+  int grown = 0;
+  for (std::size_t i = 0; i < whole_sizes.size(); ++i) {
+    EXPECT_GE(whole_sizes[i], fragment_sizes[i] - 1e-9);
+    grown += whole_sizes[i] > fragment_sizes[i] + 1e-6;
+  }
+  EXPECT_GT(grown, 0);
+  o.whole_rocks = false;
   // Bad rig: InputError, nothing written.
   const int before = Count("rover_rois");
   o.rig = "nocam";
