@@ -91,6 +91,9 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
                           static_cast<long long>(o->tile_id), s.rois, s.already_done ? " already stored" : "",
                           s.per_class[1], s.per_class[2], s.per_class[0], s.detect_seconds, s.seconds);
               std::printf("blob DEM relief: %s\n", s.dem_relief ? "yes" : "no (no DEM linked, or --no-dem)");
+              if (s.localization_runs_dropped > 0)
+                std::printf("dropped %d localization run(s) of this tile: they tied to the replaced ROIs\n",
+                            s.localization_runs_dropped);
               if (std::isfinite(s.shading_azimuth_deg))
                 std::printf("blob shading features: sun azimuth %.1f deg (%s)\n", s.shading_azimuth_deg,
                             s.sun_source.c_str());
@@ -112,6 +115,9 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
                         o->traverse.c_str(), o->rig.c_str(), s.frames, s.frames_skipped, s.rois, s.already_done ? " already stored" : "",
                         s.per_class[1], s.per_class[2], s.per_class[0], s.rois_placed, s.landmarks,
                         s.pose_source.c_str(), s.seconds);
+            if (s.localization_runs_dropped > 0)
+              std::printf("dropped %d localization run(s) of this traverse: they used the replaced landmarks\n",
+                          s.localization_runs_dropped);
             return 0;
           }};
 }

@@ -14,6 +14,7 @@
 #include "core/progress.h"
 #include "io/image_decode.h"
 #include "pipeline/roi_stage.h"
+#include "store/localize_table.h"
 #include "store/roi_table.h"
 #include "store/vo_table.h"
 
@@ -225,7 +226,10 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
             }
           }
           if (best != nullptr) {
-            p_cam = T_site_left.inverse() * best->position_site;
+            Eigen::Vector3d centre_site = best->position_site;
+            const Eigen::Vector2d away = (centre_site - T_site_left.translation()).head<2>().normalized();
+            centre_site.head<2>() += o.whole_rock_face_shift * best->radius_m * away;
+            p_cam = T_site_left.inverse() * centre_site;
             size_m = std::max(size_m, 2 * best->radius_m);
           }
         }
@@ -288,6 +292,7 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   store::Transaction transaction(store.db());
   std::optional<std::int64_t> model_id = resolved.summary.model_id;
   if (resolved.pending) model_id = summary.model.model_id = store::InsertRoiModel(store, *resolved.pending);
+  summary.localization_runs_dropped = store::DeleteLocalizationRunsOfTraverse(store, traverse.id);
   store::DeleteRoverRois(store, traverse.id);
   std::vector<std::int64_t> landmark_ids;
   for (const Landmark& l : landmarks) {

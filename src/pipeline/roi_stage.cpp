@@ -13,6 +13,7 @@
 #include "geometry/crs.h"
 #include "io/raster.h"
 #include "pipeline/roi_model.h"
+#include "store/localize_table.h"
 #include "store/roi_table.h"
 
 namespace rovernav::pipeline {
@@ -301,6 +302,7 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   store::Transaction transaction(store.db());
   std::optional<std::int64_t> model_id = resolved.summary.model_id;
   if (resolved.pending) model_id = summary.model.model_id = store::InsertRoiModel(store, *resolved.pending);
+  summary.localization_runs_dropped = store::DeleteLocalizationRunsOfTile(store, tile.id);
   store::DeleteOrbitalRois(store, tile.id);
   for (store::OrbitalRoiRecord& r : records) {
     r.model_id = model_id;

@@ -38,6 +38,7 @@ struct OrbitalRoiRunSummary {
   double shading_azimuth_deg = std::nan("");  // the sun azimuth used for the kBlob features; NaN: none
   std::string sun_source;                     // "given", "model's training tile" or empty
   bool dem_relief = false;                    // the kBlob DEM relief descriptors had a DEM
+  int localization_runs_dropped = 0;          // --restart: runs on this tile, which tied to the old ROIs
 };
 
 OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptions& options);
@@ -99,6 +100,10 @@ struct RoverRoiRunOptions {
   }();
   double whole_rock_margin_m = 0.1;  // a ROI belongs to a cluster within its radius + this ...
   double whole_rock_min_height_m = 0.1;  // ... standing this high (the boxes' ground candidates do not)
+  // The cluster holds the rock's visible face only, so its centroid sits in front of the rock's
+  // centre: moved away from the camera by this fraction of the cluster's radius (a sphere's
+  // visible points average 2/3 r in front; measured 0.47 r, median of 50 rocks, sim rocky seed 1).
+  double whole_rock_face_shift = 0.5;
   double merge_radius_m = 0.3;        // 4.3: same class within max(this, size / 2) = same landmark
   double disparity_sigma_px = 0.5;    // stereo covariance of one observation
   std::string overlay_png;            // the first frame's ROIs over its left image (Figure 5)
@@ -109,6 +114,7 @@ struct RoverRoiRunSummary {
   RoiModelSummary model;
   bool already_done = false;
   int frames = 0, frames_skipped = 0, rois = 0, rois_placed = 0, landmarks = 0;
+  int localization_runs_dropped = 0;  // --restart: runs of this traverse, which used the old landmarks
   int per_class[3] = {0, 0, 0};
   std::string pose_source;
   double seconds = 0;

@@ -60,5 +60,10 @@ std::optional<LocalizationRunRecord> FindLocalizationRun(Store& store, TraverseI
 std::vector<LocalizedPoseRecord> ListLocalizedPoses(Store& store, std::int64_t run_id);
 std::vector<LandmarkPositionRecord> ListLandmarkPositions(Store& store, std::int64_t run_id);
 std::vector<LocalizationTieRecord> ListLocalizationTies(Store& store, std::int64_t run_id);
+// Deletes the localization runs of a traverse (or of a tile) with their poses, landmark positions
+// and ties: they reference the landmarks (orbital ROIs) that `rovernav roi --restart` replaces.
+// Returns how many runs were deleted. Call inside the caller's transaction.
+int DeleteLocalizationRunsOfTraverse(Store& store, TraverseId traverse);
+int DeleteLocalizationRunsOfTile(Store& store, TileId tile);
 
 }  // namespace rovernav::store

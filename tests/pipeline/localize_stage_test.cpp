@@ -316,6 +316,39 @@ TEST_F(LocalizeStageTest, ObservationsBehindTheirCameraAreDroppedAndSmallLandmar
   EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM localization_runs"), 1);
 }
 
+// `rovernav roi --restart` replaces landmarks / orbital ROIs that localization rows reference:
+// alone the delete fails on the foreign keys (and the transaction keeps everything); with the
+// runs deleted first it goes through.
+TEST_F(LocalizeStageTest, RoiRestartDropsTheLocalizationRunsThatUsedTheOldRois) {
+  InsertAll();
+  ASSERT_EQ(RunLocalization(*store_, Options()).decision, "localized");
+  ASSERT_GT(Count(*store_, "SELECT COUNT(*) FROM localization_ties"), 0);
+  {
+    store::Transaction transaction(store_->db());
+    EXPECT_ANY_THROW(store::DeleteRoverRois(*store_, traverse_));
+  }
+  EXPECT_GT(Count(*store_, "SELECT COUNT(*) FROM landmarks"), 0);
+  {
+    store::Transaction transaction(store_->db());
+    EXPECT_EQ(store::DeleteLocalizationRunsOfTraverse(*store_, traverse_), 1);
+    store::DeleteRoverRois(*store_, traverse_);
+    transaction.Commit();
+  }
+  for (const char* table : {"localization_runs", "localized_poses", "landmark_positions", "localization_ties", "landmarks"})
+    EXPECT_EQ(Count(*store_, std::string("SELECT COUNT(*) FROM ") + table), 0) << table;
+  // The tile side: a second run, then the tile's ROIs replaced.
+  InsertLandmarks();
+  ASSERT_EQ(RunLocalization(*store_, Options()).decision, "localized");
+  {
+    store::Transaction transaction(store_->db());
+    EXPECT_EQ(store::DeleteLocalizationRunsOfTile(*store_, tile_), 1);
+    store::DeleteOrbitalRois(*store_, tile_);
+    transaction.Commit();
+  }
+  EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM localization_ties"), 0);
+  EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM orbital_rois"), 0);
+}
+
 TEST_F(LocalizeStageTest, TileWithoutTheTraverseIsNotLocalizedAndStoresOnlyTheRun) {
   InsertFramesAndVo();
   InsertLandmarks();
