@@ -12,6 +12,7 @@
 #include "sim/sim_options.h"
 #include "sim/simulator.h"
 #include "store/query.h"
+#include "store/localize_table.h"
 #include "store/roi_table.h"
 
 namespace rovernav::pipeline {
@@ -215,6 +216,26 @@ TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
   }
   EXPECT_GT(grown, 0);
   o.whole_rocks = false;
+  // --restart after a localization run that used the landmarks: the run goes with them (it used
+  // to fail on the foreign keys).
+  {
+    store::LocalizationRunRecord run;
+    run.traverse_id = traverse.id;
+    run.rig_id = store_->ResolveRig(traverse, "navcam").id;
+    run.tile_id = store::TileId{tile_};
+    run.decision = "not_localized";
+    run.reason = "test";
+    run.options_json = run.inputs_json = run.evidence_json = "{}";
+    const std::int64_t run_id = store::InsertLocalizationRun(*store_, run);
+    store::LandmarkPositionRecord position;
+    position.landmark_id = store::ListLandmarks(*store_, traverse.id).front().landmark_id;
+    store::InsertLandmarkPosition(*store_, run_id, position);
+  }
+  const RoverRoiRunSummary after_localization = RunRoverRoi(*store_, o);
+  EXPECT_EQ(after_localization.localization_runs_dropped, 1);
+  EXPECT_EQ(Count("localization_runs"), 0);
+  EXPECT_EQ(Count("landmark_positions"), 0);
+  EXPECT_EQ(Count("rover_rois"), after_localization.rois);
   // Bad rig: InputError, nothing written.
   const int before = Count("rover_rois");
   o.rig = "nocam";
