@@ -48,10 +48,7 @@ Command RegisterMapCommand(CLI::App& root, const GlobalOptions& global) {
             o->ground_parallel = *family == "ground";
             o->zncc = *cost == "zncc";
             o->aggregate = !*no_aggregation;
-            o->pose_source = *pose == "vo"      ? pipeline::PoseSource::kVo
-                             : *pose == "prior" ? pipeline::PoseSource::kPrior
-                             : *pose == "truth" ? pipeline::PoseSource::kTruth
-                                                : pipeline::PoseSource::kAuto;
+            o->pose_source = pipeline::ParsePoseSource(*pose);
             store::Store store(global.store_path);
             const pipeline::MapRunSummary s = pipeline::RunMapping(store, *o);
             std::printf("map %s: %d frames processed (%d already stored) in %.1f s, %.0f %% of pixels with depth\n",

@@ -67,8 +67,9 @@ MapEvaluation EvaluateMapping(store::Store& store, const MapEvalOptions& options
         ++matched;
         const double x_n = (u - map->camera.cx) / map->camera.fx;
         const double y_n = (v - map->camera.cy) / map->camera.fy;
-        const double error_m = std::abs(z - z_truth) * std::sqrt(x_n * x_n + y_n * y_n + 1.0);
-        signed_sum_m += (z - z_truth) * std::sqrt(x_n * x_n + y_n * y_n + 1.0);
+        const double signed_error_m = (z - z_truth) * std::sqrt(x_n * x_n + y_n * y_n + 1.0);  // along the ray
+        const double error_m = std::abs(signed_error_m);
+        signed_sum_m += signed_error_m;
         errors.push_back(static_cast<float>(error_m));
         const int bin = std::min(bins - 1, static_cast<int>(z_truth / kBinM));
         bin_sum[bin] += error_m;

@@ -118,6 +118,22 @@ struct Landmark {
   }
 };
 
+// Whole rocks: the nearest cluster standing high enough whose footprint holds the fragment's
+// centroid; null when none does.
+const hazard::ObstacleCandidate* ClusterHolding(const std::vector<hazard::ObstacleCandidate>& clusters,
+                                                const Eigen::Vector3d& fragment_site, const RoverRoiRunOptions& o) {
+  const hazard::ObstacleCandidate* best = nullptr;
+  double best_m = 1e300;
+  for (const hazard::ObstacleCandidate& c : clusters) {
+    const double d = (c.position_site - fragment_site).head<2>().norm();
+    if (c.height_m >= o.whole_rock_min_height_m && d <= c.radius_m + o.whole_rock_margin_m && d < best_m) {
+      best_m = d;
+      best = &c;
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& options) {
@@ -180,8 +196,8 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
     const roi::RoverDetection d = roi::DetectRoverRois(left, right, o.detector);
     const roi::FeatureImage fi = roi::MakeFeatureImage(left, d.blobs.entropy);
     const Rigid3d T_site_left = pose.T_site_body * rig.rig.T_body_left;
-    std::vector<hazard::ObstacleCandidate> rock_clusters;
-    if (whole_rocks) rock_clusters = whole_rocks->Detect(left, right, pose.T_site_body).candidates;
+    // Whole rocks: the frame's clusters, computed at its first rock ROI (none in many frames).
+    std::optional<std::vector<hazard::ObstacleCandidate>> rock_clusters;
     std::vector<std::vector<cv::Point>> outlines;
     std::vector<cv::Rect> boxes;
     std::vector<int> classes;
@@ -213,19 +229,9 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
       if (depths.size() >= 3) {
         Eigen::Vector3d p_cam = sum / static_cast<double>(depths.size());
         double size_m = std::sqrt(4.0 * blob.area_px / CV_PI) * p_cam.z() / fx;
-        if (p.label == roi::kRockClass) {
-          // Whole rocks: the nearest cluster whose footprint holds the fragment's centroid.
-          const Eigen::Vector3d fragment_site = T_site_left * p_cam;
-          const hazard::ObstacleCandidate* best = nullptr;
-          double best_m = 1e300;
-          for (const hazard::ObstacleCandidate& c : rock_clusters) {
-            const double d = (c.position_site - fragment_site).head<2>().norm();
-            if (c.height_m >= o.whole_rock_min_height_m && d <= c.radius_m + o.whole_rock_margin_m && d < best_m) {
-              best_m = d;
-              best = &c;
-            }
-          }
-          if (best != nullptr) {
+        if (whole_rocks && p.label == roi::kRockClass) {
+          if (!rock_clusters) rock_clusters = whole_rocks->Detect(left, right, pose.T_site_body).candidates;
+          if (const hazard::ObstacleCandidate* best = ClusterHolding(*rock_clusters, T_site_left * p_cam, o)) {
             Eigen::Vector3d centre_site = best->position_site;
             const Eigen::Vector2d away = (centre_site - T_site_left.translation()).head<2>().normalized();
             centre_site.head<2>() += o.whole_rock_face_shift * best->radius_m * away;

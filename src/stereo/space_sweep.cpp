@@ -178,7 +178,7 @@ DepthResult SweepOnce(const cv::Mat& left, const cv::Mat& right, const StereoRig
     refine.min_zncc = o.min_refined_zncc;
     refine.reject_at_edge = o.refine_reject_at_edge;
     const internal::RefineCounts counts =
-        internal::RefineSubPlane(L, R, H[0], H[1] - H[0], K, refine, &k_out.plane, &k_out.reason, nullptr);
+        internal::RefineSubPlane(L, R, H[0], H[1] - H[0], K, refine, &k_out.plane, &k_out.reason);
     result.invalid_refine = counts.at_edge + counts.low_score;
   }
 

@@ -17,13 +17,12 @@ constexpr int kMaxWindow = 31;
 
 RefineCounts RefineSubPlane(const cv::Mat& left, const cv::Mat& right, const Eigen::Matrix3d& H0,
                             const Eigen::Matrix3d& dH, int num_planes, const RefineParams& params, cv::Mat* plane,
-                            cv::Mat* reason, cv::Mat* score) {
+                            cv::Mat* reason) {
   CV_Assert(left.type() == CV_32F && right.type() == CV_32F && plane->type() == CV_32F &&
             plane->size() == left.size() && reason->type() == CV_8U && params.window_size <= kMaxWindow);
   const int W = left.cols, Ht = left.rows, r = params.window_size / 2, ws = params.window_size;
   const int n = ws * ws;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  if (score) score->create(left.size(), CV_32F), score->setTo(cv::Scalar(nan));
   RefineCounts counts;
 
   std::vector<float> l0(n);
@@ -107,7 +106,6 @@ RefineCounts RefineSubPlane(const cv::Mat& left, const cv::Mat& right, const Eig
         ++counts.outside;
         continue;  // keep the kernel's estimate
       }
-      if (score) score->at<float>(y, x) = best_rho;
       if (std::abs(best_j) == m && params.reject_at_edge) {
         ++counts.at_edge;
         p_row[x] = nan;
@@ -134,7 +132,6 @@ RefineCounts RefineSubPlane(const cv::Mat& left, const cv::Mat& right, const Eig
         reason_row[x] = kNotUnique;
         continue;
       }
-      if (score) score->at<float>(y, x) = r_mid;
       double offset = 0;
       if (!std::isnan(r_lo) && !std::isnan(r_hi)) {  // parabola in cost 1 - rho
         const double a = 1.0 - r_lo, b = 1.0 - r_mid, c = 1.0 - r_hi;

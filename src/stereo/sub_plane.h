@@ -27,10 +27,10 @@ struct RefineCounts {
 
 // left, right: CV_32F integer grey images (space_sweep.cpp's Prepare). plane: CV_32F sub-plane
 // winners (NaN invalid), replaced by the refined index; reason (CV_8U internal::Reason) updated
-// for the pixels made invalid; score (CV_32F, may be null) gets the refined ZNCC.
+// for the pixels made invalid.
 RefineCounts RefineSubPlane(const cv::Mat& left, const cv::Mat& right, const Eigen::Matrix3d& H0,
                             const Eigen::Matrix3d& dH, int num_planes, const RefineParams& params, cv::Mat* plane,
-                            cv::Mat* reason, cv::Mat* score);
+                            cv::Mat* reason);
 
 // Speckle removal (Hirschmueller's, as cv::filterSpeckles): 4-connected regions of valid pixels
 // whose neighbours differ by at most max_diff_planes, smaller than max_size_px, are made invalid
