@@ -56,29 +56,42 @@ struct MapToSite {
   }
 };
 
-// Renders rows [row0, row1) of a raster: fills site coordinates, makes their tiles, samples.
-template <typename Fn>
+// Raster rows rendered together: about one terrain tile.
+int BlockRows(const Terrain& terrain, const std::array<double, 6>& gt) {
+  return std::max(8, static_cast<int>(terrain.tile_m() / gt[1]));
+}
+
+// Renders a raster in blocks of BlockRows rows: each block's pixels are sampled (sample(k, xy),
+// k the pixel's index in the block) in column chunks of about a tile, with only that chunk's tiles
+// made and the cache trimmed after it, so that memory does not grow with the raster's width; then
+// write(row0, row1) stores the block.
+template <typename Sample, typename Write>
 void ForRowBlocks(Terrain& terrain, const MapToSite& to_site, const std::array<double, 6>& gt, int width, int height,
-                  const std::array<double, 2>& misregistration_m, int threads, Fn&& per_block) {
-  const int block_rows = std::max(8, static_cast<int>(terrain.tile_m() / gt[1]));
-  for (int row0 = 0; row0 < height; row0 += block_rows) {
-    const int row1 = std::min(height, row0 + block_rows);
-    std::vector<Eigen::Vector2d> xy(static_cast<std::size_t>(width) * (row1 - row0));
-    std::vector<std::array<std::int64_t, 2>> tiles;
-    for (int r = row0; r < row1; ++r) {
-      for (int c = 0; c < width; ++c) {
-        // The map shows the ground displaced by the misregistration: sample at (map - offset).
-        const double e = gt[0] + (c + 0.5) * gt[1] - misregistration_m[0];
-        const double n = gt[3] + (r + 0.5) * gt[5] - misregistration_m[1];
-        const Eigen::Vector2d p = to_site(e, n);
-        xy[static_cast<std::size_t>(r - row0) * width + c] = p;
-        const std::array<std::int64_t, 2> key{terrain.TileIndex(p.x()), terrain.TileIndex(p.y())};
-        if (std::find(tiles.begin(), tiles.end(), key) == tiles.end()) tiles.push_back(key);
+                  const std::array<double, 2>& misregistration_m, int threads, Sample&& sample, Write&& write) {
+  const int block = BlockRows(terrain, gt);
+  std::vector<std::array<std::int64_t, 2>> tiles;
+  for (int row0 = 0; row0 < height; row0 += block) {
+    const int row1 = std::min(height, row0 + block);
+    for (int c0 = 0; c0 < width; c0 += block) {
+      const int c1 = std::min(width, c0 + block);
+      std::vector<std::pair<std::size_t, Eigen::Vector2d>> chunk;
+      tiles.clear();
+      for (int r = row0; r < row1; ++r) {
+        for (int c = c0; c < c1; ++c) {
+          // The map shows the ground displaced by the misregistration: sample at (map - offset).
+          const double e = gt[0] + (c + 0.5) * gt[1] - misregistration_m[0];
+          const double n = gt[3] + (r + 0.5) * gt[5] - misregistration_m[1];
+          const Eigen::Vector2d p = to_site(e, n);
+          chunk.emplace_back(static_cast<std::size_t>(r - row0) * width + c, p);
+          const std::array<std::int64_t, 2> key{terrain.TileIndex(p.x()), terrain.TileIndex(p.y())};
+          if (std::find(tiles.begin(), tiles.end(), key) == tiles.end()) tiles.push_back(key);
+        }
       }
+      terrain.EnsureShaded(tiles, threads);
+      for (const auto& [k, p] : chunk) sample(k, p);
+      terrain.Trim();
     }
-    terrain.EnsureShaded(tiles, threads);
-    per_block(row0, row1, xy);
-    terrain.Trim();
+    write(row0, row1);
   }
 }
 
@@ -130,57 +143,65 @@ OrbitalSummary WriteOrbitalProducts(Terrain& terrain, const SiteFrame& site, con
     DatasetPtr labels = CreateGeoTiff(truth_dir / "ortho_labels.tif", ortho_w, ortho_h, GDT_Byte,
                                       summary.ortho_geotransform, summary.crs_wkt);
     const int level = level_for(ortho_res);
-    ForRowBlocks(terrain, to_site, summary.ortho_geotransform, ortho_w, ortho_h, oo.misregistration_m, threads,
-                 [&](int row0, int row1, const std::vector<Eigen::Vector2d>& xy) {
-                   std::vector<std::uint8_t> dn(xy.size()), lab(xy.size());
-                   std::mt19937_64 rng(HashCombine(o.seed, 41, row0));
-                   std::normal_distribution<double> normal(0, 1);
-                   for (std::size_t k = 0; k < xy.size(); ++k) {
-                     const TerrainTile* t = terrain.FindTile(terrain.TileIndex(xy[k].x()), terrain.TileIndex(xy[k].y()));
-                     const Terrain::Sample s = terrain.SampleSurface(*t, xy[k].x(), xy[k].y(), level);
-                     double value = kReferenceDn * s.radiance / reference;
-                     value *= std::max(0.0, 1 + oo.speckle_sigma * normal(rng));
-                     value += oo.noise_sigma_dn * normal(rng);
-                     dn[k] = cv::saturate_cast<std::uint8_t>(std::lround(value));
-                     lab[k] = s.label;
-                   }
-                   const int rows = row1 - row0;
-                   if (ortho->GetRasterBand(1)->RasterIO(GF_Write, 0, row0, ortho_w, rows, dn.data(), ortho_w, rows,
-                                                         GDT_Byte, 0, 0) != CE_None ||
-                       labels->GetRasterBand(1)->RasterIO(GF_Write, 0, row0, ortho_w, rows, lab.data(), ortho_w, rows,
-                                                          GDT_Byte, 0, 0) != CE_None)
-                     throw Error("GDAL failed writing the orthoimage");
-                 });
+    const std::size_t block_px = static_cast<std::size_t>(ortho_w) * BlockRows(terrain, summary.ortho_geotransform);
+    std::vector<double> radiance(block_px);
+    std::vector<std::uint8_t> dn(block_px), lab(block_px);
+    ForRowBlocks(
+        terrain, to_site, summary.ortho_geotransform, ortho_w, ortho_h, oo.misregistration_m, threads,
+        [&](std::size_t k, const Eigen::Vector2d& p) {
+          const TerrainTile* t = terrain.FindTile(terrain.TileIndex(p.x()), terrain.TileIndex(p.y()));
+          const Terrain::Sample s = terrain.SampleSurface(*t, p.x(), p.y(), level);
+          radiance[k] = s.radiance;
+          lab[k] = s.label;
+        },
+        [&](int row0, int row1) {
+          // Noise in row-major order of the block, from the block's own stream.
+          std::mt19937_64 rng(HashCombine(o.seed, 41, row0));
+          std::normal_distribution<double> normal(0, 1);
+          const int rows = row1 - row0;
+          for (std::size_t k = 0; k < static_cast<std::size_t>(ortho_w) * rows; ++k) {
+            double value = kReferenceDn * radiance[k] / reference;
+            value *= std::max(0.0, 1 + oo.speckle_sigma * normal(rng));
+            value += oo.noise_sigma_dn * normal(rng);
+            dn[k] = cv::saturate_cast<std::uint8_t>(std::lround(value));
+          }
+          if (ortho->GetRasterBand(1)->RasterIO(GF_Write, 0, row0, ortho_w, rows, dn.data(), ortho_w, rows, GDT_Byte, 0,
+                                                0) != CE_None ||
+              labels->GetRasterBand(1)->RasterIO(GF_Write, 0, row0, ortho_w, rows, lab.data(), ortho_w, rows, GDT_Byte,
+                                                 0, 0) != CE_None)
+            throw Error("GDAL failed writing the orthoimage");
+        });
   }
   {
     DatasetPtr dem = CreateGeoTiff(orbital_dir / "dem.tif", dem_w, dem_h, GDT_Float32, summary.dem_geotransform,
                                    summary.crs_wkt);
     dem->GetRasterBand(1)->SetNoDataValue(-32768.0);
     const int level = level_for(dem_res * 0.5);
-    ForRowBlocks(terrain, to_site, summary.dem_geotransform, dem_w, dem_h, oo.misregistration_m, threads,
-                 [&](int row0, int row1, const std::vector<Eigen::Vector2d>& xy) {
-                   std::vector<float> h(xy.size());
-                   for (std::size_t k = 0; k < xy.size(); ++k) {
-                     const TerrainTile* t = terrain.FindTile(terrain.TileIndex(xy[k].x()), terrain.TileIndex(xy[k].y()));
-                     // Height above the body's sphere/ellipsoid: origin height + site z (curvature
-                     // over the scene, < 1 cm per 250 m on Mars, is neglected).
-                     const int posts = t->MipPosts(level);
-                     const double spacing = terrain.grid_m() * (1 << level);
-                     const double u = std::clamp((xy[k].x() - t->x0_m) / spacing, 0.0, posts - 1 - 1e-9);
-                     const double v = std::clamp((xy[k].y() - t->y0_m) / spacing, 0.0, posts - 1 - 1e-9);
-                     const int i = static_cast<int>(u), j = static_cast<int>(v);
-                     const double fu = u - i, fv = v - j;
-                     const std::vector<float>& m = t->height_mip[static_cast<std::size_t>(level)];
-                     auto at = [&](int ii, int jj) { return m[static_cast<std::size_t>(jj) * posts + ii]; };
-                     const double z = (1 - fv) * ((1 - fu) * at(i, j) + fu * at(i + 1, j)) +
-                                      fv * ((1 - fu) * at(i, j + 1) + fu * at(i + 1, j + 1));
-                     h[k] = static_cast<float>(site.origin().height_m + z);
-                   }
-                   const int rows = row1 - row0;
-                   if (dem->GetRasterBand(1)->RasterIO(GF_Write, 0, row0, dem_w, rows, h.data(), dem_w, rows,
-                                                       GDT_Float32, 0, 0) != CE_None)
-                     throw Error("GDAL failed writing the DEM");
-                 });
+    std::vector<float> h(static_cast<std::size_t>(dem_w) * BlockRows(terrain, summary.dem_geotransform));
+    ForRowBlocks(
+        terrain, to_site, summary.dem_geotransform, dem_w, dem_h, oo.misregistration_m, threads,
+        [&](std::size_t k, const Eigen::Vector2d& p) {
+          const TerrainTile* t = terrain.FindTile(terrain.TileIndex(p.x()), terrain.TileIndex(p.y()));
+          // Height above the body's sphere/ellipsoid: origin height + site z (curvature
+          // over the scene, < 1 cm per 250 m on Mars, is neglected).
+          const int posts = t->MipPosts(level);
+          const double spacing = terrain.grid_m() * (1 << level);
+          const double u = std::clamp((p.x() - t->x0_m) / spacing, 0.0, posts - 1 - 1e-9);
+          const double v = std::clamp((p.y() - t->y0_m) / spacing, 0.0, posts - 1 - 1e-9);
+          const int i = static_cast<int>(u), j = static_cast<int>(v);
+          const double fu = u - i, fv = v - j;
+          const std::vector<float>& m = t->height_mip[static_cast<std::size_t>(level)];
+          auto at = [&](int ii, int jj) { return m[static_cast<std::size_t>(jj) * posts + ii]; };
+          const double z = (1 - fv) * ((1 - fu) * at(i, j) + fu * at(i + 1, j)) +
+                           fv * ((1 - fu) * at(i, j + 1) + fu * at(i + 1, j + 1));
+          h[k] = static_cast<float>(site.origin().height_m + z);
+        },
+        [&](int row0, int row1) {
+          const int rows = row1 - row0;
+          if (dem->GetRasterBand(1)->RasterIO(GF_Write, 0, row0, dem_w, rows, h.data(), dem_w, rows, GDT_Float32, 0,
+                                              0) != CE_None)
+            throw Error("GDAL failed writing the DEM");
+        });
   }
   return summary;
 }
