@@ -35,6 +35,8 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
     double sun_azimuth_deg = std::nan("");
     int max_per_class = roi::TrainOptions{}.max_per_class;
     bool no_dem = false;
+    bool no_shadow_correction = false;
+    double sun_elevation_deg = std::nan("");
     bool try_weighted = false;
   };
   auto o = std::make_shared<Options>();
@@ -69,6 +71,11 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
       ->capture_default_str();
   app->add_flag("--try-distance-weighted", o->try_weighted,
                 "Training: leave-one-out also tries votes weighted by 1 / distance");
+  app->add_option("--sun-elevation-deg", o->sun_elevation_deg,
+                  "Orbital: sun elevation of the tile (image metadata); scales the rock shadow correction measured "
+                  "on the model's training tile by shadow length; default: the training tile's");
+  app->add_flag("--no-shadow-correction", o->no_shadow_correction,
+                "Orbital: rock ROIs stand at their blob centroids (no ground position moved towards the sun)");
   app->add_flag("--no-dem", o->no_dem, "Orbital: no DEM relief in the blob features (training and run alike)");
   return {app, [o, &global, tile, traverse] {
             if (tile->count() == 0 && traverse->count() == 0) throw InputError("give --tile ID or --traverse NAME");
@@ -84,6 +91,8 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
               run.sun_azimuth_deg = o->sun_azimuth_deg;
               run.train.max_per_class = o->max_per_class;
               run.use_dem = !o->no_dem;
+              run.shadow_correction = !o->no_shadow_correction;
+              run.sun_elevation_deg = o->sun_elevation_deg;
               if (o->try_weighted) run.train.weightings = {false, true};
               const pipeline::OrbitalRoiRunSummary s = pipeline::RunOrbitalRoi(store, run);
               PrintModel(s.model);
@@ -94,6 +103,12 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
               if (s.localization_runs_dropped > 0)
                 std::printf("dropped %d localization run(s) of this tile: they tied to the replaced ROIs\n",
                             s.localization_runs_dropped);
+              if (std::isfinite(s.shadow_shift_per_diameter))
+                std::printf("rock ground positions: centroids moved %.3f blob diameters towards the sun (shadow correction)\n",
+                            s.shadow_shift_per_diameter);
+              else if (!s.already_done)
+                std::printf("rock ground positions: none (no shadow correction: --no-shadow-correction, no sun azimuth, "
+                            "or a model trained without one)\n");
               if (std::isfinite(s.shading_azimuth_deg))
                 std::printf("blob shading features: sun azimuth %.1f deg (%s)\n", s.shading_azimuth_deg,
                             s.sun_source.c_str());

@@ -208,7 +208,7 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
 
   // Orbital ROIs in the map frame.
   std::vector<std::int64_t> roi_ids;
-  int ground_rois = 0;
+  int ground_rois = 0, shadow_corrected_rois = 0;
   for (const store::OrbitalRoiRecord& r : store::ListOrbitalRois(store, tile.id)) {
     if (r.roi_class == "ground") {
       ++ground_rois;
@@ -218,7 +218,11 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
     roi.roi_id = r.roi_id;
     roi.cls = ClassOf(r.roi_class);
     roi.size_m = r.size_m;
-    const Eigen::Vector3d p = geo.site.FromGeodetic({r.lat_deg, r.lon_deg, r.elevation_m.value_or(geo.site.origin().height_m)});
+    // Rocks stand where the shadow correction put them (schema 0011), else at the blob centroid.
+    const bool ground = r.ground_lat_deg && r.ground_lon_deg;
+    if (ground) ++shadow_corrected_rois;
+    const Eigen::Vector3d p = geo.site.FromGeodetic({ground ? *r.ground_lat_deg : r.lat_deg, ground ? *r.ground_lon_deg : r.lon_deg,
+                                                     r.elevation_m.value_or(geo.site.origin().height_m)});
     roi.p_map = p.head<2>();
     if (r.elevation_m) roi.elevation_m = p.z();
     roi_ids.push_back(r.roi_id);
@@ -256,6 +260,7 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
                            {"observations_not_in_keyframes", skipped_observations},
                            {"orbital_rois", input.rois.size()},
                            {"orbital_rois_ground_ignored", ground_rois},
+                           {"orbital_rois_shadow_corrected", shadow_corrected_rois},
                            {"landmark_pose_sources", pose_sources},
                            {"dem_tile_id", tile.dem_tile_id ? nlohmann::json(tile.dem_tile_id->value) : nlohmann::json()},
                            {"pixel_scale_m", tile.pixel_scale_m},

@@ -121,6 +121,12 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
     io::ReadRasterPixels(dem_path.string()).convertTo(dem, CV_32F);
     feature_image.relief_m = roi::DemReliefOnImage(dem, dem_info.geotransform, info.geotransform, image.size());
   }
+  // The detector's shadow displacement of rock centroids on this sunlit tile, for localization.
+  roi::ShadowShift shadow;
+  if (std::isfinite(sun_azimuth_deg)) shadow = roi::MeasureShadowShift(labels, detection, roi::SunDirectionPx(sun_azimuth_deg));
+  double sun_elevation_deg = std::nan("");
+  if (truth.contains("sun") && truth["sun"].contains("elevation_deg") && truth["sun"]["elevation_deg"].is_number())
+    sun_elevation_deg = truth["sun"]["elevation_deg"].get<double>();
   std::vector<roi::TrainingSample> samples;
   int detected[3] = {0, 0, 0};
   for (const roi::Blob& blob : detection.blobs) {
@@ -150,6 +156,12 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
                      {"dem_relief", !feature_image.relief_m.empty()},
                      {"sun_azimuth_deg", std::isfinite(sun_azimuth_deg) ? nlohmann::json(sun_azimuth_deg)
                                                                         : nlohmann::json(nullptr)},
+                     {"sun_elevation_deg", std::isfinite(sun_elevation_deg) ? nlohmann::json(sun_elevation_deg)
+                                                                            : nlohmann::json(nullptr)},
+                     {"shadow_shift", shadow.rocks > 0 ? nlohmann::json{{"along_per_diameter", shadow.along_per_diameter},
+                                                                       {"across_per_diameter", shadow.across_per_diameter},
+                                                                       {"rocks", shadow.rocks}}
+                                                       : nlohmann::json(nullptr)},
                      {"max_per_class", options.train.max_per_class},
                      {"selection", selection}}
           .dump();
@@ -215,25 +227,39 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   const roi::BlobDetection detection = roi::DetectBlobs(image, detector);
   summary.detect_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - detect_start).count();
 
+  nlohmann::json provenance;
+  try {
+    provenance = nlohmann::json::parse(resolved.summary.provenance);
+  } catch (const nlohmann::json::exception&) {
+  }
+  if (provenance.is_object() && provenance.contains("original") && provenance["original"].is_object())
+    provenance = provenance["original"];  // a model copied from another store
+  auto provenance_number = [&](const char* key) {
+    return provenance.is_object() && provenance.contains(key) && provenance[key].is_number() ? provenance[key].get<double>()
+                                                                                             : std::nan("");
+  };
   double sun_azimuth_deg = options.sun_azimuth_deg;
   summary.sun_source = std::isfinite(sun_azimuth_deg) ? "given" : "";
-  if ((resolved.model.feature_set & roi::kBlob) && !std::isfinite(sun_azimuth_deg)) {
+  if (!std::isfinite(sun_azimuth_deg) && std::isfinite(provenance_number("sun_azimuth_deg"))) {
     // Not given: assume the sun of the model's training tile (the simulator's presets keep it per
     // preset); a real tile needs --sun-azimuth-deg from its metadata.
-    nlohmann::json provenance;
-    try {
-      provenance = nlohmann::json::parse(resolved.summary.provenance);
-    } catch (const nlohmann::json::exception&) {
-    }
-    if (provenance.is_object() && provenance.contains("original") && provenance["original"].is_object())
-      provenance = provenance["original"];  // a model copied from another store
-    if (provenance.is_object() && provenance.contains("sun_azimuth_deg") && provenance["sun_azimuth_deg"].is_number()) {
-      sun_azimuth_deg = provenance["sun_azimuth_deg"].get<double>();
-      summary.sun_source = "model's training tile";
-    } else {
-      throw InputError("model '" + resolved.summary.name + "' uses the blob shading features (" +
-                       roi::FeatureSetName(resolved.model.feature_set) +
-                       "): give the tile's sun azimuth (--sun-azimuth-deg, from the image's metadata)");
+    sun_azimuth_deg = provenance_number("sun_azimuth_deg");
+    summary.sun_source = "model's training tile";
+  }
+  if ((resolved.model.feature_set & roi::kBlob) && !std::isfinite(sun_azimuth_deg)) {
+    throw InputError("model '" + resolved.summary.name + "' uses the blob shading features (" +
+                     roi::FeatureSetName(resolved.model.feature_set) +
+                     "): give the tile's sun azimuth (--sun-azimuth-deg, from the image's metadata)");
+  }
+  // Shadow correction of rock centroids: the shift measured on the model's training tile, scaled by
+  // shadow length (cot of the sun elevation) when this tile's elevation is given.
+  if (options.shadow_correction && std::isfinite(sun_azimuth_deg) && provenance.is_object() &&
+      provenance.contains("shadow_shift") && provenance["shadow_shift"].is_object()) {
+    summary.shadow_shift_per_diameter = provenance["shadow_shift"].value("along_per_diameter", 0.0);
+    const double training_elevation_deg = provenance_number("sun_elevation_deg");
+    if (std::isfinite(options.sun_elevation_deg) && std::isfinite(training_elevation_deg)) {
+      summary.shadow_shift_per_diameter *= std::tan(training_elevation_deg * CV_PI / 180.0) /
+                                           std::tan(options.sun_elevation_deg * CV_PI / 180.0);
     }
   }
   const CrsConverter crs(tile.crs_wkt);
@@ -286,9 +312,20 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
     r.lat_deg = g.lat_deg;
     r.lon_deg = g.lon_deg;
     r.size_m = std::sqrt(4.0 * blob.area_px / CV_PI) * tile.pixel_scale_m;
+    double ground_e_m = r.centroid_e_m, ground_n_m = r.centroid_n_m;
+    if (p.label == 1 && std::isfinite(summary.shadow_shift_per_diameter)) {
+      const cv::Point2d g =
+          roi::ShadowCorrectedCentroid(blob, roi::SunDirectionPx(sun_azimuth_deg), summary.shadow_shift_per_diameter);
+      ground_e_m = gt[0] + (g.x + 0.5) * gt[1] + (g.y + 0.5) * gt[2];
+      ground_n_m = gt[3] + (g.x + 0.5) * gt[4] + (g.y + 0.5) * gt[5];
+      const Geodetic ground = crs.GeodeticFromProjected(ground_e_m, ground_n_m);
+      r.ground_lat_deg = ground.lat_deg;
+      r.ground_lon_deg = ground.lon_deg;
+      r.shadow_shift_m = std::hypot(ground_e_m - r.centroid_e_m, ground_n_m - r.centroid_n_m);
+    }
     if (!dem.empty()) {
       bool ok = false;
-      const double z = SampleDem(dem, dem_gt, r.centroid_e_m, r.centroid_n_m, &ok);
+      const double z = SampleDem(dem, dem_gt, ground_e_m, ground_n_m, &ok);
       if (ok) r.elevation_m = z;
     }
     ++summary.per_class[p.label];

@@ -27,6 +27,11 @@ struct OrbitalRoiRunOptions {
   // with a kBlob model takes the azimuth recorded with the model (its training tile's).
   double sun_azimuth_deg = std::nan("");
   bool use_dem = true;               // kBlob: the DEM's relief under each blob (the tile's DEM / the simulator's dem.tif)
+  // Rock ROIs get a ground position: the centroid moved towards the sun by the shadow shift the
+  // model measured on its training tile (roi::MeasureShadowShift), scaled to this tile's sun
+  // elevation when it is given (NaN: the training tile's).
+  bool shadow_correction = true;
+  double sun_elevation_deg = std::nan("");
 };
 
 struct OrbitalRoiRunSummary {
@@ -39,6 +44,7 @@ struct OrbitalRoiRunSummary {
   std::string sun_source;                     // "given", "model's training tile" or empty
   bool dem_relief = false;                    // the kBlob DEM relief descriptors had a DEM
   int localization_runs_dropped = 0;          // --restart: runs on this tile, which tied to the old ROIs
+  double shadow_shift_per_diameter = std::nan("");  // applied to rock ROIs; NaN: no shadow correction
 };
 
 OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptions& options);

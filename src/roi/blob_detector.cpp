@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <opencv2/imgproc.hpp>
 
 namespace rovernav::roi {
@@ -317,6 +318,50 @@ int TruthClassOfBlob(const cv::Mat& labels8, const cv::Mat& blob_labels32, const
   if (counts[1] >= rock_share * total) return 1;
   if (2 * counts[2] >= total) return 2;
   return 0;
+}
+
+ShadowShift MeasureShadowShift(const cv::Mat& truth_labels8, const BlobDetection& detection, const cv::Point2d& sun_dir_px,
+                               int rock_label) {
+  CV_Assert(truth_labels8.type() == CV_8U && truth_labels8.size() == detection.labels.size());
+  cv::Mat footprints, stats, centroids;
+  cv::connectedComponentsWithStats(truth_labels8 == rock_label, footprints, stats, centroids, 8, CV_32S);
+  const cv::Point2d across_dir(sun_dir_px.y, -sun_dir_px.x);
+  std::vector<double> along, across;
+  std::map<int, int> overlap;
+  for (const Blob& blob : detection.blobs) {
+    if (TruthClassOfBlob(truth_labels8, detection.labels, blob) != rock_label) continue;
+    overlap.clear();
+    for (int y = blob.box.y; y < blob.box.y + blob.box.height; ++y) {
+      const int* b = detection.labels.ptr<int>(y);
+      const int* f = footprints.ptr<int>(y);
+      for (int x = blob.box.x; x < blob.box.x + blob.box.width; ++x) {
+        if (b[x] == blob.label && f[x] > 0) ++overlap[f[x]];
+      }
+    }
+    const auto best = std::max_element(overlap.begin(), overlap.end(),
+                                       [](const auto& a, const auto& b) { return a.second < b.second; });
+    if (best == overlap.end() || 2 * best->second < stats.at<int>(best->first, cv::CC_STAT_AREA)) continue;
+    const cv::Point2d d = blob.centroid_px - cv::Point2d(centroids.at<double>(best->first, 0), centroids.at<double>(best->first, 1));
+    const double diameter_px = std::sqrt(4.0 * blob.area_px / CV_PI);
+    along.push_back(-d.dot(sun_dir_px) / diameter_px);
+    across.push_back(d.dot(across_dir) / diameter_px);
+  }
+  ShadowShift out;
+  out.rocks = static_cast<int>(along.size());
+  auto median = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  if (!along.empty()) {
+    out.along_per_diameter = median(along);
+    out.across_per_diameter = median(across);
+  }
+  return out;
+}
+
+cv::Point2d ShadowCorrectedCentroid(const Blob& blob, const cv::Point2d& sun_dir_px, double along_per_diameter) {
+  const double diameter_px = std::sqrt(4.0 * blob.area_px / CV_PI);
+  return blob.centroid_px + along_per_diameter * diameter_px * sun_dir_px;
 }
 
 }  // namespace rovernav::roi

@@ -83,4 +83,21 @@ namespace rovernav::roi {
 // outcrop, else ground. Used for training labels and for scoring detections.
 int TruthClassOfBlob(const cv::Mat& labels8, const cv::Mat& blob_labels32, const Blob& blob, double rock_share = 0.3);
 
+// Cast shadows displace a rock blob's centroid away from the sun: under a low sun the blob holds
+// the rock and its shadow (section 3.1 segments image regions, not rocks). Measured on a tile with
+// truth labels: for each rock blob, the centroid of the truth rock footprint it overlaps most (at
+// least half of that footprint inside the blob), and the blob centroid's displacement from it per
+// pixel of the blob's equivalent diameter; medians over the blobs (not in the paper).
+struct ShadowShift {
+  double along_per_diameter = 0;   // away from the sun
+  double across_per_diameter = 0;  // perpendicular to it, counterclockwise on the image (a check: near 0)
+  int rocks = 0;                   // blobs measured
+};
+// sun_dir_px: unit (col, row) towards the sun (SunDirectionPx); rock_label: the truth label of rocks.
+ShadowShift MeasureShadowShift(const cv::Mat& truth_labels8, const BlobDetection& detection, const cv::Point2d& sun_dir_px,
+                               int rock_label = 1);
+// A blob's ground centre estimate: its centroid moved towards the sun by along_per_diameter times
+// its equivalent diameter sqrt(4 area / pi).
+cv::Point2d ShadowCorrectedCentroid(const Blob& blob, const cv::Point2d& sun_dir_px, double along_per_diameter);
+
 }  // namespace rovernav::roi

@@ -92,22 +92,24 @@ std::int64_t InsertOrbitalRoi(Store& store, const OrbitalRoiRecord& r) {
   auto s = store.db().Cached(
       "INSERT INTO orbital_rois (tile_id, model_id, class, class_score, box_x_px, box_y_px, box_w_px, box_h_px, "
       "polygon_px, area_px, centroid_col_px, centroid_row_px, centroid_e_m, centroid_n_m, lat_deg, lon_deg, size_m, "
-      "elevation_m) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "elevation_m, ground_lat_deg, ground_lon_deg, shadow_shift_m) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   s->Bind(1, r.tile_id.value);
   BindOptionalInt(*s, 2, r.model_id);
   s->Bind(3, r.roi_class).Bind(4, r.class_score).Bind(5, r.box_x_px).Bind(6, r.box_y_px).Bind(7, r.box_w_px);
   s->Bind(8, r.box_h_px);
   s->Bind(9, EncodeArray<double>(r.polygon_px, {static_cast<std::uint32_t>(r.polygon_px.size() / 2), 2}));
   s->Bind(10, r.area_px).Bind(11, r.centroid_col_px).Bind(12, r.centroid_row_px).Bind(13, r.centroid_e_m);
-  s->Bind(14, r.centroid_n_m).Bind(15, r.lat_deg).Bind(16, r.lon_deg).Bind(17, r.size_m).Bind(18, r.elevation_m).Run();
+  s->Bind(14, r.centroid_n_m).Bind(15, r.lat_deg).Bind(16, r.lon_deg).Bind(17, r.size_m).Bind(18, r.elevation_m);
+  s->Bind(19, r.ground_lat_deg).Bind(20, r.ground_lon_deg).Bind(21, r.shadow_shift_m).Run();
   return store.db().LastInsertRowId();
 }
 
 std::vector<OrbitalRoiRecord> ListOrbitalRois(Store& store, TileId tile) {
   auto s = store.db().Cached(
       "SELECT roi_id, tile_id, model_id, class, class_score, box_x_px, box_y_px, box_w_px, box_h_px, polygon_px, "
-      "area_px, centroid_col_px, centroid_row_px, centroid_e_m, centroid_n_m, lat_deg, lon_deg, size_m, elevation_m "
-      "FROM orbital_rois WHERE tile_id = ? ORDER BY roi_id");
+      "area_px, centroid_col_px, centroid_row_px, centroid_e_m, centroid_n_m, lat_deg, lon_deg, size_m, elevation_m, "
+      "ground_lat_deg, ground_lon_deg, shadow_shift_m FROM orbital_rois WHERE tile_id = ? ORDER BY roi_id");
   s->Bind(1, tile.value);
   std::vector<OrbitalRoiRecord> out;
   while (s->Step()) {
@@ -131,6 +133,9 @@ std::vector<OrbitalRoiRecord> ListOrbitalRois(Store& store, TileId tile) {
     r.lon_deg = s->Double(16);
     r.size_m = s->Double(17);
     r.elevation_m = s->OptionalDouble(18);
+    r.ground_lat_deg = s->OptionalDouble(19);
+    r.ground_lon_deg = s->OptionalDouble(20);
+    r.shadow_shift_m = s->OptionalDouble(21);
     out.push_back(std::move(r));
   }
   return out;

@@ -36,7 +36,9 @@ struct OrbitalRoiRecord {
   double centroid_e_m = 0, centroid_n_m = 0;
   double lat_deg = 0, lon_deg = 0;
   double size_m = 0;
-  std::optional<double> elevation_m;
+  std::optional<double> elevation_m;           // the DEM at the ground position (else at the centroid)
+  // Rocks with shadow correction (schema 0011): where the rock stands, and how far that is from the centroid.
+  std::optional<double> ground_lat_deg, ground_lon_deg, shadow_shift_m;
 };
 
 struct RoverRoiRecord {

@@ -132,7 +132,9 @@ class LocalizeStageTest : public ::testing::Test {
   }
 
   // An orthoimage tile over the synthetic bounds (its file does not exist) and its ROIs.
-  store::TileId InsertTile(const SyntheticTraverse& scene, const std::string& sha) {
+  // centroid_east_m displaces the blob centroids east of the rocks, which stay at the ground
+  // positions (as a shadow correction stores them) when it is non-zero.
+  store::TileId InsertTile(const SyntheticTraverse& scene, const std::string& sha, double centroid_east_m = 0) {
     const SiteFrame frame = SiteFrameOf(site_);
     const CrsConverter crs(MarsEquirectangularWkt(77.5, 0));
     const Eigen::Vector4d& b = scene.input.tile_bounds_m;
@@ -163,10 +165,16 @@ class LocalizeStageTest : public ::testing::Test {
       store::OrbitalRoiRecord roi;
       roi.tile_id = id;
       roi.roi_class = localize::ClassName(r.cls);
-      const Geodetic g = frame.ToGeodetic({r.p_map.x(), r.p_map.y(), *r.elevation_m});
+      const Geodetic g = frame.ToGeodetic({r.p_map.x() + centroid_east_m, r.p_map.y(), *r.elevation_m});
       roi.lat_deg = g.lat_deg;
       roi.lon_deg = g.lon_deg;
       roi.elevation_m = g.height_m;
+      if (centroid_east_m != 0) {
+        const Geodetic ground = frame.ToGeodetic({r.p_map.x(), r.p_map.y(), *r.elevation_m});
+        roi.ground_lat_deg = ground.lat_deg;
+        roi.ground_lon_deg = ground.lon_deg;
+        roi.shadow_shift_m = std::abs(centroid_east_m);
+      }
       const Eigen::Vector2d en = crs.ProjectedFromGeodetic(g.lat_deg, g.lon_deg);
       roi.centroid_e_m = en.x();
       roi.centroid_n_m = en.y();
@@ -247,6 +255,22 @@ TEST_F(LocalizeStageTest, LocalizesAndStoresGeoreferencedPosesLandmarksAndTies) 
   EXPECT_TRUE(fs::exists(plot));
   EXPECT_NE(e.plot_note.find("no orthoimage"), std::string::npos) << e.plot_note;  // its file does not exist
   fs::remove_all(plot.parent_path());
+}
+
+// Rock ROIs with a ground position (schema 0011's shadow correction) are tied there, not at their
+// centroids: with every centroid 2 m east of its rock, the ground positions still give the truth.
+TEST_F(LocalizeStageTest, TiesRocksAtTheirShadowCorrectedGroundPositions) {
+  InsertFramesAndVo();
+  InsertLandmarks();
+  tile_ = InsertTile(truth_, "tile-shadow", 2.0);
+  const LocalizeRunSummary s = RunLocalization(*store_, Options());
+  ASSERT_EQ(s.decision, "localized") << s.reason;
+  const auto run = store::FindLocalizationRun(*store_, traverse_);
+  ASSERT_TRUE(run);
+  EXPECT_NE(run->inputs_json.find("\"orbital_rois_shadow_corrected\":" + std::to_string(s.rois)), std::string::npos)
+      << run->inputs_json;
+  const LocalizeEvaluation e = EvaluateLocalization(*store_, LocalizeEvalOptions{});
+  EXPECT_LT(e.rms_error_m, 0.25);  // tied at the centroids it would be about 2 m
 }
 
 // --prior-offset-m/-deg on top of the synthetic prior's own 30 m / 10 deg: still found, as accurately.

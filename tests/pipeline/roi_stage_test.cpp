@@ -1,6 +1,7 @@
 // rovernav roi / eval roi over a simulated tiny scene: orbital tile and traverse.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -63,8 +64,30 @@ TEST_F(RoiStageTest, TrainsDetectsStoresAndEvaluatesAnOrbitalTile) {
   EXPECT_EQ(provenance["preset"], "tiny");
   EXPECT_GE(model->loo_accuracy, 0.0);
   EXPECT_LE(model->loo_accuracy, 1.0);
+  // The shadow shift measured on the training tile moves rock ROIs towards the sun (south-east
+  // here: east of and south of their centroids) by less than their size; other classes stay.
+  ASSERT_TRUE(provenance["shadow_shift"].is_object()) << model->provenance;
+  EXPECT_GT(provenance["shadow_shift"]["rocks"].get<int>(), 0);
+  ASSERT_TRUE(std::isfinite(s.shadow_shift_per_diameter));
+  EXPECT_DOUBLE_EQ(s.shadow_shift_per_diameter, provenance["shadow_shift"]["along_per_diameter"].get<double>());
+  EXPECT_EQ(provenance["sun_azimuth_deg"].get<double>(), 135.0);
   const auto rois = store::ListOrbitalRois(*store_, store::TileId{tile_});
   ASSERT_EQ(static_cast<int>(rois.size()), s.rois);
+  int corrected = 0;
+  for (const auto& r : rois) {
+    EXPECT_EQ(r.ground_lat_deg.has_value(), r.roi_class == "rock");
+    if (r.ground_lat_deg) {
+      ++corrected;
+      ASSERT_TRUE(r.ground_lon_deg && r.shadow_shift_m);
+      EXPECT_NEAR(*r.shadow_shift_m, std::abs(s.shadow_shift_per_diameter) * r.size_m, 1e-6);
+      EXPECT_LT(*r.shadow_shift_m, r.size_m);
+      if (s.shadow_shift_per_diameter > 0) {
+        EXPECT_LT(*r.ground_lat_deg, r.lat_deg);  // south
+        EXPECT_GT(*r.ground_lon_deg, r.lon_deg);  // east
+      }
+    }
+  }
+  EXPECT_EQ(corrected, s.per_class[1]);
   for (const auto& r : rois) {
     EXPECT_EQ(r.model_id, model->model_id);
     EXPECT_GE(r.size_m, 0.5);  // the 0.5 m x 0.5 m minimum blob
@@ -76,6 +99,17 @@ TEST_F(RoiStageTest, TrainsDetectsStoresAndEvaluatesAnOrbitalTile) {
   // A second run without --restart keeps what is stored.
   orbital_.model.train_from.clear();
   EXPECT_TRUE(RunOrbitalRoi(*store_, orbital_).already_done);
+  // --no-shadow-correction: every ROI stands at its centroid.
+  {
+    OrbitalRoiRunOptions plain = orbital_;
+    plain.restart = true;
+    plain.shadow_correction = false;
+    const OrbitalRoiRunSummary p = RunOrbitalRoi(*store_, plain);
+    EXPECT_FALSE(std::isfinite(p.shadow_shift_per_diameter));
+    for (const auto& r : store::ListOrbitalRois(*store_, store::TileId{tile_})) {
+      EXPECT_FALSE(r.ground_lat_deg || r.ground_lon_deg || r.shadow_shift_m);
+    }
+  }
 
   RoiEvalOptions eval;
   eval.truth_dir = (*dir_ / "scene" / "truth").string();

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
@@ -98,6 +99,40 @@ TEST(DetectBlobs, OptionsValidate) {
   o = {};
   o.hessian_sigmas_px.clear();
   EXPECT_NE(o.Validate(), "");
+}
+
+// Rocks whose blobs hold their shadows (the rock disc swept one radius away from a sun in the
+// south-east): the measured shift, one radius's worth of the swept centroid per diameter, moves
+// every blob centroid back onto its rock; a blob over no rock and a blob over a small part of a
+// large rock are not measured.
+TEST(ShadowShift, MeasuredOnLabelledRocksAndUndoneByTheCorrection) {
+  const cv::Point2d sun = SunDirectionPx(135.0);  // (col, row) towards the sun: south-east
+  cv::Mat blobs_mask(200, 200, CV_8U, cv::Scalar(0)), truth(200, 200, CV_8U, cv::Scalar(0));
+  const std::vector<std::pair<cv::Point, int>> rocks = {{{40, 40}, 5}, {{120, 50}, 8}, {{60, 140}, 6}, {{150, 150}, 10}};
+  for (const auto& [c, r] : rocks) {
+    cv::circle(truth, c, r, cv::Scalar(1), cv::FILLED);
+    const cv::Point shadow_end(static_cast<int>(std::lround(c.x - r * sun.x)), static_cast<int>(std::lround(c.y - r * sun.y)));
+    cv::line(blobs_mask, c, shadow_end, cv::Scalar(255), 2 * r + 1);
+    cv::circle(blobs_mask, c, r, cv::Scalar(255), cv::FILLED);
+  }
+  cv::rectangle(blobs_mask, cv::Rect(170, 10, 12, 12), cv::Scalar(255), cv::FILLED);  // ground
+  cv::circle(truth, {20, 180}, 15, cv::Scalar(1), cv::FILLED);                       // a large rock ...
+  cv::rectangle(blobs_mask, cv::Rect(14, 174, 5, 5), cv::Scalar(255), cv::FILLED);    // ... barely seen
+  BlobDetection detection;
+  detection.blobs = ConnectedBlobs(blobs_mask, 1, 0, &detection.labels);
+  ASSERT_EQ(detection.blobs.size(), rocks.size() + 2);
+  const ShadowShift shift = MeasureShadowShift(truth, detection, sun);
+  EXPECT_EQ(shift.rocks, static_cast<int>(rocks.size()));
+  EXPECT_GT(shift.along_per_diameter, 0.1);
+  EXPECT_LT(shift.along_per_diameter, 0.5);
+  EXPECT_NEAR(shift.across_per_diameter, 0.0, 0.02);
+  for (const auto& [c, r] : rocks) {
+    const Blob& blob = *std::find_if(detection.blobs.begin(), detection.blobs.end(),
+                                     [&](const Blob& b) { return b.box.contains(c); });
+    EXPECT_GT(cv::norm(blob.centroid_px - cv::Point2d(c)), 0.1 * r);  // the shadow pulls the centroid
+    EXPECT_LT(cv::norm(ShadowCorrectedCentroid(blob, sun, shift.along_per_diameter) - cv::Point2d(c)), 0.1 * r + 0.5)
+        << "rock at " << c;
+  }
 }
 
 TEST(RoiFeatures, BlockSizesAndNames) {
