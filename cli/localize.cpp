@@ -1,9 +1,11 @@
 // rovernav localize: where the rover is on the orbital tile, and how sure (docs/cli.md).
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <vector>
 
 #include "commands.h"
+#include "core/error.h"
 #include "pipeline/localize_stage.h"
 
 namespace rovernav::cli {
@@ -35,8 +37,21 @@ Command RegisterLocalizeCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_option("--window-path-m", o->localize.window_path_m,
                   "Association windows hold at least this much traverse (and enough landmarks)")
       ->capture_default_str();
+  auto vo_sigma_scale = std::make_shared<std::vector<double>>();
+  app->add_option("--vo-sigma-scale", *vo_sigma_scale,
+                  "VO's relative-pose sigmas are multiplied by this (one value, or six: wx,wy,wz,vx,vy,vz) before "
+                  "they weigh the VO factors; default 1.8,2.0,2.6,4.3,3.6,2.6, measured on simulated traverses")
+      ->delimiter(',');
   app->add_option("--seed", o->localize.seed, "Seed of the landmark-pair sampling")->capture_default_str();
-  return {app, [o, offset_m, &global] {
+  return {app, [o, offset_m, vo_sigma_scale, &global] {
+            if (vo_sigma_scale->size() == 1) {
+              o->vo_sigma_scale.fill(vo_sigma_scale->front());
+            } else if (vo_sigma_scale->size() == 6) {
+              std::copy(vo_sigma_scale->begin(), vo_sigma_scale->end(), o->vo_sigma_scale.begin());
+            } else if (!vo_sigma_scale->empty()) {
+              throw InputError("--vo-sigma-scale takes one value or six (wx,wy,wz,vx,vy,vz), not " +
+                               std::to_string(vo_sigma_scale->size()));
+            }
             if (offset_m->size() == 2) {
               o->prior_offset_east_m = (*offset_m)[0];
               o->prior_offset_north_m = (*offset_m)[1];

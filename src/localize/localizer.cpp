@@ -289,6 +289,25 @@ LocalizationResult Localize(const LocalizationInput& input, const LocalizeOption
     state.alignment << a.yaw_rad, a.t_m.x(), a.t_m.y(), tz;
   }
 
+  std::vector<int> landmark_window(n_lm, -1);
+  for (std::size_t w = 0; w < windows.size(); ++w) {
+    for (int l : windows[w].landmarks) landmark_window[static_cast<std::size_t>(l)] = static_cast<int>(w);
+  }
+  // A window is confirmed when its landmarks found their ROIs again under the refined solution.
+  auto is_confirmed = [&](int refined_ties, int landmarks) {
+    return refined_ties >= 3 && refined_ties >= options.min_confirmed_fraction * landmarks;
+  };
+  // The ties of a window that the refined solution does not confirm are chance ties: they would
+  // hold its keyframes (with a small covariance) wherever they happen to fit.
+  auto drop_unconfirmed = [&](std::vector<std::pair<int, int>>* gated) {
+    std::vector<int> per_window(windows.size(), 0);
+    for (auto [l, r] : *gated) ++per_window[static_cast<std::size_t>(landmark_window[static_cast<std::size_t>(l)])];
+    std::erase_if(*gated, [&](const std::pair<int, int>& tie) {
+      const auto w = static_cast<std::size_t>(landmark_window[static_cast<std::size_t>(tie.first)]);
+      return !is_confirmed(per_window[w], static_cast<int>(windows[w].landmarks.size()));
+    });
+  };
+
   // Refine, re-associate every landmark with the refined solution, refine again.
   RefinementOutput refined;
   double solve_s = 0;
@@ -303,6 +322,7 @@ LocalizationResult Localize(const LocalizationInput& input, const LocalizeOption
     for (int l : observed) p_map.push_back((T_map_site * state.p_site[static_cast<std::size_t>(l)]).head<2>());
     const double gate_m = std::min(options.gate_m, 4 * options.tie_sigma_px * input.pixel_scale_m + 0.3);
     ties = GatedTies(input, observed, p_map, index, gate_m, options);
+    drop_unconfirmed(&ties);
   }
   result.solve_s = solve_s + refined.covariance_s;
   result.covariance_s = refined.covariance_s;
@@ -327,14 +347,16 @@ LocalizationResult Localize(const LocalizationInput& input, const LocalizeOption
   }
   result.normalized_tie_rms = ties.empty() ? INFINITY : std::sqrt(sum2 / (2.0 * static_cast<double>(ties.size())));
   // Windows confirmed by the refined solution: their landmarks found their ROIs again.
-  std::vector<int> landmark_window(n_lm, -1);
-  for (std::size_t w = 0; w < windows.size(); ++w) {
-    for (int l : windows[w].landmarks) landmark_window[static_cast<std::size_t>(l)] = static_cast<int>(w);
-  }
   for (auto [l, r] : ties) ++result.windows[static_cast<std::size_t>(landmark_window[static_cast<std::size_t>(l)])].refined_ties;
+  for (std::size_t w = 0; w < windows.size() && !refined.vo_chi2.empty(); ++w) {
+    double sum = 0;
+    int n = 0;
+    for (int k = std::max(1, windows[w].first_keyframe); k <= windows[w].last_keyframe; ++k, ++n) sum += refined.vo_chi2[static_cast<std::size_t>(k)];
+    result.windows[w].vo_chi2_per_dof = n > 0 ? sum / (6.0 * n) : 0;
+  }
   int confirmed = 0;
   for (WindowEvidence& e : result.windows) {
-    e.confirmed = e.refined_ties >= 3 && e.refined_ties >= options.min_confirmed_fraction * e.landmarks;
+    e.confirmed = is_confirmed(e.refined_ties, e.landmarks);
     if (e.confirmed && e.landmarks >= options.min_inliers) ++confirmed;
   }
   if (!refined.usable) return fill_unlocalized("the refinement failed: " + refined.brief_report);

@@ -135,6 +135,14 @@ RefinementOutput Refine(const LocalizationInput& input, const RefinementState& i
   out.initial_cost = summary.initial_cost;
   out.final_cost = summary.final_cost;
 
+  out.vo_chi2.assign(n_kf, 0.0);
+  for (std::size_t k = 1; k < n_kf; ++k) {
+    const Keyframe& kf = input.keyframes[k];
+    const RelativePoseCost cost(kf.T_prev_curr, SqrtInformation(kf.covariance_prev_curr));
+    Eigen::Matrix<double, 6, 1> r;
+    cost(q[k - 1].coeffs().data(), t[k - 1].data(), q[k].coeffs().data(), t[k].data(), r.data());
+    out.vo_chi2[k] = r.squaredNorm();
+  }
   out.state.T_site_body.resize(n_kf);
   for (std::size_t k = 0; k < n_kf; ++k) out.state.T_site_body[k] = MakeRigid(t[k], q[k]);
   out.state.p_site = p;

@@ -30,6 +30,8 @@ struct RefinementOutput {
   std::vector<Eigen::Matrix3d> position_covariance;   // map frame, per keyframe
   std::vector<double> yaw_sigma_rad;                  // map frame, per keyframe
   std::vector<Eigen::Matrix3d> landmark_covariance;   // map frame, per landmark
+  // Per keyframe (0 for the first): the whitened VO residual's squared norm at the solution, 6 dof.
+  std::vector<double> vo_chi2;
 };
 
 // ties: (landmark index, roi index). Landmarks without observations or ties stay at their value.

@@ -125,6 +125,7 @@ struct WindowEvidence {
   bool verified = false;
   int refined_ties = 0;             // ties of its landmarks after the refinement
   bool confirmed = false;           // refined_ties >= 3 and >= min_confirmed_fraction of its landmarks
+  double vo_chi2_per_dof = 0;       // mean whitened VO residual^2 per dof over its keyframes, refined
   std::string note;
 };
 

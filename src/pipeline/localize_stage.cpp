@@ -58,6 +58,7 @@ nlohmann::json OptionsJson(const LocalizeRunOptions& o) {
           {"prior_offset_m", {o.prior_offset_east_m, o.prior_offset_north_m}},
           {"prior_offset_deg", o.prior_offset_deg},
           {"min_landmark_size_m", o.min_landmark_size_m},
+          {"vo_sigma_scale", o.vo_sigma_scale},
           {"seed", l.seed}};
 }
 
@@ -74,6 +75,8 @@ std::string LocalizeRunOptions::Validate() const {
   if (!std::isfinite(prior_offset_east_m) || !std::isfinite(prior_offset_north_m) || !(std::abs(prior_offset_deg) <= 180))
     return "--prior-offset-m must be finite and --prior-offset-deg within [-180, 180]";
   if (!(min_landmark_size_m >= 0)) return "--min-landmark-size-m must be >= 0";
+  for (double scale : vo_sigma_scale)
+    if (!(scale > 0) || !std::isfinite(scale)) return "--vo-sigma-scale values must be > 0";
   return localize.Validate();
 }
 
@@ -125,7 +128,8 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
                            rows[k].vo.keyframe_frame_id->value == rows[k - 1].frame.id.value;
       if (chained) {
         kf.T_prev_curr = rows[k].vo.T_prev_curr;
-        kf.covariance_prev_curr = rows[k].vo.covariance_prev_curr;
+        const Eigen::DiagonalMatrix<double, 6> D(Eigen::Map<const Eigen::Matrix<double, 6, 1>>(options.vo_sigma_scale.data()));
+        kf.covariance_prev_curr = D * rows[k].vo.covariance_prev_curr * D;
       } else {
         ++vo_gaps;
         kf.T_prev_curr = rows[k - 1].vo.T_site_body.inverse() * rows[k].vo.T_site_body;
@@ -281,6 +285,7 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
                        {"verified", w.verified},
                        {"refined_ties", w.refined_ties},
                        {"confirmed", w.confirmed},
+                       {"vo_chi2_per_dof", w.vo_chi2_per_dof},
                        {"note", w.note}});
   }
   nlohmann::json evidence = {{"anchor_window", result.anchor_window},

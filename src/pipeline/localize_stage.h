@@ -2,6 +2,7 @@
 // `rovernav localize`: the traverse's VO keyframes and rover landmarks (rovernav vo, rovernav roi on
 // the traverse) against an orbital tile's ROIs (rovernav roi on the tile); stores the run with its
 // decision and evidence and, when localized, the georeferenced keyframes, landmarks and ties.
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -28,6 +29,12 @@ struct LocalizeRunOptions {
   // Landmarks smaller than this are not used: the orbital detector keeps blobs of 0.5 m and more
   // (2 px at 0.25 m/px), so smaller rover rocks have no counterpart and only dilute the ties.
   double min_landmark_size_m = 0;
+  // VO's relative-pose sigmas are multiplied by these, per axis (wx wy wz vx vy vz of the right
+  // perturbation), before they weigh the VO factors: C' = D C D. VO's normal-equation covariance
+  // takes its triangulated points as exact; on simulated traverses (rocky 200 m seed 1, rocky
+  // 100 m seeds 201 and 205, atacama 200 m seed 1) its keyframe steps erred by these many of their
+  // sigmas rms, per axis (docs/accuracy.md). All 1: as stored.
+  std::array<double, 6> vo_sigma_scale = {1.8, 2.0, 2.6, 4.3, 3.6, 2.6};
   std::string Validate() const;      // empty when valid
 };
 

@@ -203,6 +203,7 @@ class LocalizeStageTest : public ::testing::Test {
     LocalizeRunOptions o;
     o.tile_id = tile_.value;
     o.observation_sigma_px = 0.3;  // the synthetic observations' noise
+    o.vo_sigma_scale.fill(1.0);    // the synthetic VO steps are drawn from their covariances
     return o;
   }
 
@@ -337,6 +338,17 @@ TEST_F(LocalizeStageTest, ObservationsBehindTheirCameraAreDroppedAndSmallLandmar
   }
   o.min_landmark_size_m = -1;
   EXPECT_THROW(RunLocalization(*store_, o), InputError);
+  o.min_landmark_size_m = 0;
+  for (double scale : {0.0, -2.0, std::nan("")}) {
+    o.vo_sigma_scale.fill(1.0);
+    o.vo_sigma_scale[3] = scale;
+    try {
+      RunLocalization(*store_, o);
+      ADD_FAILURE() << "no InputError for --vo-sigma-scale " << scale;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("--vo-sigma-scale"), std::string::npos) << e.what();
+    }
+  }
   EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM localization_runs"), 1);
 }
 
