@@ -297,11 +297,15 @@ LocalizationResult Localize(const LocalizationInput& input, const LocalizeOption
   auto is_confirmed = [&](int refined_ties, int landmarks) {
     return refined_ties >= 3 && refined_ties >= options.min_confirmed_fraction * landmarks;
   };
+  auto ties_per_window = [&](const std::vector<std::pair<int, int>>& tie_list) {
+    std::vector<int> per_window(windows.size(), 0);
+    for (auto [l, r] : tie_list) ++per_window[static_cast<std::size_t>(landmark_window[static_cast<std::size_t>(l)])];
+    return per_window;
+  };
   // The ties of a window that the refined solution does not confirm are chance ties: they would
   // hold its keyframes (with a small covariance) wherever they happen to fit.
   auto drop_unconfirmed = [&](std::vector<std::pair<int, int>>* gated) {
-    std::vector<int> per_window(windows.size(), 0);
-    for (auto [l, r] : *gated) ++per_window[static_cast<std::size_t>(landmark_window[static_cast<std::size_t>(l)])];
+    const std::vector<int> per_window = ties_per_window(*gated);
     std::erase_if(*gated, [&](const std::pair<int, int>& tie) {
       const auto w = static_cast<std::size_t>(landmark_window[static_cast<std::size_t>(tie.first)]);
       return !is_confirmed(per_window[w], static_cast<int>(windows[w].landmarks.size()));
@@ -347,17 +351,18 @@ LocalizationResult Localize(const LocalizationInput& input, const LocalizeOption
   }
   result.normalized_tie_rms = ties.empty() ? INFINITY : std::sqrt(sum2 / (2.0 * static_cast<double>(ties.size())));
   // Windows confirmed by the refined solution: their landmarks found their ROIs again.
-  for (auto [l, r] : ties) ++result.windows[static_cast<std::size_t>(landmark_window[static_cast<std::size_t>(l)])].refined_ties;
-  for (std::size_t w = 0; w < windows.size() && !refined.vo_chi2.empty(); ++w) {
-    double sum = 0;
-    int n = 0;
-    for (int k = std::max(1, windows[w].first_keyframe); k <= windows[w].last_keyframe; ++k, ++n) sum += refined.vo_chi2[static_cast<std::size_t>(k)];
-    result.windows[w].vo_chi2_per_dof = n > 0 ? sum / (6.0 * n) : 0;
-  }
+  const std::vector<int> refined_per_window = ties_per_window(ties);
   int confirmed = 0;
-  for (WindowEvidence& e : result.windows) {
+  for (std::size_t w = 0; w < windows.size(); ++w) {
+    WindowEvidence& e = result.windows[w];
+    e.refined_ties = refined_per_window[w];
     e.confirmed = is_confirmed(e.refined_ties, e.landmarks);
     if (e.confirmed && e.landmarks >= options.min_inliers) ++confirmed;
+    double chi2 = 0;
+    int steps = 0;
+    for (int k = std::max(1, windows[w].first_keyframe); k <= windows[w].last_keyframe; ++k, ++steps)
+      chi2 += refined.vo_chi2[static_cast<std::size_t>(k)];
+    e.vo_chi2_per_dof = steps > 0 ? chi2 / (6.0 * steps) : 0;
   }
   if (!refined.usable) return fill_unlocalized("the refinement failed: " + refined.brief_report);
   // A lone window may be a fluke: a second one must agree (unless there is only one).

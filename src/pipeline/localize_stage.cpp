@@ -119,6 +119,8 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
   localize::LocalizationInput input;
   std::map<std::int64_t, int> keyframe_of_frame;
   int vo_gaps = 0;
+  const Eigen::DiagonalMatrix<double, 6> vo_sigma_scale(
+      Eigen::Map<const Eigen::Matrix<double, 6, 1>>(options.vo_sigma_scale.data()));  // C' = D C D
   for (std::size_t k = 0; k < rows.size(); ++k) {
     localize::Keyframe kf;
     kf.frame_id = rows[k].frame.id.value;
@@ -128,8 +130,7 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
                            rows[k].vo.keyframe_frame_id->value == rows[k - 1].frame.id.value;
       if (chained) {
         kf.T_prev_curr = rows[k].vo.T_prev_curr;
-        const Eigen::DiagonalMatrix<double, 6> D(Eigen::Map<const Eigen::Matrix<double, 6, 1>>(options.vo_sigma_scale.data()));
-        kf.covariance_prev_curr = D * rows[k].vo.covariance_prev_curr * D;
+        kf.covariance_prev_curr = vo_sigma_scale * rows[k].vo.covariance_prev_curr * vo_sigma_scale;
       } else {
         ++vo_gaps;
         kf.T_prev_curr = rows[k - 1].vo.T_site_body.inverse() * rows[k].vo.T_site_body;

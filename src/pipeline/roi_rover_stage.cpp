@@ -228,7 +228,7 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
       int landmark = -1;
       if (depths.size() >= 3) {
         Eigen::Vector3d p_cam = sum / static_cast<double>(depths.size());
-        double size_m = std::sqrt(4.0 * blob.area_px / CV_PI) * p_cam.z() / fx;
+        double size_m = roi::EquivalentDiameterPx(blob) * p_cam.z() / fx;
         if (whole_rocks && p.label == roi::kRockClass) {
           if (!rock_clusters) rock_clusters = whole_rocks->Detect(left, right, pose.T_site_body).candidates;
           if (const hazard::ObstacleCandidate* best = ClusterHolding(*rock_clusters, T_site_left * p_cam, o)) {

@@ -281,6 +281,11 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   summary.dem_relief = !feature_image.relief_m.empty();
   summary.shading_azimuth_deg = AzimuthDeg(feature_image.shading_dir);
   const std::vector<double>& gt = tile.geotransform;
+  // GDAL's geotransform maps pixel corners: the centre of pixel (c, r) is at (c + 0.5, r + 0.5).
+  auto projected_of_pixel = [&](const cv::Point2d& px) {
+    const double c = px.x + 0.5, rr = px.y + 0.5;
+    return cv::Point2d(gt[0] + c * gt[1] + rr * gt[2], gt[3] + c * gt[4] + rr * gt[5]);
+  };
   std::vector<store::OrbitalRoiRecord> records;
   std::vector<std::vector<cv::Point>> outlines;
   std::vector<cv::Rect> boxes;
@@ -304,28 +309,25 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
     r.area_px = blob.area_px;
     r.centroid_col_px = blob.centroid_px.x;
     r.centroid_row_px = blob.centroid_px.y;
-    // GDAL's geotransform maps pixel corners: the centre of pixel (c, r) is at (c + 0.5, r + 0.5).
-    const double c = blob.centroid_px.x + 0.5, rr = blob.centroid_px.y + 0.5;
-    r.centroid_e_m = gt[0] + c * gt[1] + rr * gt[2];
-    r.centroid_n_m = gt[3] + c * gt[4] + rr * gt[5];
+    const cv::Point2d centroid_en = projected_of_pixel(blob.centroid_px);
+    r.centroid_e_m = centroid_en.x;
+    r.centroid_n_m = centroid_en.y;
     const Geodetic g = crs.GeodeticFromProjected(r.centroid_e_m, r.centroid_n_m);
     r.lat_deg = g.lat_deg;
     r.lon_deg = g.lon_deg;
-    r.size_m = std::sqrt(4.0 * blob.area_px / CV_PI) * tile.pixel_scale_m;
-    double ground_e_m = r.centroid_e_m, ground_n_m = r.centroid_n_m;
-    if (p.label == 1 && std::isfinite(summary.shadow_shift_per_diameter)) {
-      const cv::Point2d g =
-          roi::ShadowCorrectedCentroid(blob, roi::SunDirectionPx(sun_azimuth_deg), summary.shadow_shift_per_diameter);
-      ground_e_m = gt[0] + (g.x + 0.5) * gt[1] + (g.y + 0.5) * gt[2];
-      ground_n_m = gt[3] + (g.x + 0.5) * gt[4] + (g.y + 0.5) * gt[5];
-      const Geodetic ground = crs.GeodeticFromProjected(ground_e_m, ground_n_m);
+    r.size_m = roi::EquivalentDiameterPx(blob) * tile.pixel_scale_m;
+    cv::Point2d ground_en = centroid_en;
+    if (p.label == roi::kRockClass && std::isfinite(summary.shadow_shift_per_diameter)) {
+      ground_en = projected_of_pixel(
+          roi::ShadowCorrectedCentroid(blob, roi::SunDirectionPx(sun_azimuth_deg), summary.shadow_shift_per_diameter));
+      const Geodetic ground = crs.GeodeticFromProjected(ground_en.x, ground_en.y);
       r.ground_lat_deg = ground.lat_deg;
       r.ground_lon_deg = ground.lon_deg;
-      r.shadow_shift_m = std::hypot(ground_e_m - r.centroid_e_m, ground_n_m - r.centroid_n_m);
+      r.shadow_shift_m = cv::norm(ground_en - centroid_en);
     }
     if (!dem.empty()) {
       bool ok = false;
-      const double z = SampleDem(dem, dem_gt, ground_e_m, ground_n_m, &ok);
+      const double z = SampleDem(dem, dem_gt, ground_en.x, ground_en.y, &ok);
       if (ok) r.elevation_m = z;
     }
     ++summary.per_class[p.label];

@@ -320,6 +320,8 @@ int TruthClassOfBlob(const cv::Mat& labels8, const cv::Mat& blob_labels32, const
   return 0;
 }
 
+double EquivalentDiameterPx(const Blob& blob) { return std::sqrt(4.0 * blob.area_px / CV_PI); }
+
 ShadowShift MeasureShadowShift(const cv::Mat& truth_labels8, const BlobDetection& detection, const cv::Point2d& sun_dir_px,
                                int rock_label) {
   CV_Assert(truth_labels8.type() == CV_8U && truth_labels8.size() == detection.labels.size());
@@ -342,7 +344,7 @@ ShadowShift MeasureShadowShift(const cv::Mat& truth_labels8, const BlobDetection
                                        [](const auto& a, const auto& b) { return a.second < b.second; });
     if (best == overlap.end() || 2 * best->second < stats.at<int>(best->first, cv::CC_STAT_AREA)) continue;
     const cv::Point2d d = blob.centroid_px - cv::Point2d(centroids.at<double>(best->first, 0), centroids.at<double>(best->first, 1));
-    const double diameter_px = std::sqrt(4.0 * blob.area_px / CV_PI);
+    const double diameter_px = EquivalentDiameterPx(blob);
     along.push_back(-d.dot(sun_dir_px) / diameter_px);
     across.push_back(d.dot(across_dir) / diameter_px);
   }
@@ -360,8 +362,7 @@ ShadowShift MeasureShadowShift(const cv::Mat& truth_labels8, const BlobDetection
 }
 
 cv::Point2d ShadowCorrectedCentroid(const Blob& blob, const cv::Point2d& sun_dir_px, double along_per_diameter) {
-  const double diameter_px = std::sqrt(4.0 * blob.area_px / CV_PI);
-  return blob.centroid_px + along_per_diameter * diameter_px * sun_dir_px;
+  return blob.centroid_px + along_per_diameter * EquivalentDiameterPx(blob) * sun_dir_px;
 }
 
 }  // namespace rovernav::roi

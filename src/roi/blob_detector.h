@@ -83,6 +83,9 @@ namespace rovernav::roi {
 // outcrop, else ground. Used for training labels and for scoring detections.
 int TruthClassOfBlob(const cv::Mat& labels8, const cv::Mat& blob_labels32, const Blob& blob, double rock_share = 0.3);
 
+// The diameter of the disc with the blob's area, sqrt(4 area / pi), pixels.
+double EquivalentDiameterPx(const Blob& blob);
+
 // Cast shadows displace a rock blob's centroid away from the sun: under a low sun the blob holds
 // the rock and its shadow (section 3.1 segments image regions, not rocks). Measured on a tile with
 // truth labels: for each rock blob, the centroid of the truth rock footprint it overlaps most (at
@@ -97,7 +100,7 @@ struct ShadowShift {
 ShadowShift MeasureShadowShift(const cv::Mat& truth_labels8, const BlobDetection& detection, const cv::Point2d& sun_dir_px,
                                int rock_label = 1);
 // A blob's ground centre estimate: its centroid moved towards the sun by along_per_diameter times
-// its equivalent diameter sqrt(4 area / pi).
+// its equivalent diameter.
 cv::Point2d ShadowCorrectedCentroid(const Blob& blob, const cv::Point2d& sun_dir_px, double along_per_diameter);
 
 }  // namespace rovernav::roi
