@@ -20,6 +20,9 @@ Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global) {
       ->capture_default_str();
   app->add_option("--height-threshold-m", o->grid.height_threshold_m, "Obstacles taller than this are hazards")
       ->capture_default_str();
+  app->add_option("--height-sigma-m", o->grid.height_sigma_m,
+                  "Height error softening Eqs. 10-11 near the threshold (0: the paper's hard switch)")
+      ->capture_default_str();
   app->add_option("--occupancy-threshold", o->grid.occupancy_threshold, "Obstacle map: cells with p above this")
       ->capture_default_str();
   app->add_option("--c-nd", o->grid.c_nd, "Eq. 12: p of observed cells without detection, in [0, 0.5]")
@@ -48,6 +51,9 @@ Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_option("--ground-radius-m", o->detector.ground_radius_m, "Clusters: local-ground neighbourhood radius")
       ->capture_default_str();
   app->add_option("--cluster-link-m", o->detector.cluster_link_m, "Clusters: single-linkage distance (near range)")
+      ->capture_default_str();
+  app->add_option("--cluster-link-across-px", o->detector.cluster_link_across_px,
+                  "Dense clusters: link across the camera's ray within --cluster-link-m plus this many pixels")
       ->capture_default_str();
   app->add_option("--max-corners-per-box", o->detector.max_corners_per_box, "Strongest FAST corners kept per box")
       ->capture_default_str();

@@ -108,6 +108,7 @@ std::string DetectorOptions::Validate() const {
   if (!(min_elevation_m >= 0)) return "min_elevation_m must be >= 0";
   if (!(cluster_link_m > 0)) return "cluster_link_m must be > 0";
   if (!(cluster_link_per_m2 >= 0)) return "cluster_link_per_m2 must be >= 0";
+  if (!(cluster_link_across_px >= 0)) return "cluster_link_across_px must be >= 0";
   if (!(same_box_link_m >= 0)) return "same_box_link_m must be >= 0";
   if (min_cluster_points < min_points) return "min_cluster_points must be >= min_points";
   if (!(dense_min_depth_m > 0)) return "dense_min_depth_m must be > 0";
@@ -179,8 +180,9 @@ struct ObstacleDetector::Impl {
   // the ground-relative clusters on cells.
   std::vector<Point> DensePoints(const cv::Mat& left, const cv::Mat& right, const std::vector<BoxMatch>& matches,
                                  Workload& work) const;
+  // camera_xy: the left camera's site-frame (x, y), the origin of the rays along which depth errs.
   void DenseClusters(const std::vector<BoxMatch>& matches, const std::vector<Point>& points,
-                     FrameDetections& out) const;
+                     const Eigen::Vector2d& camera_xy, FrameDetections& out) const;
 };
 
 ObstacleDetector::ObstacleDetector(const StereoRig& rig, const DetectorOptions& options)
@@ -279,7 +281,7 @@ FrameDetections ObstacleDetector::Detect(const cv::Mat& left, const cv::Mat& rig
     std::vector<Impl::Point> points = impl_->DensePoints(left_grey, right_grey, matches, out.workload);
     for (Impl::Point& p : points) p.p_site = T_site_left * p.p_left;
     if (impl_->options.ground_relative_clusters) {
-      impl_->DenseClusters(matches, points, out);
+      impl_->DenseClusters(matches, points, T_site_left.translation().head<2>(), out);
     } else {
       std::vector<std::vector<Impl::Point>> of_box(matches.size());
       for (const Impl::Point& p : points) of_box[p.box].push_back(p);
@@ -709,7 +711,7 @@ std::vector<ObstacleDetector::Impl::Point> ObstacleDetector::Impl::DensePoints(c
 }
 
 void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches, const std::vector<Point>& points,
-                                           FrameDetections& out) const {
+                                           const Eigen::Vector2d& camera_xy, FrameDetections& out) const {
   const DetectorOptions& o = options;
   const int n = static_cast<int>(points.size());
   if (n == 0) return;
@@ -794,13 +796,30 @@ void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches,
     while (parent[c] != c) c = parent[c] = parent[parent[c]];
     return c;
   };
+  // The link is an ellipse: link_m(depth) along the camera's ray, where the depth error grows as
+  // Z^2, but only cluster_link_m plus a few pixels' footprint across it, where the error is a
+  // pixel's. (Isotropic, far rocks merged with each other and with the ground's noise into
+  // clusters metres long whose centroid lay on none of them.)
   for (std::size_t a = 0; a < cells.size(); ++a) {
     if (!cell_elevated[a]) continue;
-    const int reach = static_cast<int>(link_m(cells[a].depth_m) / g);
+    const double along_m = link_m(cells[a].depth_m);
+    const double across_m = std::min(along_m, o.cluster_link_m + o.cluster_link_across_px * cells[a].depth_m / rig.left.fx);
+    const Eigen::Vector2d center_a(x_min + (cells[a].ix + 0.5) * g, y_min + (cells[a].iy + 0.5) * g);
+    const Eigen::Vector2d ray = center_a - camera_xy;
+    const bool anisotropic = ray.norm() > along_m;
+    const Eigen::Vector2d along_dir = anisotropic ? Eigen::Vector2d(ray.normalized()) : Eigen::Vector2d::UnitX();
+    const int reach = static_cast<int>(along_m / g);
     for (int iy = std::max(0, cells[a].iy - reach); iy <= std::min(ny - 1, cells[a].iy + reach); ++iy) {
       for (int ix = std::max(0, cells[a].ix - reach); ix <= std::min(nx - 1, cells[a].ix + reach); ++ix) {
         const int b = cell_index[static_cast<std::size_t>(iy) * nx + ix];
-        if (b >= 0 && cell_elevated[b]) parent[find(static_cast<int>(a))] = find(b);
+        if (b < 0 || !cell_elevated[b]) continue;
+        if (anisotropic) {
+          const Eigen::Vector2d offset = g * Eigen::Vector2d(ix - cells[a].ix, iy - cells[a].iy);
+          const double along = offset.dot(along_dir) / along_m;
+          const double across = (offset.x() * along_dir.y() - offset.y() * along_dir.x()) / across_m;
+          if (along * along + across * across > 1 + 1e-9) continue;
+        }
+        parent[find(static_cast<int>(a))] = find(b);
       }
     }
   }

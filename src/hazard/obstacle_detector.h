@@ -50,6 +50,8 @@ struct DetectorOptions {
   double min_elevation_m = 0.05;       // points higher than this above the ground are obstacle points
   double cluster_link_m = 0.15;        // obstacle points closer than this (horizontally) link ...
   double cluster_link_per_m2 = 0.004;  // ... plus this times depth^2 (stereo depth error grows as Z^2)
+                                       // along the camera's ray (dense path) ...
+  double cluster_link_across_px = 4;   // ... and across it cluster_link_m plus this many pixels' footprint
   double same_box_link_m = 0.8;        // points of one segmented box link up to this distance
   int min_cluster_points = 2;          // smaller clusters are dropped (mismatches); >= min_points
   // Dense disparity inside the boxes (not in the paper, whose 2.2.2 triangulates FAST corners): on

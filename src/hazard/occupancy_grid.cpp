@@ -34,6 +34,7 @@ std::string GridOptions::Validate() const {
   if (width_cells < 1 || height_cells < 1) return "width_cells and height_cells must be >= 1";
   if (static_cast<double>(width_cells) * height_cells > 1e8) return "grid larger than 1e8 cells";
   if (!(height_threshold_m >= 0)) return "height_threshold_m must be >= 0";
+  if (!(height_sigma_m >= 0)) return "height_sigma_m must be >= 0";
   if (!(c_nd >= 0 && c_nd <= 0.5)) return "c_nd must be in [0, 0.5]";
   if (!(prior_probability > 0 && prior_probability < 1)) return "prior_probability must be in (0, 1)";
   if (!(occupancy_threshold > 0 && occupancy_threshold < 1)) return "occupancy_threshold must be in (0, 1)";
@@ -149,7 +150,12 @@ GridUpdate OccupancyGrid::Update(const FrameDetections& detections, const Rigid3
     }
     const bool hazard = c.height_m > options_.height_threshold_m;
     const double confidence = std::clamp(c.c_h, 0.0, 1.0);
-    const double p = hazard ? (1 + confidence) / 2 : (1 - confidence) / 2;  // Eq. 10 / Eq. 11
+    // Eq. 10 / Eq. 11, softened near the threshold by the height's error (not in the paper: a rock
+    // 2 cm above H measured 1 cm below it would otherwise vote free with the full confidence).
+    const double side = options_.height_sigma_m > 0
+                            ? std::erf((c.height_m - options_.height_threshold_m) / (std::sqrt(2.0) * options_.height_sigma_m))
+                            : (hazard ? 1.0 : -1.0);
+    const double p = (1 + confidence * side) / 2;
     const double radius = std::clamp(c.radius_m, options_.min_footprint_radius_m, options_.max_footprint_radius_m);
     const int reach = static_cast<int>(std::ceil(radius / r));
     for (int iy = std::max(iy0, center.iy - reach); iy <= std::min(iy1, center.iy + reach); ++iy) {

@@ -20,6 +20,11 @@ struct GridOptions {
   int width_cells = 1000;             // along x (east)
   int height_cells = 1000;            // along y (north)
   double height_threshold_m = 0.15;   // obstacles taller than this are hazards (Eq. 10 vs Eq. 11)
+  double height_sigma_m = 0.02;       // the height's measurement error: a candidate votes
+                                      // (1 + c s) / 2 with s = erf((h - H) / (sqrt(2) sigma)), the
+                                      // odds that its true height is above H; 0 = the paper's hard
+                                      // switch between Eq. 10 (s = 1) and Eq. 11 (s = -1)
+                                      // (0.03 and 0.05 scored lower on the simulated scenes)
   double c_nd = 0.45;                 // Eq. 12: p(m_i | z_t, x_t) of observed cells without detection
                                       // (0.4 before the dense detector: far rocks, seen tall in a
                                       // few frames only, were erased by the frames that missed them)

@@ -90,6 +90,36 @@ TEST_P(BoxAt3m, FlatGroundHasNoTallCandidates) {
 INSTANTIATE_TEST_SUITE_P(DenseAndCorners, BoxAt3m, ::testing::Values(true, false),
                          [](const ::testing::TestParamInfo<bool>& info) { return info.param ? "Dense" : "Corners"; });
 
+// Two rocks side by side at 8 m, 0.32 m apart across the line of sight: the dense clusters link
+// along the camera's ray by the depth error (0.15 + 0.004 x 64 = 0.41 m) but across it by a few
+// pixels' footprint only, so they stay two candidates. Linked isotropically they merge into one.
+TEST(ObstacleDetector, DenseClustersLinkAlongTheRayNotAcrossIt) {
+  const StereoRig rig = testing::MakeRig();
+  const Rigid3d T_site_body = RoverPose();
+  const double gap_m = 0.32, width_m = 0.25;
+  const double offset_m = 0.5 * (gap_m + width_m);
+  const Eigen::Vector2d a = (T_site_body * Eigen::Vector3d(8.0, offset_m, 0.0)).head<2>();
+  const Eigen::Vector2d b = (T_site_body * Eigen::Vector3d(8.0, -offset_m, 0.0)).head<2>();
+  const Eigen::Vector2d size(width_m, width_m);
+  cv::Mat left, right;
+  testing::RenderPair(rig, T_site_body, {{a, size, 0.3}, {b, size, 0.3}}, &left, &right);
+  auto tall_near = [&](const FrameDetections& d, const Eigen::Vector2d& xy) {
+    int n = 0;
+    for (const ObstacleCandidate& c : d.candidates) {
+      if (c.height_m > 0.15 && (c.position_site.head<2>() - xy).norm() < 0.2) ++n;
+    }
+    return n;
+  };
+  const FrameDetections split = ObstacleDetector(rig, DetectorOptions{}).Detect(left, right, T_site_body);
+  EXPECT_EQ(tall_near(split, a), 1);
+  EXPECT_EQ(tall_near(split, b), 1);
+  DetectorOptions isotropic;
+  isotropic.cluster_link_across_px = 1e6;  // the across-ray link capped by the along-ray one
+  const FrameDetections merged = ObstacleDetector(rig, isotropic).Detect(left, right, T_site_body);
+  EXPECT_EQ(tall_near(merged, a) + tall_near(merged, b), 0);
+  EXPECT_EQ(tall_near(merged, 0.5 * (a + b)), 1);  // the merged centroid lies between, on neither
+}
+
 // A rig whose right camera is rotated (not row-aligned): the dense path rectifies the pair first.
 TEST(ObstacleDetector, DenseOnUnrectifiedRigWithin2cm) {
   StereoRig rig = testing::MakeRig();
@@ -140,6 +170,7 @@ TEST(ObstacleDetector, ValidateAndInputErrors) {
   EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_stride_px = 0; }));
   EXPECT_TRUE(invalid([](DetectorOptions& o) { o.height_quantile = 0.4; }));
   EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_cell_m = 0; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.cluster_link_across_px = -1; }));
   const StereoRig rig = testing::MakeRig();
   DetectorOptions bad;
   bad.ratio = 0;

@@ -16,7 +16,8 @@ GridOptions SmallGrid() {
   o.origin_xy_m = Eigen::Vector2d(-10, -10);
   o.width_cells = 200;
   o.height_cells = 200;
-  o.c_nd = 0.4;  // the hand-computed values below
+  o.c_nd = 0.4;            // the hand-computed values below
+  o.height_sigma_m = 0;    // the paper's hard switch between Eqs. 10 and 11
   return o;
 }
 
@@ -70,6 +71,30 @@ TEST(OccupancyGrid, LogOddsFollowEqs9To13OnHandComputedCells) {
   prior_grid.Update(Frame({c1}), pose, rig);
   EXPECT_NEAR(prior_grid.LogOdds(tall.ix, tall.iy), std::log(4.0), 1e-12);
   EXPECT_NEAR(prior_grid.LogOdds(empty.ix, empty.iy), std::log(0.4 / 0.6), 1e-12);
+}
+
+// With the height's error sigma, a candidate votes (1 + c erf((h - H) / (sqrt(2) sigma))) / 2:
+// Eq. 10 / 11 far from the threshold, no evidence at it.
+TEST(OccupancyGrid, HeightErrorSoftensTheVoteNearTheThreshold) {
+  const StereoRig rig = testing::MakeRig();
+  GridOptions options = SmallGrid();
+  options.height_sigma_m = 0.02;
+  OccupancyGrid grid(options);
+  const GridCell above = CellAt(grid, 3.05, 0.05), at = CellAt(grid, 4.05, 0.05), below = CellAt(grid, 5.05, 0.05),
+                 far_above = CellAt(grid, 6.05, 0.05);
+  auto candidate = [&](const GridCell& cell, double height_m) {
+    return Candidate(grid.CellCenter(cell.ix, cell.iy), height_m, 0.6);
+  };
+  grid.Update(Frame({candidate(above, 0.17), candidate(at, 0.15), candidate(below, 0.13), candidate(far_above, 0.40)}),
+              Rigid3d::Identity(), rig);
+  const double s = std::erf(0.02 / (std::sqrt(2.0) * 0.02));  // one sigma: 0.6827
+  auto log_odds = [](double p) { return std::log(p / (1 - p)); };
+  EXPECT_NEAR(grid.LogOdds(above.ix, above.iy), log_odds((1 + 0.6 * s) / 2), 1e-9);
+  EXPECT_NEAR(grid.LogOdds(below.ix, below.iy), log_odds((1 - 0.6 * s) / 2), 1e-9);
+  EXPECT_NEAR(grid.LogOdds(at.ix, at.iy), 0.0, 1e-9);  // p = 1/2: neither hazard nor free
+  EXPECT_NEAR(grid.LogOdds(far_above.ix, far_above.iy), std::log(0.8 / 0.2), 1e-9);  // Eq. 10
+  options.height_sigma_m = -0.01;
+  EXPECT_THROW(OccupancyGrid{options}, InputError);
 }
 
 TEST(OccupancyGrid, FalsePositiveSeenOnceLeavesTheObstacleMap) {
