@@ -90,34 +90,49 @@ TEST_P(BoxAt3m, FlatGroundHasNoTallCandidates) {
 INSTANTIATE_TEST_SUITE_P(DenseAndCorners, BoxAt3m, ::testing::Values(true, false),
                          [](const ::testing::TestParamInfo<bool>& info) { return info.param ? "Dense" : "Corners"; });
 
-// Two rocks side by side at 8 m, 0.32 m apart across the line of sight: the dense clusters link
-// along the camera's ray by the depth error (0.15 + 0.004 x 64 = 0.41 m) but across it by a few
-// pixels' footprint only, so they stay two candidates. Linked isotropically they merge into one.
+// Two rocks side by side at 10 m, 0.45 m apart across the line of sight: the dense clusters link
+// along the camera's ray by the depth error (0.15 + 0.004 x 100 = 0.55 m) but across it by a few
+// pixels' footprint only (0.24 m), so they stay two candidates. Linked isotropically they merge.
 TEST(ObstacleDetector, DenseClustersLinkAlongTheRayNotAcrossIt) {
   const StereoRig rig = testing::MakeRig();
-  const Rigid3d T_site_body = RoverPose();
-  const double gap_m = 0.32, width_m = 0.25;
+  // Facing site x, so that the boxes' sides (site-axis aligned) face the camera and the gap across
+  // the ray is gap_m.
+  const Rigid3d T_site_body = MakeRigid(Eigen::Vector3d(2.0, -1.0, 0.0), Eigen::Quaterniond::Identity());
+  const double gap_m = 0.45, width_m = 0.25;
   const double offset_m = 0.5 * (gap_m + width_m);
-  const Eigen::Vector2d a = (T_site_body * Eigen::Vector3d(8.0, offset_m, 0.0)).head<2>();
-  const Eigen::Vector2d b = (T_site_body * Eigen::Vector3d(8.0, -offset_m, 0.0)).head<2>();
+  const Eigen::Vector2d a = (T_site_body * Eigen::Vector3d(10.0, offset_m, 0.0)).head<2>();
+  const Eigen::Vector2d b = (T_site_body * Eigen::Vector3d(10.0, -offset_m, 0.0)).head<2>();
   const Eigen::Vector2d size(width_m, width_m);
   cv::Mat left, right;
   testing::RenderPair(rig, T_site_body, {{a, size, 0.3}, {b, size, 0.3}}, &left, &right);
+  // Tall candidates at xy: within 0.15 m across the ray (site y) and 0.6 m along it (site x), where
+  // StereoBM's depth at 10 m errs by that much (0.2 px of disparity).
   auto tall_near = [&](const FrameDetections& d, const Eigen::Vector2d& xy) {
     int n = 0;
     for (const ObstacleCandidate& c : d.candidates) {
-      if (c.height_m > 0.15 && (c.position_site.head<2>() - xy).norm() < 0.2) ++n;
+      const Eigen::Vector2d offset = c.position_site.head<2>() - xy;
+      if (c.height_m > 0.15 && std::abs(offset.y()) < 0.15 && std::abs(offset.x()) < 0.6) ++n;
     }
     return n;
   };
+  auto describe = [](const FrameDetections& d) {
+    std::string text;
+    for (const ObstacleCandidate& c : d.candidates) {
+      if (c.height_m > 0.1) {
+        text += "(" + std::to_string(c.position_site.x()) + ", " + std::to_string(c.position_site.y()) + ") h " +
+                std::to_string(c.height_m) + " n " + std::to_string(c.n_points) + "; ";
+      }
+    }
+    return text;
+  };
   const FrameDetections split = ObstacleDetector(rig, DetectorOptions{}).Detect(left, right, T_site_body);
-  EXPECT_EQ(tall_near(split, a), 1);
-  EXPECT_EQ(tall_near(split, b), 1);
+  EXPECT_EQ(tall_near(split, a), 1) << describe(split) << " a " << a.transpose();
+  EXPECT_EQ(tall_near(split, b), 1) << describe(split) << " b " << b.transpose();
   DetectorOptions isotropic;
   isotropic.cluster_link_across_px = 1e6;  // the across-ray link capped by the along-ray one
   const FrameDetections merged = ObstacleDetector(rig, isotropic).Detect(left, right, T_site_body);
   EXPECT_EQ(tall_near(merged, a) + tall_near(merged, b), 0);
-  EXPECT_EQ(tall_near(merged, 0.5 * (a + b)), 1);  // the merged centroid lies between, on neither
+  EXPECT_EQ(tall_near(merged, 0.5 * (a + b)), 1) << describe(merged);  // the merged centroid lies between
 }
 
 // A rig whose right camera is rotated (not row-aligned): the dense path rectifies the pair first.
