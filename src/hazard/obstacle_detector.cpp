@@ -803,22 +803,22 @@ void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches,
   for (std::size_t a = 0; a < cells.size(); ++a) {
     if (!cell_elevated[a]) continue;
     const double along_m = link_m(cells[a].depth_m);
-    const double across_m = std::min(along_m, o.cluster_link_m + o.cluster_link_across_px * cells[a].depth_m / rig.left.fx);
-    const Eigen::Vector2d center_a(x_min + (cells[a].ix + 0.5) * g, y_min + (cells[a].iy + 0.5) * g);
-    const Eigen::Vector2d ray = center_a - camera_xy;
-    const bool anisotropic = ray.norm() > along_m;
-    const Eigen::Vector2d along_dir = anisotropic ? Eigen::Vector2d(ray.normalized()) : Eigen::Vector2d::UnitX();
+    const Eigen::Vector2d ray =
+        Eigen::Vector2d(x_min + (cells[a].ix + 0.5) * g, y_min + (cells[a].iy + 0.5) * g) - camera_xy;
+    // A cell within the link of the camera has no ray direction to speak of: a circle there.
+    const double across_m = ray.norm() > along_m ? std::min(along_m, o.cluster_link_m + o.cluster_link_across_px *
+                                                                         cells[a].depth_m / rig.left.fx)
+                                                 : along_m;
+    const Eigen::Vector2d along_dir = ray.norm() > 0 ? Eigen::Vector2d(ray.normalized()) : Eigen::Vector2d::UnitX();
     const int reach = static_cast<int>(along_m / g);
     for (int iy = std::max(0, cells[a].iy - reach); iy <= std::min(ny - 1, cells[a].iy + reach); ++iy) {
       for (int ix = std::max(0, cells[a].ix - reach); ix <= std::min(nx - 1, cells[a].ix + reach); ++ix) {
         const int b = cell_index[static_cast<std::size_t>(iy) * nx + ix];
         if (b < 0 || !cell_elevated[b]) continue;
-        if (anisotropic) {
-          const Eigen::Vector2d offset = g * Eigen::Vector2d(ix - cells[a].ix, iy - cells[a].iy);
-          const double along = offset.dot(along_dir) / along_m;
-          const double across = (offset.x() * along_dir.y() - offset.y() * along_dir.x()) / across_m;
-          if (along * along + across * across > 1 + 1e-9) continue;
-        }
+        const Eigen::Vector2d offset = g * Eigen::Vector2d(ix - cells[a].ix, iy - cells[a].iy);
+        const double along = offset.dot(along_dir) / along_m;
+        const double across = (offset.x() * along_dir.y() - offset.y() * along_dir.x()) / across_m;
+        if (along * along + across * across > 1 + 1e-9) continue;
         parent[find(static_cast<int>(a))] = find(b);
       }
     }

@@ -148,14 +148,13 @@ GridUpdate OccupancyGrid::Update(const FrameDetections& detections, const Rigid3
       ++summary.candidates_outside_fov;
       continue;
     }
-    const bool hazard = c.height_m > options_.height_threshold_m;
-    const double confidence = std::clamp(c.c_h, 0.0, 1.0);
     // Eq. 10 / Eq. 11, softened near the threshold by the height's error (not in the paper: a rock
     // 2 cm above H measured 1 cm below it would otherwise vote free with the full confidence).
-    const double side = options_.height_sigma_m > 0
-                            ? std::erf((c.height_m - options_.height_threshold_m) / (std::sqrt(2.0) * options_.height_sigma_m))
-                            : (hazard ? 1.0 : -1.0);
-    const double p = (1 + confidence * side) / 2;
+    const double above_m = c.height_m - options_.height_threshold_m;
+    const double side = options_.height_sigma_m > 0 ? std::erf(above_m / (std::sqrt(2.0) * options_.height_sigma_m))
+                                                    : (above_m > 0 ? 1.0 : -1.0);
+    const bool hazard = side > 0;
+    const double p = (1 + std::clamp(c.c_h, 0.0, 1.0) * side) / 2;
     const double radius = std::clamp(c.radius_m, options_.min_footprint_radius_m, options_.max_footprint_radius_m);
     const int reach = static_cast<int>(std::ceil(radius / r));
     for (int iy = std::max(iy0, center.iy - reach); iy <= std::min(iy1, center.iy + reach); ++iy) {

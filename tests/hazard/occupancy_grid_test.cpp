@@ -88,9 +88,8 @@ TEST(OccupancyGrid, HeightErrorSoftensTheVoteNearTheThreshold) {
   grid.Update(Frame({candidate(above, 0.17), candidate(at, 0.15), candidate(below, 0.13), candidate(far_above, 0.40)}),
               Rigid3d::Identity(), rig);
   const double s = std::erf(0.02 / (std::sqrt(2.0) * 0.02));  // one sigma: 0.6827
-  auto log_odds = [](double p) { return std::log(p / (1 - p)); };
-  EXPECT_NEAR(grid.LogOdds(above.ix, above.iy), log_odds((1 + 0.6 * s) / 2), 1e-9);
-  EXPECT_NEAR(grid.LogOdds(below.ix, below.iy), log_odds((1 - 0.6 * s) / 2), 1e-9);
+  EXPECT_NEAR(grid.LogOdds(above.ix, above.iy), LogOddsOf((1 + 0.6 * s) / 2), 1e-9);
+  EXPECT_NEAR(grid.LogOdds(below.ix, below.iy), LogOddsOf((1 - 0.6 * s) / 2), 1e-9);
   EXPECT_NEAR(grid.LogOdds(at.ix, at.iy), 0.0, 1e-9);  // p = 1/2: neither hazard nor free
   EXPECT_NEAR(grid.LogOdds(far_above.ix, far_above.iy), std::log(0.8 / 0.2), 1e-9);  // Eq. 10
   options.height_sigma_m = -0.01;
