@@ -16,6 +16,7 @@ add_executable(rovernav
   eval_localize.cpp
   roi.cpp
   eval_roi.cpp
+  eval_rock_masks.cpp
 )
 target_include_directories(rovernav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rovernav PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json rovernav_pipeline)

@@ -23,6 +23,7 @@ Command RegisterLocalizeCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterEvalLocalizeCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterEvalRoiCommand(CLI::App& root, const GlobalOptions& global);
+Command RegisterEvalRockMasksCommand(CLI::App& root, const GlobalOptions& global);
 
 inline constexpr CommandFactory kCommandFactories[] = {
     RegisterIngestCommand,
@@ -44,6 +45,7 @@ inline constexpr CommandFactory kCommandFactories[] = {
     RegisterEvalLocalizeCommand,
     RegisterRoiCommand,
     RegisterEvalRoiCommand,
+    RegisterEvalRockMasksCommand,
 };
 
 }  // namespace rovernav::cli

@@ -114,4 +114,13 @@ RoverDetection DetectRoverRois(const cv::Mat& left8, const cv::Mat& right8, cons
   return r;
 }
 
+RoverDetection DetectRoverRoisMono(const cv::Mat& image8, const RoverDetectorOptions& o) {
+  cv::Mat grey8 = image8;
+  if (image8.channels() == 3) cv::cvtColor(image8, grey8, cv::COLOR_BGR2GRAY);
+  RoverDetection r;
+  if (o.use_saliency) r.salient = SalientMask(grey8, o.saliency);
+  r.blobs = DetectBlobs(grey8, o.blobs, r.salient, cv::Mat());
+  return r;
+}
+
 }  // namespace rovernav::roi

@@ -52,5 +52,8 @@ GroundLine FitGroundLine(const cv::Mat& disparity, int num_disparities, int iter
 cv::Mat AboveGround(const cv::Mat& disparity, const GroundLine& line, double margin_px);
 
 RoverDetection DetectRoverRois(const cv::Mat& left8, const cv::Mat& right8, const RoverDetectorOptions& options);
+// One image, no stereo (a single Mastcam frame): 4.1.1 OR 4.1.2 without the 4.1.3 gate, so every
+// blob stands; disparity, above_ground and ground stay empty. Grey or BGR input.
+RoverDetection DetectRoverRoisMono(const cv::Mat& image8, const RoverDetectorOptions& options);
 
 }  // namespace rovernav::roi

@@ -1,0 +1,83 @@
+// rovernav eval rock-masks: rover-side rock ROIs on real single images against their rock masks
+// (marsdata-v2; docs/cli.md, the matching rule in src/pipeline/rock_mask_eval.h).
+#include <cstdio>
+#include <optional>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "pipeline/rock_mask_eval.h"
+
+namespace rovernav::cli {
+namespace {
+
+nlohmann::json ScoreJson(const pipeline::RockMaskScore& s) {
+  const auto share = [](int a, int b) { return b == 0 ? nlohmann::json(nullptr) : nlohmann::json(static_cast<double>(a) / b); };
+  return {{"pixel_iou", s.Iou()},
+          {"predicted_px", s.predicted_px},
+          {"truth_px", s.truth_px},
+          {"truth_rocks", s.truth_rocks},
+          {"rock_recall", share(s.rocks_found, s.truth_rocks)},
+          {"rock_detected", share(s.rocks_detected, s.truth_rocks)},
+          {"rock_rois", s.rock_rois},
+          {"rock_precision", share(s.rock_rois_on_rock, s.rock_rois)},
+          {"rois", s.rois}};
+}
+
+double Share(int a, int b) { return b == 0 ? 0.0 : static_cast<double>(a) / b; }
+
+}  // namespace
+
+Command RegisterEvalRockMasksCommand(CLI::App& root, const GlobalOptions& global) {
+  struct Options {
+    pipeline::RockMaskEvalOptions eval;
+    bool json = false;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* app = SubcommandGroup(root, "eval", "Evaluate a stage against ground truth")
+                      ->add_subcommand("rock-masks", "Rover rock ROIs on single real images against rock masks (img_N.png + mask_N.png)");
+  app->add_option("--images", o->eval.images_dir, "Folder of img_N.png and mask_N.png (rock = yellow)")->required();
+  app->add_option("--model", o->eval.model, "Rover ROI model in the store")->capture_default_str();
+  app->add_flag("--leave-one-image-out", o->eval.leave_one_image_out,
+                "Classify each image with a model trained on the other images' masks (no store needed)");
+  app->add_option("--overlay-dir", o->eval.overlay_dir, "Write rocks_N.png: rock ROIs red, mask outlines yellow");
+  app->add_option("--min-rock-area-px", o->eval.min_rock_area_px, "Mask components smaller than this are not rocks")
+      ->capture_default_str();
+  app->add_option("--hessian-sigmas-px", o->eval.detector.blobs.hessian_sigmas_px,
+                  "Hessian scales of the detector (4.1.1), pixels")
+      ->delimiter(',')
+      ->capture_default_str();
+  app->add_option("--entropy-window-px", o->eval.detector.blobs.entropy_window_px, "Entropy neighbourhood (odd), pixels")
+      ->capture_default_str();
+  app->add_option("--min-blob-area-px", o->eval.detector.blobs.min_blob_area_px, "Smaller blobs are dropped")
+      ->capture_default_str();
+  app->add_flag("--json", o->json, "Print one JSON object");
+  return {app, [o, &global] {
+            std::optional<store::Store> store;
+            if (!o->eval.leave_one_image_out) store.emplace(global.store_path, store::OpenMode::kReadOnly);
+            const pipeline::RockMaskEvaluation e = pipeline::EvaluateRockMasks(store ? &*store : nullptr, o->eval);
+            if (o->json) {
+              nlohmann::json out = ScoreJson(e.total);
+              out["mean_pixel_iou"] = e.mean_iou;
+              out["model"] = {{"name", e.model_name}, {"feature_set", e.feature_set}, {"k", e.k},
+                              {"training_samples", e.training_samples}};
+              out["seconds"] = e.seconds;
+              for (const auto& r : e.images) out["images"][r.name] = ScoreJson(r.score);
+              std::printf("%s\n", out.dump().c_str());
+              return 0;
+            }
+            std::printf("model '%s': features %s, k = %d, %d training samples%s\n", e.model_name.c_str(), e.feature_set.c_str(),
+                        e.k, e.training_samples, o->eval.leave_one_image_out ? " per held-out image" : "");
+            std::printf("%-8s %9s %8s %10s %10s %9s %6s\n", "image", "pixel_iou", "rocks", "recall", "detected", "precision", "rois");
+            auto row = [](const std::string& name, const pipeline::RockMaskScore& s) {
+              std::printf("%-8s %9.3f %8d %10.3f %10.3f %9.3f %6d\n", name.c_str(), s.Iou(), s.truth_rocks,
+                          Share(s.rocks_found, s.truth_rocks), Share(s.rocks_detected, s.truth_rocks),
+                          Share(s.rock_rois_on_rock, s.rock_rois), s.rois);
+            };
+            for (const auto& r : e.images) row(r.name, r.score);
+            row("pooled", e.total);
+            std::printf("mean pixel IoU %.3f over %zu images in %.1f s\n", e.mean_iou, e.images.size(), e.seconds);
+            return 0;
+          }};
+}
+
+}  // namespace rovernav::cli

@@ -1,0 +1,204 @@
+// eval rock-masks: the scoring rule on hand-made masks, and the whole run over a simulated frame
+// written out as a marsdata-v2 image/mask pair, with its error paths.
+#include "pipeline/rock_mask_eval.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "common/test_traverse.h"
+#include "core/error.h"
+#include "core/file_util.h"
+#include "pipeline/ingest.h"
+#include "pipeline/roi_stage.h"
+#include "sim/sim_options.h"
+#include "sim/simulator.h"
+
+namespace rovernav::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(ScoreRockMask, PixelIouRecallAndPrecisionByTheRule) {
+  cv::Mat truth = cv::Mat::zeros(80, 100, CV_8U);
+  truth(cv::Rect(10, 10, 10, 10)).setTo(255);  // rock A, 100 px
+  truth(cv::Rect(40, 10, 8, 8)).setTo(255);    // rock B, 64 px
+  truth(cv::Rect(80, 70, 3, 3)).setTo(255);    // 9 px: below min area, not a rock (still truth pixels)
+  cv::Mat rois = cv::Mat::zeros(truth.size(), CV_32S);
+  rois(cv::Rect(10, 10, 10, 5)).setTo(1);  // rock ROI, all on A: A found
+  rois(cv::Rect(60, 40, 10, 10)).setTo(2); // rock ROI on ground
+  rois(cv::Rect(40, 10, 8, 8)).setTo(3);   // ground ROI exactly on B: B detected, not found
+  const RockMaskScore s = ScoreRockMask(rois, {true, true, false}, truth, 50);
+  EXPECT_EQ(s.predicted_px, 150);
+  EXPECT_EQ(s.truth_px, 173);
+  EXPECT_EQ(s.intersection_px, 50);
+  EXPECT_EQ(s.union_px, 273);
+  EXPECT_DOUBLE_EQ(s.Iou(), 50.0 / 273.0);
+  EXPECT_EQ(s.truth_rocks, 2);
+  EXPECT_EQ(s.rocks_found, 1);
+  EXPECT_EQ(s.rocks_detected, 2);
+  EXPECT_EQ(s.rock_rois, 2);
+  EXPECT_EQ(s.rock_rois_on_rock, 1);
+  EXPECT_EQ(s.rois, 3);
+  // A rock ROI half on A and half off still finds A (half of its pixels inside).
+  rois.setTo(0);
+  rois(cv::Rect(15, 12, 10, 2)).setTo(1);
+  EXPECT_EQ(ScoreRockMask(rois, {true}, truth, 50).rocks_found, 1);
+  rois(cv::Rect(14, 12, 1, 2)).setTo(0);  // now 10 of 18 px off A
+  rois(cv::Rect(25, 12, 2, 2)).setTo(1);
+  EXPECT_EQ(ScoreRockMask(rois, {true}, truth, 50).rocks_found, 0);
+}
+
+TEST(RockPixelsOfMask, YellowIsRock) {
+  cv::Mat mask(2, 3, CV_8UC3, cv::Scalar(0, 0, 0));
+  mask.at<cv::Vec3b>(0, 0) = {0, 255, 255};    // yellow (BGR)
+  mask.at<cv::Vec3b>(0, 1) = {255, 255, 255};  // white
+  mask.at<cv::Vec3b>(1, 2) = {20, 230, 240};   // yellow after JPEG-ish noise
+  const cv::Mat rock = RockPixelsOfMask(mask);
+  EXPECT_EQ(rock.at<std::uint8_t>(0, 0), 255);
+  EXPECT_EQ(rock.at<std::uint8_t>(0, 1), 0);
+  EXPECT_EQ(rock.at<std::uint8_t>(1, 2), 255);
+  EXPECT_EQ(cv::countNonZero(rock), 2);
+}
+
+class RockMaskEvalTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(rovernav::testing::MakeScratchDir("rock-masks"));
+    sim::Simulate(sim::Preset("tiny"), *dir_ / "scene", 2, false);
+    // A rover model trained on the scene's labelled frames, as `roi --traverse --train-from` does.
+    store_path_ = new fs::path(*dir_ / "model.sqlite");
+    store::Store store(store_path_->string());
+    IngestOptions ingest;
+    ingest.show_progress = false;
+    IngestTraverse(store, *dir_ / "scene" / "traverse", ingest);
+    RoverRoiRunOptions o;
+    o.show_progress = false;
+    o.pose_source = PoseSource::kTruth;
+    o.model.name = "rover";
+    o.model.train_from = (*dir_ / "scene").string();
+    o.detector.saliency.grid_cols = 16;
+    o.min_depth_m = 3.0;
+    o.min_spacing_m = 1e6;  // the model is what matters here
+    RunRoverRoi(store, o);
+    // Two labelled left frames with rocks as img_1.png and img_2.png, their rock labels as
+    // yellow masks.
+    const nlohmann::json truth = nlohmann::json::parse(ReadFileText(*dir_ / "scene" / "truth" / "truth.json"));
+    const nlohmann::json manifest = nlohmann::json::parse(ReadFileText(*dir_ / "scene" / "traverse" / "traverse.json"));
+    fs::create_directories(*dir_ / "images");
+    for (const auto& f : truth["frames"]) {
+      if (!f.contains("labels_left")) continue;
+      for (const auto& m : manifest["frames"]) {
+        if (m["timestamp_s"] != f["timestamp_s"] || m["rig"] != f["rig"]) continue;
+        const cv::Mat left = cv::imread((*dir_ / "scene" / "traverse" / m["left"].get<std::string>()).string(), cv::IMREAD_COLOR);
+        const cv::Mat labels = cv::imread((*dir_ / "scene" / "truth" / f["labels_left"].get<std::string>()).string(), cv::IMREAD_GRAYSCALE);
+        ASSERT_FALSE(left.empty());
+        ASSERT_EQ(labels.size(), left.size());
+        if (cv::countNonZero(labels == 1) < 200) continue;  // frames with rocks in them
+        cv::Mat mask(left.size(), CV_8UC3, cv::Scalar(0, 0, 0));
+        mask.setTo(cv::Scalar(0, 255, 255), labels == 1);
+        const std::string n = std::to_string(rock_pixels_.size() + 1);
+        cv::imwrite((*dir_ / "images" / ("img_" + n + ".png")).string(), left);
+        cv::imwrite((*dir_ / "images" / ("mask_" + n + ".png")).string(), mask);
+        rock_pixels_.push_back(cv::countNonZero(labels == 1));
+        if (rock_pixels_.size() == 2) return;
+      }
+    }
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+    delete store_path_;
+  }
+  RockMaskEvalOptions Options() const {
+    RockMaskEvalOptions o;
+    o.images_dir = (*dir_ / "images").string();
+    o.model = "rover";
+    o.detector.saliency.grid_cols = 16;
+    return o;
+  }
+  static fs::path* dir_;
+  static fs::path* store_path_;
+  static std::vector<int> rock_pixels_;  // per image written
+};
+fs::path* RockMaskEvalTest::dir_ = nullptr;
+fs::path* RockMaskEvalTest::store_path_ = nullptr;
+std::vector<int> RockMaskEvalTest::rock_pixels_;
+
+TEST_F(RockMaskEvalTest, ScoresSimulatedFramesAgainstTheirRockMasks) {
+  ASSERT_EQ(rock_pixels_.size(), 2u) << "fewer than two tiny-scene frames with rocks";
+  store::Store store(store_path_->string(), store::OpenMode::kReadOnly);
+  RockMaskEvalOptions o = Options();
+  o.overlay_dir = dir_->string();
+  const RockMaskEvaluation e = EvaluateRockMasks(&store, o);
+  ASSERT_EQ(e.images.size(), 2u);
+  EXPECT_EQ(e.images[0].name, "1");
+  EXPECT_EQ(e.k, 5);
+  EXPECT_GT(e.training_samples, 0);
+  const RockMaskScore& s = e.total;
+  EXPECT_EQ(e.images[0].score.truth_px, rock_pixels_[0]);
+  EXPECT_EQ(s.truth_px, rock_pixels_[0] + rock_pixels_[1]);
+  EXPECT_EQ(s.rois, e.images[0].score.rois + e.images[1].score.rois);
+  EXPECT_GT(s.truth_rocks, 0);
+  // The detector finds some of the simulated rocks, and the simulator-trained model keeps some.
+  EXPECT_GT(s.rocks_detected, 0);
+  EXPECT_GT(s.rocks_found, 0);
+  EXPECT_GT(s.Iou(), 0.0);
+  EXPECT_LE(s.rocks_found, s.rocks_detected);
+  EXPECT_NEAR(e.mean_iou, (e.images[0].score.Iou() + e.images[1].score.Iou()) / 2, 1e-12);
+  EXPECT_TRUE(fs::exists(*dir_ / "rocks_1.png"));
+  // Leave one image out: each frame classified by a model of the other frame's blobs; the same
+  // detections, so the same truth and detector recall.
+  o.leave_one_image_out = true;
+  const RockMaskEvaluation held_out = EvaluateRockMasks(nullptr, o);
+  EXPECT_EQ(held_out.model_name, "leave-one-image-out");
+  EXPECT_EQ(held_out.feature_set, "grey+entropy+gabor");
+  EXPECT_GT(held_out.training_samples, 0);
+  EXPECT_EQ(held_out.total.truth_rocks, s.truth_rocks);
+  EXPECT_EQ(held_out.total.rocks_detected, s.rocks_detected);
+  EXPECT_EQ(held_out.total.rois, s.rois);
+  EXPECT_GT(held_out.total.rocks_found, 0);
+}
+
+TEST_F(RockMaskEvalTest, BadInputNamesTheFile) {
+  store::Store store(store_path_->string(), store::OpenMode::kReadOnly);
+  auto message = [&](const RockMaskEvalOptions& o) {
+    try {
+      EvaluateRockMasks(&store, o);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  RockMaskEvalOptions o = Options();
+  o.images_dir = (*dir_ / "nowhere").string();
+  EXPECT_NE(message(o).find("nowhere: not a folder"), std::string::npos) << message(o);
+  o = Options();
+  o.model = "missing";
+  EXPECT_NE(message(o).find("'missing' is not stored"), std::string::npos) << message(o);
+  o = Options();
+  o.min_rock_area_px = 0;
+  EXPECT_NE(message(o).find("--min-rock-area-px"), std::string::npos);
+  const fs::path bad = *dir_ / "bad";
+  fs::create_directories(bad);
+  o.min_rock_area_px = 50;
+  o.images_dir = bad.string();
+  EXPECT_NE(message(o).find("no img_N.png"), std::string::npos) << message(o);
+  EXPECT_THROW(EvaluateRockMasks(nullptr, o), InputError);  // a stored model needs the store
+  fs::copy_file(*dir_ / "images" / "img_1.png", bad / "img_7.png");
+  o.leave_one_image_out = true;
+  EXPECT_NE(message(o).find("needs two image pairs"), std::string::npos) << message(o);
+  o.leave_one_image_out = false;
+  EXPECT_NE(message(o).find("mask_7.png: missing"), std::string::npos) << message(o);
+  cv::imwrite((bad / "mask_7.png").string(), cv::Mat(5, 5, CV_8UC3, cv::Scalar(0, 255, 255)));
+  EXPECT_NE(message(o).find("mask_7.png: 5x5, its image is"), std::string::npos) << message(o);
+  std::ofstream(bad / "mask_7.png") << "not a png";
+  EXPECT_NE(message(o).find("mask_7.png: cannot read the image"), std::string::npos) << message(o);
+}
+
+}  // namespace
+}  // namespace rovernav::pipeline
