@@ -30,6 +30,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
     std::string pose = "auto";
     double min_spacing_m = 0;
     bool whole_rocks = false;
+    int min_observations = pipeline::RoverRoiRunOptions{}.min_observations;
     roi::BlobDetectorOptions orbital_detector;
     bool plain_statistics = false;
     double sun_azimuth_deg = std::nan("");
@@ -59,6 +60,9 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_flag("--whole-rocks", o->whole_rocks,
                 "Rover: a rock ROI takes the centroid and extent of the stereo cluster (points above the local "
                 "ground) that holds it, so that fragments of one large rock make one landmark of its size");
+  app->add_option("--min-observations", o->min_observations,
+                  "Rover: a landmark is stored only once this many frames saw it (1: every merged ROI, the paper)")
+      ->capture_default_str();
   app->add_option("--hessian-n-sigma", o->orbital_detector.hessian_n_sigma, "Orbital: Hessian eigenvalue threshold, sigmas")
       ->capture_default_str();
   app->add_option("--entropy-n-sigma", o->orbital_detector.entropy_n_sigma, "Orbital: local entropy threshold, sigmas")
@@ -123,13 +127,14 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
             run.pose_source = pipeline::ParsePoseSource(o->pose);
             run.min_spacing_m = o->min_spacing_m;
             run.whole_rocks = o->whole_rocks;
+            run.min_observations = o->min_observations;
             const pipeline::RoverRoiRunSummary s = pipeline::RunRoverRoi(store, run);
             PrintModel(s.model);
             std::printf("traverse %s, rig %s: %d frames (%d skipped by --min-spacing-m), %d ROIs%s (%d rock, %d outcrop, %d ground; %d with depth), "
-                        "%d landmarks (poses: %s) in %.1f s\n",
+                        "%d landmarks (%d seen in fewer than %d frames not stored; poses: %s) in %.1f s\n",
                         o->traverse.c_str(), o->rig.c_str(), s.frames, s.frames_skipped, s.rois, s.already_done ? " already stored" : "",
                         s.per_class[1], s.per_class[2], s.per_class[0], s.rois_placed, s.landmarks,
-                        s.pose_source.c_str(), s.seconds);
+                        s.landmarks_unconfirmed, o->min_observations, s.pose_source.c_str(), s.seconds);
             if (s.localization_runs_dropped > 0)
               std::printf("dropped %d localization run(s) of this traverse: they used the replaced landmarks\n",
                           s.localization_runs_dropped);

@@ -152,6 +152,7 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   if (!(o.max_depth_m > 0) || !(o.merge_radius_m > 0) || !(o.disparity_sigma_px > 0))
     throw InputError("roi: max_depth_m, merge_radius_m and disparity_sigma_px must be > 0");
   if (!(o.min_spacing_m >= 0)) throw InputError("roi: --min-spacing-m must be >= 0");
+  if (o.min_observations < 1) throw InputError("roi: --min-observations must be >= 1");
   CheckRectified(rig.rig, store.db().path());
   RoverRoiRunSummary summary;
   const ResolvedModel resolved = ResolveRoiModel(store, "rover", o.model, [&] { return TrainRoverFromSimulator(o); });
@@ -300,8 +301,18 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   if (resolved.pending) model_id = summary.model.model_id = store::InsertRoiModel(store, *resolved.pending);
   summary.localization_runs_dropped = store::DeleteLocalizationRunsOfTraverse(store, traverse.id);
   store::DeleteRoverRois(store, traverse.id);
-  std::vector<std::int64_t> landmark_ids;
+  std::vector<std::optional<std::int64_t>> landmark_ids;
   for (const Landmark& l : landmarks) {
+    // Frames, not observations: two ROIs of one frame merged into a landmark are one sighting.
+    std::vector<store::FrameId> seen_in;
+    for (const Observation& ob : l.obs) seen_in.push_back(rois[ob.roi_index].frame_id);
+    std::sort(seen_in.begin(), seen_in.end());
+    const auto frames_seen = std::unique(seen_in.begin(), seen_in.end()) - seen_in.begin();
+    if (frames_seen < o.min_observations) {
+      ++summary.landmarks_unconfirmed;
+      landmark_ids.push_back(std::nullopt);
+      continue;
+    }
     store::LandmarkRecord rec;
     rec.traverse_id = traverse.id;
     rec.roi_class = roi::ClassName(l.roi_class);
@@ -331,12 +342,12 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   }
   for (std::size_t i = 0; i < rois.size(); ++i) {
     rois[i].model_id = model_id;
-    if (roi_landmark[i] >= 0) rois[i].landmark_id = landmark_ids[static_cast<std::size_t>(roi_landmark[i])];
+    if (roi_landmark[i] >= 0) rois[i].landmark_id = landmark_ids[static_cast<std::size_t>(roi_landmark[i])];  // none if unconfirmed
     store::InsertRoverRoi(store, rois[i]);
   }
   transaction.Commit();
   summary.rois = static_cast<int>(rois.size());
-  summary.landmarks = static_cast<int>(landmarks.size());
+  summary.landmarks = static_cast<int>(landmarks.size()) - summary.landmarks_unconfirmed;
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }

@@ -111,6 +111,11 @@ struct RoverRoiRunOptions {
   // visible points average 2/3 r in front; measured 0.47 r, median of 50 rocks, sim rocky seed 1).
   double whole_rock_face_shift = 0.5;
   double merge_radius_m = 0.3;        // 4.3: same class within max(this, size / 2) = same landmark
+  // 4.3 sequential detection: a landmark is stored only once this many frames observed it. A rock
+  // within max_depth_m stays in view for many frames; single sightings are mostly texture, gravel
+  // and shadows (atacama seed 2: 1-2 observations at 0.4-2.4 m from any rock, 0.01-0.03 m "size").
+  // Their ROIs stay stored, without a landmark. 1: every merged ROI makes a landmark (the paper).
+  int min_observations = 3;
   double disparity_sigma_px = 0.5;    // stereo covariance of one observation
   std::string overlay_png;            // the first frame's ROIs over its left image (Figure 5)
   bool show_progress = true;
@@ -120,6 +125,7 @@ struct RoverRoiRunSummary {
   RoiModelSummary model;
   bool already_done = false;
   int frames = 0, frames_skipped = 0, rois = 0, rois_placed = 0, landmarks = 0;
+  int landmarks_unconfirmed = 0;      // merged from fewer than min_observations frames: not stored
   int localization_runs_dropped = 0;  // --restart: runs of this traverse, which used the old landmarks
   int per_class[3] = {0, 0, 0};
   std::string pose_source;

@@ -216,9 +216,27 @@ TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
     EXPECT_NE(l.roi_class, "ground");
   }
   EXPECT_EQ(Count("rover_rois"), s.rois);
-  // --min-spacing-m: a spacing longer than the traverse keeps the first frame only.
+  // Every stored landmark was seen in min_observations frames or more.
+  {
+    auto q = store_->db().Cached(
+        "SELECT COUNT(DISTINCT frame_id) FROM rover_rois WHERE landmark_id IS NOT NULL GROUP BY landmark_id");
+    while (q->Step()) EXPECT_GE(q->Int(0), o.min_observations);
+  }
   o.restart = true;
   o.model.train_from.clear();
+  // min_observations 1 (the paper): the same merging, and the unconfirmed landmarks are stored too.
+  o.min_observations = 1;
+  const RoverRoiRunSummary every = RunRoverRoi(*store_, o);
+  EXPECT_EQ(every.rois, s.rois);
+  EXPECT_EQ(every.landmarks_unconfirmed, 0);
+  EXPECT_EQ(every.landmarks, s.landmarks + s.landmarks_unconfirmed);
+  EXPECT_GT(s.landmarks_unconfirmed, 0);  // the tiny scene has single sightings
+  EXPECT_EQ(Count("landmarks"), every.landmarks);
+  o.min_observations = 0;
+  EXPECT_THROW(RunRoverRoi(*store_, o), InputError);
+  EXPECT_EQ(Count("landmarks"), every.landmarks);
+  o.min_observations = 3;
+  // --min-spacing-m: a spacing longer than the traverse keeps the first frame only.
   o.min_spacing_m = 1e6;
   const RoverRoiRunSummary first_only = RunRoverRoi(*store_, o);
   EXPECT_EQ(first_only.frames, 1);
@@ -262,6 +280,7 @@ TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
     run.options_json = run.inputs_json = run.evidence_json = "{}";
     const std::int64_t run_id = store::InsertLocalizationRun(*store_, run);
     store::LandmarkPositionRecord position;
+    ASSERT_FALSE(store::ListLandmarks(*store_, traverse.id).empty());
     position.landmark_id = store::ListLandmarks(*store_, traverse.id).front().landmark_id;
     store::InsertLandmarkPosition(*store_, run_id, position);
   }
