@@ -31,6 +31,9 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
     double min_spacing_m = 0;
     bool whole_rocks = false;
     int min_observations = pipeline::RoverRoiRunOptions{}.min_observations;
+    bool icp = false;
+    IcpOptions icp_options;
+    double icp_prior_sigma_deg = pipeline::RoverRoiRunOptions{}.icp_options.prior_sigma_rad * 180 / M_PI;
     roi::BlobDetectorOptions orbital_detector;
     bool plain_statistics = false;
     double sun_azimuth_deg = std::nan("");
@@ -62,6 +65,15 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
                 "ground) that holds it, so that fragments of one large rock make one landmark of its size");
   app->add_option("--min-observations", o->min_observations,
                   "Rover: a landmark is stored only once this many frames saw it (1: every merged ROI, the paper)")
+      ->capture_default_str();
+  app->add_flag("--icp", o->icp,
+                "Rover (4.3.1): refine each frame's pose increment by ICP between consecutive stereo point clouds");
+  app->add_option("--icp-prior-sigma-m", o->icp_options.prior_sigma_m,
+                  "Rover --icp: prior sigma of the correction to the pose source's increment, translation (<= 0: no prior)")
+      ->capture_default_str();
+  app->add_option("--icp-prior-sigma-deg", o->icp_prior_sigma_deg, "Rover --icp: the same, rotation")->capture_default_str();
+  app->add_option("--icp-point-to-plane", o->icp_options.point_to_plane,
+                  "Rover --icp: 1 point-to-plane (default), 0 point-to-point (the paper's [29], Horn steps)")
       ->capture_default_str();
   app->add_option("--hessian-n-sigma", o->orbital_detector.hessian_n_sigma, "Orbital: Hessian eigenvalue threshold, sigmas")
       ->capture_default_str();
@@ -128,6 +140,9 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
             run.min_spacing_m = o->min_spacing_m;
             run.whole_rocks = o->whole_rocks;
             run.min_observations = o->min_observations;
+            run.icp = o->icp;
+            run.icp_options = o->icp_options;
+            run.icp_options.prior_sigma_rad = o->icp_prior_sigma_deg * M_PI / 180;
             const pipeline::RoverRoiRunSummary s = pipeline::RunRoverRoi(store, run);
             PrintModel(s.model);
             std::printf("traverse %s, rig %s: %d frames (%d skipped by --min-spacing-m), %d ROIs%s (%d rock, %d outcrop, %d ground; %d with depth), "
@@ -135,6 +150,9 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
                         o->traverse.c_str(), o->rig.c_str(), s.frames, s.frames_skipped, s.rois, s.already_done ? " already stored" : "",
                         s.per_class[1], s.per_class[2], s.per_class[0], s.rois_placed, s.landmarks,
                         s.landmarks_unconfirmed, o->min_observations, s.pose_source.c_str(), s.seconds);
+            if (o->icp)
+              std::printf("ICP: %d frame increments refined (mean correction %.3f m), %d kept as the pose source gave them\n",
+                          s.icp_refined, s.icp_mean_correction_m, s.icp_failed);
             if (s.localization_runs_dropped > 0)
               std::printf("dropped %d localization run(s) of this traverse: they used the replaced landmarks\n",
                           s.localization_runs_dropped);

@@ -134,6 +134,28 @@ const hazard::ObstacleCandidate* ClusterHolding(const std::vector<hazard::Obstac
   return best;
 }
 
+// 4.3.1: the frame's stereo points (Eq. 2) in the body frame, every step_px-th pixel, no farther
+// than max_depth_m.
+std::vector<Eigen::Vector3d> BodyCloud(const cv::Mat& disparity, const StereoRig& rig, double max_depth_m, int step_px) {
+  const double fx = rig.left.fx, fy = rig.left.fy, cx = rig.left.cx, cy = rig.left.cy;
+  const double fb = fx * std::abs(rig.T_right_left.translation().x());
+  std::vector<Eigen::Vector3d> cloud;
+  for (int y = 0; y < disparity.rows; y += step_px)
+    for (int x = 0; x < disparity.cols; x += step_px) {
+      const float disp = disparity.at<float>(y, x);
+      if (!std::isfinite(disp) || disp <= 0) continue;
+      const double z = fb / disp;
+      if (z > max_depth_m) continue;
+      cloud.push_back(rig.T_body_left * Eigen::Vector3d((x - cx) * z / fx, (y - cy) * z / fy, z));
+    }
+  return cloud;
+}
+
+struct IcpFrame {
+  std::vector<Eigen::Vector3d> cloud_body;
+  Rigid3d T_site_body_source, T_site_body_refined;
+};
+
 }  // namespace
 
 RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& options) {
@@ -153,6 +175,8 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
     throw InputError("roi: max_depth_m, merge_radius_m and disparity_sigma_px must be > 0");
   if (!(o.min_spacing_m >= 0)) throw InputError("roi: --min-spacing-m must be >= 0");
   if (o.min_observations < 1) throw InputError("roi: --min-observations must be >= 1");
+  if (const std::string p = o.icp_options.Validate(); !p.empty()) throw InputError("roi ICP options: " + p);
+  if (!(o.icp_max_depth_m > 0) || o.icp_step_px < 1) throw InputError("roi: icp_max_depth_m must be > 0 and icp_step_px >= 1");
   CheckRectified(rig.rig, store.db().path());
   RoverRoiRunSummary summary;
   const ResolvedModel resolved = ResolveRoiModel(store, "rover", o.model, [&] { return TrainRoverFromSimulator(o); });
@@ -178,6 +202,8 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   if (o.show_progress) progress.emplace("roi " + o.rig, frames.size());
   std::string pose_source;
   std::optional<Eigen::Vector3d> last_processed_m;
+  std::optional<IcpFrame> icp_previous;
+  double icp_correction_sum_m = 0;
   std::optional<hazard::ObstacleDetector> whole_rocks;
   if (o.whole_rocks) whole_rocks.emplace(rig.rig, o.whole_rock_detector);
   for (const store::FrameInfo& info : frames) {
@@ -196,7 +222,25 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
     const cv::Mat right = io::ToGray8(io::DecodeImage(frame.right_image, name + " right image").pixels);
     const roi::RoverDetection d = roi::DetectRoverRois(left, right, o.detector);
     const roi::FeatureImage fi = roi::MakeFeatureImage(left, d.blobs.entropy);
-    const Rigid3d T_site_left = pose.T_site_body * rig.rig.T_body_left;
+    Rigid3d T_site_body = pose.T_site_body;
+    if (o.icp) {
+      IcpFrame current{BodyCloud(d.disparity, rig.rig, o.icp_max_depth_m, o.icp_step_px), pose.T_site_body, pose.T_site_body};
+      if (icp_previous) {
+        const Rigid3d T_prev_cur = icp_previous->T_site_body_source.inverse() * pose.T_site_body;
+        const std::optional<IcpResult> r = Icp(current.cloud_body, icp_previous->cloud_body, T_prev_cur, o.icp_options);
+        if (r && r->converged) {
+          ++summary.icp_refined;
+          icp_correction_sum_m += (r->T_target_source.translation() - T_prev_cur.translation()).norm();
+          current.T_site_body_refined = icp_previous->T_site_body_refined * r->T_target_source;
+        } else {
+          ++summary.icp_failed;
+          current.T_site_body_refined = icp_previous->T_site_body_refined * T_prev_cur;
+        }
+      }
+      T_site_body = current.T_site_body_refined;
+      icp_previous = std::move(current);
+    }
+    const Rigid3d T_site_left = T_site_body * rig.rig.T_body_left;
     // Whole rocks: the frame's clusters, computed at its first rock ROI (none in many frames).
     std::optional<std::vector<hazard::ObstacleCandidate>> rock_clusters;
     std::vector<std::vector<cv::Point>> outlines;
@@ -231,7 +275,7 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
         Eigen::Vector3d p_cam = sum / static_cast<double>(depths.size());
         double size_m = roi::EquivalentDiameterPx(blob) * p_cam.z() / fx;
         if (whole_rocks && p.label == roi::kRockClass) {
-          if (!rock_clusters) rock_clusters = whole_rocks->Detect(left, right, pose.T_site_body).candidates;
+          if (!rock_clusters) rock_clusters = whole_rocks->Detect(left, right, T_site_body).candidates;
           if (const hazard::ObstacleCandidate* best = ClusterHolding(*rock_clusters, T_site_left * p_cam, o)) {
             Eigen::Vector3d centre_site = best->position_site;
             const Eigen::Vector2d away = (centre_site - T_site_left.translation()).head<2>().normalized();
@@ -348,6 +392,7 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   transaction.Commit();
   summary.rois = static_cast<int>(rois.size());
   summary.landmarks = static_cast<int>(landmarks.size()) - summary.landmarks_unconfirmed;
+  if (summary.icp_refined > 0) summary.icp_mean_correction_m = icp_correction_sum_m / summary.icp_refined;
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }

@@ -59,6 +59,7 @@ void WriteRoiOverlay(const cv::Mat& image8, const std::vector<std::vector<cv::Po
 
 }  // namespace rovernav::pipeline
 
+#include "geometry/icp.h"
 #include "hazard/obstacle_detector.h"
 #include "pipeline/pose_source.h"
 #include "roi/rover_detector.h"
@@ -110,6 +111,13 @@ struct RoverRoiRunOptions {
   // centre: moved away from the camera by this fraction of the cluster's radius (a sphere's
   // visible points average 2/3 r in front; measured 0.47 r, median of 50 rocks, sim rocky seed 1).
   double whole_rock_face_shift = 0.5;
+  // 4.3.1: ICP between the stereo point clouds of consecutive processed frames refines the pose
+  // increment the pose source gives (VO's drift); the first frame keeps its pose. A frame whose
+  // ICP fails (too few pairs within the gate, or no convergence) keeps the source's increment.
+  bool icp = false;
+  IcpOptions icp_options;
+  double icp_max_depth_m = 6.0;       // cloud points: SGBM disparity no farther than this ...
+  int icp_step_px = 4;                // ... on every icp_step_px-th row and column
   double merge_radius_m = 0.3;        // 4.3: same class within max(this, size / 2) = same landmark
   // 4.3 sequential detection: a landmark is stored only once this many frames observed it. A rock
   // within max_depth_m stays in view for many frames; single sightings are mostly texture, gravel
@@ -126,6 +134,8 @@ struct RoverRoiRunSummary {
   bool already_done = false;
   int frames = 0, frames_skipped = 0, rois = 0, rois_placed = 0, landmarks = 0;
   int landmarks_unconfirmed = 0;      // merged from fewer than min_observations frames: not stored
+  int icp_refined = 0, icp_failed = 0;  // frames after the first whose increment ICP refined / kept
+  double icp_mean_correction_m = 0;   // mean |refined - source| increment translation, refined frames
   int localization_runs_dropped = 0;  // --restart: runs of this traverse, which used the old landmarks
   int per_class[3] = {0, 0, 0};
   std::string pose_source;

@@ -236,6 +236,19 @@ TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
   EXPECT_THROW(RunRoverRoi(*store_, o), InputError);
   EXPECT_EQ(Count("landmarks"), every.landmarks);
   o.min_observations = 3;
+  // --icp: every frame after the first is refined or keeps its increment; the same detections.
+  o.icp = true;
+  const RoverRoiRunSummary icp = RunRoverRoi(*store_, o);
+  EXPECT_EQ(icp.icp_refined + icp.icp_failed, icp.frames - 1);
+  EXPECT_EQ(icp.rois, s.rois);
+  o.icp_step_px = 0;
+  EXPECT_THROW(RunRoverRoi(*store_, o), InputError);
+  o.icp_step_px = 4;
+  o.icp_options.plane_sigma_m = 0;
+  EXPECT_THROW(RunRoverRoi(*store_, o), InputError);
+  EXPECT_EQ(Count("rover_rois"), icp.rois);
+  o.icp_options = IcpOptions{};
+  o.icp = false;
   // --min-spacing-m: a spacing longer than the traverse keeps the first frame only.
   o.min_spacing_m = 1e6;
   const RoverRoiRunSummary first_only = RunRoverRoi(*store_, o);
