@@ -64,7 +64,8 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
                 "Rover: a rock ROI takes the centroid and extent of the stereo cluster (points above the local "
                 "ground) that holds it, so that fragments of one large rock make one landmark of its size");
   app->add_option("--min-observations", o->min_observations,
-                  "Rover: a landmark is stored only once this many frames saw it (1: every merged ROI, the paper)")
+                  "Rover: a landmark is stored only once this many frames saw it (1: every merged ROI, the paper; "
+                  "0: 3 when every frame is processed, else 1)")
       ->capture_default_str();
   app->add_flag("--icp", o->icp,
                 "Rover (4.3.1): refine each frame's pose increment by ICP between consecutive stereo point clouds");
@@ -149,7 +150,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
                         "%d landmarks (%d seen in fewer than %d frames not stored; poses: %s) in %.1f s\n",
                         o->traverse.c_str(), o->rig.c_str(), s.frames, s.frames_skipped, s.rois, s.already_done ? " already stored" : "",
                         s.per_class[1], s.per_class[2], s.per_class[0], s.rois_placed, s.landmarks,
-                        s.landmarks_unconfirmed, o->min_observations, s.pose_source.c_str(), s.seconds);
+                        s.landmarks_unconfirmed, s.min_observations_used, s.pose_source.c_str(), s.seconds);
             if (o->icp)
               std::printf("ICP: %d frame increments refined (mean correction %.3f m), %d kept as the pose source gave them\n",
                           s.icp_refined, s.icp_mean_correction_m, s.icp_failed);

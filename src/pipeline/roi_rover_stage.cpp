@@ -174,11 +174,12 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   if (!(o.max_depth_m > 0) || !(o.merge_radius_m > 0) || !(o.disparity_sigma_px > 0))
     throw InputError("roi: max_depth_m, merge_radius_m and disparity_sigma_px must be > 0");
   if (!(o.min_spacing_m >= 0)) throw InputError("roi: --min-spacing-m must be >= 0");
-  if (o.min_observations < 1) throw InputError("roi: --min-observations must be >= 1");
+  if (o.min_observations < 0) throw InputError("roi: --min-observations must be >= 0 (0: automatic)");
   if (const std::string p = o.icp_options.Validate(); !p.empty()) throw InputError("roi ICP options: " + p);
   if (!(o.icp_max_depth_m > 0) || o.icp_step_px < 1) throw InputError("roi: icp_max_depth_m must be > 0 and icp_step_px >= 1");
   CheckRectified(rig.rig, store.db().path());
   RoverRoiRunSummary summary;
+  summary.min_observations_used = o.min_observations > 0 ? o.min_observations : o.min_spacing_m > 0 ? 1 : 3;
   const ResolvedModel resolved = ResolveRoiModel(store, "rover", o.model, [&] { return TrainRoverFromSimulator(o); });
   summary.model = resolved.summary;
   if (!store::ListLandmarks(store, traverse.id).empty() && !o.restart) {
@@ -352,7 +353,7 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
     for (const Observation& ob : l.obs) seen_in.push_back(rois[ob.roi_index].frame_id);
     std::sort(seen_in.begin(), seen_in.end());
     const auto frames_seen = std::unique(seen_in.begin(), seen_in.end()) - seen_in.begin();
-    if (frames_seen < o.min_observations) {
+    if (frames_seen < summary.min_observations_used) {
       ++summary.landmarks_unconfirmed;
       landmark_ids.push_back(std::nullopt);
       continue;

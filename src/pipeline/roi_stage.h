@@ -123,7 +123,10 @@ struct RoverRoiRunOptions {
   // within max_depth_m stays in view for many frames; single sightings are mostly texture, gravel
   // and shadows (atacama seed 2: 1-2 observations at 0.4-2.4 m from any rock, 0.01-0.03 m "size").
   // Their ROIs stay stored, without a landmark. 1: every merged ROI makes a landmark (the paper).
-  int min_observations = 3;
+  // 0 (default): 3 when every frame is processed, 1 with min_spacing_m > 0, whose frames overlap
+  // too little for three sightings (demo seed 201, frames 2 m apart: 3 kept 12 of 495 landmarks
+  // and localization failed).
+  int min_observations = 0;
   double disparity_sigma_px = 0.5;    // stereo covariance of one observation
   std::string overlay_png;            // the first frame's ROIs over its left image (Figure 5)
   bool show_progress = true;
@@ -134,6 +137,7 @@ struct RoverRoiRunSummary {
   bool already_done = false;
   int frames = 0, frames_skipped = 0, rois = 0, rois_placed = 0, landmarks = 0;
   int landmarks_unconfirmed = 0;      // merged from fewer than min_observations frames: not stored
+  int min_observations_used = 0;      // min_observations, resolved when 0
   int icp_refined = 0, icp_failed = 0;  // frames after the first whose increment ICP refined / kept
   double icp_mean_correction_m = 0;   // mean |refined - source| increment translation, refined frames
   int localization_runs_dropped = 0;  // --restart: runs of this traverse, which used the old landmarks

@@ -216,11 +216,12 @@ TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
     EXPECT_NE(l.roi_class, "ground");
   }
   EXPECT_EQ(Count("rover_rois"), s.rois);
-  // Every stored landmark was seen in min_observations frames or more.
+  // Every stored landmark was seen in 3 frames or more (the automatic minimum, every frame processed).
+  EXPECT_EQ(s.min_observations_used, 3);
   {
     auto q = store_->db().Cached(
         "SELECT COUNT(DISTINCT frame_id) FROM rover_rois WHERE landmark_id IS NOT NULL GROUP BY landmark_id");
-    while (q->Step()) EXPECT_GE(q->Int(0), o.min_observations);
+    while (q->Step()) EXPECT_GE(q->Int(0), 3);
   }
   o.restart = true;
   o.model.train_from.clear();
@@ -232,10 +233,10 @@ TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
   EXPECT_EQ(every.landmarks, s.landmarks + s.landmarks_unconfirmed);
   EXPECT_GT(s.landmarks_unconfirmed, 0);  // the tiny scene has single sightings
   EXPECT_EQ(Count("landmarks"), every.landmarks);
-  o.min_observations = 0;
+  o.min_observations = -1;
   EXPECT_THROW(RunRoverRoi(*store_, o), InputError);
   EXPECT_EQ(Count("landmarks"), every.landmarks);
-  o.min_observations = 3;
+  o.min_observations = 0;
   // --icp: every frame after the first is refined or keeps its increment; the same detections.
   o.icp = true;
   const RoverRoiRunSummary icp = RunRoverRoi(*store_, o);
@@ -252,6 +253,7 @@ TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
   // --min-spacing-m: a spacing longer than the traverse keeps the first frame only.
   o.min_spacing_m = 1e6;
   const RoverRoiRunSummary first_only = RunRoverRoi(*store_, o);
+  EXPECT_EQ(first_only.min_observations_used, 1);  // sparse frames: no confirmation asked
   EXPECT_EQ(first_only.frames, 1);
   EXPECT_EQ(first_only.frames_skipped, s.frames - 1);
   EXPECT_EQ(Count("rover_rois"), first_only.rois);
