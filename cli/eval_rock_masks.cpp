@@ -11,19 +11,17 @@ namespace rovernav::cli {
 namespace {
 
 nlohmann::json ScoreJson(const pipeline::RockMaskScore& s) {
-  const auto share = [](int a, int b) { return b == 0 ? nlohmann::json(nullptr) : nlohmann::json(static_cast<double>(a) / b); };
+  const auto or_null = [](bool defined, double share) { return defined ? nlohmann::json(share) : nlohmann::json(nullptr); };
   return {{"pixel_iou", s.Iou()},
           {"predicted_px", s.predicted_px},
           {"truth_px", s.truth_px},
           {"truth_rocks", s.truth_rocks},
-          {"rock_recall", share(s.rocks_found, s.truth_rocks)},
-          {"rock_detected", share(s.rocks_detected, s.truth_rocks)},
+          {"rock_recall", or_null(s.truth_rocks > 0, s.Recall())},
+          {"rock_detected", or_null(s.truth_rocks > 0, s.Detected())},
           {"rock_rois", s.rock_rois},
-          {"rock_precision", share(s.rock_rois_on_rock, s.rock_rois)},
+          {"rock_precision", or_null(s.rock_rois > 0, s.Precision())},
           {"rois", s.rois}};
 }
-
-double Share(int a, int b) { return b == 0 ? 0.0 : static_cast<double>(a) / b; }
 
 }  // namespace
 
@@ -69,9 +67,8 @@ Command RegisterEvalRockMasksCommand(CLI::App& root, const GlobalOptions& global
                         e.k, e.training_samples, o->eval.leave_one_image_out ? " per held-out image" : "");
             std::printf("%-8s %9s %8s %10s %10s %9s %6s\n", "image", "pixel_iou", "rocks", "recall", "detected", "precision", "rois");
             auto row = [](const std::string& name, const pipeline::RockMaskScore& s) {
-              std::printf("%-8s %9.3f %8d %10.3f %10.3f %9.3f %6d\n", name.c_str(), s.Iou(), s.truth_rocks,
-                          Share(s.rocks_found, s.truth_rocks), Share(s.rocks_detected, s.truth_rocks),
-                          Share(s.rock_rois_on_rock, s.rock_rois), s.rois);
+              std::printf("%-8s %9.3f %8d %10.3f %10.3f %9.3f %6d\n", name.c_str(), s.Iou(), s.truth_rocks, s.Recall(),
+                          s.Detected(), s.Precision(), s.rois);
             };
             for (const auto& r : e.images) row(r.name, r.score);
             row("pooled", e.total);

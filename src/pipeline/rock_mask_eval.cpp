@@ -115,14 +115,10 @@ void WriteOverlay(const cv::Mat& bgr8, const cv::Mat& roi_labels, const std::vec
   if (!cv::imwrite(png.string(), out)) throw InputError(png.string() + ": cannot write the overlay");
 }
 
-}  // namespace
-
-namespace {
-
 // One image pair, detected: its blobs' features and mask classes, and the label image of ROIs.
 struct DetectedImage {
   std::string name;
-  cv::Mat bgr, truth, roi_labels;  // roi_labels: ROI i + 1 at the pixels of blob i
+  cv::Mat bgr, truth, roi_labels;  // roi_labels: the detector's blob labels, blob i = i + 1
   std::vector<roi::TrainingSample> blobs;
 };
 
@@ -142,19 +138,15 @@ DetectedImage DetectImage(const std::string& name, const fs::path& image_path, c
   const roi::FeatureImage fi = roi::MakeFeatureImage(grey, d.blobs.entropy);
   const roi::FeatureOptions features = RoverRoiRunOptions{}.features;  // as `rovernav roi --traverse`
   const cv::Mat mask_classes = out.truth / 255;                        // 1 rock, 0 ground
-  std::map<int, int> roi_of_label;
-  for (const roi::Blob& blob : d.blobs.blobs) {
+  for (std::size_t i = 0; i < d.blobs.blobs.size(); ++i) {
+    const roi::Blob& blob = d.blobs.blobs[i];
+    CV_Assert(blob.label == static_cast<int>(i) + 1);  // ScoreRockMask's ROI numbering
     roi::TrainingSample sample;
     sample.features = roi::ExtractFeatures(fi, blob.box, features);
     sample.label = roi::TruthClassOfBlob(mask_classes, d.blobs.labels, blob);
     out.blobs.push_back(std::move(sample));
-    roi_of_label[blob.label] = static_cast<int>(out.blobs.size());
   }
-  out.roi_labels = cv::Mat::zeros(grey.size(), CV_32S);
-  for (int y = 0; y < grey.rows; ++y)
-    for (int x = 0; x < grey.cols; ++x)
-      if (const auto it = roi_of_label.find(d.blobs.labels.at<int>(y, x)); it != roi_of_label.end())
-        out.roi_labels.at<int>(y, x) = it->second;
+  out.roi_labels = d.blobs.labels;
   return out;
 }
 
@@ -197,6 +189,7 @@ RockMaskEvaluation EvaluateRockMasks(store::Store* store, const RockMaskEvalOpti
     throw InputError(dir.string() + ": leave-one-image-out needs two image pairs or more");
   std::vector<DetectedImage> images;
   for (const auto& [name, path] : image_paths) images.push_back(DetectImage(name, path, dir / ("mask_" + name + ".png"), options));
+  int training_samples_sum = 0;  // leave-one-image-out, over the held-out images
   for (std::size_t i = 0; i < images.size(); ++i) {
     const DetectedImage& image = images[i];
     std::optional<roi::KnnModel> held_out;
@@ -209,7 +202,7 @@ RockMaskEvaluation EvaluateRockMasks(store::Store* store, const RockMaskEvalOpti
       } catch (const InputError& ex) {
         throw InputError(dir.string() + ": cannot train without img_" + image.name + ".png (" + ex.what() + ")");
       }
-      e.training_samples += held_out->train.rows / static_cast<int>(images.size());
+      training_samples_sum += held_out->train.rows;
     }
     const roi::KnnModel& model = held_out ? *held_out : stored->model;
     std::vector<bool> is_rock;
@@ -225,6 +218,7 @@ RockMaskEvaluation EvaluateRockMasks(store::Store* store, const RockMaskEvalOpti
       WriteOverlay(image.bgr, image.roi_labels, is_rock, image.truth, fs::path(options.overlay_dir) / ("rocks_" + image.name + ".png"));
     e.images.push_back(r);
   }
+  if (options.leave_one_image_out) e.training_samples = training_samples_sum / static_cast<int>(images.size());
   e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return e;
 }

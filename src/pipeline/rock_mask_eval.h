@@ -30,6 +30,10 @@ struct RockMaskScore {
   int truth_rocks = 0, rocks_found = 0, rocks_detected = 0;
   int rock_rois = 0, rock_rois_on_rock = 0, rois = 0;
   double Iou() const { return union_px == 0 ? 0 : static_cast<double>(intersection_px) / static_cast<double>(union_px); }
+  // Shares; 0 when there is nothing to share (no truth rock, no rock ROI).
+  double Recall() const { return truth_rocks == 0 ? 0 : static_cast<double>(rocks_found) / truth_rocks; }
+  double Detected() const { return truth_rocks == 0 ? 0 : static_cast<double>(rocks_detected) / truth_rocks; }
+  double Precision() const { return rock_rois == 0 ? 0 : static_cast<double>(rock_rois_on_rock) / rock_rois; }
   void Add(const RockMaskScore& other);
 };
 

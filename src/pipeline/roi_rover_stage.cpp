@@ -134,20 +134,24 @@ const hazard::ObstacleCandidate* ClusterHolding(const std::vector<hazard::Obstac
   return best;
 }
 
-// 4.3.1: the frame's stereo points (Eq. 2) in the body frame, every step_px-th pixel, no farther
-// than max_depth_m.
+// 4.1.3 Eq. 2: the left-camera point of pixel (x, y) of a rectified pair's disparity map; nullopt
+// where the disparity is unknown.
+std::optional<Eigen::Vector3d> PointOfDisparity(const cv::Mat& disparity, int x, int y, const StereoRig& rig) {
+  const float disp = disparity.at<float>(y, x);
+  if (!std::isfinite(disp) || disp <= 0) return std::nullopt;
+  const PinholeIntrinsics& c = rig.left;
+  const double z = c.fx * std::abs(rig.T_right_left.translation().x()) / disp;
+  return Eigen::Vector3d((x - c.cx) * z / c.fx, (y - c.cy) * z / c.fy, z);
+}
+
+// 4.3.1: the frame's stereo points in the body frame, every step_px-th pixel, no farther than
+// max_depth_m.
 std::vector<Eigen::Vector3d> BodyCloud(const cv::Mat& disparity, const StereoRig& rig, double max_depth_m, int step_px) {
-  const double fx = rig.left.fx, fy = rig.left.fy, cx = rig.left.cx, cy = rig.left.cy;
-  const double fb = fx * std::abs(rig.T_right_left.translation().x());
   std::vector<Eigen::Vector3d> cloud;
   for (int y = 0; y < disparity.rows; y += step_px)
-    for (int x = 0; x < disparity.cols; x += step_px) {
-      const float disp = disparity.at<float>(y, x);
-      if (!std::isfinite(disp) || disp <= 0) continue;
-      const double z = fb / disp;
-      if (z > max_depth_m) continue;
-      cloud.push_back(rig.T_body_left * Eigen::Vector3d((x - cx) * z / fx, (y - cy) * z / fy, z));
-    }
+    for (int x = 0; x < disparity.cols; x += step_px)
+      if (const auto p_left = PointOfDisparity(disparity, x, y, rig); p_left && p_left->z() <= max_depth_m)
+        cloud.push_back(rig.T_body_left * *p_left);
   return cloud;
 }
 
@@ -194,7 +198,7 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   }
 
   const std::vector<store::FrameInfo> frames = store.ListFrames(traverse.id, rig.id);
-  const double fx = rig.rig.left.fx, fy = rig.rig.left.fy, cx = rig.rig.left.cx, cy = rig.rig.left.cy;
+  const double fx = rig.rig.left.fx, fy = rig.rig.left.fy;
   const double baseline_m = std::abs(rig.rig.T_right_left.translation().x());
   std::vector<store::RoverRoiRecord> rois;
   std::vector<int> roi_landmark;  // index into landmarks, -1 none
@@ -229,14 +233,11 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
       if (icp_previous) {
         const Rigid3d T_prev_cur = icp_previous->T_site_body_source.inverse() * pose.T_site_body;
         const std::optional<IcpResult> r = Icp(current.cloud_body, icp_previous->cloud_body, T_prev_cur, o.icp_options);
-        if (r && r->converged) {
-          ++summary.icp_refined;
-          icp_correction_sum_m += (r->T_target_source.translation() - T_prev_cur.translation()).norm();
-          current.T_site_body_refined = icp_previous->T_site_body_refined * r->T_target_source;
-        } else {
-          ++summary.icp_failed;
-          current.T_site_body_refined = icp_previous->T_site_body_refined * T_prev_cur;
-        }
+        const bool refined = r && r->converged;
+        const Rigid3d increment = refined ? r->T_target_source : T_prev_cur;
+        ++(refined ? summary.icp_refined : summary.icp_failed);
+        icp_correction_sum_m += (increment.translation() - T_prev_cur.translation()).norm();
+        current.T_site_body_refined = icp_previous->T_site_body_refined * increment;
       }
       T_site_body = current.T_site_body_refined;
       icp_previous = std::move(current);
@@ -261,19 +262,18 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
       ++summary.per_class[p.label];
       // 4.1.3 Eq. 2: the blob's 3D centroid from its pixels' disparities.
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-      std::vector<double> depths;
+      int with_depth = 0;
       for (int y = blob.box.y; y < blob.box.y + blob.box.height; ++y)
         for (int x = blob.box.x; x < blob.box.x + blob.box.width; ++x) {
           if (d.blobs.labels.at<int>(y, x) != blob.label) continue;
-          const float disp = d.disparity.at<float>(y, x);
-          if (!std::isfinite(disp) || disp <= 0) continue;
-          const double z = fx * baseline_m / disp;
-          sum += Eigen::Vector3d((x - cx) * z / fx, (y - cy) * z / fy, z);
-          depths.push_back(z);
+          if (const auto p_left = PointOfDisparity(d.disparity, x, y, rig.rig)) {
+            sum += *p_left;
+            ++with_depth;
+          }
         }
       int landmark = -1;
-      if (depths.size() >= 3) {
-        Eigen::Vector3d p_cam = sum / static_cast<double>(depths.size());
+      if (with_depth >= 3) {
+        Eigen::Vector3d p_cam = sum / static_cast<double>(with_depth);
         double size_m = roi::EquivalentDiameterPx(blob) * p_cam.z() / fx;
         if (whole_rocks && p.label == roi::kRockClass) {
           if (!rock_clusters) rock_clusters = whole_rocks->Detect(left, right, T_site_body).candidates;

@@ -48,7 +48,7 @@ struct BlobDetection {
   cv::Mat filtered;          // CV_32F after the two-sigma filter
   cv::Mat entropy;           // CV_32F local entropy, bits
   cv::Mat mask;              // CV_8U 255 where a blob is (after filling and size filter)
-  cv::Mat labels;            // CV_32S component labels, 0 background
+  cv::Mat labels;            // CV_32S component labels, 0 background, blobs[i] labelled i + 1
   std::vector<Blob> blobs;
   BlobDetectionWorkload workload;
 };

@@ -3,11 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/core.hpp>
 
+#include "common/rock_masks.h"
 #include "common/test_traverse.h"
 
 namespace {
@@ -67,25 +65,7 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
 // frames; JSON keys, and bad input -> exit 1 naming the folder or the store.
 TEST_F(RoiCliTest, EvalRockMasksJsonAndErrors) {
   const fs::path images = *dir_ / "images";
-  fs::create_directories(images);
-  const nlohmann::json truth = nlohmann::json::parse(std::ifstream(*dir_ / "scene" / "truth" / "truth.json"));
-  const nlohmann::json manifest = nlohmann::json::parse(std::ifstream(*dir_ / "scene" / "traverse" / "traverse.json"));
-  int written = 0;
-  for (const auto& f : truth["frames"]) {
-    if (!f.contains("labels_left") || written == 2) continue;
-    for (const auto& m : manifest["frames"]) {
-      if (m["timestamp_s"] != f["timestamp_s"] || m["rig"] != f["rig"]) continue;
-      const cv::Mat left = cv::imread((*dir_ / "scene" / "traverse" / m["left"].get<std::string>()).string(), cv::IMREAD_COLOR);
-      const cv::Mat labels = cv::imread((*dir_ / "scene" / "truth" / f["labels_left"].get<std::string>()).string(), cv::IMREAD_GRAYSCALE);
-      ASSERT_FALSE(left.empty());
-      if (cv::countNonZero(labels == 1) < 200) continue;
-      cv::Mat mask(left.size(), CV_8UC3, cv::Scalar(0, 0, 0));
-      mask.setTo(cv::Scalar(0, 255, 255), labels == 1);
-      ++written;
-      cv::imwrite((images / ("img_" + std::to_string(written) + ".png")).string(), left);
-      cv::imwrite((images / ("mask_" + std::to_string(written) + ".png")).string(), mask);
-    }
-  }
+  const int written = static_cast<int>(rovernav::testing::WriteRockMaskPairs(*dir_ / "scene", images, 2).size());
   ASSERT_EQ(written, 2);
   auto r = RunCommand(kBinary + " eval rock-masks --leave-one-image-out --json --images '" + images.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;

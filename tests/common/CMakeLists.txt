@@ -1,4 +1,5 @@
 # Helpers shared by test suites: small traverses, store fingerprints, running the binary.
-add_library(rovernav_test_common STATIC test_traverse.cpp)
+add_library(rovernav_test_common STATIC test_traverse.cpp rock_masks.cpp)
 target_include_directories(rovernav_test_common PUBLIC ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(rovernav_test_common PUBLIC rovernav_io rovernav_store ${OpenCV_LIBS})
+target_link_libraries(rovernav_test_common PRIVATE nlohmann_json::nlohmann_json)

@@ -6,13 +6,12 @@
 
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "common/rock_masks.h"
 #include "common/test_traverse.h"
 #include "core/error.h"
-#include "core/file_util.h"
 #include "pipeline/ingest.h"
 #include "pipeline/roi_stage.h"
 #include "sim/sim_options.h"
@@ -87,27 +86,7 @@ class RockMaskEvalTest : public ::testing::Test {
     RunRoverRoi(store, o);
     // Two labelled left frames with rocks as img_1.png and img_2.png, their rock labels as
     // yellow masks.
-    const nlohmann::json truth = nlohmann::json::parse(ReadFileText(*dir_ / "scene" / "truth" / "truth.json"));
-    const nlohmann::json manifest = nlohmann::json::parse(ReadFileText(*dir_ / "scene" / "traverse" / "traverse.json"));
-    fs::create_directories(*dir_ / "images");
-    for (const auto& f : truth["frames"]) {
-      if (!f.contains("labels_left")) continue;
-      for (const auto& m : manifest["frames"]) {
-        if (m["timestamp_s"] != f["timestamp_s"] || m["rig"] != f["rig"]) continue;
-        const cv::Mat left = cv::imread((*dir_ / "scene" / "traverse" / m["left"].get<std::string>()).string(), cv::IMREAD_COLOR);
-        const cv::Mat labels = cv::imread((*dir_ / "scene" / "truth" / f["labels_left"].get<std::string>()).string(), cv::IMREAD_GRAYSCALE);
-        ASSERT_FALSE(left.empty());
-        ASSERT_EQ(labels.size(), left.size());
-        if (cv::countNonZero(labels == 1) < 200) continue;  // frames with rocks in them
-        cv::Mat mask(left.size(), CV_8UC3, cv::Scalar(0, 0, 0));
-        mask.setTo(cv::Scalar(0, 255, 255), labels == 1);
-        const std::string n = std::to_string(rock_pixels_.size() + 1);
-        cv::imwrite((*dir_ / "images" / ("img_" + n + ".png")).string(), left);
-        cv::imwrite((*dir_ / "images" / ("mask_" + n + ".png")).string(), mask);
-        rock_pixels_.push_back(cv::countNonZero(labels == 1));
-        if (rock_pixels_.size() == 2) return;
-      }
-    }
+    rock_pixels_ = rovernav::testing::WriteRockMaskPairs(*dir_ / "scene", *dir_ / "images", 2);
   }
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);
