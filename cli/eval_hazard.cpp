@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "eval_output.h"
 #include "pipeline/hazard_eval.h"
 
 namespace rovernav::cli {
@@ -42,6 +43,7 @@ Command RegisterEvalHazardCommand(CLI::App& root, const GlobalOptions& global) {
                                           {"recall", e.recall},
                                           {"f1_5", e.f_beta},
                                           {"missed_within_5m", e.missed_within_5m},
+                                          {"recall_by_height_m", RecallBinsJson(e.recall_by_height)},
                                           {"range_m", e.range_m},
                                           {"height_error_m", e.height_error_m},
                                           {"height_samples", e.height_samples},
@@ -56,6 +58,7 @@ Command RegisterEvalHazardCommand(CLI::App& root, const GlobalOptions& global) {
                         e.false_positives_on_small_rocks);
             std::printf("precision          %.3f\nrecall             %.3f\nf1_5               %.3f\n", e.precision,
                         e.recall, e.f_beta);
+            PrintRecallBins("recall of rocks", e.recall_by_height);
             std::printf("missed_within_5m   %d\nrange_m            %.2f\nheight_error_m     %.3f (%d detections)\n",
                         e.missed_within_5m, e.range_m, e.height_error_m, e.height_samples);
             for (const auto& m : e.misses) {

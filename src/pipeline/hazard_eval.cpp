@@ -133,8 +133,11 @@ HazardEvaluation EvaluateHazard(store::Store& store, const HazardEvalOptions& op
     e.false_positives_on_small_rocks += !correct && small;
   }
   e.false_positives = e.obstacles - e.correct_obstacles;
+  const double h = e.height_threshold_m;
+  e.recall_by_height = MakeRecallBins({h, h + 0.05, h + 0.15});
   for (std::size_t k = 0; k < truth.size(); ++k) {
     const TruthRock& r = rocks[truth[k]];
+    CountRecall(e.recall_by_height, r.height_m, rock_detected[truth[k]]);
     if (rock_detected[truth[k]]) {
       ++e.detected_rocks;
       continue;

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/recall_bins.h"
 #include "store/store.h"
 
 namespace rovernav::pipeline {
@@ -29,6 +30,7 @@ struct HazardEvaluation {
   int false_positives_on_small_rocks = 0;  // of which hit a rock below the threshold
   double precision = 0, recall = 0, f_beta = 0;  // f_beta is f1_5 for beta = 1.5
   int missed_within_5m = 0;
+  std::vector<RecallBin> recall_by_height;  // truth rocks by height (m): [H, H + 5 cm), [H + 5 cm, H + 15 cm), above
   double range_m = 0;              // furthest correct per-frame detection from its camera
   double height_error_m = 0;       // median |height - truth height| of per-frame detections on truth rocks
   int height_samples = 0;

@@ -83,9 +83,13 @@ TEST_F(HazardCliTest, HazardEvalAndExports) {
   const auto eval = Run("eval hazard --json --truth '" + (*dir_ / "scene/truth").string() + "'");
   ASSERT_EQ(eval.exit_code, 0) << eval.err;
   const auto e = nlohmann::json::parse(eval.out);
-  for (const char* key : {"precision", "recall", "f1_5", "missed_within_5m", "false_positives", "range_m", "height_error_m"}) {
+  for (const char* key : {"precision", "recall", "f1_5", "missed_within_5m", "false_positives", "range_m", "height_error_m",
+                          "recall_by_height_m"}) {
     EXPECT_TRUE(e.contains(key)) << key;
   }
+  int by_height = 0;
+  for (const auto& bin : e["recall_by_height_m"]) by_height += bin["truth"].get<int>();
+  EXPECT_EQ(by_height, e["truth_rocks"].get<int>());
   EXPECT_GE(e["f1_5"].get<double>(), 0.0);
   EXPECT_LE(e["f1_5"].get<double>(), 1.0);
   EXPECT_EQ(Run("eval hazard --truth '" + (*dir_ / "nowhere").string() + "'").exit_code, 1);

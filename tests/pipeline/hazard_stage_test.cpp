@@ -264,6 +264,11 @@ TEST_F(HazardStageTest, EvaluationFollowsTheDocumentedMatchingRule) {
   EXPECT_EQ(e.false_positives, components - 1);
   EXPECT_EQ(e.false_positives_on_small_rocks, 0);
   EXPECT_EQ(e.missed_within_5m, 1);
+  ASSERT_EQ(e.recall_by_height.size(), 3u);
+  EXPECT_EQ(e.recall_by_height[0].truth + e.recall_by_height[1].truth, 0);
+  EXPECT_EQ(e.recall_by_height[2].truth, 2) << "both 0.4 m rocks are in the top bin (>= H + 15 cm)";
+  EXPECT_EQ(e.recall_by_height[2].found, 1);
+  EXPECT_DOUBLE_EQ(e.recall_by_height[2].min, e.height_threshold_m + 0.15);
   ASSERT_EQ(e.misses.size(), 1u);
   EXPECT_EQ(e.misses[0].rock_id, 2);
   EXPECT_LE(e.misses[0].closest_m, (miss - fov[0]).norm() + 1e-6)

@@ -1,0 +1,39 @@
+#pragma once
+// Output helpers shared by the `rovernav eval` commands.
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "pipeline/recall_bins.h"
+
+namespace rovernav::cli {
+
+// [{"min": a, "max": b or null (open), "truth": n, "found": m, "recall": m / n}, ...]
+inline nlohmann::json RecallBinsJson(const std::vector<pipeline::RecallBin>& bins) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const pipeline::RecallBin& b : bins) {
+    out.push_back({{"min", b.min},
+                   {"max", std::isfinite(b.max) ? nlohmann::json(b.max) : nlohmann::json(nullptr)},
+                   {"truth", b.truth},
+                   {"found", b.found},
+                   {"recall", b.Recall()}});
+  }
+  return out;
+}
+
+// One line per bin: "<label> 0.50-1.00 m: 0.812 (13 of 16)".
+inline void PrintRecallBins(const std::string& label, const std::vector<pipeline::RecallBin>& bins) {
+  for (const pipeline::RecallBin& b : bins) {
+    char range[64];
+    if (std::isfinite(b.max)) {
+      std::snprintf(range, sizeof range, "%.2f-%.2f", b.min, b.max);
+    } else {
+      std::snprintf(range, sizeof range, ">= %.2f", b.min);
+    }
+    std::printf("%s %s m: %.3f (%d of %d)\n", label.c_str(), range, b.Recall(), b.found, b.truth);
+  }
+}
+
+}  // namespace rovernav::cli
