@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "eval_output.h"
 #include "pipeline/roi_eval.h"
 
 namespace rovernav::cli {
@@ -60,6 +61,12 @@ Command RegisterEvalRoiCommand(CLI::App& root, const GlobalOptions& global) {
                 out["orbital.outcrop.precision"] = e.orbital_outcrop_precision;
                 out["orbital.ground_rejected"] = e.orbital_ground_rejected;
                 out["orbital.rock.detected"] = e.orbital_rock_detected;
+                out["orbital.rock.precision_strict"] = e.orbital_rock_precision_strict;
+                out["orbital.ground_rejected_strict"] = e.orbital_ground_rejected_strict;
+                out["orbital.small_rock_rois"] = {{"ground", e.orbital_small_rock_rois[0]},
+                                                  {"rock", e.orbital_small_rock_rois[1]},
+                                                  {"outcrop", e.orbital_small_rock_rois[2]}};
+                out["orbital.rock.recall_by_diameter_m"] = RecallBinsJson(e.orbital_rock_recall_by_diameter);
                 out["orbital.confusion"] = ConfusionJson(e.orbital_confusion);
               }
               out["loo_accuracy.orbital"] = OrNull(e.loo_accuracy_orbital);
@@ -83,6 +90,13 @@ Command RegisterEvalRoiCommand(CLI::App& root, const GlobalOptions& global) {
               std::printf("orbital.rock.recall         %.3f\norbital.rock.precision      %.3f\n", e.orbital_rock_recall,
                           e.orbital_rock_precision);
               std::printf("orbital.rock.detected       %.3f (any class)\n", e.orbital_rock_detected);
+              PrintRecallBins("orbital.rock.recall", e.orbital_rock_recall_by_diameter);
+              std::printf("orbital.rock.precision_strict %.3f, orbital.ground_rejected_strict %.3f (ROIs over rocks < %.2f m "
+                          "as false detections)\n",
+                          e.orbital_rock_precision_strict, e.orbital_ground_rejected_strict, o->eval.min_rock_diameter_m);
+              std::printf("orbital.small_rock_rois     %d (classified ground %d, rock %d, outcrop %d; don't-care)\n",
+                          e.orbital_small_rock_rois[0] + e.orbital_small_rock_rois[1] + e.orbital_small_rock_rois[2],
+                          e.orbital_small_rock_rois[0], e.orbital_small_rock_rois[1], e.orbital_small_rock_rois[2]);
               std::printf("orbital.outcrop.recall      %.3f\norbital.outcrop.precision   %.3f\n", e.orbital_outcrop_recall,
                           e.orbital_outcrop_precision);
               std::printf("orbital.ground_rejected     %.3f\nloo_accuracy.orbital        %.3f\n", e.orbital_ground_rejected,

@@ -39,6 +39,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
     double sun_azimuth_deg = std::nan("");
     int max_per_class = roi::TrainOptions{}.max_per_class;
     bool no_dem = false;
+    double train_skip_small_rocks_below_m = 0;
     bool no_shadow_correction = false;
     double sun_elevation_deg = std::nan("");
     bool try_weighted = false;
@@ -94,6 +95,10 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_flag("--no-shadow-correction", o->no_shadow_correction,
                 "Orbital: rock ROIs stand at their blob centroids (no ground position moved towards the sun)");
   app->add_flag("--no-dem", o->no_dem, "Orbital: no DEM relief in the blob features (training and run alike)");
+  app->add_option("--train-skip-small-rocks-m", o->train_skip_small_rocks_below_m,
+                  "Orbital training: leave out ground blobs over a rock from a pixel up to this diameter (the "
+                  "don't-care ROIs of eval roi; 0: train on every blob)")
+      ->capture_default_str();
   return {app, [o, &global, tile, traverse] {
             if (tile->count() == 0 && traverse->count() == 0) throw InputError("give --tile ID or --traverse NAME");
             store::Store store(global.store_path);
@@ -108,6 +113,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
               run.sun_azimuth_deg = o->sun_azimuth_deg;
               run.train.max_per_class = o->max_per_class;
               run.use_dem = !o->no_dem;
+              run.train_skip_small_rocks_below_m = o->train_skip_small_rocks_below_m;
               run.shadow_correction = !o->no_shadow_correction;
               run.sun_elevation_deg = o->sun_elevation_deg;
               if (o->try_weighted) run.train.weightings = {false, true};

@@ -9,5 +9,5 @@ target_sources(rovernav_pipeline PRIVATE pose_source.cpp hazard_stage.cpp hazard
 target_link_libraries(rovernav_pipeline PUBLIC rovernav_hazard)
 # rovernav roi (002_cc4ba08b552528cf.txt): orbital and rover ROIs, models, landmarks, eval.
 target_sources(rovernav_pipeline PRIVATE roi_model.cpp roi_stage.cpp roi_eval.cpp roi_rover_stage.cpp
-  rock_mask_eval.cpp)
+  rock_mask_eval.cpp sim_truth.cpp)
 target_link_libraries(rovernav_pipeline PUBLIC rovernav_roi)

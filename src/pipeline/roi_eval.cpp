@@ -14,57 +14,12 @@
 #include "core/file_util.h"
 #include "geometry/crs.h"
 #include "io/raster.h"
+#include "pipeline/sim_truth.h"
 #include "store/roi_table.h"
 
 namespace rovernav::pipeline {
 namespace fs = std::filesystem;
 namespace {
-
-struct TruthRock {
-  double x_m = 0, y_m = 0, z_top_m = 0, lat_deg = 0, lon_deg = 0, diameter_m = 0, height_m = 0;
-  bool visible = false;
-};
-
-std::vector<TruthRock> ReadRocks(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path.string() + ": cannot read (is --truth the simulator's truth/ folder?)");
-  std::string line;
-  std::getline(in, line);
-  std::map<std::string, int> col;
-  {
-    std::stringstream header(line);
-    std::string name;
-    for (int i = 0; std::getline(header, name, ','); ++i) col[name] = i;
-  }
-  for (const char* need : {"x_m", "y_m", "z_top_m", "lat_deg", "lon_deg", "diameter_m", "visible"})
-    if (!col.count(need)) throw InputError(path.string() + ": no column '" + need + "'");
-  std::vector<TruthRock> rocks;
-  int line_no = 1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (line.empty()) continue;
-    std::vector<std::string> f;
-    std::stringstream row(line);
-    std::string cell;
-    while (std::getline(row, cell, ',')) f.push_back(cell);
-    if (f.size() < col.size()) throw InputError(path.string() + ":" + std::to_string(line_no) + ": too few columns");
-    try {
-      TruthRock r;
-      r.x_m = std::stod(f[static_cast<std::size_t>(col["x_m"])]);
-      r.y_m = std::stod(f[static_cast<std::size_t>(col["y_m"])]);
-      r.z_top_m = std::stod(f[static_cast<std::size_t>(col["z_top_m"])]);
-      r.lat_deg = std::stod(f[static_cast<std::size_t>(col["lat_deg"])]);
-      r.lon_deg = std::stod(f[static_cast<std::size_t>(col["lon_deg"])]);
-      r.diameter_m = std::stod(f[static_cast<std::size_t>(col["diameter_m"])]);
-      r.height_m = col.count("height_m") ? std::stod(f[static_cast<std::size_t>(col["height_m"])]) : 0.0;
-      r.visible = std::stoi(f[static_cast<std::size_t>(col["visible"])]) != 0;
-      rocks.push_back(r);
-    } catch (const std::exception&) {
-      throw InputError(path.string() + ":" + std::to_string(line_no) + ": not a number");
-    }
-  }
-  return rocks;
-}
 
 int ClassIndex(const std::string& name) { return name == "rock" ? 1 : name == "outcrop" ? 2 : 0; }
 
@@ -106,7 +61,13 @@ void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEval
     return cv::Point2d((en.x() - gt[0]) / gt[1] - 0.5, (en.y() - gt[3]) / gt[5] - 0.5);  // pixel-centre indices
   };
 
-  // Truth class per ROI from the label raster under its polygon.
+  const std::vector<TruthRock> rocks = ReadTruthRocks(truth / "rocks.csv");
+  // Don't-care rocks: from a pixel (smaller ones make no blob of their own) to the size limit.
+  const cv::Mat small_rock_centres =
+      RockCentres(rocks, tile.pixel_scale_m, options.min_rock_diameter_m, tile.crs_wkt, tile.geotransform, labels.size());
+
+  // Truth class per ROI from the label raster under its polygon; a ground ROI over a rock below
+  // the size limit is a don't-care, kept out of the confusion.
   std::vector<int> truth_class(rois.size(), 0);
   for (std::size_t i = 0; i < rois.size(); ++i) {
     const auto& r = rois[i];
@@ -127,17 +88,26 @@ void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEval
         ++total;
       }
     truth_class[i] = total == 0 ? 0 : counts[1] >= 0.3 * total ? 1 : 2 * counts[2] >= total ? 2 : 0;
-    ++e->orbital_confusion[static_cast<std::size_t>(truth_class[i])][static_cast<std::size_t>(ClassIndex(r.roi_class))];
+    const std::size_t predicted = static_cast<std::size_t>(ClassIndex(r.roi_class));
+    if (truth_class[i] == 0 && BoxHoldsMarkedPixel(small_rock_centres, box)) {
+      ++e->orbital_small_rock_rois[predicted];
+    } else {
+      ++e->orbital_confusion[static_cast<std::size_t>(truth_class[i])][predicted];
+    }
   }
   const Confusion& c = e->orbital_confusion;
+  const std::array<int, 3>& small = e->orbital_small_rock_rois;
   e->orbital_rock_precision = Share(c[1][1], c[0][1] + c[1][1] + c[2][1]);
   e->orbital_outcrop_precision = Share(c[2][2], c[0][2] + c[1][2] + c[2][2]);
   e->false_detections = c[0][0] + c[0][1] + c[0][2];
   e->orbital_ground_rejected = Share(c[0][0], e->false_detections);
+  e->orbital_rock_precision_strict = Share(c[1][1], c[0][1] + c[1][1] + c[2][1] + small[1]);
+  e->orbital_ground_rejected_strict = Share(c[0][0] + small[0], e->false_detections + small[0] + small[1] + small[2]);
 
-  // Rock recall.
+  // Rock recall, also by diameter.
+  e->orbital_rock_recall_by_diameter = MakeRecallBins({options.min_rock_diameter_m, 1.0, 2.0});
   int found = 0;
-  for (const TruthRock& rock : ReadRocks(truth / "rocks.csv")) {
+  for (const TruthRock& rock : rocks) {
     if (rock.diameter_m < options.min_rock_diameter_m) continue;
     const cv::Point2d p = to_pixel(rock.lat_deg, rock.lon_deg);
     if (p.x < 2 || p.y < 2 || p.x > tile.width - 3 || p.y > tile.height - 3) continue;
@@ -150,6 +120,7 @@ void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEval
       classified |= r.roi_class == "rock";
     }
     found += classified;
+    CountRecall(e->orbital_rock_recall_by_diameter, rock.diameter_m, classified);
     e->orbital_rock_detected += detected;
   }
   e->orbital_rock_recall = Share(found, e->truth_rocks);
@@ -215,7 +186,7 @@ void EvaluateRover(store::Store& store, const RoiEvalOptions& options, RoiEvalua
       if ((p - Eigen::Vector2d(x, y)).norm() <= options.landmark_range_m) return true;
     return false;
   };
-  const std::vector<TruthRock> rocks = ReadRocks(truth / "rocks.csv");
+  const std::vector<TruthRock> rocks = ReadTruthRocks(truth / "rocks.csv");
   auto reference = [](const TruthRock& r) { return Eigen::Vector3d(r.x_m, r.y_m, r.z_top_m - 0.5 * r.height_m); };
   std::vector<const store::LandmarkRecord*> rock_landmarks;
   for (const auto& l : landmarks)

@@ -11,6 +11,12 @@
 //   of its pixels are rock, else outcrop when >= 50 % are outcrop, else ground (a false detection).
 //   Precision of a class = share of the ROIs classified so whose truth class agrees;
 //   ground_rejected = share of the false detections classified ground. Confusion: [truth][predicted].
+// - Rocks below the size limit are a don't-care, as KITTI's DontCare regions: a ROI whose truth
+//   class is ground but whose box, grown by 1 px, holds the centre of a truth rock smaller than
+//   min_rock_diameter_m is neither a correct detection nor a false one. These ROIs are counted
+//   apart (small_rock_rois, by predicted class) and left out of the confusion, the precisions and
+//   ground_rejected. The *_strict figures count them as false detections (the rule before
+//   2026-12-17). Rock recall is also split by diameter: [min, 1 m), [1, 2 m), >= 2 m.
 // - Rover rock recall: truth rocks visible in some frame (rocks.csv visible = 1) within
 //   landmark_range_m of the rover at any frame; found when a rock landmark lies within
 //   max(0.5 m, diameter) of the rock's top-centre in the site frame. Rover rock precision: share of
@@ -20,7 +26,9 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
+#include "pipeline/recall_bins.h"
 #include "store/store.h"
 
 namespace rovernav::pipeline {
@@ -43,6 +51,10 @@ struct RoiEvaluation {
   double orbital_outcrop_recall = 0, orbital_outcrop_precision = 0;
   double orbital_ground_rejected = 0;
   double orbital_rock_detected = 0;  // share of the truth rocks inside some ROI's box, whatever its class
+  std::array<int, 3> orbital_small_rock_rois{};  // don't-care ROIs by predicted class: ground, rock, outcrop
+  double orbital_rock_precision_strict = 0;       // with the don't-care ROIs classified rock as false
+  double orbital_ground_rejected_strict = 0;      // with the don't-care ROIs as false detections
+  std::vector<RecallBin> orbital_rock_recall_by_diameter;  // bins in metres
   Confusion orbital_confusion{};
   double loo_accuracy_orbital = -1;  // -1: no model
 

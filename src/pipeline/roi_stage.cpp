@@ -13,6 +13,7 @@
 #include "geometry/crs.h"
 #include "io/raster.h"
 #include "pipeline/roi_model.h"
+#include "pipeline/sim_truth.h"
 #include "store/localize_table.h"
 #include "store/roi_table.h"
 
@@ -127,11 +128,21 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
   double sun_elevation_deg = std::nan("");
   if (truth.contains("sun") && truth["sun"].contains("elevation_deg") && truth["sun"]["elevation_deg"].is_number())
     sun_elevation_deg = truth["sun"]["elevation_deg"].get<double>();
+  // Optionally, ground blobs over a rock between a pixel and the size limit are left out of
+  // training, as `eval roi` leaves them out (a don't-care): neither a rock to find nor ground to reject.
+  cv::Mat small_rock_centres;
+  if (options.train_skip_small_rocks_below_m > 0)
+    small_rock_centres = RockCentres(ReadTruthRocks(dir / "truth" / "rocks.csv"), info.pixel_scale_m,
+                                     options.train_skip_small_rocks_below_m, info.crs_wkt, info.geotransform, image.size());
   std::vector<roi::TrainingSample> samples;
-  int detected[3] = {0, 0, 0};
+  int detected[3] = {0, 0, 0}, skipped_small_rocks = 0;
   for (const roi::Blob& blob : detection.blobs) {
     roi::TrainingSample s;
     s.label = roi::TruthClassOfBlob(labels, detection.labels, blob);
+    if (s.label == 0 && !small_rock_centres.empty() && BoxHoldsMarkedPixel(small_rock_centres, blob.box)) {
+      ++skipped_small_rocks;
+      continue;
+    }
     s.features = roi::ExtractFeatures(feature_image, blob.box, options.features, blob.label);
     ++detected[s.label];
     samples.push_back(std::move(s));
@@ -153,6 +164,8 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
                      {"label_rule", "rock if >= 30 % of the blob's pixels are rock, else outcrop if >= 50 %, else ground"},
                      {"detected_per_class", {{"ground", detected[0]}, {"rock", detected[1]}, {"outcrop", detected[2]}}},
                      {"samples_per_class", {{"ground", n[0]}, {"rock", n[1]}, {"outcrop", n[2]}}},
+                     {"skipped_small_rock_blobs", skipped_small_rocks},
+                     {"skip_small_rocks_below_m", options.train_skip_small_rocks_below_m},
                      {"dem_relief", !feature_image.relief_m.empty()},
                      {"sun_azimuth_deg", std::isfinite(sun_azimuth_deg) ? nlohmann::json(sun_azimuth_deg)
                                                                         : nlohmann::json(nullptr)},
@@ -192,6 +205,8 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   const auto start = std::chrono::steady_clock::now();
   if (const std::string p = options.detector.Validate(); !p.empty()) throw InputError("roi detector options: " + p);
   if (const std::string p = options.features.Validate(); !p.empty()) throw InputError("roi feature options: " + p);
+  if (!(options.train_skip_small_rocks_below_m >= 0) || !std::isfinite(options.train_skip_small_rocks_below_m))
+    throw InputError("--train-skip-small-rocks-m must be a diameter >= 0 (metres)");
   store::TileRecord tile;
   try {
     tile = store.GetTile(store::TileId{options.tile_id});

@@ -27,6 +27,9 @@ struct OrbitalRoiRunOptions {
   // with a kBlob model takes the azimuth recorded with the model (its training tile's).
   double sun_azimuth_deg = std::nan("");
   bool use_dem = true;               // kBlob: the DEM's relief under each blob (the tile's DEM / the simulator's dem.tif)
+  // Training on a simulator folder: > 0 leaves out the ground blobs holding the centre of a rock
+  // from a pixel up to this diameter (the don't-care ROIs of `eval roi`); 0 trains on every blob.
+  double train_skip_small_rocks_below_m = 0;
   // Rock ROIs get a ground position: the centroid moved towards the sun by the shadow shift the
   // model measured on its training tile (roi::MeasureShadowShift), scaled to this tile's sun
   // elevation when it is given (NaN: the training tile's).

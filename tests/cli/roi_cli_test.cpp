@@ -42,6 +42,9 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
   EXPECT_EQ(Run("roi --tile 77 --train-from '" + scene + "'").exit_code, 1);
   EXPECT_EQ(Run("roi --tile 2 --train-from '" + scene + "/nothing'").exit_code, 1);
   EXPECT_EQ(Run("roi").exit_code, 1);
+  r = Run("roi --tile 2 --train-from '" + scene + "' --train-skip-small-rocks-m -1");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--train-skip-small-rocks-m"), std::string::npos) << r.err;
   EXPECT_EQ(Run("roi --tile 2 --traverse x").exit_code, 2);  // exclusive options: usage
   EXPECT_EQ(Run("eval roi --truth '" + scene + "/truth'").exit_code, 1);  // nothing to evaluate yet
   EXPECT_EQ(rovernav::testing::StoreFingerprint((*dir_ / "s.sqlite").string()), before);
@@ -54,8 +57,11 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
   const nlohmann::json j = nlohmann::json::parse(r.out);
   for (const char* key : {"orbital.rock.recall", "orbital.rock.precision", "orbital.outcrop.recall",
                           "orbital.outcrop.precision", "orbital.ground_rejected", "loo_accuracy.orbital",
-                          "orbital.confusion", "loo_accuracy.rover"})
+                          "orbital.confusion", "loo_accuracy.rover", "orbital.rock.precision_strict",
+                          "orbital.ground_rejected_strict", "orbital.small_rock_rois", "orbital.rock.recall_by_diameter_m"})
     EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["orbital.rock.recall_by_diameter_m"].size(), 3u);
+  EXPECT_TRUE(j["orbital.rock.recall_by_diameter_m"][2]["max"].is_null()) << "the last bin is open";
   EXPECT_EQ(Run("eval roi --truth '" + scene + "/nothing'").exit_code, 1);
 }
 

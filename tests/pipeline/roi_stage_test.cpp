@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "common/test_traverse.h"
@@ -10,6 +11,7 @@
 #include "pipeline/ingest.h"
 #include "pipeline/roi_eval.h"
 #include "pipeline/roi_stage.h"
+#include "pipeline/sim_truth.h"
 #include "sim/sim_options.h"
 #include "sim/simulator.h"
 #include "store/query.h"
@@ -119,12 +121,94 @@ TEST_F(RoiStageTest, TrainsDetectsStoresAndEvaluatesAnOrbitalTile) {
   int total = 0;
   for (const auto& row : e.orbital_confusion)
     for (int v : row) total += v;
-  EXPECT_EQ(total, s.rois);
+  for (int v : e.orbital_small_rock_rois) total += v;
+  EXPECT_EQ(total, s.rois) << "every ROI is in the confusion or a don't-care";
+  int by_diameter = 0;
+  for (const RecallBin& b : e.orbital_rock_recall_by_diameter) by_diameter += b.truth;
+  EXPECT_EQ(by_diameter, e.truth_rocks);
   for (double v : {e.orbital_rock_recall, e.orbital_rock_precision, e.orbital_ground_rejected}) {
     EXPECT_GE(v, 0.0);
     EXPECT_LE(v, 1.0);
   }
   EXPECT_DOUBLE_EQ(e.loo_accuracy_orbital, model->loo_accuracy);
+}
+
+// A rock from a pixel up to the 0.5 m limit under a ground ROI makes it a don't-care: out of the
+// confusion, ground_rejected and the precisions, in the *_strict figures as a false detection.
+TEST_F(RoiStageTest, RocksBelowTheSizeLimitAreDontCares) {
+  orbital_.model.train_from = (*dir_ / "scene").string();
+  RunOrbitalRoi(*store_, orbital_);
+  const store::TileRecord tile = store_->GetTile(store::TileId{tile_});
+  ASSERT_LT(tile.pixel_scale_m, 0.5);
+  const fs::path truth = *dir_ / "dont-care-truth";
+  fs::remove_all(truth);
+  fs::copy(*dir_ / "scene" / "truth", truth, fs::copy_options::recursive);
+  // Only the rocks of 0.5 m and more: no don't-care at all.
+  const std::vector<TruthRock> rocks = ReadTruthRocks(truth / "rocks.csv");
+  auto write_rocks = [&](double small_diameter_m) {
+    std::ofstream csv(truth / "rocks.csv");
+    csv.precision(12);
+    csv << "x_m,y_m,z_top_m,lat_deg,lon_deg,diameter_m,visible\n";
+    for (const TruthRock& r : rocks)
+      if (r.diameter_m >= 0.5) csv << r.x_m << "," << r.y_m << "," << r.z_top_m << "," << r.lat_deg << "," << r.lon_deg << "," << r.diameter_m << ",1\n";
+    if (small_diameter_m > 0)  // one small rock at every ROI's centroid
+      for (const auto& roi : store::ListOrbitalRois(*store_, store::TileId{tile_}))
+        csv << "0,0,0," << roi.lat_deg << "," << roi.lon_deg << "," << small_diameter_m << ",1\n";
+  };
+  RoiEvalOptions eval;
+  eval.truth_dir = truth.string();
+  write_rocks(0);
+  const RoiEvaluation none = EvaluateRoi(*store_, eval);
+  EXPECT_EQ(none.orbital_small_rock_rois, (std::array<int, 3>{0, 0, 0}));
+  EXPECT_DOUBLE_EQ(none.orbital_rock_precision, none.orbital_rock_precision_strict);
+  EXPECT_DOUBLE_EQ(none.orbital_ground_rejected, none.orbital_ground_rejected_strict);
+  const auto& ground = none.orbital_confusion[0];
+  ASSERT_GT(ground[0] + ground[1] + ground[2], 0) << "the tiny tile needs false detections for this test";
+
+  // Below a pixel: no blob of its own, so no don't-care.
+  write_rocks(0.5 * tile.pixel_scale_m);
+  EXPECT_EQ(EvaluateRoi(*store_, eval).orbital_small_rock_rois, (std::array<int, 3>{0, 0, 0}));
+
+  // Between a pixel and 0.5 m under every ROI: every false detection becomes a don't-care.
+  write_rocks(0.5 * (tile.pixel_scale_m + 0.5));
+  const RoiEvaluation small = EvaluateRoi(*store_, eval);
+  EXPECT_EQ(small.orbital_small_rock_rois, ground);
+  EXPECT_EQ(small.false_detections, 0);
+  EXPECT_EQ(small.orbital_confusion[1], none.orbital_confusion[1]);
+  EXPECT_EQ(small.orbital_confusion[2], none.orbital_confusion[2]);
+  EXPECT_DOUBLE_EQ(small.orbital_rock_precision_strict, none.orbital_rock_precision);
+  EXPECT_DOUBLE_EQ(small.orbital_ground_rejected_strict, none.orbital_ground_rejected);
+  const Confusion& c = small.orbital_confusion;
+  EXPECT_DOUBLE_EQ(small.orbital_rock_precision, static_cast<double>(c[1][1]) / std::max(1, c[1][1] + c[2][1]));
+  EXPECT_EQ(small.truth_rocks, none.truth_rocks) << "the small rocks are not asked for";
+}
+
+// Training with the don't-cares left out drops only ground blobs over small rocks.
+TEST_F(RoiStageTest, TrainingCanLeaveOutBlobsOverSmallRocks) {
+  auto provenance_of = [&](const std::string& name, double skip_below_m) {
+    OrbitalRoiRunOptions o = orbital_;
+    o.model.name = name;
+    o.model.train_from = (*dir_ / "scene").string();
+    o.restart = true;
+    o.train_skip_small_rocks_below_m = skip_below_m;
+    RunOrbitalRoi(*store_, o);
+    return nlohmann::json::parse(store::FindRoiModel(*store_, "orbital", name)->provenance);
+  };
+  const nlohmann::json all = provenance_of("all", 0), skip = provenance_of("skip", 0.5);
+  EXPECT_EQ(all["skipped_small_rock_blobs"], 0);
+  const int skipped = skip["skipped_small_rock_blobs"].get<int>();
+  EXPECT_GT(skipped, 0) << "the tiny tile has ground blobs over rocks of 0.25-0.5 m";
+  EXPECT_EQ(skip["detected_per_class"]["ground"].get<int>() + skipped, all["detected_per_class"]["ground"].get<int>());
+  EXPECT_EQ(skip["detected_per_class"]["rock"], all["detected_per_class"]["rock"]);
+  EXPECT_EQ(skip["detected_per_class"]["outcrop"], all["detected_per_class"]["outcrop"]);
+  OrbitalRoiRunOptions bad = orbital_;
+  bad.model.name = "bad";
+  bad.model.train_from = (*dir_ / "scene").string();
+  bad.train_skip_small_rocks_below_m = -1;
+  const int rois = Count("orbital_rois");
+  EXPECT_THROW(RunOrbitalRoi(*store_, bad), InputError);
+  EXPECT_FALSE(store::FindRoiModel(*store_, "orbital", "bad"));
+  EXPECT_EQ(Count("orbital_rois"), rois);
 }
 
 TEST_F(RoiStageTest, ReusesAModelFromAnotherStore) {

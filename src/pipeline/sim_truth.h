@@ -1,0 +1,31 @@
+#pragma once
+// The simulator's rock list (truth/rocks.csv, docs/simulator.md) as read by the ROI evaluation and
+// by training on a simulator folder.
+#include <filesystem>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace rovernav::pipeline {
+
+struct TruthRock {
+  double x_m = 0, y_m = 0, z_top_m = 0, lat_deg = 0, lon_deg = 0, diameter_m = 0, height_m = 0;
+  bool visible = false;
+};
+
+// InputError naming the file and line when it cannot be read or a column is missing or not a number.
+std::vector<TruthRock> ReadTruthRocks(const std::filesystem::path& path);
+
+// An 8-bit mask of the raster's size with 1 at the pixel holding the centre of every rock with a
+// diameter in [from_m, below_m): rocks a detector can resolve (from_m about a pixel) but under the
+// size limit below_m, which the ROI evaluation neither asks for nor counts as false detections (a
+// "don't care", as KITTI's DontCare regions). geotransform: GDAL's 6 values.
+cv::Mat RockCentres(const std::vector<TruthRock>& rocks, double from_m, double below_m, const std::string& crs_wkt,
+                    std::span<const double> geotransform, cv::Size size);
+
+// True when the box holds a set pixel of the mask.
+bool BoxHoldsMarkedPixel(const cv::Mat& mask8, const cv::Rect& box);
+
+}  // namespace rovernav::pipeline
