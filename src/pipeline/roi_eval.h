@@ -12,11 +12,11 @@
 //   Precision of a class = share of the ROIs classified so whose truth class agrees;
 //   ground_rejected = share of the false detections classified ground. Confusion: [truth][predicted].
 // - Rocks below the size limit are a don't-care, as KITTI's DontCare regions: a ROI whose truth
-//   class is ground but whose box, grown by 1 px, holds the centre of a truth rock smaller than
-//   min_rock_diameter_m is neither a correct detection nor a false one. These ROIs are counted
-//   apart (small_rock_rois, by predicted class) and left out of the confusion, the precisions and
-//   ground_rejected. The *_strict figures count them as false detections (the rule before
-//   2026-12-17). Rock recall is also split by diameter: [min, 1 m), [1, 2 m), >= 2 m.
+//   class is ground but whose box holds the centre of a truth rock from one pixel (the tile's
+//   pixel scale) up to min_rock_diameter_m is neither a correct detection nor a false one. These
+//   ROIs are counted apart (small_rock_rois, by predicted class) and left out of the confusion, the
+//   precisions and ground_rejected. The *_strict figures count them as false detections (the rule
+//   before 2026-12-17). Rock recall is also split by diameter: [min, 1 m), [1, 2 m), >= 2 m.
 // - Rover rock recall: truth rocks visible in some frame (rocks.csv visible = 1) within
 //   landmark_range_m of the rover at any frame; found when a rock landmark lies within
 //   max(0.5 m, diameter) of the rock's top-centre in the site frame. Rover rock precision: share of
