@@ -108,12 +108,10 @@ cv::Mat LocalEntropy(const cv::Mat& grey8, int window_px, int bins) {
 
 namespace {
 
-bool g_robust = true;
-
 // The centre and spread of a distribution: median and 1.4826 MAD when robust (large outcrop
 // edges would otherwise inflate sigma and hide small rocks), else mean and standard deviation.
-void MeanStd(const cv::Mat& m, double* mean, double* stddev) {
-  if (!g_robust) {
+void MeanStd(const cv::Mat& m, bool robust, double* mean, double* stddev) {
+  if (!robust) {
     cv::Scalar mu, sd;
     cv::meanStdDev(m, mu, sd);
     *mean = mu[0];
@@ -139,7 +137,6 @@ void MeanStd(const cv::Mat& m, double* mean, double* stddev) {
 cv::Mat HessianBlobMask(const cv::Mat& grey32, const std::vector<double>& sigmas_px, double n_sigma, bool robust,
                         cv::Mat* dark_out) {
   CV_Assert(grey32.type() == CV_32F);
-  g_robust = robust;
   cv::Mat mask = cv::Mat::zeros(grey32.size(), CV_8U);
   cv::Mat dark_all = cv::Mat::zeros(grey32.size(), CV_8U);
   for (double sigma : sigmas_px) {
@@ -165,8 +162,8 @@ cv::Mat HessianBlobMask(const cv::Mat& grey32, const std::vector<double>& sigmas
       }
     }
     double m1, s1, m2, s2;
-    MeanStd(l1, &m1, &s1);
-    MeanStd(l2, &m2, &s2);
+    MeanStd(l1, robust, &m1, &s1);
+    MeanStd(l2, robust, &m2, &s2);
     // Dark blob: both eigenvalues positive, the smaller one beyond the upper 2 sigma of its
     // distribution; bright blob: both negative, the larger one below the lower bound.
     cv::Mat dark = (l2 > m2 + n_sigma * s2) & (l2 > 0);
@@ -250,9 +247,8 @@ BlobDetection DetectBlobs(const cv::Mat& image8, const BlobDetectorOptions& opti
   d.filtered.convertTo(filtered8, CV_8U);
   d.entropy = LocalEntropy(filtered8, options.entropy_window_px, options.entropy_bins);
   if (options.use_entropy) {
-    g_robust = options.robust_statistics;
     double mean, stddev;
-    MeanStd(d.entropy, &mean, &stddev);
+    MeanStd(d.entropy, options.robust_statistics, &mean, &stddev);
     mask |= d.entropy > mean + options.entropy_n_sigma * stddev;  // 3.1.3: OR of the two
   }
   if (!extra_candidates.empty()) mask |= extra_candidates;
