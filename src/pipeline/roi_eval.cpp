@@ -10,7 +10,6 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
-#include "geometry/crs.h"
 #include "io/raster.h"
 #include "pipeline/sim_truth.h"
 #include "store/roi_table.h"
@@ -52,17 +51,12 @@ void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEval
   const cv::Mat labels = io::ReadRasterPixels(labels_path.string());
   if (labels.type() != CV_8U || labels.cols != tile.width || labels.rows != tile.height)
     throw InputError(labels_path.string() + ": not an 8-bit label raster of tile " + std::to_string(tile.id.value) + "'s size");
-  const std::vector<double>& gt = tile.geotransform;
-  const CrsConverter crs(tile.crs_wkt);
-  auto to_pixel = [&](double lat, double lon) {
-    const Eigen::Vector2d en = crs.ProjectedFromGeodetic(lat, lon);
-    return cv::Point2d((en.x() - gt[0]) / gt[1] - 0.5, (en.y() - gt[3]) / gt[5] - 0.5);  // pixel-centre indices
-  };
+  const GeodeticToPixel to_pixel(tile.crs_wkt, tile.geotransform);
 
   const std::vector<TruthRock> rocks = ReadTruthRocks(truth / "rocks.csv");
   // Don't-care rocks: from a pixel (smaller ones make no blob of their own) to the size limit.
   const cv::Mat small_rock_centres =
-      RockCentres(rocks, tile.pixel_scale_m, options.min_rock_diameter_m, tile.crs_wkt, tile.geotransform, labels.size());
+      RockCentres(rocks, tile.pixel_scale_m, options.min_rock_diameter_m, to_pixel, labels.size());
 
   // Truth class per ROI from the label raster under its polygon; a ground ROI over a rock below
   // the size limit is a don't-care, kept out of the confusion.

@@ -133,7 +133,8 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
   cv::Mat small_rock_centres;
   if (options.train_skip_small_rocks_below_m > 0)
     small_rock_centres = RockCentres(ReadTruthRocks(dir / "truth" / "rocks.csv"), info.pixel_scale_m,
-                                     options.train_skip_small_rocks_below_m, info.crs_wkt, info.geotransform, image.size());
+                                     options.train_skip_small_rocks_below_m, GeodeticToPixel(info.crs_wkt, info.geotransform),
+                                     image.size());
   std::vector<roi::TrainingSample> samples;
   int detected[3] = {0, 0, 0}, skipped_small_rocks = 0;
   for (const roi::Blob& blob : detection.blobs) {

@@ -1,12 +1,12 @@
 #include "pipeline/sim_truth.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
 
 #include "core/error.h"
-#include "geometry/crs.h"
 
 namespace rovernav::pipeline {
 
@@ -51,16 +51,23 @@ std::vector<TruthRock> ReadTruthRocks(const std::filesystem::path& path) {
   return rocks;
 }
 
-cv::Mat RockCentres(const std::vector<TruthRock>& rocks, double from_m, double below_m, const std::string& crs_wkt,
-                    std::span<const double> gt, cv::Size size) {
-  if (gt.size() != 6) throw InputError("RockCentres: a geotransform has 6 values");
+GeodeticToPixel::GeodeticToPixel(const std::string& crs_wkt, std::span<const double> geotransform) : crs_(crs_wkt) {
+  if (geotransform.size() != 6) throw InputError("a geotransform has 6 values, not " + std::to_string(geotransform.size()));
+  std::copy(geotransform.begin(), geotransform.end(), gt_);
+}
+
+cv::Point2d GeodeticToPixel::operator()(double lat_deg, double lon_deg) const {
+  const Eigen::Vector2d en = crs_.ProjectedFromGeodetic(lat_deg, lon_deg);
+  return cv::Point2d((en.x() - gt_[0]) / gt_[1] - 0.5, (en.y() - gt_[3]) / gt_[5] - 0.5);
+}
+
+cv::Mat RockCentres(const std::vector<TruthRock>& rocks, double from_m, double below_m, const GeodeticToPixel& to_pixel,
+                    cv::Size size) {
   cv::Mat mask = cv::Mat::zeros(size, CV_8U);
-  const CrsConverter crs(crs_wkt);
   for (const TruthRock& rock : rocks) {
     if (rock.diameter_m < from_m || rock.diameter_m >= below_m) continue;
-    const Eigen::Vector2d en = crs.ProjectedFromGeodetic(rock.lat_deg, rock.lon_deg);
-    const cv::Point pixel(static_cast<int>(std::lround((en.x() - gt[0]) / gt[1] - 0.5)),
-                          static_cast<int>(std::lround((en.y() - gt[3]) / gt[5] - 0.5)));
+    const cv::Point2d p = to_pixel(rock.lat_deg, rock.lon_deg);
+    const cv::Point pixel(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
     if (pixel.inside(cv::Rect(0, 0, size.width, size.height))) mask.at<std::uint8_t>(pixel) = 1;
   }
   return mask;

@@ -8,6 +8,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "geometry/crs.h"
+
 namespace rovernav::pipeline {
 
 struct TruthRock {
@@ -18,12 +20,25 @@ struct TruthRock {
 // InputError naming the file and line when it cannot be read or a column is missing or not a number.
 std::vector<TruthRock> ReadTruthRocks(const std::filesystem::path& path);
 
+// Latitude/longitude to the pixel-centre indices (col, row) of a north-up raster in a projected
+// CRS (GDAL geotransform; its rotation terms are not used). InputError for a geotransform that
+// has not 6 values or a CRS that does not parse.
+class GeodeticToPixel {
+ public:
+  GeodeticToPixel(const std::string& crs_wkt, std::span<const double> geotransform);
+  cv::Point2d operator()(double lat_deg, double lon_deg) const;
+
+ private:
+  CrsConverter crs_;
+  double gt_[6];
+};
+
 // An 8-bit mask of the raster's size with 1 at the pixel holding the centre of every rock with a
 // diameter in [from_m, below_m): rocks a detector can resolve (from_m about a pixel) but under the
 // size limit below_m, which the ROI evaluation neither asks for nor counts as false detections (a
-// "don't care", as KITTI's DontCare regions). geotransform: GDAL's 6 values.
-cv::Mat RockCentres(const std::vector<TruthRock>& rocks, double from_m, double below_m, const std::string& crs_wkt,
-                    std::span<const double> geotransform, cv::Size size);
+// "don't care", as KITTI's DontCare regions).
+cv::Mat RockCentres(const std::vector<TruthRock>& rocks, double from_m, double below_m, const GeodeticToPixel& to_pixel,
+                    cv::Size size);
 
 // True when the box holds a set pixel of the mask.
 bool BoxHoldsMarkedPixel(const cv::Mat& mask8, const cv::Rect& box);
