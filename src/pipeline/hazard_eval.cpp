@@ -4,56 +4,28 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
-#include <map>
 #include <opencv2/imgproc.hpp>
-#include <sstream>
 
 #include "core/error.h"
-#include "core/file_util.h"
 #include "hazard/occupancy_grid.h"
 #include "pipeline/hazard_stage.h"
+#include "pipeline/sim_truth.h"
 #include "store/hazard_table.h"
 
 namespace rovernav::pipeline {
 namespace {
 
-struct TruthRock {
+// A truth rock as the evaluation uses it: site-frame (x, y) and radius.
+struct HazardRock {
   long long id = 0;
   Eigen::Vector2d xy = Eigen::Vector2d::Zero();
   double radius_m = 0, height_m = 0;
 };
 
-std::vector<TruthRock> ReadRocks(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) throw InputError(path.string() + ": no such file");
-  std::istringstream in(ReadFileText(path));
-  std::string line;
-  if (!std::getline(in, line)) throw InputError(path.string() + ": empty");
-  std::map<std::string, int> column;
-  {
-    std::istringstream header(line);
-    std::string name;
-    for (int i = 0; std::getline(header, name, ','); ++i) column[name] = i;
-  }
-  for (const char* need : {"id", "x_m", "y_m", "diameter_m", "height_m"}) {
-    if (!column.count(need)) throw InputError(path.string() + ": no column '" + need + "'");
-  }
-  std::vector<TruthRock> rocks;
-  for (int line_no = 2; std::getline(in, line); ++line_no) {
-    if (line.empty()) continue;
-    std::vector<std::string> cells;
-    std::istringstream row(line);
-    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
-    try {
-      auto at = [&](const char* name) { return std::stod(cells.at(static_cast<std::size_t>(column[name]))); };
-      TruthRock r;
-      r.id = std::stoll(cells.at(static_cast<std::size_t>(column["id"])));
-      r.xy = {at("x_m"), at("y_m")};
-      r.radius_m = 0.5 * at("diameter_m");
-      r.height_m = at("height_m");
-      rocks.push_back(r);
-    } catch (const std::exception&) {
-      throw InputError(path.string() + ": line " + std::to_string(line_no) + " is not a rock row");
-    }
+std::vector<HazardRock> ReadRocks(const std::filesystem::path& path) {
+  std::vector<HazardRock> rocks;
+  for (const TruthRock& r : ReadTruthRocks(path, kHazardRockColumns)) {
+    rocks.push_back({r.id, Eigen::Vector2d(r.x_m, r.y_m), 0.5 * r.diameter_m, r.height_m});
   }
   return rocks;
 }
@@ -70,7 +42,7 @@ HazardEvaluation EvaluateHazard(store::Store& store, const HazardEvalOptions& op
   if (!(options.beta > 0) || !(options.match_tolerance_m >= 0) || !(options.near_range_m > 0)) {
     throw InputError("eval hazard: need beta > 0, match tolerance >= 0, near range > 0");
   }
-  const std::vector<TruthRock> rocks = ReadRocks(std::filesystem::path(options.truth_dir) / "rocks.csv");
+  const std::vector<HazardRock> rocks = ReadRocks(std::filesystem::path(options.truth_dir) / "rocks.csv");
   const store::TraverseRecord traverse = store.ResolveTraverse(options.traverse);
   const store::RigRecord rig = store.ResolveRig(traverse, options.rig);
   const StoredHazardRun run = ListHazardRun(store, traverse, rig);
@@ -111,7 +83,7 @@ HazardEvaluation EvaluateHazard(store::Store& store, const HazardEvalOptions& op
       if (l > 0) components[static_cast<std::size_t>(l - 1)].push_back(grid.CellCenter(ix, iy));
     }
   }
-  auto hits = [&](const std::vector<Eigen::Vector2d>& cells, const TruthRock& rock) {
+  auto hits = [&](const std::vector<Eigen::Vector2d>& cells, const HazardRock& rock) {
     for (const auto& p : cells) {
       if ((p - rock.xy).norm() <= rock.radius_m + options.match_tolerance_m) return true;
     }
@@ -136,7 +108,7 @@ HazardEvaluation EvaluateHazard(store::Store& store, const HazardEvalOptions& op
   const double h = e.height_threshold_m;
   e.recall_by_height = MakeRecallBins({h, h + 0.05, h + 0.15});
   for (std::size_t k = 0; k < truth.size(); ++k) {
-    const TruthRock& r = rocks[truth[k]];
+    const HazardRock& r = rocks[truth[k]];
     CountRecall(e.recall_by_height, r.height_m, rock_detected[truth[k]]);
     if (rock_detected[truth[k]]) {
       ++e.detected_rocks;
@@ -157,8 +129,8 @@ HazardEvaluation EvaluateHazard(store::Store& store, const HazardEvalOptions& op
     const Eigen::Vector2d camera = (run.T_site_body[k] * rig.rig.T_body_left).translation().head<2>();
     for (const store::HazardCandidateRecord& c : frame.candidates) {
       const Eigen::Vector2d p(c.x_m, c.y_m);
-      const TruthRock* best = nullptr;
-      for (const TruthRock& r : rocks) {
+      const HazardRock* best = nullptr;
+      for (const HazardRock& r : rocks) {
         if (r.height_m > e.height_threshold_m && (p - r.xy).norm() <= r.radius_m + options.match_tolerance_m &&
             (best == nullptr || (p - r.xy).norm() < (p - best->xy).norm())) {
           best = &r;

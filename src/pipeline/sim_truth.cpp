@@ -10,7 +10,7 @@
 
 namespace rovernav::pipeline {
 
-std::vector<TruthRock> ReadTruthRocks(const std::filesystem::path& path) {
+std::vector<TruthRock> ReadTruthRocks(const std::filesystem::path& path, std::initializer_list<const char*> required) {
   std::ifstream in(path);
   if (!in) throw InputError(path.string() + ": cannot read (is --truth the simulator's truth/ folder?)");
   std::string line;
@@ -21,7 +21,7 @@ std::vector<TruthRock> ReadTruthRocks(const std::filesystem::path& path) {
     std::string name;
     for (int i = 0; std::getline(header, name, ','); ++i) col[name] = i;
   }
-  for (const char* need : {"x_m", "y_m", "z_top_m", "lat_deg", "lon_deg", "diameter_m", "visible"})
+  for (const char* need : required)
     if (!col.count(need)) throw InputError(path.string() + ": no column '" + need + "'");
   std::vector<TruthRock> rocks;
   int line_no = 1;
@@ -34,15 +34,20 @@ std::vector<TruthRock> ReadTruthRocks(const std::filesystem::path& path) {
     while (std::getline(row, cell, ',')) f.push_back(cell);
     if (f.size() < col.size()) throw InputError(path.string() + ":" + std::to_string(line_no) + ": too few columns");
     try {
+      auto number = [&](const char* name) {
+        const auto it = col.find(name);
+        return it == col.end() ? 0.0 : std::stod(f[static_cast<std::size_t>(it->second)]);
+      };
       TruthRock r;
-      r.x_m = std::stod(f[static_cast<std::size_t>(col["x_m"])]);
-      r.y_m = std::stod(f[static_cast<std::size_t>(col["y_m"])]);
-      r.z_top_m = std::stod(f[static_cast<std::size_t>(col["z_top_m"])]);
-      r.lat_deg = std::stod(f[static_cast<std::size_t>(col["lat_deg"])]);
-      r.lon_deg = std::stod(f[static_cast<std::size_t>(col["lon_deg"])]);
-      r.diameter_m = std::stod(f[static_cast<std::size_t>(col["diameter_m"])]);
-      r.height_m = col.count("height_m") ? std::stod(f[static_cast<std::size_t>(col["height_m"])]) : 0.0;
-      r.visible = std::stoi(f[static_cast<std::size_t>(col["visible"])]) != 0;
+      if (const auto it = col.find("id"); it != col.end()) r.id = std::stoll(f[static_cast<std::size_t>(it->second)]);
+      r.x_m = number("x_m");
+      r.y_m = number("y_m");
+      r.z_top_m = number("z_top_m");
+      r.lat_deg = number("lat_deg");
+      r.lon_deg = number("lon_deg");
+      r.diameter_m = number("diameter_m");
+      r.height_m = number("height_m");
+      r.visible = number("visible") != 0;
       rocks.push_back(r);
     } catch (const std::exception&) {
       throw InputError(path.string() + ":" + std::to_string(line_no) + ": not a number");

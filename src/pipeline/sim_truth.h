@@ -2,6 +2,7 @@
 // The simulator's rock list (truth/rocks.csv, docs/simulator.md) as read by the ROI evaluation and
 // by training on a simulator folder.
 #include <filesystem>
+#include <initializer_list>
 #include <span>
 #include <string>
 #include <vector>
@@ -13,12 +14,21 @@
 namespace rovernav::pipeline {
 
 struct TruthRock {
+  long long id = 0;
   double x_m = 0, y_m = 0, z_top_m = 0, lat_deg = 0, lon_deg = 0, diameter_m = 0, height_m = 0;
   bool visible = false;
 };
 
-// InputError naming the file and line when it cannot be read or a column is missing or not a number.
-std::vector<TruthRock> ReadTruthRocks(const std::filesystem::path& path);
+// The columns the ROI evaluation needs; the hazard evaluation asks for kHazardRockColumns.
+inline constexpr std::initializer_list<const char*> kRoiRockColumns = {"x_m", "y_m", "z_top_m", "lat_deg",
+                                                                       "lon_deg", "diameter_m", "visible"};
+inline constexpr std::initializer_list<const char*> kHazardRockColumns = {"id", "x_m", "y_m", "diameter_m",
+                                                                          "height_m"};
+
+// InputError naming the file and line when it cannot be read, a `required` column is missing or a
+// cell is not a number. Columns present but not required are read too; absent ones stay 0.
+std::vector<TruthRock> ReadTruthRocks(const std::filesystem::path& path,
+                                      std::initializer_list<const char*> required = kRoiRockColumns);
 
 // Latitude/longitude to the pixel-centre indices (col, row) of a north-up raster in a projected
 // CRS (GDAL geotransform; its rotation terms are not used). InputError for a geotransform that
