@@ -43,6 +43,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
     bool no_shadow_correction = false;
     double sun_elevation_deg = std::nan("");
     bool try_weighted = false;
+    std::vector<std::string> train_also_from;
   };
   auto o = std::make_shared<Options>();
   CLI::App* app = root.add_subcommand("roi", "Regions of interest (002_cc4ba08b552528cf.txt): orbital tile or traverse");
@@ -51,6 +52,8 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
   tile->excludes(traverse);
   app->add_option("--model", o->model.name, "ROI model name in the store (one per side)")->capture_default_str();
   app->add_option("--train-from", o->model.train_from, "Simulator output folder: train the model on its labels and store it");
+  app->add_option("--train-also-from", o->train_also_from,
+                  "Orbital: more simulator folders whose labelled blobs join --train-from's training set");
   app->add_option("--model-store", o->model.model_store, "Another store to copy the --model from");
   app->add_flag("--restart", o->restart, "Drop stored ROIs of the tile/traverse and detect again");
   app->add_option("--overlay", o->overlay, "PNG of the ROIs over the tile (or the first frame's left image)");
@@ -114,6 +117,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
               run.train.max_per_class = o->max_per_class;
               run.use_dem = !o->no_dem;
               run.train_skip_small_rocks_below_m = o->train_skip_small_rocks_below_m;
+              run.train_also_from = o->train_also_from;
               run.shadow_correction = !o->no_shadow_correction;
               run.sun_elevation_deg = o->sun_elevation_deg;
               if (o->try_weighted) run.train.weightings = {false, true};
@@ -137,6 +141,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
                             s.sun_source.c_str());
               return 0;
             }
+            if (!o->train_also_from.empty()) throw InputError("--train-also-from pools orbital training tiles (--tile)");
             pipeline::RoverRoiRunOptions run;
             run.traverse = o->traverse;
             run.rig = o->rig;

@@ -90,8 +90,19 @@ double AzimuthDeg(const cv::Point2d& dir_px) {
   return a < 0 ? a + 360.0 : a;
 }
 
-TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
-  const fs::path dir = options.model.train_from;
+// The labelled blobs of one simulator folder (its orthoimage, labels and truth), as training samples.
+struct SimulatorSamples {
+  std::vector<roi::TrainingSample> samples;
+  int detected[3] = {0, 0, 0};  // ground, rock, outcrop blobs
+  int skipped_small_rocks = 0;
+  std::string preset, image, labels;
+  int seed = 0;
+  double sun_azimuth_deg = std::nan(""), sun_elevation_deg = std::nan("");
+  bool dem_relief = false;
+  roi::ShadowShift shadow;
+};
+
+SimulatorSamples SamplesFromSimulator(const fs::path& dir, const OrbitalRoiRunOptions& options) {
   const fs::path ortho = dir / "orbital" / "ortho.tif", labels_path = dir / "truth" / "ortho_labels.tif";
   const fs::path truth_json = dir / "truth" / "truth.json";
   for (const fs::path& p : {ortho, labels_path, truth_json})
@@ -102,6 +113,11 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
   } catch (const nlohmann::json::exception& e) {
     throw InputError(truth_json.string() + ": not valid JSON (" + e.what() + ")");
   }
+  SimulatorSamples out;
+  out.preset = truth.value("preset", "");
+  out.seed = truth.value("seed", 0);
+  out.image = ortho.string();
+  out.labels = labels_path.string();
   const io::RasterInfo info = io::ReadRasterInfo(ortho.string());
   const cv::Mat image = OrbitalImage8(io::ReadRasterPixels(ortho.string(), info.band_count >= 3));
   const cv::Mat labels = io::ReadRasterPixels(labels_path.string());
@@ -111,10 +127,10 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
   detector.pixel_scale_m = info.pixel_scale_m;
   const roi::BlobDetection detection = roi::DetectBlobs(image, detector);
   // The training tile's sun: given, else the simulator's (its image metadata).
-  double sun_azimuth_deg = options.sun_azimuth_deg;
-  if (!std::isfinite(sun_azimuth_deg) && truth.contains("sun") && truth["sun"].contains("azimuth_deg"))
-    sun_azimuth_deg = truth["sun"]["azimuth_deg"].get<double>();
-  roi::FeatureImage feature_image = OrbitalFeatureImage(image, detection, sun_azimuth_deg);
+  out.sun_azimuth_deg = options.sun_azimuth_deg;
+  if (!std::isfinite(out.sun_azimuth_deg) && truth.contains("sun") && truth["sun"].contains("azimuth_deg"))
+    out.sun_azimuth_deg = truth["sun"]["azimuth_deg"].get<double>();
+  roi::FeatureImage feature_image = OrbitalFeatureImage(image, detection, out.sun_azimuth_deg);
   const fs::path dem_path = dir / "orbital" / "dem.tif";
   if (options.use_dem && fs::exists(dem_path)) {
     const io::RasterInfo dem_info = io::ReadRasterInfo(dem_path.string());
@@ -122,12 +138,12 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
     io::ReadRasterPixels(dem_path.string()).convertTo(dem, CV_32F);
     feature_image.relief_m = roi::DemReliefOnImage(dem, dem_info.geotransform, info.geotransform, image.size());
   }
+  out.dem_relief = !feature_image.relief_m.empty();
   // The detector's shadow displacement of rock centroids on this sunlit tile, for localization.
-  roi::ShadowShift shadow;
-  if (std::isfinite(sun_azimuth_deg)) shadow = roi::MeasureShadowShift(labels, detection, roi::SunDirectionPx(sun_azimuth_deg));
-  double sun_elevation_deg = std::nan("");
+  if (std::isfinite(out.sun_azimuth_deg))
+    out.shadow = roi::MeasureShadowShift(labels, detection, roi::SunDirectionPx(out.sun_azimuth_deg));
   if (truth.contains("sun") && truth["sun"].contains("elevation_deg") && truth["sun"]["elevation_deg"].is_number())
-    sun_elevation_deg = truth["sun"]["elevation_deg"].get<double>();
+    out.sun_elevation_deg = truth["sun"]["elevation_deg"].get<double>();
   // Optionally, ground blobs over a rock between a pixel and the size limit are left out of
   // training, as `eval roi` leaves them out (a don't-care): neither a rock to find nor ground to reject.
   cv::Mat small_rock_centres;
@@ -135,18 +151,35 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
     small_rock_centres = RockCentres(ReadTruthRocks(dir / "truth" / "rocks.csv"), info.pixel_scale_m,
                                      options.train_skip_small_rocks_below_m, GeodeticToPixel(info.crs_wkt, info.geotransform),
                                      image.size());
-  std::vector<roi::TrainingSample> samples;
-  int detected[3] = {0, 0, 0}, skipped_small_rocks = 0;
   for (const roi::Blob& blob : detection.blobs) {
     roi::TrainingSample s;
     s.label = roi::TruthClassOfBlob(labels, detection.labels, blob);
     if (s.label == 0 && !small_rock_centres.empty() && BoxHoldsMarkedPixel(small_rock_centres, blob.box)) {
-      ++skipped_small_rocks;
+      ++out.skipped_small_rocks;
       continue;
     }
     s.features = roi::ExtractFeatures(feature_image, blob.box, options.features, blob.label);
-    ++detected[s.label];
-    samples.push_back(std::move(s));
+    ++out.detected[s.label];
+    out.samples.push_back(std::move(s));
+  }
+  return out;
+}
+
+// Trains on the --train-from folder and every --train-also-from folder pooled; the sun and the
+// shadow shift recorded with the model are the first folder's.
+TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
+  const fs::path dir = options.model.train_from;
+  SimulatorSamples first = SamplesFromSimulator(dir, options);
+  std::vector<roi::TrainingSample> samples = std::move(first.samples);
+  nlohmann::json also = nlohmann::json::array();
+  for (const std::string& extra : options.train_also_from) {
+    SimulatorSamples more = SamplesFromSimulator(extra, options);
+    also.push_back({{"dir", fs::absolute(extra).lexically_normal().string()},
+                    {"preset", more.preset},
+                    {"seed", more.seed},
+                    {"detected_per_class", {{"ground", more.detected[0]}, {"rock", more.detected[1]}, {"outcrop", more.detected[2]}}},
+                    {"skipped_small_rock_blobs", more.skipped_small_rocks}});
+    for (roi::TrainingSample& s : more.samples) samples.push_back(std::move(s));
   }
   TrainedModel trained;
   trained.result = roi::TrainKnn(samples, options.train);
@@ -155,23 +188,25 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
     selection.push_back({{"feature_set", roi::FeatureSetName(row.feature_set)}, {"k", row.k}, {"distance_weighted", row.distance_weighted}, {"dims", row.dims},
                          {"loo_accuracy", row.loo_accuracy}});
   const auto& n = trained.result.samples_per_class;
+  const roi::ShadowShift& shadow = first.shadow;
   trained.provenance_json =
       nlohmann::json{{"source", "simulator"},
                      {"dir", fs::absolute(dir).lexically_normal().string()},
-                     {"preset", truth.value("preset", "")},
-                     {"seed", truth.value("seed", 0)},
-                     {"image", ortho.string()},
-                     {"labels", labels_path.string()},
+                     {"preset", first.preset},
+                     {"seed", first.seed},
+                     {"image", first.image},
+                     {"labels", first.labels},
+                     {"also_from", also},
                      {"label_rule", "rock if >= 30 % of the blob's pixels are rock, else outcrop if >= 50 %, else ground"},
-                     {"detected_per_class", {{"ground", detected[0]}, {"rock", detected[1]}, {"outcrop", detected[2]}}},
+                     {"detected_per_class", {{"ground", first.detected[0]}, {"rock", first.detected[1]}, {"outcrop", first.detected[2]}}},
                      {"samples_per_class", {{"ground", n[0]}, {"rock", n[1]}, {"outcrop", n[2]}}},
-                     {"skipped_small_rock_blobs", skipped_small_rocks},
+                     {"skipped_small_rock_blobs", first.skipped_small_rocks},
                      {"skip_small_rocks_below_m", options.train_skip_small_rocks_below_m},
-                     {"dem_relief", !feature_image.relief_m.empty()},
-                     {"sun_azimuth_deg", std::isfinite(sun_azimuth_deg) ? nlohmann::json(sun_azimuth_deg)
-                                                                        : nlohmann::json(nullptr)},
-                     {"sun_elevation_deg", std::isfinite(sun_elevation_deg) ? nlohmann::json(sun_elevation_deg)
-                                                                            : nlohmann::json(nullptr)},
+                     {"dem_relief", first.dem_relief},
+                     {"sun_azimuth_deg", std::isfinite(first.sun_azimuth_deg) ? nlohmann::json(first.sun_azimuth_deg)
+                                                                              : nlohmann::json(nullptr)},
+                     {"sun_elevation_deg", std::isfinite(first.sun_elevation_deg) ? nlohmann::json(first.sun_elevation_deg)
+                                                                                  : nlohmann::json(nullptr)},
                      {"shadow_shift", shadow.rocks > 0 ? nlohmann::json{{"along_per_diameter", shadow.along_per_diameter},
                                                                        {"across_per_diameter", shadow.across_per_diameter},
                                                                        {"rocks", shadow.rocks}}
@@ -208,6 +243,8 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   if (const std::string p = options.features.Validate(); !p.empty()) throw InputError("roi feature options: " + p);
   if (!(options.train_skip_small_rocks_below_m >= 0) || !std::isfinite(options.train_skip_small_rocks_below_m))
     throw InputError("--train-skip-small-rocks-m must be a diameter >= 0 (metres)");
+  if (!options.train_also_from.empty() && options.model.train_from.empty())
+    throw InputError("--train-also-from adds folders to --train-from's training set: give --train-from too");
   store::TileRecord tile;
   try {
     tile = store.GetTile(store::TileId{options.tile_id});

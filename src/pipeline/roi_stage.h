@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "pipeline/roi_model.h"
 #include "roi/blob_detector.h"
@@ -30,6 +31,9 @@ struct OrbitalRoiRunOptions {
   // Training on a simulator folder: > 0 leaves out the ground blobs holding the centre of a rock
   // from a pixel up to this diameter (the don't-care ROIs of `eval roi`); 0 trains on every blob.
   double train_skip_small_rocks_below_m = 0;
+  // More simulator folders whose labelled blobs join model.train_from's training set (pooled
+  // before the per-class subsample); needs model.train_from.
+  std::vector<std::string> train_also_from;
   // Rock ROIs get a ground position: the centroid moved towards the sun by the shadow shift the
   // model measured on its training tile (roi::MeasureShadowShift), scaled to this tile's sun
   // elevation when it is given (NaN: the training tile's).

@@ -45,6 +45,12 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
   r = Run("roi --tile 2 --train-from '" + scene + "' --train-skip-small-rocks-m -1");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("--train-skip-small-rocks-m"), std::string::npos) << r.err;
+  r = Run("roi --traverse x --train-from '" + scene + "' --train-also-from '" + scene + "'");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--train-also-from"), std::string::npos) << r.err;  // orbital training only
+  r = Run("roi --tile 2 --train-also-from '" + scene + "'");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--train-also-from"), std::string::npos) << r.err;  // needs --train-from
   EXPECT_EQ(Run("roi --tile 2 --traverse x").exit_code, 2);  // exclusive options: usage
   EXPECT_EQ(Run("eval roi --truth '" + scene + "/truth'").exit_code, 1);  // nothing to evaluate yet
   EXPECT_EQ(rovernav::testing::StoreFingerprint((*dir_ / "s.sqlite").string()), before);

@@ -235,6 +235,47 @@ TEST_F(RoiStageTest, ReusesAModelFromAnotherStore) {
   EXPECT_EQ(RunOrbitalRoi(*store_, orbital_).model.origin, "stored");
 }
 
+// --train-also-from: the extra folder's blobs join the training set (the same folder twice gives
+// twice the blobs of each class before the per-class subsample) and are named in the provenance.
+TEST_F(RoiStageTest, TrainingPoolsMoreSimulatorFolders) {
+  orbital_.model.train_from = (*dir_ / "scene").string();
+  orbital_.train.max_per_class = 100000;  // no subsample: the counts show the pooling
+  orbital_.model.name = "single";
+  RunOrbitalRoi(*store_, orbital_);
+  orbital_.model.name = "pooled";
+  orbital_.train_also_from = {(*dir_ / "scene").string()};
+  orbital_.restart = true;
+  RunOrbitalRoi(*store_, orbital_);
+  const nlohmann::json single = nlohmann::json::parse(store::FindRoiModel(*store_, "orbital", "single")->provenance);
+  const nlohmann::json pooled = nlohmann::json::parse(store::FindRoiModel(*store_, "orbital", "pooled")->provenance);
+  EXPECT_TRUE(single["also_from"].empty());
+  ASSERT_EQ(pooled["also_from"].size(), 1u);
+  EXPECT_EQ(pooled["also_from"][0]["preset"], "tiny");
+  EXPECT_EQ(pooled["also_from"][0]["detected_per_class"], single["detected_per_class"]);
+  int single_total = 0;
+  for (const char* c : {"ground", "rock", "outcrop"}) {
+    EXPECT_EQ(pooled["samples_per_class"][c].get<int>(), 2 * single["samples_per_class"][c].get<int>()) << c;
+    single_total += single["samples_per_class"][c].get<int>();
+  }
+  EXPECT_GT(single_total, 0);
+}
+
+TEST_F(RoiStageTest, PooledTrainingNeedsTrainFromAndSimulatorFolders) {
+  const int models = Count("roi_models");
+  OrbitalRoiRunOptions o = orbital_;
+  o.train_also_from = {(*dir_ / "scene").string()};
+  EXPECT_THROW(RunOrbitalRoi(*store_, o), InputError);  // no --train-from
+  o.model.train_from = (*dir_ / "scene").string();
+  o.train_also_from = {(*dir_ / "nowhere").string()};
+  try {
+    RunOrbitalRoi(*store_, o);
+    ADD_FAILURE() << "a missing folder was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("nowhere"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(Count("roi_models"), models);
+}
+
 TEST_F(RoiStageTest, BadInputLeavesTheStoreUntouched) {
   const int models = Count("roi_models"), rois = Count("orbital_rois");
   OrbitalRoiRunOptions o = orbital_;
