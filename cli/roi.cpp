@@ -82,6 +82,10 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
       ->capture_default_str();
   app->add_option("--hessian-n-sigma", o->orbital_detector.hessian_n_sigma, "Orbital: Hessian eigenvalue threshold, sigmas")
       ->capture_default_str();
+  app->add_option("--split-blobs-m", o->orbital_detector.split_blob_side_m,
+                  "Orbital: blobs larger than this side squared (metres) are split into their fine-scale Hessian "
+                  "cores and the rest (0: no split; 1.25 is the measured best with pooled training)")
+      ->capture_default_str();
   app->add_option("--entropy-n-sigma", o->orbital_detector.entropy_n_sigma, "Orbital: local entropy threshold, sigmas")
       ->capture_default_str();
   app->add_flag("--plain-statistics", o->plain_statistics, "Mean and standard deviation (the paper) instead of median and MAD");

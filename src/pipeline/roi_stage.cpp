@@ -212,6 +212,7 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
                                                                        {"rocks", shadow.rocks}}
                                                        : nlohmann::json(nullptr)},
                      {"max_per_class", options.train.max_per_class},
+                     {"split_blobs_m", options.detector.split_blob_side_m},
                      {"selection", selection}}
           .dump();
   return trained;

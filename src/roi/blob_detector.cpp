@@ -20,6 +20,9 @@ std::string BlobDetectorOptions::Validate() const {
   if (!(entropy_n_sigma > 0)) return "entropy_n_sigma must be > 0";
   if (min_blob_area_px <= 0 && !(pixel_scale_m > 0)) return "pixel_scale_m must be > 0";
   if (!(min_blob_side_m >= 0)) return "min_blob_side_m must be >= 0";
+  if (!(split_blob_side_m >= 0)) return "split_blob_side_m must be >= 0";
+  if (split_blob_side_m > 0 && !(pixel_scale_m > 0)) return "split_blob_side_m needs pixel_scale_m > 0";
+  if (!(split_core_max_sigma_px > 0)) return "split_core_max_sigma_px must be > 0";
   if (max_blob_area_px < 0) return "max_blob_area_px must be >= 0";
   return "";
 }
@@ -223,6 +226,63 @@ std::vector<Blob> ConnectedBlobs(const cv::Mat& mask8, int min_area_px, int max_
   return blobs;
 }
 
+namespace {
+
+// Appends the components of part_mask to d as new blobs (labels after the existing ones).
+void AppendComponents(const cv::Mat& part_mask, int min_area, int max_area, BlobDetection* d) {
+  cv::Mat part_labels;
+  std::vector<Blob> part = ConnectedBlobs(part_mask, min_area, max_area, &part_labels);
+  const int offset = static_cast<int>(d->blobs.size());
+  for (int r = 0; r < part_labels.rows; ++r) {
+    const int* in = part_labels.ptr<int>(r);
+    int* out = d->labels.ptr<int>(r);
+    for (int c = 0; c < part_labels.cols; ++c)
+      if (in[c] > 0) out[c] = in[c] + offset;
+  }
+  for (Blob& b : part) {
+    b.label += offset;
+    d->blobs.push_back(std::move(b));
+  }
+}
+
+// Blobs larger than split_area_px replaced by the fine-scale cores inside them and the rest of
+// their pixels (each as components of its own); the other blobs keep their order, renumbered.
+void SplitLargeBlobs(const cv::Mat& fine_mask, int split_area_px, int min_area, int max_area, BlobDetection* d) {
+  std::vector<char> split(d->blobs.size() + 1, 0);
+  bool any = false;
+  for (const Blob& b : d->blobs) {
+    if (b.area_px > split_area_px) split[static_cast<std::size_t>(b.label)] = any = true;
+  }
+  if (!any) return;
+  cv::Mat region(d->labels.size(), CV_8U, cv::Scalar(0));
+  std::vector<int> renumbered(d->blobs.size() + 1, 0);
+  std::vector<Blob> kept;
+  for (Blob& b : d->blobs) {
+    if (split[static_cast<std::size_t>(b.label)]) continue;
+    renumbered[static_cast<std::size_t>(b.label)] = static_cast<int>(kept.size()) + 1;
+    b.label = static_cast<int>(kept.size()) + 1;
+    kept.push_back(std::move(b));
+  }
+  for (int r = 0; r < d->labels.rows; ++r) {
+    int* l = d->labels.ptr<int>(r);
+    std::uint8_t* m = region.ptr<std::uint8_t>(r);
+    for (int c = 0; c < d->labels.cols; ++c) {
+      if (l[c] <= 0) continue;
+      if (split[static_cast<std::size_t>(l[c])]) m[c] = 255;
+      l[c] = renumbered[static_cast<std::size_t>(l[c])];
+    }
+  }
+  d->blobs = std::move(kept);
+  // Cores, then the rest of the split blobs a pixel away from them (so that neither merges back).
+  const cv::Mat core = fine_mask & region;
+  cv::Mat core_grown;
+  cv::dilate(core, core_grown, cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3}));
+  AppendComponents(core, min_area, max_area, d);
+  AppendComponents(region & ~core_grown, min_area, max_area, d);
+}
+
+}  // namespace
+
 BlobDetection DetectBlobs(const cv::Mat& image8, const BlobDetectorOptions& options) {
   return DetectBlobs(image8, options, cv::Mat(), cv::Mat());
 }
@@ -285,6 +345,17 @@ BlobDetection DetectBlobs(const cv::Mat& image8, const BlobDetectorOptions& opti
     cv::Mat all_labels;
     d.workload.components = cv::connectedComponents(mask, all_labels, 8, CV_32S) - 1;
     d.blobs = ConnectedBlobs(mask, min_area, options.max_blob_area_px, &d.labels);
+  }
+  if (options.split_blob_side_m > 0) {
+    std::vector<double> fine;
+    for (double s : options.hessian_sigmas_px)
+      if (s <= options.split_core_max_sigma_px) fine.push_back(s);
+    if (!fine.empty()) {
+      const int split_area =
+          static_cast<int>(std::lround(std::pow(options.split_blob_side_m / options.pixel_scale_m, 2)));
+      SplitLargeBlobs(HessianBlobMask(d.filtered, fine, options.hessian_n_sigma, options.robust_statistics), split_area,
+                      min_area, options.max_blob_area_px, &d);
+    }
   }
   d.mask = d.labels > 0;
   d.workload.pixels = static_cast<long long>(grey8.total());

@@ -25,6 +25,11 @@ struct BlobDetectorOptions {
   double min_blob_side_m = 0.5;     // ... and the minimum blob, 0.5 m x 0.5 m (3.1.3)
   int min_blob_area_px = 0;         // > 0 overrides the metric minimum (rover images)
   int max_blob_area_px = 0;         // > 0: larger components are dropped (0 = no limit)
+  // Large blobs split (not in the paper): a component wider than split_blob_side_m squared holds a
+  // small rock merged with the texture around it (entropy, coarse Hessian scales), so it is
+  // replaced by its fine-scale Hessian cores (sigma <= split_core_max_sigma_px) and what remains.
+  double split_blob_side_m = 0;     // 0: no split
+  double split_core_max_sigma_px = 2.0;
 
   std::string Validate() const;  // empty when valid
 };

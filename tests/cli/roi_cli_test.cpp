@@ -51,6 +51,9 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
   r = Run("roi --tile 2 --train-also-from '" + scene + "'");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("--train-also-from"), std::string::npos) << r.err;  // needs --train-from
+  r = Run("roi --tile 2 --train-from '" + scene + "' --split-blobs-m -1");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("split_blob_side_m"), std::string::npos) << r.err;
   EXPECT_EQ(Run("roi --tile 2 --traverse x").exit_code, 2);  // exclusive options: usage
   EXPECT_EQ(Run("eval roi --truth '" + scene + "/truth'").exit_code, 1);  // nothing to evaluate yet
   EXPECT_EQ(rovernav::testing::StoreFingerprint((*dir_ / "s.sqlite").string()), before);

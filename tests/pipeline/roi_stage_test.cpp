@@ -64,6 +64,7 @@ TEST_F(RoiStageTest, TrainsDetectsStoresAndEvaluatesAnOrbitalTile) {
   const nlohmann::json provenance = nlohmann::json::parse(model->provenance);
   EXPECT_EQ(provenance["source"], "simulator");
   EXPECT_EQ(provenance["preset"], "tiny");
+  EXPECT_EQ(provenance["split_blobs_m"].get<double>(), 0.0);  // the paper's components, unsplit
   EXPECT_GE(model->loo_accuracy, 0.0);
   EXPECT_LE(model->loo_accuracy, 1.0);
   // The shadow shift measured on the training tile moves rock ROIs towards the sun (south-east

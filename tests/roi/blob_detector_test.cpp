@@ -92,6 +92,48 @@ TEST(DetectBlobs, FindsSyntheticRocksAndAnOutcrop) {
   }
 }
 
+// A small bright rock on a larger bright patch: the patch's coarse-scale blob swallows the rock;
+// with the split, the rock is a blob of its own (its fine-scale core), and the blobs still
+// partition the label image (blobs[i] labelled i + 1, areas as counted there).
+TEST(DetectBlobs, SplitsLargeBlobsIntoFineScaleCores) {
+  cv::Mat image(160, 160, CV_32F, cv::Scalar(120));
+  cv::rectangle(image, cv::Rect(50, 50, 48, 48), cv::Scalar(150), cv::FILLED);
+  cv::GaussianBlur(image, image, cv::Size(0, 0), 3.0);
+  const cv::Point rock(80, 66);
+  cv::circle(image, rock, 1, cv::Scalar(240), cv::FILLED);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<float> normal(0, 1.5f);
+  for (int y = 0; y < image.rows; ++y)
+    for (int x = 0; x < image.cols; ++x) image.at<float>(y, x) += normal(rng);
+  cv::Mat image8;
+  image.convertTo(image8, CV_8U);
+  auto smallest_holding_rock = [&](const BlobDetection& d) {
+    int area = 0;
+    for (const Blob& b : d.blobs)
+      if (b.box.contains(rock) && (area == 0 || b.area_px < area)) area = b.area_px;
+    return area;
+  };
+  BlobDetectorOptions o;
+  const BlobDetection whole = DetectBlobs(image8, o);
+  ASSERT_GT(smallest_holding_rock(whole), 400) << "the patch is one blob holding the rock";
+  o.split_blob_side_m = 1.25;  // 5 x 5 px at 0.25 m/px
+  ASSERT_EQ(o.Validate(), "");
+  const BlobDetection split = DetectBlobs(image8, o);
+  const int rock_area = smallest_holding_rock(split);
+  EXPECT_GT(rock_area, 0);
+  EXPECT_LE(rock_area, 25);
+  for (std::size_t i = 0; i < split.blobs.size(); ++i) {
+    EXPECT_EQ(split.blobs[i].label, static_cast<int>(i) + 1);
+    EXPECT_EQ(cv::countNonZero(split.labels == split.blobs[i].label), split.blobs[i].area_px) << i;
+  }
+  EXPECT_EQ(cv::countNonZero(split.mask), cv::countNonZero(split.labels > 0));
+  o.split_blob_side_m = -1;
+  EXPECT_NE(o.Validate(), "");
+  o.split_blob_side_m = 1.25;
+  o.split_core_max_sigma_px = 0;
+  EXPECT_NE(o.Validate(), "");
+}
+
 TEST(DetectBlobs, OptionsValidate) {
   BlobDetectorOptions o;
   o.entropy_window_px = 4;
