@@ -44,6 +44,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
     double sun_elevation_deg = std::nan("");
     bool try_weighted = false;
     std::vector<std::string> train_also_from;
+    double min_rock_vote_share = 0;
   };
   auto o = std::make_shared<Options>();
   CLI::App* app = root.add_subcommand("roi", "Regions of interest (002_cc4ba08b552528cf.txt): orbital tile or traverse");
@@ -52,6 +53,10 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
   tile->excludes(traverse);
   app->add_option("--model", o->model.name, "ROI model name in the store (one per side)")->capture_default_str();
   app->add_option("--train-from", o->model.train_from, "Simulator output folder: train the model on its labels and store it");
+  app->add_option("--rock-vote-share", o->min_rock_vote_share,
+                  "Orbital: a ROI is rock when at least this share of its k neighbours is rock (0: the paper's "
+                  "majority); a share above one half trades rock recall for precision")
+      ->capture_default_str();
   app->add_option("--train-also-from", o->train_also_from,
                   "Orbital: more simulator folders whose labelled blobs join --train-from's training set");
   app->add_option("--model-store", o->model.model_store, "Another store to copy the --model from");
@@ -122,6 +127,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
               run.use_dem = !o->no_dem;
               run.train_skip_small_rocks_below_m = o->train_skip_small_rocks_below_m;
               run.train_also_from = o->train_also_from;
+              run.min_rock_vote_share = o->min_rock_vote_share;
               run.shadow_correction = !o->no_shadow_correction;
               run.sun_elevation_deg = o->sun_elevation_deg;
               if (o->try_weighted) run.train.weightings = {false, true};
@@ -146,6 +152,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
               return 0;
             }
             if (!o->train_also_from.empty()) throw InputError("--train-also-from pools orbital training tiles (--tile)");
+            if (o->min_rock_vote_share != 0) throw InputError("--rock-vote-share is for orbital tiles (--tile)");
             pipeline::RoverRoiRunOptions run;
             run.traverse = o->traverse;
             run.rig = o->rig;

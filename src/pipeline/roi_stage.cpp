@@ -244,6 +244,8 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   if (const std::string p = options.features.Validate(); !p.empty()) throw InputError("roi feature options: " + p);
   if (!(options.train_skip_small_rocks_below_m >= 0) || !std::isfinite(options.train_skip_small_rocks_below_m))
     throw InputError("--train-skip-small-rocks-m must be a diameter >= 0 (metres)");
+  if (!(options.min_rock_vote_share >= 0 && options.min_rock_vote_share <= 1))
+    throw InputError("--rock-vote-share must be a share in [0, 1] (0: the majority vote)");
   if (!options.train_also_from.empty() && options.model.train_from.empty())
     throw InputError("--train-also-from adds folders to --train-from's training set: give --train-from too");
   store::TileRecord tile;
@@ -345,7 +347,8 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   std::vector<cv::Rect> boxes;
   std::vector<int> classes;
   for (const roi::Blob& blob : detection.blobs) {
-    const roi::Prediction p = resolved.model.Predict(roi::ExtractFeatures(feature_image, blob.box, options.features, blob.label));
+    const roi::Prediction p = resolved.model.Predict(
+        roi::ExtractFeatures(feature_image, blob.box, options.features, blob.label), options.min_rock_vote_share);
     store::OrbitalRoiRecord r;
     r.tile_id = tile.id;
     r.roi_class = roi::ClassName(p.label);

@@ -34,6 +34,9 @@ struct OrbitalRoiRunOptions {
   // More simulator folders whose labelled blobs join model.train_from's training set (pooled
   // before the per-class subsample); needs model.train_from.
   std::vector<std::string> train_also_from;
+  // > 0: a ROI is rock when at least this share of its k neighbours' votes is rock
+  // (roi::KnnModel::Predict); 0: the paper's majority vote.
+  double min_rock_vote_share = 0;
   // Rock ROIs get a ground position: the centroid moved towards the sun by the shadow shift the
   // model measured on its training tile (roi::MeasureShadowShift), scaled to this tile's sun
   // elevation when it is given (NaN: the training tile's).

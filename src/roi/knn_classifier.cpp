@@ -12,8 +12,9 @@ namespace rovernav::roi {
 namespace {
 
 // k-NN vote over neighbours sorted by squared distance: majority (or, weighted, the sum of
-// 1 / distance), ties to the class of the nearest.
-Prediction Vote(const std::vector<std::pair<float, int>>& sorted, int k, bool weighted = false) {
+// 1 / distance), ties to the class of the nearest. min_rock_share > 0: see KnnModel::Predict.
+Prediction Vote(const std::vector<std::pair<float, int>>& sorted, int k, bool weighted = false,
+                double min_rock_share = 0) {
   std::array<double, kNumClasses> votes{};
   const int n = std::min<int>(k, static_cast<int>(sorted.size()));
   double total = 0;
@@ -22,6 +23,11 @@ Prediction Vote(const std::vector<std::pair<float, int>>& sorted, int k, bool we
     const double w = weighted ? 1.0 / (std::sqrt(static_cast<double>(d2)) + 1e-6) : 1.0;
     votes[static_cast<std::size_t>(c)] += w;
     total += w;
+  }
+  if (min_rock_share > 0 && total > 0) {
+    const double rock_votes = votes[static_cast<std::size_t>(kRockClass)];
+    if (rock_votes >= min_rock_share * total * (1 - 1e-12)) return {kRockClass, rock_votes / total};
+    votes[static_cast<std::size_t>(kRockClass)] = -1;  // not rock: the best of the other classes
   }
   const double best_votes = *std::max_element(votes.begin(), votes.end());
   for (int i = 0; i < n; ++i) {
@@ -82,7 +88,8 @@ std::string TrainOptions::Validate() const {
   return "";
 }
 
-Prediction KnnModel::Predict(const RoiFeatures& features) const {
+Prediction KnnModel::Predict(const RoiFeatures& features, double min_rock_share) const {
+  if (!(min_rock_share >= 0 && min_rock_share <= 1)) throw InputError("the rock vote share must be in [0, 1]");
   const std::vector<float> v = Concatenate(features, feature_set, block_scales, blob_dim_scales);
   if (static_cast<int>(v.size()) != mean.cols) throw InputError("ROI feature vector does not match the model's length");
   cv::Mat x(1, mean.cols, CV_32F, const_cast<float*>(v.data()));
@@ -92,7 +99,7 @@ Prediction KnnModel::Predict(const RoiFeatures& features) const {
   const int n = std::min<int>(k, train.rows);
   std::partial_sort(d.begin(), d.begin() + n, d.end());
   d.resize(static_cast<std::size_t>(n));
-  return Vote(d, k, distance_weighted);
+  return Vote(d, k, distance_weighted, min_rock_share);
 }
 
 std::vector<std::uint8_t> KnnModel::Serialize() const {

@@ -57,7 +57,11 @@ class KnnModel {
   double loo_accuracy = 0;
   std::array<std::array<int, kNumClasses>, kNumClasses> loo_confusion{};  // [truth][predicted]
 
-  Prediction Predict(const RoiFeatures& features) const;
+  // min_rock_share > 0 (not in the paper, whose vote is the majority): rock when at least this
+  // share of the k votes is rock, else the majority of the other classes. Training is balanced
+  // per class while a tile holds several false detections per rock, so the majority over-calls
+  // rock; a share above one half is the operator's precision/recall setting.
+  Prediction Predict(const RoiFeatures& features, double min_rock_share = 0) const;
   int dims() const { return basis.rows; }
 
   // Binary form for the store (CBOR, owned by src/roi). Deserialize throws InputError on a bad blob.

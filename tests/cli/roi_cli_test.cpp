@@ -54,6 +54,12 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
   r = Run("roi --tile 2 --train-from '" + scene + "' --split-blobs-m -1");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("split_blob_side_m"), std::string::npos) << r.err;
+  r = Run("roi --tile 2 --train-from '" + scene + "' --rock-vote-share 1.5");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--rock-vote-share"), std::string::npos) << r.err;
+  r = Run("roi --traverse x --rock-vote-share 0.7");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--rock-vote-share"), std::string::npos) << r.err;  // orbital only
   EXPECT_EQ(Run("roi --tile 2 --traverse x").exit_code, 2);  // exclusive options: usage
   EXPECT_EQ(Run("eval roi --truth '" + scene + "/truth'").exit_code, 1);  // nothing to evaluate yet
   EXPECT_EQ(rovernav::testing::StoreFingerprint((*dir_ / "s.sqlite").string()), before);

@@ -131,6 +131,31 @@ TEST(TrainKnn, StandardizesTheBlobDescriptorsOneByOne) {
   EXPECT_EQ(copy.Predict(probe.features).label, kOutcropClass);
 }
 
+// The rock vote share: 3 of the 5 neighbours are rock. The majority says rock; a share of 0.7
+// asks for 4, so the query falls to the best of the other classes (ground, 2 votes against the
+// outcrop's 0); 0.6 asks for 3 and keeps rock. A share outside [0, 1] is an error.
+TEST(KnnModel, RockVoteShare) {
+  KnnModel m;
+  m.feature_set = kGrey;
+  m.k = 5;
+  m.block_scales = std::vector<float>(kNumBlocks, 1.0f);
+  m.mean = cv::Mat::zeros(1, 1, CV_32F);
+  m.basis = cv::Mat::ones(1, 1, CV_32F);
+  m.train = (cv::Mat_<float>(6, 1) << 0.1f, 0.2f, 0.3f, 0.4f, 0.5f, 9.0f);
+  m.labels = {kRockClass, kGroundClass, kRockClass, kGroundClass, kRockClass, kOutcropClass};
+  RoiFeatures q;
+  q.blocks[0] = {0.0f};
+  EXPECT_EQ(m.Predict(q).label, kRockClass);
+  EXPECT_EQ(m.Predict(q, 0.6).label, kRockClass);
+  const Prediction strict = m.Predict(q, 0.7);
+  EXPECT_EQ(strict.label, kGroundClass);
+  EXPECT_NEAR(strict.score, 0.4, 1e-12);  // 2 of 5 votes
+  m.labels = {kRockClass, kOutcropClass, kRockClass, kGroundClass, kRockClass, kGroundClass};
+  EXPECT_EQ(m.Predict(q, 0.7).label, kOutcropClass) << "a tie between the others goes to the nearer";
+  EXPECT_THROW(m.Predict(q, 1.5), InputError);
+  EXPECT_THROW(m.Predict(q, -0.1), InputError);
+}
+
 TEST(KnnModel, DistanceWeightedVotes) {
   // One rock right next to the query, two ground samples far off: the majority of k = 3 says
   // ground, 1 / distance weights say rock. The flag survives serialization.
