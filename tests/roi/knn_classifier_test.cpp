@@ -131,18 +131,25 @@ TEST(TrainKnn, StandardizesTheBlobDescriptorsOneByOne) {
   EXPECT_EQ(copy.Predict(probe.features).label, kOutcropClass);
 }
 
+// A hand-made model on the grey block's one value: identity PCA, training vectors as given.
+KnnModel OneDimensionalModel(int k, const std::vector<float>& train, const std::vector<int>& labels) {
+  KnnModel m;
+  m.feature_set = kGrey;
+  m.k = k;
+  m.block_scales = std::vector<float>(kNumBlocks, 1.0f);
+  m.mean = cv::Mat::zeros(1, 1, CV_32F);
+  m.basis = cv::Mat::ones(1, 1, CV_32F);
+  m.train = cv::Mat(train, true).reshape(1, static_cast<int>(train.size()));
+  m.labels = labels;
+  return m;
+}
+
 // The rock vote share: 3 of the 5 neighbours are rock. The majority says rock; a share of 0.7
 // asks for 4, so the query falls to the best of the other classes (ground, 2 votes against the
 // outcrop's 0); 0.6 asks for 3 and keeps rock. A share outside [0, 1] is an error.
 TEST(KnnModel, RockVoteShare) {
-  KnnModel m;
-  m.feature_set = kGrey;
-  m.k = 5;
-  m.block_scales = std::vector<float>(kNumBlocks, 1.0f);
-  m.mean = cv::Mat::zeros(1, 1, CV_32F);
-  m.basis = cv::Mat::ones(1, 1, CV_32F);
-  m.train = (cv::Mat_<float>(6, 1) << 0.1f, 0.2f, 0.3f, 0.4f, 0.5f, 9.0f);
-  m.labels = {kRockClass, kGroundClass, kRockClass, kGroundClass, kRockClass, kOutcropClass};
+  KnnModel m = OneDimensionalModel(5, {0.1f, 0.2f, 0.3f, 0.4f, 0.5f, 9.0f},
+                                   {kRockClass, kGroundClass, kRockClass, kGroundClass, kRockClass, kOutcropClass});
   RoiFeatures q;
   q.blocks[0] = {0.0f};
   EXPECT_EQ(m.Predict(q).label, kRockClass);
@@ -159,14 +166,7 @@ TEST(KnnModel, RockVoteShare) {
 TEST(KnnModel, DistanceWeightedVotes) {
   // One rock right next to the query, two ground samples far off: the majority of k = 3 says
   // ground, 1 / distance weights say rock. The flag survives serialization.
-  KnnModel m;
-  m.feature_set = kGrey;
-  m.k = 3;
-  m.block_scales = std::vector<float>(kNumBlocks, 1.0f);
-  m.mean = cv::Mat::zeros(1, 1, CV_32F);
-  m.basis = cv::Mat::ones(1, 1, CV_32F);
-  m.train = (cv::Mat_<float>(3, 1) << 0.1f, 5.0f, 5.1f);
-  m.labels = {kRockClass, kGroundClass, kGroundClass};
+  KnnModel m = OneDimensionalModel(3, {0.1f, 5.0f, 5.1f}, {kRockClass, kGroundClass, kGroundClass});
   RoiFeatures q;
   q.blocks[0] = {0.0f};
   EXPECT_EQ(m.Predict(q).label, kGroundClass);
