@@ -90,6 +90,12 @@ double AzimuthDeg(const cv::Point2d& dir_px) {
   return a < 0 ? a + 360.0 : a;
 }
 
+// {"ground": n[0], "rock": n[1], "outcrop": n[2]} (the class order of roi::kGroundClass ...).
+template <typename Counts>
+nlohmann::json PerClassJson(const Counts& n) {
+  return {{"ground", n[0]}, {"rock", n[1]}, {"outcrop", n[2]}};
+}
+
 // The labelled blobs of one simulator folder (its orthoimage, labels and truth), as training samples.
 struct SimulatorSamples {
   std::vector<roi::TrainingSample> samples;
@@ -177,7 +183,7 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
     also.push_back({{"dir", fs::absolute(extra).lexically_normal().string()},
                     {"preset", more.preset},
                     {"seed", more.seed},
-                    {"detected_per_class", {{"ground", more.detected[0]}, {"rock", more.detected[1]}, {"outcrop", more.detected[2]}}},
+                    {"detected_per_class", PerClassJson(more.detected)},
                     {"skipped_small_rock_blobs", more.skipped_small_rocks}});
     for (roi::TrainingSample& s : more.samples) samples.push_back(std::move(s));
   }
@@ -187,7 +193,6 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
   for (const roi::SelectionRow& row : trained.result.table)
     selection.push_back({{"feature_set", roi::FeatureSetName(row.feature_set)}, {"k", row.k}, {"distance_weighted", row.distance_weighted}, {"dims", row.dims},
                          {"loo_accuracy", row.loo_accuracy}});
-  const auto& n = trained.result.samples_per_class;
   const roi::ShadowShift& shadow = first.shadow;
   trained.provenance_json =
       nlohmann::json{{"source", "simulator"},
@@ -198,8 +203,8 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
                      {"labels", first.labels},
                      {"also_from", also},
                      {"label_rule", "rock if >= 30 % of the blob's pixels are rock, else outcrop if >= 50 %, else ground"},
-                     {"detected_per_class", {{"ground", first.detected[0]}, {"rock", first.detected[1]}, {"outcrop", first.detected[2]}}},
-                     {"samples_per_class", {{"ground", n[0]}, {"rock", n[1]}, {"outcrop", n[2]}}},
+                     {"detected_per_class", PerClassJson(first.detected)},
+                     {"samples_per_class", PerClassJson(trained.result.samples_per_class)},
                      {"skipped_small_rock_blobs", first.skipped_small_rocks},
                      {"skip_small_rocks_below_m", options.train_skip_small_rocks_below_m},
                      {"dem_relief", first.dem_relief},

@@ -138,10 +138,11 @@ void MeanStd(const cv::Mat& m, bool robust, double* mean, double* stddev) {
 }  // namespace
 
 cv::Mat HessianBlobMask(const cv::Mat& grey32, const std::vector<double>& sigmas_px, double n_sigma, bool robust,
-                        cv::Mat* dark_out) {
+                        cv::Mat* dark_out, cv::Mat* fine_out, double fine_max_sigma_px) {
   CV_Assert(grey32.type() == CV_32F);
   cv::Mat mask = cv::Mat::zeros(grey32.size(), CV_8U);
   cv::Mat dark_all = cv::Mat::zeros(grey32.size(), CV_8U);
+  cv::Mat fine = cv::Mat::zeros(grey32.size(), CV_8U);
   for (double sigma : sigmas_px) {
     // Gaussian derivatives: smooth, then central differences; scale-normalised by sigma^2 (3.1.2).
     cv::Mat g, dxx, dyy, dxy;
@@ -173,8 +174,10 @@ cv::Mat HessianBlobMask(const cv::Mat& grey32, const std::vector<double>& sigmas
     cv::Mat bright = (l1 < m1 - n_sigma * s1) & (l1 < 0);
     mask |= dark | bright;
     dark_all |= dark;
+    if (sigma <= fine_max_sigma_px) fine |= dark | bright;
   }
   if (dark_out) *dark_out = dark_all;
+  if (fine_out) *fine_out = fine;
   return mask;
 }
 
@@ -300,9 +303,11 @@ BlobDetection DetectBlobs(const cv::Mat& image8, const BlobDetectorOptions& opti
   cv::Mat grey32;
   grey8.convertTo(grey32, CV_32F);
   d.filtered = TwoSigmaFilter(grey32, options.two_sigma_window_px, options.two_sigma_min_count);
-  cv::Mat dark;
+  cv::Mat dark, fine;  // fine: the cores that --split-blobs-m keeps of a large blob
+  const bool split = options.split_blob_side_m > 0;
   cv::Mat mask = HessianBlobMask(d.filtered, options.hessian_sigmas_px, options.hessian_n_sigma,
-                                 options.robust_statistics, &dark);
+                                 options.robust_statistics, &dark, split ? &fine : nullptr,
+                                 options.split_core_max_sigma_px);
   cv::Mat filtered8;
   d.filtered.convertTo(filtered8, CV_8U);
   d.entropy = LocalEntropy(filtered8, options.entropy_window_px, options.entropy_bins);
@@ -346,16 +351,12 @@ BlobDetection DetectBlobs(const cv::Mat& image8, const BlobDetectorOptions& opti
     d.workload.components = cv::connectedComponents(mask, all_labels, 8, CV_32S) - 1;
     d.blobs = ConnectedBlobs(mask, min_area, options.max_blob_area_px, &d.labels);
   }
-  if (options.split_blob_side_m > 0) {
-    std::vector<double> fine;
-    for (double s : options.hessian_sigmas_px)
-      if (s <= options.split_core_max_sigma_px) fine.push_back(s);
-    if (!fine.empty()) {
-      const int split_area =
-          static_cast<int>(std::lround(std::pow(options.split_blob_side_m / options.pixel_scale_m, 2)));
-      SplitLargeBlobs(HessianBlobMask(d.filtered, fine, options.hessian_n_sigma, options.robust_statistics), split_area,
-                      min_area, options.max_blob_area_px, &d);
-    }
+  const bool has_fine_scale =
+      std::any_of(options.hessian_sigmas_px.begin(), options.hessian_sigmas_px.end(),
+                  [&](double s) { return s <= options.split_core_max_sigma_px; });
+  if (split && has_fine_scale) {
+    const int split_area = static_cast<int>(std::lround(std::pow(options.split_blob_side_m / options.pixel_scale_m, 2)));
+    SplitLargeBlobs(fine, split_area, min_area, options.max_blob_area_px, &d);
   }
   d.mask = d.labels > 0;
   d.workload.pixels = static_cast<long long>(grey8.total());

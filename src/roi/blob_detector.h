@@ -65,8 +65,11 @@ cv::Mat TwoSigmaFilter(const cv::Mat& grey32, int window_px, int min_count);
 cv::Mat LocalEntropy(const cv::Mat& grey8, int window_px, int bins);
 // 3.1.2: 255 where, at some scale, a scale-normalised Hessian eigenvalue is outside mean +- n sigma
 // of its distribution with both eigenvalues of the same sign (a blob, bright or dark).
+// fine_out: the same union over the scales up to fine_max_sigma_px only (each scale's threshold
+// comes from its own distribution, so it equals a call with those scales).
 cv::Mat HessianBlobMask(const cv::Mat& grey32, const std::vector<double>& sigmas_px, double n_sigma,
-                        bool robust = true, cv::Mat* dark_out = nullptr);
+                        bool robust = true, cv::Mat* dark_out = nullptr, cv::Mat* fine_out = nullptr,
+                        double fine_max_sigma_px = 0);
 // Holes of a binary mask filled (flood fill of the background from the border).
 cv::Mat FillHoles(const cv::Mat& mask8);
 // Connected components of a mask with their boxes, centroids and outlines; smaller than min_area_px dropped.
