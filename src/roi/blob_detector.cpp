@@ -142,7 +142,8 @@ cv::Mat HessianBlobMask(const cv::Mat& grey32, const std::vector<double>& sigmas
   CV_Assert(grey32.type() == CV_32F);
   cv::Mat mask = cv::Mat::zeros(grey32.size(), CV_8U);
   cv::Mat dark_all = cv::Mat::zeros(grey32.size(), CV_8U);
-  cv::Mat fine = cv::Mat::zeros(grey32.size(), CV_8U);
+  cv::Mat fine;  // only when asked for
+  if (fine_out) fine = cv::Mat::zeros(grey32.size(), CV_8U);
   for (double sigma : sigmas_px) {
     // Gaussian derivatives: smooth, then central differences; scale-normalised by sigma^2 (3.1.2).
     cv::Mat g, dxx, dyy, dxy;
@@ -174,7 +175,7 @@ cv::Mat HessianBlobMask(const cv::Mat& grey32, const std::vector<double>& sigmas
     cv::Mat bright = (l1 < m1 - n_sigma * s1) & (l1 < 0);
     mask |= dark | bright;
     dark_all |= dark;
-    if (sigma <= fine_max_sigma_px) fine |= dark | bright;
+    if (fine_out && sigma <= fine_max_sigma_px) fine |= dark | bright;
   }
   if (dark_out) *dark_out = dark_all;
   if (fine_out) *fine_out = fine;
