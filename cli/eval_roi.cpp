@@ -63,6 +63,8 @@ Command RegisterEvalRoiCommand(CLI::App& root, const GlobalOptions& global) {
                 out["orbital.rock.detected"] = e.orbital_rock_detected;
                 out["orbital.rock.precision_strict"] = e.orbital_rock_precision_strict;
                 out["orbital.ground_rejected_strict"] = e.orbital_ground_rejected_strict;
+                out["orbital.rock.precision_by_coverage"] = e.orbital_rock_precision_by_coverage;
+                out["orbital.ground_rejected_by_coverage"] = e.orbital_ground_rejected_by_coverage;
                 out["orbital.small_rock_rois"] = {{"ground", e.orbital_small_rock_rois[0]},
                                                   {"rock", e.orbital_small_rock_rois[1]},
                                                   {"outcrop", e.orbital_small_rock_rois[2]}};
@@ -94,6 +96,9 @@ Command RegisterEvalRoiCommand(CLI::App& root, const GlobalOptions& global) {
               std::printf("orbital.rock.precision_strict %.3f, orbital.ground_rejected_strict %.3f (ROIs over rocks < %.2f m "
                           "as false detections)\n",
                           e.orbital_rock_precision_strict, e.orbital_ground_rejected_strict, o->eval.min_rock_diameter_m);
+              std::printf("orbital.rock.precision_by_coverage %.3f, orbital.ground_rejected_by_coverage %.3f (truth class "
+                          "from the label coverage alone)\n",
+                          e.orbital_rock_precision_by_coverage, e.orbital_ground_rejected_by_coverage);
               std::printf("orbital.small_rock_rois     %d (classified ground %d, rock %d, outcrop %d; don't-care)\n",
                           e.orbital_small_rock_rois[0] + e.orbital_small_rock_rois[1] + e.orbital_small_rock_rois[2],
                           e.orbital_small_rock_rois[0], e.orbital_small_rock_rois[1], e.orbital_small_rock_rois[2]);

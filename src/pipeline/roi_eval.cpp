@@ -58,9 +58,13 @@ void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEval
   const cv::Mat small_rock_centres =
       RockCentres(rocks, tile.pixel_scale_m, options.min_rock_diameter_m, to_pixel, labels.size());
 
-  // Truth class per ROI from the label raster under its polygon; a ground ROI over a rock below
-  // the size limit is a don't-care, kept out of the confusion.
+  const RockMatcher matcher(rocks, options.min_rock_diameter_m, tile.pixel_scale_m, to_pixel, labels.size());
+
+  // Truth class per ROI from the label raster under its polygon, or rock when it matches a rock
+  // of the size limit (the rule recall uses); a ground ROI over a rock below the size limit is a
+  // don't-care, kept out of the confusion.
   std::vector<int> truth_class(rois.size(), 0);
+  int coverage_rock_as_rock = 0, coverage_ground = 0, coverage_ground_as_ground = 0;
   for (std::size_t i = 0; i < rois.size(); ++i) {
     const auto& r = rois[i];
     const cv::Rect box(r.box_x_px, r.box_y_px, r.box_w_px, r.box_h_px);
@@ -79,13 +83,21 @@ void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEval
         ++counts[l];
         ++total;
       }
-    truth_class[i] = total == 0 ? 0 : counts[1] >= 0.3 * total ? 1 : 2 * counts[2] >= total ? 2 : 0;
+    const int coverage_class = total == 0 ? 0 : counts[1] >= 0.3 * total ? 1 : 2 * counts[2] >= total ? 2 : 0;
+    truth_class[i] = coverage_class != 1 && matcher.MatchesAny(box) ? 1 : coverage_class;
     const std::size_t predicted = static_cast<std::size_t>(ClassIndex(r.roi_class));
-    if (truth_class[i] == 0 && BoxHoldsMarkedPixel(small_rock_centres, box)) {
+    const bool dont_care = coverage_class == 0 && BoxHoldsMarkedPixel(small_rock_centres, box);
+    if (truth_class[i] == 0 && dont_care) {
       ++e->orbital_small_rock_rois[predicted];
     } else {
       ++e->orbital_confusion[static_cast<std::size_t>(truth_class[i])][predicted];
     }
+    // The rule before 2026-12-18: the label coverage alone.
+    if (coverage_class == 0 && !dont_care) {
+      ++coverage_ground;
+      coverage_ground_as_ground += predicted == 0;
+    }
+    coverage_rock_as_rock += coverage_class == 1 && predicted == 1;
   }
   const Confusion& c = e->orbital_confusion;
   const std::array<int, 3>& small = e->orbital_small_rock_rois;
@@ -93,21 +105,21 @@ void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEval
   e->orbital_outcrop_precision = Share(c[2][2], c[0][2] + c[1][2] + c[2][2]);
   e->false_detections = c[0][0] + c[0][1] + c[0][2];
   e->orbital_ground_rejected = Share(c[0][0], e->false_detections);
+  const int classified_rock = c[0][1] + c[1][1] + c[2][1];
+  e->orbital_rock_precision_by_coverage = Share(coverage_rock_as_rock, classified_rock);
+  e->orbital_ground_rejected_by_coverage = Share(coverage_ground_as_ground, coverage_ground);
   e->orbital_rock_precision_strict = Share(c[1][1], c[0][1] + c[1][1] + c[2][1] + small[1]);
   e->orbital_ground_rejected_strict = Share(c[0][0] + small[0], e->false_detections + small[0] + small[1] + small[2]);
 
   // Rock recall, also by diameter.
   e->orbital_rock_recall_by_diameter = MakeRecallBins({options.min_rock_diameter_m, 1.0, 2.0});
   int found = 0;
-  for (const TruthRock& rock : rocks) {
-    if (rock.diameter_m < options.min_rock_diameter_m) continue;
-    const cv::Point2d p = to_pixel(rock.lat_deg, rock.lon_deg);
-    if (p.x < 2 || p.y < 2 || p.x > tile.width - 3 || p.y > tile.height - 3) continue;
+  for (const RockMatcher::Rock& rock : matcher.rocks()) {
+    if (rock.pixel.x < 2 || rock.pixel.y < 2 || rock.pixel.x > tile.width - 3 || rock.pixel.y > tile.height - 3) continue;
     ++e->truth_rocks;
-    const cv::Point pixel(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
     bool detected = false, classified = false;
     for (const auto& r : rois) {
-      if (!cv::Rect(r.box_x_px - 1, r.box_y_px - 1, r.box_w_px + 2, r.box_h_px + 2).contains(pixel)) continue;
+      if (!matcher.Matches(cv::Rect(r.box_x_px, r.box_y_px, r.box_w_px, r.box_h_px), rock)) continue;
       detected = true;
       classified |= r.roi_class == "rock";
     }

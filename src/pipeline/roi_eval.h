@@ -3,12 +3,16 @@
 //
 // Matching rules (docs/accuracy.md):
 // - Orbital rock recall: truth rocks (rocks.csv) of diameter >= min_rock_diameter_m whose centre
-//   falls inside the tile at least 2 px from its edge; found when a ROI classified rock has its box,
-//   grown by 1 px on each side, around the rock centre's pixel.
+//   falls inside the tile at least 2 px from its edge; found when a ROI classified rock matches it:
+//   its box, grown by 1 px on each side, holds the rock centre's pixel and its longest side is at
+//   most 3 times the rock's diameter (RockMatcher, pipeline/sim_truth.h).
 // - Orbital outcrop recall: truth outcrops (outcrops.json) whose polygon centroid is in the tile;
 //   found when a ROI classified outcrop has its centroid inside the polygon (2 px tolerance).
-// - Each ROI's truth class comes from truth/ortho_labels.tif under its polygon: rock when >= 30 %
+// - Each ROI's truth class: rock when it matches a rock of the size limit by the recall's rule
+//   (a ROI that counts as finding a rock is a correct rock detection: a shadow blob beside a rock
+//   has mostly ground pixels), else from truth/ortho_labels.tif under its polygon: rock when >= 30 %
 //   of its pixels are rock, else outcrop when >= 50 % are outcrop, else ground (a false detection).
+//   The *_by_coverage figures take the label coverage alone (the rule before 2026-12-18).
 //   Precision of a class = share of the ROIs classified so whose truth class agrees;
 //   ground_rejected = share of the false detections classified ground. Confusion: [truth][predicted].
 // - Rocks below the size limit are a don't-care, as KITTI's DontCare regions: a ROI whose truth
@@ -54,6 +58,8 @@ struct RoiEvaluation {
   std::array<int, 3> orbital_small_rock_rois{};  // don't-care ROIs by predicted class: ground, rock, outcrop
   double orbital_rock_precision_strict = 0;       // with the don't-care ROIs classified rock as false
   double orbital_ground_rejected_strict = 0;      // with the don't-care ROIs as false detections
+  double orbital_rock_precision_by_coverage = 0;  // truth class from the label coverage alone
+  double orbital_ground_rejected_by_coverage = 0;
   std::vector<RecallBin> orbital_rock_recall_by_diameter;  // bins in metres
   Confusion orbital_confusion{};
   double loo_accuracy_orbital = -1;  // -1: no model

@@ -83,4 +83,25 @@ bool BoxHoldsMarkedPixel(const cv::Mat& mask8, const cv::Rect& box) {
   return !inside.empty() && cv::countNonZero(mask8(inside)) > 0;
 }
 
+RockMatcher::RockMatcher(const std::vector<TruthRock>& rocks, double min_diameter_m, double pixel_scale_m,
+                         const GeodeticToPixel& to_pixel, cv::Size size)
+    : pixel_scale_m_(pixel_scale_m) {
+  for (const TruthRock& rock : rocks) {
+    if (rock.diameter_m < min_diameter_m) continue;
+    const cv::Point2d p = to_pixel(rock.lat_deg, rock.lon_deg);
+    const cv::Point pixel(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+    if (pixel.inside(cv::Rect(0, 0, size.width, size.height))) rocks_.push_back({pixel, rock.diameter_m});
+  }
+}
+
+bool RockMatcher::Matches(const cv::Rect& box, const Rock& rock) const {
+  const double longest_side_m = std::max(box.width, box.height) * pixel_scale_m_;
+  return cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2).contains(rock.pixel) &&
+         longest_side_m <= kMaxBoxSidePerDiameter * rock.diameter_m;
+}
+
+bool RockMatcher::MatchesAny(const cv::Rect& box) const {
+  return std::any_of(rocks_.begin(), rocks_.end(), [&](const Rock& rock) { return Matches(box, rock); });
+}
+
 }  // namespace rovernav::pipeline

@@ -53,4 +53,27 @@ cv::Mat RockCentres(const std::vector<TruthRock>& rocks, double from_m, double b
 // True when the box holds a set pixel of the mask.
 bool BoxHoldsMarkedPixel(const cv::Mat& mask8, const cv::Rect& box);
 
+// The rule that pairs an orbital ROI (or a training blob) with a truth rock, shared by the recall,
+// the ROI's truth class and the training labels so that the three agree: the box, grown by 1 px on
+// each side, holds the pixel of the rock's centre, and its longest side is at most
+// kMaxBoxSidePerDiameter times the rock's diameter (a blob merged over many rocks finds none).
+class RockMatcher {
+ public:
+  static constexpr double kMaxBoxSidePerDiameter = 3.0;
+  struct Rock {
+    cv::Point pixel;
+    double diameter_m = 0;
+  };
+  // The rocks of at least min_diameter_m whose centre pixel lies in a raster of `size`.
+  RockMatcher(const std::vector<TruthRock>& rocks, double min_diameter_m, double pixel_scale_m,
+              const GeodeticToPixel& to_pixel, cv::Size size);
+  const std::vector<Rock>& rocks() const { return rocks_; }
+  bool Matches(const cv::Rect& box, const Rock& rock) const;
+  bool MatchesAny(const cv::Rect& box) const;
+
+ private:
+  std::vector<Rock> rocks_;
+  double pixel_scale_m_;
+};
+
 }  // namespace rovernav::pipeline

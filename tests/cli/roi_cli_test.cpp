@@ -73,7 +73,8 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
   for (const char* key : {"orbital.rock.recall", "orbital.rock.precision", "orbital.outcrop.recall",
                           "orbital.outcrop.precision", "orbital.ground_rejected", "loo_accuracy.orbital",
                           "orbital.confusion", "loo_accuracy.rover", "orbital.rock.precision_strict",
-                          "orbital.ground_rejected_strict", "orbital.small_rock_rois", "orbital.rock.recall_by_diameter_m"})
+                          "orbital.ground_rejected_strict", "orbital.small_rock_rois", "orbital.rock.recall_by_diameter_m",
+                          "orbital.rock.precision_by_coverage", "orbital.ground_rejected_by_coverage"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["orbital.rock.recall_by_diameter_m"].size(), 3u);
   EXPECT_TRUE(j["orbital.rock.recall_by_diameter_m"][2]["max"].is_null()) << "the last bin is open";

@@ -184,6 +184,45 @@ TEST_F(RoiStageTest, RocksBelowTheSizeLimitAreDontCares) {
   EXPECT_EQ(small.truth_rocks, none.truth_rocks) << "the small rocks are not asked for";
 }
 
+// A ROI that finds a rock of the size limit (the recall's rule, RockMatcher) is a rock detection
+// whatever its label coverage: recall and precision judge a ROI alike.
+TEST_F(RoiStageTest, RoisThatFindARockAreRockDetections) {
+  orbital_.model.train_from = (*dir_ / "scene").string();
+  RunOrbitalRoi(*store_, orbital_);
+  const fs::path truth = *dir_ / "big-rock-truth";
+  fs::remove_all(truth);
+  fs::copy(*dir_ / "scene" / "truth", truth, fs::copy_options::recursive);
+  auto write_rocks = [&](double diameter_m) {  // a rock of diameter_m at every ROI's centroid, 0: none
+    std::ofstream csv(truth / "rocks.csv");
+    csv.precision(12);
+    csv << "x_m,y_m,z_top_m,lat_deg,lon_deg,diameter_m,visible\n";
+    if (diameter_m > 0)
+      for (const auto& roi : store::ListOrbitalRois(*store_, store::TileId{tile_}))
+        csv << "0,0,0," << roi.lat_deg << "," << roi.lon_deg << "," << diameter_m << ",1\n";
+  };
+  RoiEvalOptions eval;
+  eval.truth_dir = truth.string();
+  write_rocks(0);
+  const RoiEvaluation bare = EvaluateRoi(*store_, eval);
+  const auto& ground = bare.orbital_confusion[0];
+  ASSERT_GT(ground[0] + ground[1] + ground[2], 0) << "the tiny tile needs false detections for this test";
+  EXPECT_DOUBLE_EQ(bare.orbital_rock_precision, bare.orbital_rock_precision_by_coverage) << "no rock to find";
+  EXPECT_DOUBLE_EQ(bare.orbital_ground_rejected, bare.orbital_ground_rejected_by_coverage);
+  // A 10 m rock at every ROI's centroid: every box is short enough to find one.
+  write_rocks(10.0);
+  const RoiEvaluation rocks = EvaluateRoi(*store_, eval);
+  EXPECT_EQ(rocks.orbital_confusion[0], (std::array<int, 3>{0, 0, 0}));
+  EXPECT_EQ(rocks.orbital_confusion[2], (std::array<int, 3>{0, 0, 0}));
+  EXPECT_EQ(rocks.false_detections, 0);
+  const Confusion& c = bare.orbital_confusion;
+  ASSERT_GT(c[0][1] + c[1][1] + c[2][1], 0) << "some ROI is classified rock";
+  EXPECT_DOUBLE_EQ(rocks.orbital_rock_precision, 1.0);
+  EXPECT_GT(rocks.orbital_rock_recall, 0.0);
+  // The label-coverage figures do not depend on the rocks of the size limit.
+  EXPECT_DOUBLE_EQ(rocks.orbital_rock_precision_by_coverage, bare.orbital_rock_precision_by_coverage);
+  EXPECT_DOUBLE_EQ(rocks.orbital_ground_rejected_by_coverage, bare.orbital_ground_rejected_by_coverage);
+}
+
 // Training with the don't-cares left out drops only ground blobs over small rocks.
 TEST_F(RoiStageTest, TrainingCanLeaveOutBlobsOverSmallRocks) {
   auto provenance_of = [&](const std::string& name, double skip_below_m) {
