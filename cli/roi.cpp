@@ -91,6 +91,10 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
                   "Orbital: blobs larger than this side squared (metres) are split into their fine-scale Hessian "
                   "cores and the rest (0: no split; 1.25 is the measured best with pooled training)")
       ->capture_default_str();
+  app->add_option("--split-core-sigma-px", o->orbital_detector.split_core_max_sigma_px,
+                  "Orbital --split-blobs-m: the Hessian scales up to this sigma (pixels) make the cores (1 keeps "
+                  "adjacent small rocks apart in a dense field)")
+      ->capture_default_str();
   app->add_option("--entropy-n-sigma", o->orbital_detector.entropy_n_sigma, "Orbital: local entropy threshold, sigmas")
       ->capture_default_str();
   app->add_flag("--plain-statistics", o->plain_statistics, "Mean and standard deviation (the paper) instead of median and MAD");

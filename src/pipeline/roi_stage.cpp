@@ -218,6 +218,7 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
                                                        : nlohmann::json(nullptr)},
                      {"max_per_class", options.train.max_per_class},
                      {"split_blobs_m", options.detector.split_blob_side_m},
+                     {"split_core_sigma_px", options.detector.split_core_max_sigma_px},
                      {"selection", selection}}
           .dump();
   return trained;

@@ -23,6 +23,9 @@ std::string BlobDetectorOptions::Validate() const {
   if (!(split_blob_side_m >= 0)) return "split_blob_side_m must be >= 0";
   if (split_blob_side_m > 0 && !(pixel_scale_m > 0)) return "split_blob_side_m needs pixel_scale_m > 0";
   if (!(split_core_max_sigma_px > 0)) return "split_core_max_sigma_px must be > 0";
+  if (split_blob_side_m > 0 && std::none_of(hessian_sigmas_px.begin(), hessian_sigmas_px.end(),
+                                            [&](double s) { return s <= split_core_max_sigma_px; }))
+    return "split_core_max_sigma_px is below every Hessian scale: the split would find no core";
   if (max_blob_area_px < 0) return "max_blob_area_px must be >= 0";
   return "";
 }

@@ -54,6 +54,12 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
   r = Run("roi --tile 2 --train-from '" + scene + "' --split-blobs-m -1");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("split_blob_side_m"), std::string::npos) << r.err;
+  r = Run("roi --tile 2 --train-from '" + scene + "' --split-blobs-m 1.25 --split-core-sigma-px 0");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("split_core_max_sigma_px"), std::string::npos) << r.err;
+  r = Run("roi --tile 2 --train-from '" + scene + "' --split-blobs-m 1.25 --split-core-sigma-px 0.5");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("no core"), std::string::npos) << r.err;
   r = Run("roi --tile 2 --train-from '" + scene + "' --rock-vote-share 1.5");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("--rock-vote-share"), std::string::npos) << r.err;

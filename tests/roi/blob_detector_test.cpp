@@ -132,6 +132,43 @@ TEST(DetectBlobs, SplitsLargeBlobsIntoFineScaleCores) {
   o.split_blob_side_m = 1.25;
   o.split_core_max_sigma_px = 0;
   EXPECT_NE(o.Validate(), "");
+  o.split_core_max_sigma_px = 0.5;  // below every Hessian scale: no core to split into
+  EXPECT_NE(o.Validate(), "");
+}
+
+// Two small rocks a pixel apart inside a larger patch: the cores of the scales up to 2 px merge
+// them, those of the 1 px scale alone keep them apart (--split-core-sigma-px 1).
+TEST(DetectBlobs, FinestCoresKeepAdjacentSmallRocksApart) {
+  cv::Mat image(160, 160, CV_32F, cv::Scalar(120));
+  cv::rectangle(image, cv::Rect(50, 50, 48, 48), cv::Scalar(150), cv::FILLED);
+  cv::GaussianBlur(image, image, cv::Size(0, 0), 3.0);
+  const cv::Point left(80, 66), right(84, 66);
+  cv::circle(image, left, 1, cv::Scalar(240), cv::FILLED);
+  cv::circle(image, right, 1, cv::Scalar(240), cv::FILLED);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<float> normal(0, 1.5f);
+  for (int y = 0; y < image.rows; ++y)
+    for (int x = 0; x < image.cols; ++x) image.at<float>(y, x) += normal(rng);
+  cv::Mat image8;
+  image.convertTo(image8, CV_8U);
+  auto smallest_holding = [](const BlobDetection& d, cv::Point p) {
+    const Blob* best = nullptr;
+    for (const Blob& b : d.blobs)
+      if (b.box.contains(p) && (!best || b.area_px < best->area_px)) best = &b;
+    return best ? best->label : 0;
+  };
+  BlobDetectorOptions o;
+  o.split_blob_side_m = 1.25;
+  const BlobDetection coarse = DetectBlobs(image8, o);
+  ASSERT_NE(smallest_holding(coarse, left), 0);
+  EXPECT_EQ(smallest_holding(coarse, left), smallest_holding(coarse, right)) << "one core holds both rocks";
+  o.split_core_max_sigma_px = 1.0;
+  ASSERT_EQ(o.Validate(), "");
+  const BlobDetection fine = DetectBlobs(image8, o);
+  const int l = smallest_holding(fine, left), r = smallest_holding(fine, right);
+  EXPECT_NE(l, 0);
+  EXPECT_NE(r, 0);
+  EXPECT_NE(l, r) << "each rock its own core";
 }
 
 TEST(DetectBlobs, OptionsValidate) {
