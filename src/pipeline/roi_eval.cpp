@@ -92,7 +92,7 @@ void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEval
     } else {
       ++e->orbital_confusion[static_cast<std::size_t>(truth_class[i])][predicted];
     }
-    // The rule before 2026-12-18: the label coverage alone.
+    // The earlier rule (docs/accuracy.md, "One matching rule"): the label coverage alone.
     if (coverage_class == 0 && !dont_care) {
       ++coverage_ground;
       coverage_ground_as_ground += predicted == 0;

@@ -12,7 +12,7 @@
 //   (a ROI that counts as finding a rock is a correct rock detection: a shadow blob beside a rock
 //   has mostly ground pixels), else from truth/ortho_labels.tif under its polygon: rock when >= 30 %
 //   of its pixels are rock, else outcrop when >= 50 % are outcrop, else ground (a false detection).
-//   The *_by_coverage figures take the label coverage alone (the rule before 2026-12-18).
+//   The *_by_coverage figures take the label coverage alone (the earlier rule; docs/accuracy.md).
 //   Precision of a class = share of the ROIs classified so whose truth class agrees;
 //   ground_rejected = share of the false detections classified ground. Confusion: [truth][predicted].
 // - Rocks below the size limit are a don't-care, as KITTI's DontCare regions: a ROI whose truth
