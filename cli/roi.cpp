@@ -137,6 +137,9 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
               if (o->try_weighted) run.train.weightings = {false, true};
               const pipeline::OrbitalRoiRunSummary s = pipeline::RunOrbitalRoi(store, run);
               PrintModel(s.model);
+              for (const std::string& m : s.detector_mismatches)
+                std::fprintf(stderr, "rovernav roi: warning: detector setting %s; its blobs may not be what the model learnt\n",
+                             m.c_str());
               std::printf("tile %lld: %d ROIs%s (%d rock, %d outcrop, %d ground) detected in %.2f s, %.1f s in all\n",
                           static_cast<long long>(o->tile_id), s.rois, s.already_done ? " already stored" : "",
                           s.per_class[1], s.per_class[2], s.per_class[0], s.detect_seconds, s.seconds);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -75,6 +76,12 @@ void WriteRoiOverlay(const cv::Mat& image8, const std::vector<std::vector<cv::Po
 }
 
 namespace {
+
+std::string ShortNumber(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%g", v);
+  return buffer;
+}
 
 // The feature image of a tile with its blobs; the sun azimuth (clockwise from north, NaN when
 // unknown) orients the kBlob shading descriptors, which are zero without it.
@@ -219,6 +226,7 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
                      {"max_per_class", options.train.max_per_class},
                      {"split_blobs_m", options.detector.split_blob_side_m},
                      {"split_core_sigma_px", options.detector.split_core_max_sigma_px},
+                     {"hessian_n_sigma", options.detector.hessian_n_sigma},
                      {"selection", selection}}
           .dump();
   return trained;
@@ -300,6 +308,18 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
     return provenance.is_object() && provenance.contains(key) && provenance[key].is_number() ? provenance[key].get<double>()
                                                                                              : std::nan("");
   };
+  // A stored model meets blobs from the detector settings it was trained with only if this run
+  // uses them too: each setting that differs from the provenance is reported.
+  const std::pair<const char*, double> detector_settings[] = {
+      {"split_blobs_m", options.detector.split_blob_side_m},
+      {"split_core_sigma_px", options.detector.split_core_max_sigma_px},
+      {"hessian_n_sigma", options.detector.hessian_n_sigma}};
+  for (const auto& [key, value] : detector_settings) {
+    const double trained_with = provenance_number(key);
+    if (std::isfinite(trained_with) && trained_with != value)
+      summary.detector_mismatches.push_back(std::string(key) + " " + ShortNumber(value) + " (the model was trained with " +
+                                            ShortNumber(trained_with) + ")");
+  }
   double sun_azimuth_deg = options.sun_azimuth_deg;
   summary.sun_source = std::isfinite(sun_azimuth_deg) ? "given" : "";
   if (!std::isfinite(sun_azimuth_deg) && std::isfinite(provenance_number("sun_azimuth_deg"))) {

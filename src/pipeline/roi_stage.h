@@ -55,6 +55,9 @@ struct OrbitalRoiRunSummary {
   bool dem_relief = false;                    // the kBlob DEM relief descriptors had a DEM
   int localization_runs_dropped = 0;          // --restart: runs on this tile, which tied to the old ROIs
   double shadow_shift_per_diameter = std::nan("");  // applied to rock ROIs; NaN: no shadow correction
+  // Detector settings of this run that differ from the model's training ("split_blobs_m 0 (the
+  // model was trained with 1.25)"); empty when they agree or the provenance does not say.
+  std::vector<std::string> detector_mismatches;
 };
 
 OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptions& options);

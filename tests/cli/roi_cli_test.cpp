@@ -85,6 +85,10 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
   EXPECT_EQ(j["orbital.rock.recall_by_diameter_m"].size(), 3u);
   EXPECT_TRUE(j["orbital.rock.recall_by_diameter_m"][2]["max"].is_null()) << "the last bin is open";
   EXPECT_EQ(Run("eval roi --truth '" + scene + "/nothing'").exit_code, 1);
+  // The stored model (trained without a split) run with one: a warning, and the run goes on.
+  r = Run("roi --tile 2 --restart --split-blobs-m 1.25");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: detector setting split_blobs_m 1.25 (the model was trained with 0)"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -300,6 +300,26 @@ TEST_F(RoiStageTest, TrainingPoolsMoreSimulatorFolders) {
   EXPECT_GT(single_total, 0);
 }
 
+// A stored model run with detector settings other than its training's says which ones differ.
+TEST_F(RoiStageTest, ReportsDetectorSettingsThatDifferFromTheModelsTraining) {
+  orbital_.model.train_from = (*dir_ / "scene").string();
+  orbital_.detector.split_blob_side_m = 1.25;
+  const OrbitalRoiRunSummary trained = RunOrbitalRoi(*store_, orbital_);
+  EXPECT_TRUE(trained.detector_mismatches.empty());
+  const nlohmann::json provenance = nlohmann::json::parse(store::FindRoiModel(*store_, "orbital", orbital_.model.name)->provenance);
+  EXPECT_DOUBLE_EQ(provenance["split_blobs_m"].get<double>(), 1.25);
+  EXPECT_DOUBLE_EQ(provenance["hessian_n_sigma"].get<double>(), orbital_.detector.hessian_n_sigma);
+  orbital_.model.train_from.clear();  // the stored model from now on
+  orbital_.restart = true;
+  EXPECT_TRUE(RunOrbitalRoi(*store_, orbital_).detector_mismatches.empty()) << "same settings";
+  orbital_.detector.split_blob_side_m = 0;
+  orbital_.detector.hessian_n_sigma = 1.5;
+  const std::vector<std::string> differ = RunOrbitalRoi(*store_, orbital_).detector_mismatches;
+  ASSERT_EQ(differ.size(), 2u);
+  EXPECT_EQ(differ[0], "split_blobs_m 0 (the model was trained with 1.25)");
+  EXPECT_EQ(differ[1].rfind("hessian_n_sigma 1.5 (", 0), 0u) << differ[1];
+}
+
 TEST_F(RoiStageTest, PooledTrainingNeedsTrainFromAndSimulatorFolders) {
   const int models = Count("roi_models");
   OrbitalRoiRunOptions o = orbital_;
