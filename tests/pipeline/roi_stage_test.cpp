@@ -45,6 +45,18 @@ class RoiStageTest : public ::testing::Test {
     s->Step();
     return static_cast<int>(s->Int(0));
   }
+  // truth/rocks.csv with the given rocks, plus one of at_every_roi_m (if > 0) at every stored
+  // ROI's centroid.
+  void WriteRocks(const fs::path& truth, const std::vector<TruthRock>& rocks, double at_every_roi_m) {
+    std::ofstream csv(truth / "rocks.csv");
+    csv.precision(12);
+    csv << "x_m,y_m,z_top_m,lat_deg,lon_deg,diameter_m,visible\n";
+    for (const TruthRock& r : rocks)
+      csv << r.x_m << "," << r.y_m << "," << r.z_top_m << "," << r.lat_deg << "," << r.lon_deg << "," << r.diameter_m << ",1\n";
+    if (at_every_roi_m > 0)
+      for (const auto& roi : store::ListOrbitalRois(*store_, store::TileId{tile_}))
+        csv << "0,0,0," << roi.lat_deg << "," << roi.lon_deg << "," << at_every_roi_m << ",1\n";
+  }
   static fs::path* dir_;
   std::unique_ptr<store::Store> store_;
   std::int64_t tile_ = 0;
@@ -145,17 +157,10 @@ TEST_F(RoiStageTest, RocksBelowTheSizeLimitAreDontCares) {
   fs::remove_all(truth);
   fs::copy(*dir_ / "scene" / "truth", truth, fs::copy_options::recursive);
   // Only the rocks of 0.5 m and more: no don't-care at all.
-  const std::vector<TruthRock> rocks = ReadTruthRocks(truth / "rocks.csv");
-  auto write_rocks = [&](double small_diameter_m) {
-    std::ofstream csv(truth / "rocks.csv");
-    csv.precision(12);
-    csv << "x_m,y_m,z_top_m,lat_deg,lon_deg,diameter_m,visible\n";
-    for (const TruthRock& r : rocks)
-      if (r.diameter_m >= 0.5) csv << r.x_m << "," << r.y_m << "," << r.z_top_m << "," << r.lat_deg << "," << r.lon_deg << "," << r.diameter_m << ",1\n";
-    if (small_diameter_m > 0)  // one small rock at every ROI's centroid
-      for (const auto& roi : store::ListOrbitalRois(*store_, store::TileId{tile_}))
-        csv << "0,0,0," << roi.lat_deg << "," << roi.lon_deg << "," << small_diameter_m << ",1\n";
-  };
+  std::vector<TruthRock> rocks = ReadTruthRocks(truth / "rocks.csv");
+  std::erase_if(rocks, [](const TruthRock& r) { return r.diameter_m < 0.5; });
+  // small_diameter_m > 0: one small rock at every ROI's centroid.
+  auto write_rocks = [&](double small_diameter_m) { WriteRocks(truth, rocks, small_diameter_m); };
   RoiEvalOptions eval;
   eval.truth_dir = truth.string();
   write_rocks(0);
@@ -192,14 +197,8 @@ TEST_F(RoiStageTest, RoisThatFindARockAreRockDetections) {
   const fs::path truth = *dir_ / "big-rock-truth";
   fs::remove_all(truth);
   fs::copy(*dir_ / "scene" / "truth", truth, fs::copy_options::recursive);
-  auto write_rocks = [&](double diameter_m) {  // a rock of diameter_m at every ROI's centroid, 0: none
-    std::ofstream csv(truth / "rocks.csv");
-    csv.precision(12);
-    csv << "x_m,y_m,z_top_m,lat_deg,lon_deg,diameter_m,visible\n";
-    if (diameter_m > 0)
-      for (const auto& roi : store::ListOrbitalRois(*store_, store::TileId{tile_}))
-        csv << "0,0,0," << roi.lat_deg << "," << roi.lon_deg << "," << diameter_m << ",1\n";
-  };
+  // A rock of diameter_m at every ROI's centroid, 0: none.
+  auto write_rocks = [&](double diameter_m) { WriteRocks(truth, {}, diameter_m); };
   RoiEvalOptions eval;
   eval.truth_dir = truth.string();
   write_rocks(0);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <opencv2/imgproc.hpp>
+#include <initializer_list>
 #include <random>
 
 #include "roi/roi_features.h"
@@ -92,21 +93,27 @@ TEST(DetectBlobs, FindsSyntheticRocksAndAnOutcrop) {
   }
 }
 
-// A small bright rock on a larger bright patch: the patch's coarse-scale blob swallows the rock;
-// with the split, the rock is a blob of its own (its fine-scale core), and the blobs still
-// partition the label image (blobs[i] labelled i + 1, areas as counted there).
-TEST(DetectBlobs, SplitsLargeBlobsIntoFineScaleCores) {
+// Bright 3 px rocks at the given centres on a larger, blurred bright patch, with seeded noise.
+cv::Mat SmallRocksOnAPatch(std::initializer_list<cv::Point> rocks) {
   cv::Mat image(160, 160, CV_32F, cv::Scalar(120));
   cv::rectangle(image, cv::Rect(50, 50, 48, 48), cv::Scalar(150), cv::FILLED);
   cv::GaussianBlur(image, image, cv::Size(0, 0), 3.0);
-  const cv::Point rock(80, 66);
-  cv::circle(image, rock, 1, cv::Scalar(240), cv::FILLED);
+  for (const cv::Point& rock : rocks) cv::circle(image, rock, 1, cv::Scalar(240), cv::FILLED);
   std::mt19937_64 rng(5);
   std::normal_distribution<float> normal(0, 1.5f);
   for (int y = 0; y < image.rows; ++y)
     for (int x = 0; x < image.cols; ++x) image.at<float>(y, x) += normal(rng);
   cv::Mat image8;
   image.convertTo(image8, CV_8U);
+  return image8;
+}
+
+// A small bright rock on a larger bright patch: the patch's coarse-scale blob swallows the rock;
+// with the split, the rock is a blob of its own (its fine-scale core), and the blobs still
+// partition the label image (blobs[i] labelled i + 1, areas as counted there).
+TEST(DetectBlobs, SplitsLargeBlobsIntoFineScaleCores) {
+  const cv::Point rock(80, 66);
+  const cv::Mat image8 = SmallRocksOnAPatch({rock});
   auto smallest_holding_rock = [&](const BlobDetection& d) {
     int area = 0;
     for (const Blob& b : d.blobs)
@@ -139,18 +146,8 @@ TEST(DetectBlobs, SplitsLargeBlobsIntoFineScaleCores) {
 // Two small rocks a pixel apart inside a larger patch: the cores of the scales up to 2 px merge
 // them, those of the 1 px scale alone keep them apart (--split-core-sigma-px 1).
 TEST(DetectBlobs, FinestCoresKeepAdjacentSmallRocksApart) {
-  cv::Mat image(160, 160, CV_32F, cv::Scalar(120));
-  cv::rectangle(image, cv::Rect(50, 50, 48, 48), cv::Scalar(150), cv::FILLED);
-  cv::GaussianBlur(image, image, cv::Size(0, 0), 3.0);
   const cv::Point left(80, 66), right(84, 66);
-  cv::circle(image, left, 1, cv::Scalar(240), cv::FILLED);
-  cv::circle(image, right, 1, cv::Scalar(240), cv::FILLED);
-  std::mt19937_64 rng(5);
-  std::normal_distribution<float> normal(0, 1.5f);
-  for (int y = 0; y < image.rows; ++y)
-    for (int x = 0; x < image.cols; ++x) image.at<float>(y, x) += normal(rng);
-  cv::Mat image8;
-  image.convertTo(image8, CV_8U);
+  const cv::Mat image8 = SmallRocksOnAPatch({left, right});
   auto smallest_holding = [](const BlobDetection& d, cv::Point p) {
     const Blob* best = nullptr;
     for (const Blob& b : d.blobs)
