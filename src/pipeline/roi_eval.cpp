@@ -101,14 +101,14 @@ void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEval
   }
   const Confusion& c = e->orbital_confusion;
   const std::array<int, 3>& small = e->orbital_small_rock_rois;
-  e->orbital_rock_precision = Share(c[1][1], c[0][1] + c[1][1] + c[2][1]);
+  const int classified_rock = c[0][1] + c[1][1] + c[2][1];
+  e->orbital_rock_precision = Share(c[1][1], classified_rock);
   e->orbital_outcrop_precision = Share(c[2][2], c[0][2] + c[1][2] + c[2][2]);
   e->false_detections = c[0][0] + c[0][1] + c[0][2];
   e->orbital_ground_rejected = Share(c[0][0], e->false_detections);
-  const int classified_rock = c[0][1] + c[1][1] + c[2][1];
   e->orbital_rock_precision_by_coverage = Share(coverage_rock_as_rock, classified_rock);
   e->orbital_ground_rejected_by_coverage = Share(coverage_ground_as_ground, coverage_ground);
-  e->orbital_rock_precision_strict = Share(c[1][1], c[0][1] + c[1][1] + c[2][1] + small[1]);
+  e->orbital_rock_precision_strict = Share(c[1][1], classified_rock + small[1]);
   e->orbital_ground_rejected_strict = Share(c[0][0] + small[0], e->false_detections + small[0] + small[1] + small[2]);
 
   // Rock recall, also by diameter.

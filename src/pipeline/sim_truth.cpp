@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "core/error.h"
@@ -66,14 +67,24 @@ cv::Point2d GeodeticToPixel::operator()(double lat_deg, double lon_deg) const {
   return cv::Point2d((en.x() - gt_[0]) / gt_[1] - 0.5, (en.y() - gt_[3]) / gt_[5] - 0.5);
 }
 
+namespace {
+
+// The pixel holding the rock's centre, if it lies in a raster of `size`.
+std::optional<cv::Point> CentrePixel(const TruthRock& rock, const GeodeticToPixel& to_pixel, cv::Size size) {
+  const cv::Point2d p = to_pixel(rock.lat_deg, rock.lon_deg);
+  const cv::Point pixel(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+  if (!pixel.inside(cv::Rect(0, 0, size.width, size.height))) return std::nullopt;
+  return pixel;
+}
+
+}  // namespace
+
 cv::Mat RockCentres(const std::vector<TruthRock>& rocks, double from_m, double below_m, const GeodeticToPixel& to_pixel,
                     cv::Size size) {
   cv::Mat mask = cv::Mat::zeros(size, CV_8U);
   for (const TruthRock& rock : rocks) {
     if (rock.diameter_m < from_m || rock.diameter_m >= below_m) continue;
-    const cv::Point2d p = to_pixel(rock.lat_deg, rock.lon_deg);
-    const cv::Point pixel(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
-    if (pixel.inside(cv::Rect(0, 0, size.width, size.height))) mask.at<std::uint8_t>(pixel) = 1;
+    if (const auto pixel = CentrePixel(rock, to_pixel, size)) mask.at<std::uint8_t>(*pixel) = 1;
   }
   return mask;
 }
@@ -88,9 +99,7 @@ RockMatcher::RockMatcher(const std::vector<TruthRock>& rocks, double min_diamete
     : pixel_scale_m_(pixel_scale_m) {
   for (const TruthRock& rock : rocks) {
     if (rock.diameter_m < min_diameter_m) continue;
-    const cv::Point2d p = to_pixel(rock.lat_deg, rock.lon_deg);
-    const cv::Point pixel(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
-    if (pixel.inside(cv::Rect(0, 0, size.width, size.height))) rocks_.push_back({pixel, rock.diameter_m});
+    if (const auto pixel = CentrePixel(rock, to_pixel, size)) rocks_.push_back({*pixel, rock.diameter_m});
   }
 }
 

@@ -53,10 +53,10 @@ cv::Mat RockCentres(const std::vector<TruthRock>& rocks, double from_m, double b
 // True when the box holds a set pixel of the mask.
 bool BoxHoldsMarkedPixel(const cv::Mat& mask8, const cv::Rect& box);
 
-// The rule that pairs an orbital ROI (or a training blob) with a truth rock, shared by the recall,
-// the ROI's truth class and the training labels so that the three agree: the box, grown by 1 px on
-// each side, holds the pixel of the rock's centre, and its longest side is at most
-// kMaxBoxSidePerDiameter times the rock's diameter (a blob merged over many rocks finds none).
+// The rule that pairs an orbital ROI with a truth rock, shared by `eval roi`'s recall and each
+// ROI's truth class so that the two agree: the box, grown by 1 px on each side, holds the pixel of
+// the rock's centre, and its longest side is at most kMaxBoxSidePerDiameter times the rock's
+// diameter (a blob merged over many rocks finds none). Training labels blobs by label coverage.
 class RockMatcher {
  public:
   static constexpr double kMaxBoxSidePerDiameter = 3.0;

@@ -23,11 +23,15 @@ std::string BlobDetectorOptions::Validate() const {
   if (!(split_blob_side_m >= 0)) return "split_blob_side_m must be >= 0";
   if (split_blob_side_m > 0 && !(pixel_scale_m > 0)) return "split_blob_side_m needs pixel_scale_m > 0";
   if (!(split_core_max_sigma_px > 0)) return "split_core_max_sigma_px must be > 0";
-  if (split_blob_side_m > 0 && std::none_of(hessian_sigmas_px.begin(), hessian_sigmas_px.end(),
-                                            [&](double s) { return s <= split_core_max_sigma_px; }))
+  if (split_blob_side_m > 0 && !HasSplitCoreScale())
     return "split_core_max_sigma_px is below every Hessian scale: the split would find no core";
   if (max_blob_area_px < 0) return "max_blob_area_px must be >= 0";
   return "";
+}
+
+bool BlobDetectorOptions::HasSplitCoreScale() const {
+  return std::any_of(hessian_sigmas_px.begin(), hessian_sigmas_px.end(),
+                     [&](double s) { return s <= split_core_max_sigma_px; });
 }
 
 cv::Mat TwoSigmaFilter(const cv::Mat& grey32, int window_px, int min_count) {
@@ -355,10 +359,7 @@ BlobDetection DetectBlobs(const cv::Mat& image8, const BlobDetectorOptions& opti
     d.workload.components = cv::connectedComponents(mask, all_labels, 8, CV_32S) - 1;
     d.blobs = ConnectedBlobs(mask, min_area, options.max_blob_area_px, &d.labels);
   }
-  const bool has_fine_scale =
-      std::any_of(options.hessian_sigmas_px.begin(), options.hessian_sigmas_px.end(),
-                  [&](double s) { return s <= options.split_core_max_sigma_px; });
-  if (split && has_fine_scale) {
+  if (split && options.HasSplitCoreScale()) {
     const int split_area = static_cast<int>(std::lround(std::pow(options.split_blob_side_m / options.pixel_scale_m, 2)));
     SplitLargeBlobs(fine, split_area, min_area, options.max_blob_area_px, &d);
   }

@@ -32,6 +32,8 @@ struct BlobDetectorOptions {
   double split_core_max_sigma_px = 2.0;
 
   std::string Validate() const;  // empty when valid
+  // Some Hessian scale is at most split_core_max_sigma_px (the split has cores to keep).
+  bool HasSplitCoreScale() const;
 };
 
 struct Blob {

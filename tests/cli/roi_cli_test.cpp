@@ -36,41 +36,28 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
   ASSERT_EQ(Run("ingest-orbital '" + scene + "/orbital/ortho.tif' --dem '" + scene + "/orbital/dem.tif'").exit_code, 0);
   const std::string before = rovernav::testing::StoreFingerprint((*dir_ / "s.sqlite").string());
   // Bad input: exit 1, one line naming the problem, store unchanged.
-  auto r = Run("roi --tile 2");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("--train-from"), std::string::npos) << r.err;
+  auto expect_error = [&](const std::string& args, const std::string& names) {
+    const auto result = Run(args);
+    EXPECT_EQ(result.exit_code, 1) << args;
+    EXPECT_NE(result.err.find(names), std::string::npos) << result.err;
+  };
+  expect_error("roi --tile 2", "--train-from");
   EXPECT_EQ(Run("roi --tile 77 --train-from '" + scene + "'").exit_code, 1);
   EXPECT_EQ(Run("roi --tile 2 --train-from '" + scene + "/nothing'").exit_code, 1);
   EXPECT_EQ(Run("roi").exit_code, 1);
-  r = Run("roi --tile 2 --train-from '" + scene + "' --train-skip-small-rocks-m -1");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("--train-skip-small-rocks-m"), std::string::npos) << r.err;
-  r = Run("roi --traverse x --train-from '" + scene + "' --train-also-from '" + scene + "'");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("--train-also-from"), std::string::npos) << r.err;  // orbital training only
-  r = Run("roi --tile 2 --train-also-from '" + scene + "'");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("--train-also-from"), std::string::npos) << r.err;  // needs --train-from
-  r = Run("roi --tile 2 --train-from '" + scene + "' --split-blobs-m -1");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("split_blob_side_m"), std::string::npos) << r.err;
-  r = Run("roi --tile 2 --train-from '" + scene + "' --split-blobs-m 1.25 --split-core-sigma-px 0");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("split_core_max_sigma_px"), std::string::npos) << r.err;
-  r = Run("roi --tile 2 --train-from '" + scene + "' --split-blobs-m 1.25 --split-core-sigma-px 0.5");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("no core"), std::string::npos) << r.err;
-  r = Run("roi --tile 2 --train-from '" + scene + "' --rock-vote-share 1.5");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("--rock-vote-share"), std::string::npos) << r.err;
-  r = Run("roi --traverse x --rock-vote-share 0.7");
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("--rock-vote-share"), std::string::npos) << r.err;  // orbital only
+  expect_error("roi --tile 2 --train-from '" + scene + "' --train-skip-small-rocks-m -1", "--train-skip-small-rocks-m");
+  expect_error("roi --traverse x --train-from '" + scene + "' --train-also-from '" + scene + "'", "--train-also-from");  // orbital training only
+  expect_error("roi --tile 2 --train-also-from '" + scene + "'", "--train-also-from");  // needs --train-from
+  expect_error("roi --tile 2 --train-from '" + scene + "' --split-blobs-m -1", "split_blob_side_m");
+  expect_error("roi --tile 2 --train-from '" + scene + "' --split-blobs-m 1.25 --split-core-sigma-px 0", "split_core_max_sigma_px");
+  expect_error("roi --tile 2 --train-from '" + scene + "' --split-blobs-m 1.25 --split-core-sigma-px 0.5", "no core");
+  expect_error("roi --tile 2 --train-from '" + scene + "' --rock-vote-share 1.5", "--rock-vote-share");
+  expect_error("roi --traverse x --rock-vote-share 0.7", "--rock-vote-share");  // orbital only
   EXPECT_EQ(Run("roi --tile 2 --traverse x").exit_code, 2);  // exclusive options: usage
   EXPECT_EQ(Run("eval roi --truth '" + scene + "/truth'").exit_code, 1);  // nothing to evaluate yet
   EXPECT_EQ(rovernav::testing::StoreFingerprint((*dir_ / "s.sqlite").string()), before);
 
-  r = Run("roi --tile 2 --train-from '" + scene + "' --overlay '" + (*dir_ / "overlay.png").string() + "'");
+  auto r = Run("roi --tile 2 --train-from '" + scene + "' --overlay '" + (*dir_ / "overlay.png").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::exists(*dir_ / "overlay.png"));
   r = Run("eval roi --json --truth '" + scene + "/truth'");

@@ -18,16 +18,21 @@ struct Disc {
   int value;
 };
 
+// A float image with seeded Gaussian noise added, as 8 bits.
+cv::Mat Noisy8(cv::Mat image32, double noise_dn, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<float> normal(0, static_cast<float>(noise_dn));
+  for (int y = 0; y < image32.rows; ++y)
+    for (int x = 0; x < image32.cols; ++x) image32.at<float>(y, x) += normal(rng);
+  cv::Mat out;
+  image32.convertTo(out, CV_8U);
+  return out;
+}
+
 cv::Mat Scene(const std::vector<Disc>& discs, int size_px, double noise_dn, std::uint64_t seed) {
   cv::Mat image(size_px, size_px, CV_32F, cv::Scalar(120));
   for (const Disc& d : discs) cv::circle(image, d.centre, d.radius_px, cv::Scalar(d.value), cv::FILLED, cv::LINE_AA);
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<float> normal(0, static_cast<float>(noise_dn));
-  for (int y = 0; y < image.rows; ++y)
-    for (int x = 0; x < image.cols; ++x) image.at<float>(y, x) += normal(rng);
-  cv::Mat out;
-  image.convertTo(out, CV_8U);
-  return out;
+  return Noisy8(image, noise_dn, seed);
 }
 
 TEST(TwoSigmaFilter, RemovesIsolatedSpeckleKeepsEdges) {
@@ -99,13 +104,7 @@ cv::Mat SmallRocksOnAPatch(std::initializer_list<cv::Point> rocks) {
   cv::rectangle(image, cv::Rect(50, 50, 48, 48), cv::Scalar(150), cv::FILLED);
   cv::GaussianBlur(image, image, cv::Size(0, 0), 3.0);
   for (const cv::Point& rock : rocks) cv::circle(image, rock, 1, cv::Scalar(240), cv::FILLED);
-  std::mt19937_64 rng(5);
-  std::normal_distribution<float> normal(0, 1.5f);
-  for (int y = 0; y < image.rows; ++y)
-    for (int x = 0; x < image.cols; ++x) image.at<float>(y, x) += normal(rng);
-  cv::Mat image8;
-  image.convertTo(image8, CV_8U);
-  return image8;
+  return Noisy8(image, 1.5, 5);
 }
 
 // A small bright rock on a larger bright patch: the patch's coarse-scale blob swallows the rock;
