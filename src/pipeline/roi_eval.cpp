@@ -64,7 +64,7 @@ void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEval
   // of the size limit (the rule recall uses); a ground ROI over a rock below the size limit is a
   // don't-care, kept out of the confusion.
   std::vector<int> truth_class(rois.size(), 0);
-  int coverage_rock_as_rock = 0, coverage_ground = 0, coverage_ground_as_ground = 0;
+  int coverage_rock_as_rock = 0, coverage_classified_rock = 0, coverage_ground = 0, coverage_ground_as_ground = 0;
   for (std::size_t i = 0; i < rois.size(); ++i) {
     const auto& r = rois[i];
     const cv::Rect box(r.box_x_px, r.box_y_px, r.box_w_px, r.box_h_px);
@@ -98,6 +98,7 @@ void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEval
       coverage_ground_as_ground += predicted == 0;
     }
     coverage_rock_as_rock += coverage_class == 1 && predicted == 1;
+    coverage_classified_rock += predicted == 1 && !dont_care;  // that rule's don't-cares left out
   }
   const Confusion& c = e->orbital_confusion;
   const std::array<int, 3>& small = e->orbital_small_rock_rois;
@@ -106,7 +107,7 @@ void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEval
   e->orbital_outcrop_precision = Share(c[2][2], c[0][2] + c[1][2] + c[2][2]);
   e->false_detections = c[0][0] + c[0][1] + c[0][2];
   e->orbital_ground_rejected = Share(c[0][0], e->false_detections);
-  e->orbital_rock_precision_by_coverage = Share(coverage_rock_as_rock, classified_rock);
+  e->orbital_rock_precision_by_coverage = Share(coverage_rock_as_rock, coverage_classified_rock);
   e->orbital_ground_rejected_by_coverage = Share(coverage_ground_as_ground, coverage_ground);
   e->orbital_rock_precision_strict = Share(c[1][1], classified_rock + small[1]);
   e->orbital_ground_rejected_strict = Share(c[0][0] + small[0], e->false_detections + small[0] + small[1] + small[2]);

@@ -220,6 +220,24 @@ TEST_F(RoiStageTest, RoisThatFindARockAreRockDetections) {
   // The label-coverage figures do not depend on the rocks of the size limit.
   EXPECT_DOUBLE_EQ(rocks.orbital_rock_precision_by_coverage, bare.orbital_rock_precision_by_coverage);
   EXPECT_DOUBLE_EQ(rocks.orbital_ground_rejected_by_coverage, bare.orbital_ground_rejected_by_coverage);
+  // With a don't-care rock (0.3 m) under every ROI too, the coverage figures keep that rule's
+  // don't-cares out even where a ROI now finds a 10 m rock.
+  const store::TileRecord tile = store_->GetTile(store::TileId{tile_});
+  ASSERT_LT(tile.pixel_scale_m, 0.3);
+  std::vector<TruthRock> small;
+  for (const auto& roi : store::ListOrbitalRois(*store_, store::TileId{tile_})) {
+    TruthRock r;
+    r.lat_deg = roi.lat_deg;
+    r.lon_deg = roi.lon_deg;
+    r.diameter_m = 0.3;
+    small.push_back(r);
+  }
+  WriteRocks(truth, small, 0);
+  const RoiEvaluation small_only = EvaluateRoi(*store_, eval);
+  WriteRocks(truth, small, 10.0);
+  const RoiEvaluation small_and_big = EvaluateRoi(*store_, eval);
+  EXPECT_DOUBLE_EQ(small_and_big.orbital_rock_precision_by_coverage, small_only.orbital_rock_precision_by_coverage);
+  EXPECT_DOUBLE_EQ(small_and_big.orbital_ground_rejected_by_coverage, small_only.orbital_ground_rejected_by_coverage);
 }
 
 // Training with the don't-cares left out drops only ground blobs over small rocks.
