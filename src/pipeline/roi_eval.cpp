@@ -112,8 +112,10 @@ void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEval
   e->orbital_rock_precision_strict = Share(c[1][1], classified_rock + small[1]);
   e->orbital_ground_rejected_strict = Share(c[0][0] + small[0], e->false_detections + small[0] + small[1] + small[2]);
 
-  // Rock recall, also by diameter.
-  e->orbital_rock_recall_by_diameter = MakeRecallBins({options.min_rock_diameter_m, 1.0, 2.0});
+  // Rock recall, also by diameter: finer bins near the limit, where a rock is 2-3 pixels at 0.25 m/px
+  // and most of the rocks of a power-law population are.
+  const double m = options.min_rock_diameter_m;
+  e->orbital_rock_recall_by_diameter = MakeRecallBins({m, 1.2 * m, 1.4 * m, 2 * m, 4 * m});
   int found = 0;
   for (const RockMatcher::Rock& rock : matcher.rocks()) {
     if (rock.pixel.x < 2 || rock.pixel.y < 2 || rock.pixel.x > tile.width - 3 || rock.pixel.y > tile.height - 3) continue;

@@ -69,8 +69,10 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
                           "orbital.ground_rejected_strict", "orbital.small_rock_rois", "orbital.rock.recall_by_diameter_m",
                           "orbital.rock.precision_by_coverage", "orbital.ground_rejected_by_coverage"})
     EXPECT_TRUE(j.contains(key)) << key;
-  EXPECT_EQ(j["orbital.rock.recall_by_diameter_m"].size(), 3u);
-  EXPECT_TRUE(j["orbital.rock.recall_by_diameter_m"][2]["max"].is_null()) << "the last bin is open";
+  ASSERT_EQ(j["orbital.rock.recall_by_diameter_m"].size(), 5u);
+  EXPECT_DOUBLE_EQ(j["orbital.rock.recall_by_diameter_m"][1]["min"].get<double>(), 0.6);  // 1.2 x --min-rock-m
+  EXPECT_DOUBLE_EQ(j["orbital.rock.recall_by_diameter_m"][3]["max"].get<double>(), 2.0);
+  EXPECT_TRUE(j["orbital.rock.recall_by_diameter_m"][4]["max"].is_null()) << "the last bin is open";
   EXPECT_EQ(Run("eval roi --truth '" + scene + "/nothing'").exit_code, 1);
   // The stored model (trained without a split) run with one: a warning, and the run goes on.
   r = Run("roi --tile 2 --restart --split-blobs-m 1.25");
