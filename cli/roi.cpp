@@ -44,7 +44,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
     double sun_elevation_deg = std::nan("");
     bool try_weighted = false;
     std::vector<std::string> train_also_from;
-    double min_rock_vote_share = 0;
+    double min_rock_vote_share = std::nan("");  // not given: the model's
   };
   auto o = std::make_shared<Options>();
   CLI::App* app = root.add_subcommand("roi", "Regions of interest (002_cc4ba08b552528cf.txt): orbital tile or traverse");
@@ -55,8 +55,8 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_option("--train-from", o->model.train_from, "Simulator output folder: train the model on its labels and store it");
   app->add_option("--rock-vote-share", o->min_rock_vote_share,
                   "Orbital: a ROI is rock when at least this share of its k neighbours is rock (0: the paper's "
-                  "majority); a share above one half trades rock recall for precision")
-      ->capture_default_str();
+                  "majority); a share above one half trades rock recall for precision. Default: the share the "
+                  "model was trained with (recorded with it), else the majority");
   app->add_option("--train-also-from", o->train_also_from,
                   "Orbital: more simulator folders whose labelled blobs join --train-from's training set");
   app->add_option("--model-store", o->model.model_store, "Another store to copy the --model from");
@@ -144,6 +144,11 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
                           static_cast<long long>(o->tile_id), s.rois, s.already_done ? " already stored" : "",
                           s.per_class[1], s.per_class[2], s.per_class[0], s.detect_seconds, s.seconds);
               std::printf("blob DEM relief: %s\n", s.dem_relief ? "yes" : "no (no DEM linked, or --no-dem)");
+              if (!s.already_done && s.rock_vote_share_source == "majority")
+                std::printf("rock vote share: majority (none given or recorded with the model)\n");
+              else if (!s.already_done)
+                std::printf("rock vote share: %g (%s)\n", s.rock_vote_share,
+                            s.rock_vote_share_source == "model" ? "recorded with the model" : "given");
               if (s.localization_runs_dropped > 0)
                 std::printf("dropped %d localization run(s) of this tile: they tied to the replaced ROIs\n",
                             s.localization_runs_dropped);
@@ -159,7 +164,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
               return 0;
             }
             if (!o->train_also_from.empty()) throw InputError("--train-also-from pools orbital training tiles (--tile)");
-            if (o->min_rock_vote_share != 0) throw InputError("--rock-vote-share is for orbital tiles (--tile)");
+            if (!std::isnan(o->min_rock_vote_share)) throw InputError("--rock-vote-share is for orbital tiles (--tile)");
             pipeline::RoverRoiRunOptions run;
             run.traverse = o->traverse;
             run.rig = o->rig;

@@ -227,6 +227,7 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
                      {"split_blobs_m", options.detector.split_blob_side_m},
                      {"split_core_sigma_px", options.detector.split_core_max_sigma_px},
                      {"hessian_n_sigma", options.detector.hessian_n_sigma},
+                     {"rock_vote_share", std::isnan(options.min_rock_vote_share) ? 0.0 : options.min_rock_vote_share},
                      {"selection", selection}}
           .dump();
   return trained;
@@ -258,7 +259,7 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   if (const std::string p = options.features.Validate(); !p.empty()) throw InputError("roi feature options: " + p);
   if (!(options.train_skip_small_rocks_below_m >= 0) || !std::isfinite(options.train_skip_small_rocks_below_m))
     throw InputError("--train-skip-small-rocks-m must be a diameter >= 0 (metres)");
-  if (!(options.min_rock_vote_share >= 0 && options.min_rock_vote_share <= 1))
+  if (!std::isnan(options.min_rock_vote_share) && !(options.min_rock_vote_share >= 0 && options.min_rock_vote_share <= 1))
     throw InputError("--rock-vote-share must be a share in [0, 1] (0: the majority vote)");
   if (!options.train_also_from.empty() && options.model.train_from.empty())
     throw InputError("--train-also-from adds folders to --train-from's training set: give --train-from too");
@@ -320,6 +321,15 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
       summary.detector_mismatches.push_back(std::string(key) + " " + ShortNumber(value) + " (the model was trained with " +
                                             ShortNumber(trained_with) + ")");
   }
+  // The vote share: given, else the one the model was trained with (a model's operating point).
+  summary.rock_vote_share = options.min_rock_vote_share;
+  summary.rock_vote_share_source = "given";
+  if (std::isnan(summary.rock_vote_share)) {
+    const double recorded = provenance_number("rock_vote_share");
+    const bool usable = recorded > 0 && recorded <= 1;  // 0: the model was trained with the majority
+    summary.rock_vote_share = usable ? recorded : 0.0;
+    summary.rock_vote_share_source = usable ? "model" : "majority";
+  }
   double sun_azimuth_deg = options.sun_azimuth_deg;
   summary.sun_source = std::isfinite(sun_azimuth_deg) ? "given" : "";
   if (!std::isfinite(sun_azimuth_deg) && std::isfinite(provenance_number("sun_azimuth_deg"))) {
@@ -374,7 +384,7 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   std::vector<int> classes;
   for (const roi::Blob& blob : detection.blobs) {
     const roi::Prediction p = resolved.model.Predict(
-        roi::ExtractFeatures(feature_image, blob.box, options.features, blob.label), options.min_rock_vote_share);
+        roi::ExtractFeatures(feature_image, blob.box, options.features, blob.label), summary.rock_vote_share);
     store::OrbitalRoiRecord r;
     r.tile_id = tile.id;
     r.roi_class = roi::ClassName(p.label);

@@ -35,8 +35,9 @@ struct OrbitalRoiRunOptions {
   // before the per-class subsample); needs model.train_from.
   std::vector<std::string> train_also_from;
   // > 0: a ROI is rock when at least this share of its k neighbours' votes is rock
-  // (roi::KnnModel::Predict); 0: the paper's majority vote.
-  double min_rock_vote_share = 0;
+  // (roi::KnnModel::Predict); 0: the paper's majority vote. NaN: the share recorded with the model
+  // when it was trained (its operating point travels with it), 0 for a model that has none.
+  double min_rock_vote_share = std::nan("");
   // Rock ROIs get a ground position: the centroid moved towards the sun by the shadow shift the
   // model measured on its training tile (roi::MeasureShadowShift), scaled to this tile's sun
   // elevation when it is given (NaN: the training tile's).
@@ -58,6 +59,8 @@ struct OrbitalRoiRunSummary {
   // Detector settings of this run that differ from the model's training ("split_blobs_m 0 (the
   // model was trained with 1.25)"); empty when they agree or the provenance does not say.
   std::vector<std::string> detector_mismatches;
+  double rock_vote_share = 0;             // the share this run classified with
+  std::string rock_vote_share_source;     // "given", "model" or "majority" (none given or recorded)
 };
 
 OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptions& options);

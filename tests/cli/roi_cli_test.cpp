@@ -60,6 +60,7 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
   auto r = Run("roi --tile 2 --train-from '" + scene + "' --overlay '" + (*dir_ / "overlay.png").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::exists(*dir_ / "overlay.png"));
+  EXPECT_NE(r.out.find("rock vote share: majority"), std::string::npos) << r.out;
   r = Run("eval roi --json --truth '" + scene + "/truth'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
@@ -78,6 +79,9 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
   r = Run("roi --tile 2 --restart --split-blobs-m 1.25");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("warning: detector setting split_blobs_m 1.25 (the model was trained with 0)"), std::string::npos) << r.err;
+  r = Run("roi --tile 2 --restart --rock-vote-share 0.6");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("rock vote share: 0.6 (given)"), std::string::npos) << r.out;
 }
 
 }  // namespace

@@ -337,6 +337,40 @@ TEST_F(RoiStageTest, ReportsDetectorSettingsThatDifferFromTheModelsTraining) {
   EXPECT_EQ(differ[1].rfind("hessian_n_sigma 1.5 (", 0), 0u) << differ[1];
 }
 
+TEST_F(RoiStageTest, TheRockVoteShareTravelsWithTheModel) {
+  orbital_.model.train_from = (*dir_ / "scene").string();
+  orbital_.min_rock_vote_share = 0.7;
+  const OrbitalRoiRunSummary trained = RunOrbitalRoi(*store_, orbital_);
+  EXPECT_DOUBLE_EQ(trained.rock_vote_share, 0.7);
+  EXPECT_EQ(trained.rock_vote_share_source, "given");
+  const nlohmann::json provenance = nlohmann::json::parse(store::FindRoiModel(*store_, "orbital", orbital_.model.name)->provenance);
+  EXPECT_DOUBLE_EQ(provenance["rock_vote_share"].get<double>(), 0.7);
+  // The stored model, no share given: the recorded one, and the same classes as the training run.
+  orbital_.model.train_from.clear();
+  orbital_.restart = true;
+  orbital_.min_rock_vote_share = std::nan("");
+  const OrbitalRoiRunSummary reused = RunOrbitalRoi(*store_, orbital_);
+  EXPECT_DOUBLE_EQ(reused.rock_vote_share, 0.7);
+  EXPECT_EQ(reused.rock_vote_share_source, "model");
+  EXPECT_EQ(reused.per_class[1], trained.per_class[1]);
+  // Given: it wins; the majority calls at least as many rocks as a share of 0.7.
+  orbital_.min_rock_vote_share = 0;
+  const OrbitalRoiRunSummary majority = RunOrbitalRoi(*store_, orbital_);
+  EXPECT_EQ(majority.rock_vote_share_source, "given");
+  EXPECT_GE(majority.per_class[1], trained.per_class[1]);
+  // A model trained without a share records 0 and runs with the majority.
+  store::Store other(":memory:");
+  const auto ingested = IngestOrbital(other, (*dir_ / "scene" / "orbital" / "ortho.tif").string(),
+                                      (*dir_ / "scene" / "orbital" / "dem.tif").string());
+  OrbitalRoiRunOptions plain;
+  plain.tile_id = ingested.image_tile_id.value;
+  plain.model.train_from = (*dir_ / "scene").string();
+  const OrbitalRoiRunSummary p = RunOrbitalRoi(other, plain);
+  EXPECT_EQ(p.rock_vote_share_source, "majority");
+  EXPECT_DOUBLE_EQ(p.rock_vote_share, 0.0);
+  EXPECT_EQ(p.per_class[1], majority.per_class[1]);
+}
+
 TEST_F(RoiStageTest, PooledTrainingNeedsTrainFromAndSimulatorFolders) {
   const int models = Count("roi_models");
   OrbitalRoiRunOptions o = orbital_;
