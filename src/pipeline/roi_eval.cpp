@@ -1,6 +1,7 @@
 #include "pipeline/roi_eval.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -12,6 +13,7 @@
 #include "core/file_util.h"
 #include "io/raster.h"
 #include "pipeline/sim_truth.h"
+#include "roi/blob_detector.h"
 #include "store/roi_table.h"
 
 namespace rovernav::pipeline {
@@ -74,16 +76,15 @@ void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEval
       poly.emplace_back(static_cast<int>(r.polygon_px[k]) - box.x, static_cast<int>(r.polygon_px[k + 1]) - box.y);
     if (!poly.empty()) cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(255));
     cv::polylines(mask, poly, true, cv::Scalar(255));
-    int counts[3] = {0, 0, 0}, total = 0;
+    std::array<int, 3> counts{};
     const cv::Rect clipped = box & cv::Rect(0, 0, labels.cols, labels.rows);
     for (int y = clipped.y; y < clipped.y + clipped.height; ++y)
       for (int x = clipped.x; x < clipped.x + clipped.width; ++x) {
         const std::uint8_t l = labels.at<std::uint8_t>(y, x);
         if (!mask.at<std::uint8_t>(y - box.y, x - box.x) || l > 2) continue;
         ++counts[l];
-        ++total;
       }
-    const int coverage_class = total == 0 ? 0 : counts[1] >= 0.3 * total ? 1 : 2 * counts[2] >= total ? 2 : 0;
+    const int coverage_class = roi::CoverageClass(counts);
     truth_class[i] = coverage_class != 1 && matcher.MatchesAny(box) ? 1 : coverage_class;
     const std::size_t predicted = static_cast<std::size_t>(ClassIndex(r.roi_class));
     const bool dont_care = coverage_class == 0 && BoxHoldsMarkedPixel(small_rock_centres, box);
@@ -250,15 +251,13 @@ void EvaluateRover(store::Store& store, const RoiEvalOptions& options, RoiEvalua
     if (labels.empty()) throw InputError((truth / it->second).string() + ": cannot read the label image");
     for (const auto& r : rois) {
       const cv::Rect box = cv::Rect(r.box_x_px, r.box_y_px, r.box_w_px, r.box_h_px) & cv::Rect(0, 0, labels.cols, labels.rows);
-      int counts[3] = {0, 0, 0}, total = 0;
+      std::array<int, 3> counts{};
       for (int y = box.y; y < box.y + box.height; ++y)
         for (int x = box.x; x < box.x + box.width; ++x) {
           const std::uint8_t l = labels.at<std::uint8_t>(y, x);
-          if (l > 2) continue;
-          ++counts[l];
-          ++total;
+          if (l <= 2) ++counts[l];
         }
-      const int t = total == 0 ? 0 : counts[1] >= 0.3 * total ? 1 : 2 * counts[2] >= total ? 2 : 0;
+      const int t = roi::CoverageClass(counts);
       ++e->rover_confusion[static_cast<std::size_t>(t)][static_cast<std::size_t>(ClassIndex(r.roi_class))];
     }
   }

@@ -376,17 +376,20 @@ namespace rovernav::roi {
 
 int TruthClassOfBlob(const cv::Mat& labels8, const cv::Mat& blob_labels32, const Blob& blob, double rock_share) {
   CV_Assert(labels8.type() == CV_8U && blob_labels32.type() == CV_32S && labels8.size() == blob_labels32.size());
-  int counts[3] = {0, 0, 0};
-  int total = 0;
+  std::array<int, 3> counts{};
   for (int y = blob.box.y; y < blob.box.y + blob.box.height; ++y) {
     const std::uint8_t* l = labels8.ptr<std::uint8_t>(y);
     const int* b = blob_labels32.ptr<int>(y);
     for (int x = blob.box.x; x < blob.box.x + blob.box.width; ++x) {
       if (b[x] != blob.label || l[x] > 2) continue;
       ++counts[l[x]];
-      ++total;
     }
   }
+  return CoverageClass(counts, rock_share);
+}
+
+int CoverageClass(const std::array<int, 3>& counts, double rock_share) {
+  const int total = counts[0] + counts[1] + counts[2];
   if (total == 0) return 0;
   if (counts[1] >= rock_share * total) return 1;
   if (2 * counts[2] >= total) return 2;

@@ -3,6 +3,7 @@
 // larger sigmas and entropy neighbourhood): two-sigma speckle filter (3.1.1), Hessian eigenvalues
 // outside 2 sigma of their distribution (3.1.2), local entropy (Eq. 1), OR, hole filling, minimum
 // blob size, connected components.
+#include <array>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -92,6 +93,8 @@ namespace rovernav::roi {
 // when at least rock_share of its labelled pixels are rock, else outcrop when at least half are
 // outcrop, else ground. Used for training labels and for scoring detections.
 int TruthClassOfBlob(const cv::Mat& labels8, const cv::Mat& blob_labels32, const Blob& blob, double rock_share = 0.3);
+// The same rule on pixel counts per label (ground, rock, outcrop), for regions that are not blobs.
+int CoverageClass(const std::array<int, 3>& counts, double rock_share = 0.3);
 
 // The diameter of the disc with the blob's area, sqrt(4 area / pi), pixels.
 double EquivalentDiameterPx(const Blob& blob);
