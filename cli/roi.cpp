@@ -53,7 +53,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
   tile->excludes(traverse);
   app->add_option("--model", o->model.name, "ROI model name in the store (one per side)")->capture_default_str();
   app->add_option("--train-from", o->model.train_from, "Simulator output folder: train the model on its labels and store it");
-  app->add_option("--rock-vote-share", o->min_rock_vote_share,
+  auto* vote_share = app->add_option("--rock-vote-share", o->min_rock_vote_share,
                   "Orbital: a ROI is rock when at least this share of its k neighbours is rock (0: the paper's "
                   "majority); a share above one half trades rock recall for precision. Default: the share the "
                   "model was trained with (recorded with it), else the majority");
@@ -115,8 +115,11 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
                   "Orbital training: leave out ground blobs over a rock from a pixel up to this diameter (the "
                   "don't-care ROIs of eval roi; 0: train on every blob)")
       ->capture_default_str();
-  return {app, [o, &global, tile, traverse] {
+  return {app, [o, &global, tile, traverse, vote_share] {
             if (tile->count() == 0 && traverse->count() == 0) throw InputError("give --tile ID or --traverse NAME");
+            // NaN stands for "not given" below, so a given NaN must not pass as that.
+            if (vote_share->count() > 0 && std::isnan(o->min_rock_vote_share))
+              throw InputError("--rock-vote-share must be a share in [0, 1] (0: the majority vote)");
             store::Store store(global.store_path);
             if (tile->count() > 0) {
               pipeline::OrbitalRoiRunOptions run;

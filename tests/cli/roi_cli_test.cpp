@@ -53,6 +53,7 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
   expect_error("roi --tile 2 --train-from '" + scene + "' --split-blobs-m 1.25 --split-core-sigma-px 0.5", "no core");
   expect_error("roi --tile 2 --train-from '" + scene + "' --rock-vote-share 1.5", "--rock-vote-share");
   expect_error("roi --traverse x --rock-vote-share 0.7", "--rock-vote-share");  // orbital only
+  expect_error("roi --tile 2 --train-from '" + scene + "' --rock-vote-share nan", "--rock-vote-share");
   EXPECT_EQ(Run("roi --tile 2 --traverse x").exit_code, 2);  // exclusive options: usage
   EXPECT_EQ(Run("eval roi --truth '" + scene + "/truth'").exit_code, 1);  // nothing to evaluate yet
   EXPECT_EQ(rovernav::testing::StoreFingerprint((*dir_ / "s.sqlite").string()), before);
