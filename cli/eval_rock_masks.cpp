@@ -13,6 +13,8 @@ namespace {
 nlohmann::json ScoreJson(const pipeline::RockMaskScore& s) {
   const auto or_null = [](bool defined, double share) { return defined ? nlohmann::json(share) : nlohmann::json(nullptr); };
   return {{"pixel_iou", s.Iou()},
+          {"outline_iou", s.OutlineIou()},
+          {"outline_px", s.outline_px},
           {"predicted_px", s.predicted_px},
           {"truth_px", s.truth_px},
           {"truth_rocks", s.truth_rocks},
@@ -48,6 +50,14 @@ Command RegisterEvalRockMasksCommand(CLI::App& root, const GlobalOptions& global
       ->capture_default_str();
   app->add_option("--min-blob-area-px", o->eval.detector.blobs.min_blob_area_px, "Smaller blobs are dropped")
       ->capture_default_str();
+  app->add_option("--outline-grow", o->eval.outline.grow,
+                  "Rock outlines: GrabCut's window is each group of rock ROIs grown by this share of its size per side")
+      ->capture_default_str();
+  app->add_option("--outline-min-grow-px", o->eval.outline.min_grow_px, "Rock outlines: ... and by at least this many pixels")
+      ->capture_default_str();
+  app->add_option("--outline-merge-px", o->eval.outline.merge_px,
+                  "Rock outlines: rock ROIs within this many pixels share one window")
+      ->capture_default_str();
   app->add_flag("--json", o->json, "Print one JSON object");
   return {app, [o, &global] {
             std::optional<store::Store> store;
@@ -56,6 +66,7 @@ Command RegisterEvalRockMasksCommand(CLI::App& root, const GlobalOptions& global
             if (o->json) {
               nlohmann::json out = ScoreJson(e.total);
               out["mean_pixel_iou"] = e.mean_iou;
+              out["mean_outline_iou"] = e.mean_outline_iou;
               out["model"] = {{"name", e.model_name}, {"feature_set", e.feature_set}, {"k", e.k},
                               {"training_samples", e.training_samples}};
               out["seconds"] = e.seconds;
@@ -65,14 +76,16 @@ Command RegisterEvalRockMasksCommand(CLI::App& root, const GlobalOptions& global
             }
             std::printf("model '%s': features %s, k = %d, %d training samples%s\n", e.model_name.c_str(), e.feature_set.c_str(),
                         e.k, e.training_samples, o->eval.leave_one_image_out ? " per held-out image" : "");
-            std::printf("%-8s %9s %8s %10s %10s %9s %6s\n", "image", "pixel_iou", "rocks", "recall", "detected", "precision", "rois");
+            std::printf("%-8s %9s %11s %8s %10s %10s %9s %6s\n", "image", "pixel_iou", "outline_iou", "rocks", "recall",
+                        "detected", "precision", "rois");
             auto row = [](const std::string& name, const pipeline::RockMaskScore& s) {
-              std::printf("%-8s %9.3f %8d %10.3f %10.3f %9.3f %6d\n", name.c_str(), s.Iou(), s.truth_rocks, s.Recall(),
-                          s.Detected(), s.Precision(), s.rois);
+              std::printf("%-8s %9.3f %11.3f %8d %10.3f %10.3f %9.3f %6d\n", name.c_str(), s.Iou(), s.OutlineIou(),
+                          s.truth_rocks, s.Recall(), s.Detected(), s.Precision(), s.rois);
             };
             for (const auto& r : e.images) row(r.name, r.score);
             row("pooled", e.total);
-            std::printf("mean pixel IoU %.3f over %zu images in %.1f s\n", e.mean_iou, e.images.size(), e.seconds);
+            std::printf("mean pixel IoU %.3f (outlines %.3f) over %zu images in %.1f s\n", e.mean_iou, e.mean_outline_iou,
+                        e.images.size(), e.seconds);
             return 0;
           }};
 }

@@ -26,6 +26,17 @@ void RockMaskScore::Add(const RockMaskScore& o) {
   rock_rois += o.rock_rois;
   rock_rois_on_rock += o.rock_rois_on_rock;
   rois += o.rois;
+  outline_px += o.outline_px;
+  outline_intersection_px += o.outline_intersection_px;
+  outline_union_px += o.outline_union_px;
+}
+
+void ScoreRockOutline(const cv::Mat& outline8, const cv::Mat& truth8, RockMaskScore* score) {
+  CV_Assert(outline8.type() == CV_8U && truth8.type() == CV_8U && outline8.size() == truth8.size());
+  const cv::Mat outline = outline8 != 0, truth = truth8 != 0;
+  score->outline_px = cv::countNonZero(outline);
+  score->outline_intersection_px = cv::countNonZero(outline & truth);
+  score->outline_union_px = cv::countNonZero(outline | truth);
 }
 
 RockMaskScore ScoreRockMask(const cv::Mat& roi_labels, const std::vector<bool>& roi_is_rock, const cv::Mat& truth8,
@@ -99,7 +110,7 @@ cv::Mat ReadImage(const fs::path& path, int flags) {
 }
 
 void WriteOverlay(const cv::Mat& bgr8, const cv::Mat& roi_labels, const std::vector<bool>& roi_is_rock,
-                  const cv::Mat& truth8, const fs::path& png) {
+                  const cv::Mat& truth8, const cv::Mat& outline8, const fs::path& png) {
   cv::Mat out = bgr8.clone();
   for (int y = 0; y < out.rows; ++y)
     for (int x = 0; x < out.cols; ++x) {
@@ -112,6 +123,9 @@ void WriteOverlay(const cv::Mat& bgr8, const cv::Mat& roi_labels, const std::vec
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(truth8.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   cv::drawContours(out, contours, -1, cv::Scalar(0, 255, 255), 1);
+  contours.clear();
+  cv::findContours(outline8.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  cv::drawContours(out, contours, -1, cv::Scalar(255, 255, 0), 1);
   if (!cv::imwrite(png.string(), out)) throw InputError(png.string() + ": cannot write the overlay");
 }
 
@@ -159,6 +173,7 @@ RockMaskEvaluation EvaluateRockMasks(store::Store* store, const RockMaskEvalOpti
   if (options.min_rock_area_px < 1) throw InputError("eval rock-masks: --min-rock-area-px must be >= 1");
   if (const std::string p = options.detector.blobs.Validate(); !p.empty()) throw InputError("rover detector options: " + p);
   if (const std::string p = options.detector.saliency.Validate(); !p.empty()) throw InputError("saliency options: " + p);
+  if (const std::string p = options.outline.Validate(); !p.empty()) throw InputError("rock outline options: " + p);
   if (!options.overlay_dir.empty() && !fs::is_directory(options.overlay_dir))
     throw InputError(options.overlay_dir + ": not a folder (--overlay-dir)");
   RockMaskEvaluation e;
@@ -212,10 +227,20 @@ RockMaskEvaluation EvaluateRockMasks(store::Store* store, const RockMaskEvalOpti
     r.width = image.bgr.cols;
     r.height = image.bgr.rows;
     r.score = ScoreRockMask(image.roi_labels, is_rock, image.truth, options.min_rock_area_px);
+    cv::Mat seeds(image.roi_labels.size(), CV_8U, cv::Scalar(0));
+    for (int y = 0; y < seeds.rows; ++y)
+      for (int x = 0; x < seeds.cols; ++x) {
+        const int roi = image.roi_labels.at<int>(y, x);
+        if (roi > 0 && is_rock[static_cast<std::size_t>(roi - 1)]) seeds.at<std::uint8_t>(y, x) = 255;
+      }
+    const cv::Mat outline = roi::OutlineRocks(image.bgr, seeds, options.outline);
+    ScoreRockOutline(outline, image.truth, &r.score);
     e.total.Add(r.score);
     e.mean_iou += r.score.Iou() / static_cast<double>(images.size());
+    e.mean_outline_iou += r.score.OutlineIou() / static_cast<double>(images.size());
     if (!options.overlay_dir.empty())
-      WriteOverlay(image.bgr, image.roi_labels, is_rock, image.truth, fs::path(options.overlay_dir) / ("rocks_" + image.name + ".png"));
+      WriteOverlay(image.bgr, image.roi_labels, is_rock, image.truth, outline,
+                   fs::path(options.overlay_dir) / ("rocks_" + image.name + ".png"));
     e.images.push_back(r);
   }
   if (options.leave_one_image_out) e.training_samples = training_samples_sum / static_cast<int>(images.size());

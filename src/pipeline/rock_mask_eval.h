@@ -10,6 +10,8 @@
 //   when some rock ROI has at least half of its pixels inside that rock (fragments of one rock
 //   count once); `detected` is the same with ROIs of any class (the detector's own recall).
 // - ROI precision: share of the rock ROIs with at least half of their pixels on some mask rock.
+// - Outline IoU (not in the paper): the pixel IoU of the rock outlines that roi::OutlineRocks grows
+//   from the rock ROIs (GrabCut), against the same mask.
 //
 // The model is either a stored rover model (trained on the simulator: the domain transfer) or,
 // with leave_one_image_out, trained for each image on the blobs of the other images, labelled by
@@ -20,6 +22,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "roi/rock_outline.h"
 #include "roi/rover_detector.h"
 #include "store/store.h"
 
@@ -27,9 +30,13 @@ namespace rovernav::pipeline {
 
 struct RockMaskScore {
   long long predicted_px = 0, truth_px = 0, intersection_px = 0, union_px = 0;
+  long long outline_px = 0, outline_intersection_px = 0, outline_union_px = 0;  // the GrabCut outlines
   int truth_rocks = 0, rocks_found = 0, rocks_detected = 0;
   int rock_rois = 0, rock_rois_on_rock = 0, rois = 0;
   double Iou() const { return union_px == 0 ? 0 : static_cast<double>(intersection_px) / static_cast<double>(union_px); }
+  double OutlineIou() const {
+    return outline_union_px == 0 ? 0 : static_cast<double>(outline_intersection_px) / static_cast<double>(outline_union_px);
+  }
   // Shares; 0 when there is nothing to share (no truth rock, no rock ROI).
   double Recall() const { return truth_rocks == 0 ? 0 : static_cast<double>(rocks_found) / truth_rocks; }
   double Detected() const { return truth_rocks == 0 ? 0 : static_cast<double>(rocks_detected) / truth_rocks; }
@@ -42,6 +49,9 @@ struct RockMaskScore {
 RockMaskScore ScoreRockMask(const cv::Mat& roi_labels, const std::vector<bool>& roi_is_rock, const cv::Mat& truth8,
                             int min_rock_area_px);
 
+// The outline counts of ScoreRockMask's score: outline8 (CV_8U, non-zero = outlined rock) against truth8.
+void ScoreRockOutline(const cv::Mat& outline8, const cv::Mat& truth8, RockMaskScore* score);
+
 // Rock pixels of a marsdata-v2 mask (yellow: red and green high, blue low), CV_8U 255.
 cv::Mat RockPixelsOfMask(const cv::Mat& mask_bgr8);
 
@@ -52,6 +62,7 @@ struct RockMaskEvalOptions {
   std::string overlay_dir;          // non-empty: <dir>/rocks_N.png (rock ROIs red, mask outline yellow)
   int min_rock_area_px = 50;        // smaller mask components are not counted as rocks
   roi::RoverDetectorOptions detector;  // the stereo fields are unused
+  roi::RockOutlineOptions outline;     // the outlines grown from the rock ROIs
 };
 
 struct RockMaskImageResult {
@@ -67,6 +78,7 @@ struct RockMaskEvaluation {
   std::vector<RockMaskImageResult> images;
   RockMaskScore total;  // pixels and counts pooled over the images
   double mean_iou = 0;  // mean of the per-image IoUs
+  double mean_outline_iou = 0;
   double seconds = 0;
 };
 

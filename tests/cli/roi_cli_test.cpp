@@ -96,9 +96,14 @@ TEST_F(RoiCliTest, EvalRockMasksJsonAndErrors) {
   auto r = RunCommand(kBinary + " eval rock-masks --leave-one-image-out --json --images '" + images.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
-  for (const char* key : {"pixel_iou", "rock_recall", "rock_detected", "rock_precision", "truth_rocks", "mean_pixel_iou", "images"})
+  for (const char* key : {"pixel_iou", "rock_recall", "rock_detected", "rock_precision", "truth_rocks", "mean_pixel_iou", "images",
+                          "outline_iou", "outline_px", "mean_outline_iou"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["images"].size(), 2u);
+  EXPECT_GE(j["outline_px"].get<long long>(), j["predicted_px"].get<long long>()) << "outlines grow from the rock ROIs";
+  r = RunCommand(kBinary + " eval rock-masks --leave-one-image-out --outline-min-grow-px 0 --images '" + images.string() + "'");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("min_grow_px"), std::string::npos) << r.err;
   r = RunCommand(kBinary + " eval rock-masks --leave-one-image-out --images '" + (*dir_ / "nowhere").string() + "'");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("nowhere: not a folder"), std::string::npos) << r.err;

@@ -129,6 +129,11 @@ TEST_F(RockMaskEvalTest, ScoresSimulatedFramesAgainstTheirRockMasks) {
   EXPECT_GT(s.Iou(), 0.0);
   EXPECT_LE(s.rocks_found, s.rocks_detected);
   EXPECT_NEAR(e.mean_iou, (e.images[0].score.Iou() + e.images[1].score.Iou()) / 2, 1e-12);
+  // The outlines grow from the rock ROIs: at least their pixels, and an IoU of their own.
+  EXPECT_GE(s.outline_px, s.predicted_px);
+  EXPECT_LE(s.outline_intersection_px, std::min(s.outline_px, s.truth_px));
+  EXPECT_GT(s.OutlineIou(), 0.0);
+  EXPECT_NEAR(e.mean_outline_iou, (e.images[0].score.OutlineIou() + e.images[1].score.OutlineIou()) / 2, 1e-12);
   EXPECT_TRUE(fs::exists(*dir_ / "rocks_1.png"));
   // Leave one image out: each frame classified by a model of the other frame's blobs; the same
   // detections, so the same truth and detector recall.
@@ -159,6 +164,9 @@ TEST_F(RockMaskEvalTest, BadInputNamesTheFile) {
   o = Options();
   o.model = "missing";
   EXPECT_NE(message(o).find("'missing' is not stored"), std::string::npos) << message(o);
+  o = Options();
+  o.outline.min_grow_px = 0;
+  EXPECT_NE(message(o).find("rock outline options: min_grow_px"), std::string::npos) << message(o);
   o = Options();
   o.min_rock_area_px = 0;
   EXPECT_NE(message(o).find("--min-rock-area-px"), std::string::npos);
