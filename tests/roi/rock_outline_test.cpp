@@ -57,6 +57,16 @@ TEST(OutlineRocks, AWindowInsideTheRockIsRetriedWiderThenLeftToTheSeeds) {
   EXPECT_EQ(cv::countNonZero(OutlineRocks(big_image, seeds, RockOutlineOptions{}) != seeds), 0);
 }
 
+TEST(OutlineRocks, AFalseRockRoiOnPlainGroundDoesNotGrow) {
+  // A rock ROI on the soil (a classifier's false rock): its colour is the ground's, so GrabCut has
+  // nothing to grow it into, and it stays as small as it was.
+  cv::Mat rock;
+  const cv::Mat image = SoilWithRock(&rock);
+  cv::Mat seeds = cv::Mat::zeros(image.size(), CV_8U);
+  seeds(cv::Rect(40, 240, 5, 5)).setTo(255);
+  EXPECT_LE(cv::countNonZero(OutlineRocks(image, seeds, RockOutlineOptions{})), 2 * 25);
+}
+
 TEST(OutlineRocks, NoSeedNoOutline) {
   cv::Mat rock;
   const cv::Mat image = SoilWithRock(&rock);
