@@ -15,6 +15,10 @@ nlohmann::json ScoreJson(const pipeline::RockMaskScore& s) {
   return {{"pixel_iou", s.Iou()},
           {"outline_iou", s.OutlineIou()},
           {"outline_px", s.outline_px},
+          {"rocks_outlined", s.rocks_outlined},
+          {"outlined_recall", or_null(s.truth_rocks > 0, s.OutlinedRecall())},
+          {"outlines", s.outlines},
+          {"outline_precision", or_null(s.outlines > 0, s.OutlinePrecision())},
           {"predicted_px", s.predicted_px},
           {"truth_px", s.truth_px},
           {"truth_rocks", s.truth_rocks},
@@ -76,11 +80,12 @@ Command RegisterEvalRockMasksCommand(CLI::App& root, const GlobalOptions& global
             }
             std::printf("model '%s': features %s, k = %d, %d training samples%s\n", e.model_name.c_str(), e.feature_set.c_str(),
                         e.k, e.training_samples, o->eval.leave_one_image_out ? " per held-out image" : "");
-            std::printf("%-8s %9s %11s %8s %10s %10s %9s %6s\n", "image", "pixel_iou", "outline_iou", "rocks", "recall",
-                        "detected", "precision", "rois");
+            std::printf("%-8s %9s %8s %10s %10s %9s %6s %11s %9s %9s\n", "image", "pixel_iou", "rocks", "recall",
+                        "detected", "precision", "rois", "outline_iou", "outlined", "outline_p");
             auto row = [](const std::string& name, const pipeline::RockMaskScore& s) {
-              std::printf("%-8s %9.3f %11.3f %8d %10.3f %10.3f %9.3f %6d\n", name.c_str(), s.Iou(), s.OutlineIou(),
-                          s.truth_rocks, s.Recall(), s.Detected(), s.Precision(), s.rois);
+              std::printf("%-8s %9.3f %8d %10.3f %10.3f %9.3f %6d %11.3f %9.3f %9.3f\n", name.c_str(), s.Iou(), s.truth_rocks,
+                          s.Recall(), s.Detected(), s.Precision(), s.rois, s.OutlineIou(), s.OutlinedRecall(),
+                          s.OutlinePrecision());
             };
             for (const auto& r : e.images) row(r.name, r.score);
             row("pooled", e.total);

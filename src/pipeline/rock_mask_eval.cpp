@@ -29,14 +29,42 @@ void RockMaskScore::Add(const RockMaskScore& o) {
   outline_px += o.outline_px;
   outline_intersection_px += o.outline_intersection_px;
   outline_union_px += o.outline_union_px;
+  rocks_outlined += o.rocks_outlined;
+  outlines += o.outlines;
+  outlines_correct += o.outlines_correct;
 }
 
-void ScoreRockOutline(const cv::Mat& outline8, const cv::Mat& truth8, RockMaskScore* score) {
+void ScoreRockOutline(const cv::Mat& outline8, const cv::Mat& truth8, int min_rock_area_px, RockMaskScore* score) {
   CV_Assert(outline8.type() == CV_8U && truth8.type() == CV_8U && outline8.size() == truth8.size());
   const cv::Mat outline = outline8 != 0, truth = truth8 != 0;
   score->outline_px = cv::countNonZero(outline);
   score->outline_intersection_px = cv::countNonZero(outline & truth);
   score->outline_union_px = cv::countNonZero(outline | truth);
+  // Instances: the overlap of every (outline component, rock) pair, then IoU >= 0.5.
+  cv::Mat outline_labels, outline_stats, rock_labels, rock_stats, centroids;
+  const int n_outlines = cv::connectedComponentsWithStats(outline, outline_labels, outline_stats, centroids, 8, CV_32S);
+  const int n_rocks = cv::connectedComponentsWithStats(truth, rock_labels, rock_stats, centroids, 8, CV_32S);
+  std::map<std::pair<int, int>, int> overlap_px;
+  for (int y = 0; y < outline.rows; ++y)
+    for (int x = 0; x < outline.cols; ++x) {
+      const int a = outline_labels.at<int>(y, x), b = rock_labels.at<int>(y, x);
+      if (a > 0 && b > 0) ++overlap_px[{a, b}];
+    }
+  std::vector<bool> outlined(static_cast<std::size_t>(n_rocks), false), correct(static_cast<std::size_t>(n_outlines), false);
+  for (const auto& [pair, px] : overlap_px) {
+    const auto [a, b] = pair;
+    const int united = outline_stats.at<int>(a, cv::CC_STAT_AREA) + rock_stats.at<int>(b, cv::CC_STAT_AREA) - px;
+    if (2 * px < united) continue;
+    outlined[static_cast<std::size_t>(b)] = true;
+    correct[static_cast<std::size_t>(a)] = true;
+  }
+  for (int b = 1; b < n_rocks; ++b)
+    if (rock_stats.at<int>(b, cv::CC_STAT_AREA) >= min_rock_area_px) score->rocks_outlined += outlined[static_cast<std::size_t>(b)];
+  for (int a = 1; a < n_outlines; ++a) {
+    if (outline_stats.at<int>(a, cv::CC_STAT_AREA) < min_rock_area_px) continue;
+    ++score->outlines;
+    score->outlines_correct += correct[static_cast<std::size_t>(a)];
+  }
 }
 
 RockMaskScore ScoreRockMask(const cv::Mat& roi_labels, const std::vector<bool>& roi_is_rock, const cv::Mat& truth8,
@@ -234,7 +262,7 @@ RockMaskEvaluation EvaluateRockMasks(store::Store* store, const RockMaskEvalOpti
         if (roi > 0 && is_rock[static_cast<std::size_t>(roi - 1)]) seeds.at<std::uint8_t>(y, x) = 255;
       }
     const cv::Mat outline = roi::OutlineRocks(image.bgr, seeds, options.outline);
-    ScoreRockOutline(outline, image.truth, &r.score);
+    ScoreRockOutline(outline, image.truth, options.min_rock_area_px, &r.score);
     e.total.Add(r.score);
     e.mean_iou += r.score.Iou() / static_cast<double>(images.size());
     e.mean_outline_iou += r.score.OutlineIou() / static_cast<double>(images.size());

@@ -11,7 +11,9 @@
 //   count once); `detected` is the same with ROIs of any class (the detector's own recall).
 // - ROI precision: share of the rock ROIs with at least half of their pixels on some mask rock.
 // - Outline IoU (not in the paper): the pixel IoU of the rock outlines that roi::OutlineRocks grows
-//   from the rock ROIs (GrabCut), against the same mask.
+//   from the rock ROIs (GrabCut), against the same mask. A truth rock is outlined when one
+//   8-connected outline component has an IoU of at least 0.5 with it (the usual instance rule);
+//   each outline component of min_rock_area_px or more is correct when it outlines some rock so.
 //
 // The model is either a stored rover model (trained on the simulator: the domain transfer) or,
 // with leave_one_image_out, trained for each image on the blobs of the other images, labelled by
@@ -31,12 +33,15 @@ namespace rovernav::pipeline {
 struct RockMaskScore {
   long long predicted_px = 0, truth_px = 0, intersection_px = 0, union_px = 0;
   long long outline_px = 0, outline_intersection_px = 0, outline_union_px = 0;  // the GrabCut outlines
+  int rocks_outlined = 0, outlines = 0, outlines_correct = 0;
   int truth_rocks = 0, rocks_found = 0, rocks_detected = 0;
   int rock_rois = 0, rock_rois_on_rock = 0, rois = 0;
   double Iou() const { return union_px == 0 ? 0 : static_cast<double>(intersection_px) / static_cast<double>(union_px); }
   double OutlineIou() const {
     return outline_union_px == 0 ? 0 : static_cast<double>(outline_intersection_px) / static_cast<double>(outline_union_px);
   }
+  double OutlinedRecall() const { return truth_rocks == 0 ? 0 : static_cast<double>(rocks_outlined) / truth_rocks; }
+  double OutlinePrecision() const { return outlines == 0 ? 0 : static_cast<double>(outlines_correct) / outlines; }
   // Shares; 0 when there is nothing to share (no truth rock, no rock ROI).
   double Recall() const { return truth_rocks == 0 ? 0 : static_cast<double>(rocks_found) / truth_rocks; }
   double Detected() const { return truth_rocks == 0 ? 0 : static_cast<double>(rocks_detected) / truth_rocks; }
@@ -50,7 +55,7 @@ RockMaskScore ScoreRockMask(const cv::Mat& roi_labels, const std::vector<bool>& 
                             int min_rock_area_px);
 
 // The outline counts of ScoreRockMask's score: outline8 (CV_8U, non-zero = outlined rock) against truth8.
-void ScoreRockOutline(const cv::Mat& outline8, const cv::Mat& truth8, RockMaskScore* score);
+void ScoreRockOutline(const cv::Mat& outline8, const cv::Mat& truth8, int min_rock_area_px, RockMaskScore* score);
 
 // Rock pixels of a marsdata-v2 mask (yellow: red and green high, blue low), CV_8U 255.
 cv::Mat RockPixelsOfMask(const cv::Mat& mask_bgr8);

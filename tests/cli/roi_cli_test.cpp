@@ -97,7 +97,8 @@ TEST_F(RoiCliTest, EvalRockMasksJsonAndErrors) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   for (const char* key : {"pixel_iou", "rock_recall", "rock_detected", "rock_precision", "truth_rocks", "mean_pixel_iou", "images",
-                          "outline_iou", "outline_px", "mean_outline_iou"})
+                          "outline_iou", "outline_px", "mean_outline_iou", "rocks_outlined", "outlined_recall",
+                          "outline_precision"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["images"].size(), 2u);
   EXPECT_GE(j["outline_px"].get<long long>(), j["predicted_px"].get<long long>()) << "outlines grow from the rock ROIs";

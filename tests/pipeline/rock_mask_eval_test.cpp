@@ -52,6 +52,32 @@ TEST(ScoreRockMask, PixelIouRecallAndPrecisionByTheRule) {
   EXPECT_EQ(ScoreRockMask(rois, {true}, truth, 50).rocks_found, 0);
 }
 
+TEST(ScoreRockOutline, PixelIouAndInstancesByIouOfOneHalf) {
+  cv::Mat truth = cv::Mat::zeros(80, 100, CV_8U);
+  truth(cv::Rect(10, 10, 10, 10)).setTo(255);  // rock A, 100 px
+  truth(cv::Rect(40, 10, 8, 8)).setTo(255);    // rock B, 64 px
+  cv::Mat outline = cv::Mat::zeros(truth.size(), CV_8U);
+  outline(cv::Rect(10, 10, 10, 8)).setTo(255);  // 80 px inside A: IoU 0.8, A outlined
+  outline(cv::Rect(38, 8, 14, 14)).setTo(255);  // 196 px around B: IoU 64 / 196 < 0.5
+  outline(cv::Rect(70, 50, 10, 10)).setTo(255); // 100 px on ground
+  outline(cv::Rect(90, 70, 3, 3)).setTo(255);   // 9 px: below the size of a counted outline
+  RockMaskScore s;
+  ScoreRockOutline(outline, truth, 50, &s);
+  EXPECT_EQ(s.outline_px, 80 + 196 + 100 + 9);
+  EXPECT_EQ(s.outline_intersection_px, 80 + 64);
+  EXPECT_EQ(s.outline_union_px, 80 + 196 + 100 + 9 + 20);  // A's 20 px outside the outline
+  EXPECT_EQ(s.rocks_outlined, 1);
+  EXPECT_EQ(s.outlines, 3);
+  EXPECT_EQ(s.outlines_correct, 1);
+  // One outline over both rocks (and the ground between): neither is outlined on its own.
+  outline.setTo(0);
+  outline(cv::Rect(10, 10, 38, 10)).setTo(255);
+  RockMaskScore merged;
+  ScoreRockOutline(outline, truth, 50, &merged);
+  EXPECT_EQ(merged.rocks_outlined, 0);
+  EXPECT_EQ(merged.outlines_correct, 0);
+}
+
 TEST(RockPixelsOfMask, YellowIsRock) {
   cv::Mat mask(2, 3, CV_8UC3, cv::Scalar(0, 0, 0));
   mask.at<cv::Vec3b>(0, 0) = {0, 255, 255};    // yellow (BGR)
@@ -133,6 +159,8 @@ TEST_F(RockMaskEvalTest, ScoresSimulatedFramesAgainstTheirRockMasks) {
   EXPECT_GE(s.outline_px, s.predicted_px);
   EXPECT_LE(s.outline_intersection_px, std::min(s.outline_px, s.truth_px));
   EXPECT_GT(s.OutlineIou(), 0.0);
+  EXPECT_LE(s.rocks_outlined, s.truth_rocks);
+  EXPECT_LE(s.outlines_correct, s.outlines);
   EXPECT_NEAR(e.mean_outline_iou, (e.images[0].score.OutlineIou() + e.images[1].score.OutlineIou()) / 2, 1e-12);
   EXPECT_TRUE(fs::exists(*dir_ / "rocks_1.png"));
   // Leave one image out: each frame classified by a model of the other frame's blobs; the same
