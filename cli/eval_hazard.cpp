@@ -1,4 +1,5 @@
 // rovernav eval hazard: the stored obstacle map against the simulator's rocks (docs/cli.md).
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -31,6 +32,13 @@ Command RegisterEvalHazardCommand(CLI::App& root, const GlobalOptions& global) {
                 misses.push_back({{"rock_id", m.rock_id}, {"x_m", m.x_m}, {"y_m", m.y_m}, {"height_m", m.height_m},
                                   {"closest_m", m.closest_m}});
               }
+              nlohmann::json false_positive_list = nlohmann::json::array();
+              for (const auto& f : e.false_positive_obstacles) {
+                false_positive_list.push_back(
+                    {{"x_m", f.x_m}, {"y_m", f.y_m}, {"cells", f.cells},
+                     {"nearest_rock_m", std::isfinite(f.nearest_rock_m) ? nlohmann::json(f.nearest_rock_m) : nlohmann::json(nullptr)},
+                     {"nearest_rock_height_m", f.nearest_rock_height_m}});
+              }
               const nlohmann::json out = {{"frames", e.frames},
                                           {"height_threshold_m", e.height_threshold_m},
                                           {"truth_rocks", e.truth_rocks},
@@ -47,7 +55,8 @@ Command RegisterEvalHazardCommand(CLI::App& root, const GlobalOptions& global) {
                                           {"range_m", e.range_m},
                                           {"height_error_m", e.height_error_m},
                                           {"height_samples", e.height_samples},
-                                          {"misses", misses}};
+                                          {"misses", misses},
+                                          {"false_positive_obstacles", false_positive_list}};
               std::printf("%s\n", out.dump().c_str());
               return 0;
             }
@@ -64,6 +73,10 @@ Command RegisterEvalHazardCommand(CLI::App& root, const GlobalOptions& global) {
             for (const auto& m : e.misses) {
               std::printf("missed rock %lld at (%.2f, %.2f), %.2f m high, closest %.1f m\n", m.rock_id, m.x_m, m.y_m,
                           m.height_m, m.closest_m);
+            }
+            for (const auto& f : e.false_positive_obstacles) {
+              std::printf("false obstacle at (%.2f, %.2f), %d cells, nearest rock %.2f m off and %.2f m high\n", f.x_m,
+                          f.y_m, f.cells, f.nearest_rock_m, f.nearest_rock_height_m);
             }
             return 0;
           }};

@@ -25,6 +25,9 @@ Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global) {
       ->capture_default_str();
   app->add_option("--occupancy-threshold", o->grid.occupancy_threshold, "Obstacle map: cells with p above this")
       ->capture_default_str();
+  app->add_option("--min-obstacle-cells", o->grid.min_obstacle_cells,
+                  "Obstacle map: ... in 8-connected groups of at least this many cells (1: the paper's map)")
+      ->capture_default_str();
   app->add_option("--c-nd", o->grid.c_nd, "Eq. 12: p of observed cells without detection, in [0, 0.5]")
       ->capture_default_str();
   app->add_option("--fov-depth-m", o->grid.fov_depth_m, "Depth of the field-of-view triangle")->capture_default_str();

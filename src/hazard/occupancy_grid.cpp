@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
 
@@ -38,6 +39,7 @@ std::string GridOptions::Validate() const {
   if (!(c_nd >= 0 && c_nd <= 0.5)) return "c_nd must be in [0, 0.5]";
   if (!(prior_probability > 0 && prior_probability < 1)) return "prior_probability must be in (0, 1)";
   if (!(occupancy_threshold > 0 && occupancy_threshold < 1)) return "occupancy_threshold must be in (0, 1)";
+  if (min_obstacle_cells < 1) return "min_obstacle_cells must be >= 1";
   if (!(fov_depth_m > 0)) return "fov_depth_m must be > 0";
   if (!(min_footprint_radius_m >= 0 && max_footprint_radius_m >= min_footprint_radius_m))
     return "need 0 <= min_footprint_radius_m <= max_footprint_radius_m";
@@ -194,13 +196,29 @@ GridUpdate OccupancyGrid::Update(const FrameDetections& detections, const Rigid3
   return summary;
 }
 
+cv::Mat OccupancyGrid::ObstacleMask() const {
+  const cv::Mat above = log_odds_ > LogOddsOf(options_.occupancy_threshold);
+  cv::Mat mask = above / 255;
+  if (options_.min_obstacle_cells <= 1) return mask;
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(above, labels, stats, centroids, 8, CV_32S);
+  std::vector<std::uint8_t> keep(static_cast<std::size_t>(n), 0);
+  for (int c = 1; c < n; ++c) keep[static_cast<std::size_t>(c)] = stats.at<int>(c, cv::CC_STAT_AREA) >= options_.min_obstacle_cells;
+  for (int iy = 0; iy < mask.rows; ++iy) {
+    const int* l = labels.ptr<int>(iy);
+    std::uint8_t* m = mask.ptr<std::uint8_t>(iy);
+    for (int ix = 0; ix < mask.cols; ++ix) m[ix] = keep[static_cast<std::size_t>(l[ix])];
+  }
+  return mask;
+}
+
 std::vector<GridCell> OccupancyGrid::ObstacleCells() const {
   std::vector<GridCell> cells;
-  const double threshold = LogOddsOf(options_.occupancy_threshold);
+  const cv::Mat mask = ObstacleMask();
   for (int iy = 0; iy < height(); ++iy) {
-    const double* row = log_odds_.ptr<double>(iy);
+    const std::uint8_t* row = mask.ptr<std::uint8_t>(iy);
     for (int ix = 0; ix < width(); ++ix) {
-      if (row[ix] > threshold) cells.push_back({ix, iy});
+      if (row[ix]) cells.push_back({ix, iy});
     }
   }
   return cells;
@@ -219,14 +237,15 @@ cv::Mat OccupancyGrid::ToProbabilityImage() const {
 
 cv::Mat OccupancyGrid::ToMapServerImage(double free_threshold) const {
   cv::Mat image(height(), width(), CV_8U);
+  const cv::Mat obstacle = ObstacleMask();
   for (int iy = 0; iy < height(); ++iy) {
     std::uint8_t* row = image.ptr<std::uint8_t>(height() - 1 - iy);
     for (int ix = 0; ix < width(); ++ix) {
       const double p = Probability(ix, iy);
-      row[ix] = !Observed(ix, iy)                  ? 205
-                : p > options_.occupancy_threshold ? 0
-                : p < free_threshold               ? 254
-                                                   : 205;
+      row[ix] = !Observed(ix, iy)                    ? 205
+                : obstacle.at<std::uint8_t>(iy, ix) ? 0
+                : p < free_threshold                 ? 254
+                                                     : 205;
     }
   }
   return image;

@@ -29,7 +29,10 @@ struct GridOptions {
                                       // (0.4 before the dense detector: far rocks, seen tall in a
                                       // few frames only, were erased by the frames that missed them)
   double prior_probability = 0.5;     // p(m_i); the paper's unknown prior
-  double occupancy_threshold = 0.7;   // cells with p above this form the obstacle map
+  double occupancy_threshold = 0.7;   // cells with p above this form the obstacle map ...
+  int min_obstacle_cells = 3;         // ... when their 8-connected group has this many cells (not in
+                                      // the paper): a rock taller than H = 15 cm with a height ratio
+                                      // of at most 0.6 is 25 cm across, 5 cells; 1 = the paper's map
   double fov_depth_m = 10;            // height of the field-of-view triangle
   double min_footprint_radius_m = 0.05;  // a detection covers at least the cells within this radius
   double max_footprint_radius_m = 1.0;   // ... and at most those within this one
@@ -58,8 +61,11 @@ class OccupancyGrid {
   // One step of Eq. 13 over the field of view of rig's left camera at T_site_body.
   GridUpdate Update(const FrameDetections& detections, const Rigid3d& T_site_body, const StereoRig& rig);
 
-  // Cells with p > occupancy_threshold (the obstacle map), by increasing iy then ix.
+  // Cells with p > occupancy_threshold in groups of min_obstacle_cells or more (the obstacle map),
+  // by increasing iy then ix.
   std::vector<GridCell> ObstacleCells() const;
+  // The same as CV_8U (row iy, col ix): 1 on the obstacle map, 0 elsewhere.
+  cv::Mat ObstacleMask() const;
 
   // The field-of-view triangle (apex, far-left, far-right corners) in the site frame's (x, y).
   static std::vector<Eigen::Vector2d> FieldOfView(const Rigid3d& T_site_body, const StereoRig& rig,
@@ -93,7 +99,8 @@ class OccupancyGrid {
   // occupied), 205 for never-observed ones.
   cv::Mat ToProbabilityImage() const;
   // The same in map_saver's trinary convention for a map.yaml with negate: 0 (254 free, 0
-  // occupied, 205 unknown), free below free_threshold, occupied above occupancy_threshold.
+  // occupied, 205 unknown), free below free_threshold, occupied on the obstacle map (cells above
+  // occupancy_threshold in groups smaller than min_obstacle_cells are unknown).
   cv::Mat ToMapServerImage(double free_threshold = 0.25) const;
 
  private:

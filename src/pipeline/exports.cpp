@@ -77,11 +77,11 @@ cv::Mat Figure4(const cv::Mat& left_bgr, const store::HazardFrameRecord& last, c
                cv::Scalar(std::lround(255 * std::clamp(c.c_h, 0.0, 1.0))), cv::FILLED);
   }
   cv::Mat occupancy(box.size(), CV_8U), obstacles(box.size(), CV_8UC3, cv::Scalar(255, 255, 255));
-  const double occupied_log_odds = hazard::LogOddsOf(grid.options().occupancy_threshold);
+  const cv::Mat obstacle_map = grid.ObstacleMask();
   for (int r = 0; r < box.height; ++r) {
     for (int c = 0; c < box.width; ++c) {
       occupancy.at<std::uint8_t>(r, c) = static_cast<std::uint8_t>(std::lround(255 * grid.Probability(box.x + c, box.y + r)));
-      if (grid.LogOdds(box.x + c, box.y + r) > occupied_log_odds) obstacles.at<cv::Vec3b>(r, c) = {0, 0, 200};
+      if (obstacle_map.at<std::uint8_t>(box.y + r, box.x + c)) obstacles.at<cv::Vec3b>(r, c) = {0, 0, 200};
     }
   }
   cv::Mat confidence_bgr, occupancy_bgr;

@@ -103,6 +103,23 @@ HazardEvaluation EvaluateHazard(store::Store& store, const HazardEvalOptions& op
     }
     e.correct_obstacles += correct;
     e.false_positives_on_small_rocks += !correct && small;
+    if (correct || cells.empty()) continue;
+    HazardEvaluation::FalsePositive fp;
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    for (const auto& p : cells) sum += p;
+    const Eigen::Vector2d centroid = sum / static_cast<double>(cells.size());
+    fp.x_m = centroid.x();
+    fp.y_m = centroid.y();
+    fp.cells = static_cast<int>(cells.size());
+    fp.nearest_rock_m = std::numeric_limits<double>::infinity();
+    for (const HazardRock& r : rocks) {
+      const double d = (r.xy - centroid).norm() - r.radius_m;
+      if (d < fp.nearest_rock_m) {
+        fp.nearest_rock_m = d;
+        fp.nearest_rock_height_m = r.height_m;
+      }
+    }
+    e.false_positive_obstacles.push_back(fp);
   }
   e.false_positives = e.obstacles - e.correct_obstacles;
   const double h = e.height_threshold_m;

@@ -40,6 +40,13 @@ struct HazardEvaluation {
     double x_m = 0, y_m = 0, height_m = 0, closest_m = 0;
   };
   std::vector<Miss> misses;        // truth rocks not detected, with their closest in-FOV range
+  struct FalsePositive {
+    double x_m = 0, y_m = 0;       // centroid of the obstacle's cells, site frame
+    int cells = 0;
+    double nearest_rock_m = 0;     // edge distance to the nearest truth rock (centre distance - radius; inf: none)
+    double nearest_rock_height_m = 0;
+  };
+  std::vector<FalsePositive> false_positive_obstacles;  // obstacles that hit no rock above the threshold
 };
 
 HazardEvaluation EvaluateHazard(store::Store& store, const HazardEvalOptions& options);

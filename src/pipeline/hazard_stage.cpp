@@ -52,6 +52,7 @@ hazard::GridOptions GridOfRecord(const store::HazardFrameRecord& r, hazard::Grid
   base.height_cells = r.height_cells;
   base.height_threshold_m = r.height_threshold_m;
   base.occupancy_threshold = r.occupancy_threshold;
+  base.min_obstacle_cells = r.min_obstacle_cells;
   base.fov_depth_m = r.fov_depth_m;
   return base;
 }
@@ -174,6 +175,7 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
     record.height_cells = grid_options.height_cells;
     record.height_threshold_m = grid_options.height_threshold_m;
     record.occupancy_threshold = grid_options.occupancy_threshold;
+    record.min_obstacle_cells = grid_options.min_obstacle_cells;
     record.fov_depth_m = grid_options.fov_depth_m;
     const cv::Rect cells = grid.FieldOfViewCells(T_site_body, rig.rig);
     record.crop_ix = cells.x;

@@ -28,6 +28,7 @@ struct HazardFrameRecord {
   double resolution_m = 0, origin_x_m = 0, origin_y_m = 0;
   int width_cells = 0, height_cells = 0;
   double height_threshold_m = 0, occupancy_threshold = 0, fov_depth_m = 0;
+  int min_obstacle_cells = 1;  // schema 0012; 1 (the paper's map) for runs stored before it
   int crop_ix = 0, crop_iy = 0, crop_cols = 0, crop_rows = 0;
   std::vector<float> log_odds;  // crop_rows x crop_cols, row 0 = crop_iy (south), NaN never observed
   int cells_in_fov = 0;

@@ -18,6 +18,7 @@ GridOptions SmallGrid() {
   o.height_cells = 200;
   o.c_nd = 0.4;            // the hand-computed values below
   o.height_sigma_m = 0;    // the paper's hard switch between Eqs. 10 and 11
+  o.min_obstacle_cells = 1;  // the paper's obstacle map: every cell above the threshold
   return o;
 }
 
@@ -117,6 +118,38 @@ TEST(OccupancyGrid, FalsePositiveSeenOnceLeavesTheObstacleMap) {
     EXPECT_EQ(in_map(), k < needed) << "after " << k << " empty observations";
   }
   EXPECT_TRUE(grid.ObstacleCells().empty());
+}
+
+TEST(OccupancyGrid, ObstacleGroupsSmallerThanTheMinimumAreSpeckle) {
+  // One tall candidate on a single cell, one with a 0.2 m footprint (13 cells): with the default
+  // minimum of 3 cells only the second is on the obstacle map; the lone cell is unknown in the
+  // map_server image (above the occupancy threshold, but not an obstacle).
+  const StereoRig rig = testing::MakeRig();
+  GridOptions options = SmallGrid();
+  options.min_obstacle_cells = GridOptions{}.min_obstacle_cells;
+  ASSERT_EQ(options.min_obstacle_cells, 3);
+  OccupancyGrid grid(options);
+  const GridCell lone = CellAt(grid, 3.05, -0.95), wide = CellAt(grid, 5.05, 0.55);
+  ObstacleCandidate big = Candidate(grid.CellCenter(wide.ix, wide.iy), 0.4, 0.9);
+  big.radius_m = 0.2;
+  grid.Update(Frame({Candidate(grid.CellCenter(lone.ix, lone.iy), 0.4, 0.9), big}), Rigid3d::Identity(), rig);
+  ASSERT_GT(grid.Probability(lone.ix, lone.iy), options.occupancy_threshold);
+  const std::vector<GridCell> cells = grid.ObstacleCells();
+  EXPECT_EQ(cells.size(), 13u);
+  for (const GridCell& c : cells) EXPECT_LE((grid.CellCenter(c.ix, c.iy) - grid.CellCenter(wide.ix, wide.iy)).norm(), 0.2 + 1e-9);
+  const cv::Mat mask = grid.ObstacleMask();
+  EXPECT_EQ(mask.at<std::uint8_t>(lone.iy, lone.ix), 0);
+  EXPECT_EQ(mask.at<std::uint8_t>(wide.iy, wide.ix), 1);
+  const cv::Mat trinary = grid.ToMapServerImage();
+  EXPECT_EQ(trinary.at<std::uint8_t>(grid.height() - 1 - lone.iy, lone.ix), 205);
+  EXPECT_EQ(trinary.at<std::uint8_t>(grid.height() - 1 - wide.iy, wide.ix), 0);
+  // The paper's map (1): both.
+  options.min_obstacle_cells = 1;
+  OccupancyGrid paper(options);
+  paper.Update(Frame({Candidate(paper.CellCenter(lone.ix, lone.iy), 0.4, 0.9), big}), Rigid3d::Identity(), rig);
+  EXPECT_EQ(paper.ObstacleCells().size(), 14u);
+  options.min_obstacle_cells = 0;
+  EXPECT_NE(options.Validate().find("min_obstacle_cells"), std::string::npos);
 }
 
 TEST(OccupancyGrid, CellsOutsideTheFieldOfViewNeverChange) {
