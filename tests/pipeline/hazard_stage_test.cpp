@@ -263,6 +263,14 @@ TEST_F(HazardStageTest, EvaluationFollowsTheDocumentedMatchingRule) {
   EXPECT_EQ(e.correct_obstacles, 1);
   EXPECT_EQ(e.false_positives, components - 1);
   EXPECT_EQ(e.false_positives_on_small_rocks, 0);
+  // Each false positive listed: a group of the obstacle map (at least min_obstacle_cells), away
+  // from the one truth rock it would otherwise have hit.
+  ASSERT_EQ(static_cast<int>(e.false_positive_obstacles.size()), e.false_positives);
+  for (const auto& f : e.false_positive_obstacles) {
+    EXPECT_GE(f.cells, grid.options().min_obstacle_cells);
+    EXPECT_TRUE(std::isfinite(f.nearest_rock_m));
+    EXPECT_GT((Eigen::Vector2d(f.x_m, f.y_m) - first_cell[1]).norm(), 0.1);
+  }
   EXPECT_EQ(e.missed_within_5m, 1);
   ASSERT_EQ(e.recall_by_height.size(), 3u);
   EXPECT_EQ(e.recall_by_height[0].truth + e.recall_by_height[1].truth, 0);
