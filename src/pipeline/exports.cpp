@@ -127,7 +127,7 @@ CostmapExport ExportCostmap(store::Store& store, const CostmapExportOptions& opt
   CostmapExport out;
   out.width_cells = grid.width();
   out.height_cells = grid.height();
-  out.obstacle_cells = static_cast<int>(grid.ObstacleCells().size());
+  out.obstacle_cells = cv::countNonZero(grid.ObstacleMask());
 
   // map_server pair: trinary image (0 occupied, 254 free, 205 unknown), negate 0, so that
   // p = (255 - v) / 255 is 1 occupied, 0.004 free and 0.196 unknown (free_thresh 0.196 excludes it).

@@ -71,10 +71,8 @@ HazardEvaluation EvaluateHazard(store::Store& store, const HazardEvalOptions& op
   e.truth_rocks = static_cast<int>(truth.size());
 
   // Detections: 8-connected components of the final obstacle map.
-  cv::Mat obstacle(grid.height(), grid.width(), CV_8U, cv::Scalar(0));
-  for (const hazard::GridCell& c : grid.ObstacleCells()) obstacle.at<std::uint8_t>(c.iy, c.ix) = 1;
   cv::Mat labels;
-  const int n_labels = cv::connectedComponents(obstacle, labels, 8, CV_32S);
+  const int n_labels = cv::connectedComponents(grid.ObstacleMask(), labels, 8, CV_32S);
   e.obstacles = n_labels - 1;
   std::vector<std::vector<Eigen::Vector2d>> components(static_cast<std::size_t>(std::max(0, e.obstacles)));
   for (int iy = 0; iy < labels.rows; ++iy) {

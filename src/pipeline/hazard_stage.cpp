@@ -212,7 +212,7 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
     ++summary.frames_processed;
     summary.candidates += static_cast<int>(detections.candidates.size());
   }
-  summary.obstacle_cells = static_cast<int>(grid.ObstacleCells().size());
+  summary.obstacle_cells = cv::countNonZero(grid.ObstacleMask());
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (summary.frames_processed > 0) summary.mean_frame_seconds = frame_seconds / summary.frames_processed;
   return summary;

@@ -137,13 +137,13 @@ cv::Mat ReadImage(const fs::path& path, int flags) {
   return m;
 }
 
-void WriteOverlay(const cv::Mat& bgr8, const cv::Mat& roi_labels, const std::vector<bool>& roi_is_rock,
-                  const cv::Mat& truth8, const cv::Mat& outline8, const fs::path& png) {
+// rock8: CV_8U, non-zero on the rock ROIs' pixels.
+void WriteOverlay(const cv::Mat& bgr8, const cv::Mat& rock8, const cv::Mat& truth8, const cv::Mat& outline8,
+                  const fs::path& png) {
   cv::Mat out = bgr8.clone();
   for (int y = 0; y < out.rows; ++y)
     for (int x = 0; x < out.cols; ++x) {
-      const int roi = roi_labels.at<int>(y, x);
-      if (roi > 0 && roi_is_rock[static_cast<std::size_t>(roi - 1)]) {
+      if (rock8.at<std::uint8_t>(y, x)) {
         cv::Vec3b& p = out.at<cv::Vec3b>(y, x);
         p = cv::Vec3b(p[0] / 2, p[1] / 2, static_cast<std::uint8_t>(p[2] / 2 + 127));
       }
@@ -267,8 +267,7 @@ RockMaskEvaluation EvaluateRockMasks(store::Store* store, const RockMaskEvalOpti
     e.mean_iou += r.score.Iou() / static_cast<double>(images.size());
     e.mean_outline_iou += r.score.OutlineIou() / static_cast<double>(images.size());
     if (!options.overlay_dir.empty())
-      WriteOverlay(image.bgr, image.roi_labels, is_rock, image.truth, outline,
-                   fs::path(options.overlay_dir) / ("rocks_" + image.name + ".png"));
+      WriteOverlay(image.bgr, seeds, image.truth, outline, fs::path(options.overlay_dir) / ("rocks_" + image.name + ".png"));
     e.images.push_back(r);
   }
   if (options.leave_one_image_out) e.training_samples = training_samples_sum / static_cast<int>(images.size());
