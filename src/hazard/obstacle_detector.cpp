@@ -130,6 +130,18 @@ double HarmonicConfidence(double c_md, double c_std, double c_v) {
   return 3.0 / (1.0 / c_md + 1.0 / c_std + 1.0 / c_v);  // Eq. 5
 }
 
+double RectifiedGroundPlane::DisparityPx(double u, double v) const {
+  const Eigen::Vector3d ray = R_body_rect * Eigen::Vector3d((u - cx_left) / fx, (v - cy) / fy, 1);
+  if (!(ray.z() < 0) || !(camera_height_m > 0)) return std::numeric_limits<double>::quiet_NaN();
+  const double depth_m = camera_height_m / -ray.z();  // rectified z of the ground point
+  return fx * baseline_m / depth_m + (cx_left - cx_right);
+}
+
+bool RectifiedGroundPlane::SeenByRight(double u, double v) const {
+  const double d = DisparityPx(u, v);
+  return std::isnan(d) || u - d >= 0;
+}
+
 struct ObstacleDetector::Impl {
   StereoRig rig;
   DetectorOptions options;
@@ -674,11 +686,23 @@ std::vector<ObstacleDetector::Impl::Point> ObstacleDetector::Impl::DensePoints(c
   work.disparity_ops += static_cast<std::int64_t>(left_band.total()) * dense_disparities;
   const double offset_px = rect_cx_left - rect_cx_right, fb = rect_fx * rect_baseline_m;
   const double max_depth_m = std::min(o.dense_max_depth_m, o.zero_confidence_depth_m);
+  // Left-border pixels whose ground the right camera does not see: their matches are false. Such
+  // points fell metres below the ground and, taken as the local ground, made the real ground around
+  // them look 0.5-3.6 m tall (most of katwijk's false obstacles at 2-5 m).
+  const RectifiedGroundPlane ground{T_body_left.rotation() * R_left_rect,
+                                    T_body_left.translation().z(),
+                                    rect_fx,
+                                    rect_fy,
+                                    rect_cx_left,
+                                    rect_cx_right,
+                                    rect_cy,
+                                    rect_baseline_m};
   auto sample = [&](const cv::Rect& region, int stride, const cv::Mat* box_of_pixel, int box) {
     for (int v = region.y + stride / 2; v < region.br().y; v += stride) {
       const std::int16_t* row = disparity.ptr<std::int16_t>(v - y0) + pad;
       for (int u = region.x + stride / 2; u < region.br().x; u += stride) {
         if (row[u] <= 0) continue;
+        if (u < dense_disparities && !ground.SeenByRight(u, v)) continue;
         const double d = row[u] / 16.0 - offset_px;
         if (!(d > 0)) continue;
         const double z = fb / d;

@@ -136,6 +136,21 @@ class ObstacleDetector {
   std::unique_ptr<Impl> impl_;
 };
 
+// The rover's ground plane (body z = 0, between the wheels) as the rectified left camera sees it.
+// Dense path: a left pixel near the left border whose ground lies outside the right image has no
+// true match (whatever stands on that ground is nearer, so it is unseen too); block matching pairs
+// it with the padding or with another place, and the point falls metres below the ground.
+struct RectifiedGroundPlane {
+  Eigen::Matrix3d R_body_rect = Eigen::Matrix3d::Identity();  // rectified left camera -> body
+  double camera_height_m = 0;                                  // rectified camera centre above body z = 0
+  double fx = 0, fy = 0, cx_left = 0, cx_right = 0, cy = 0, baseline_m = 0;
+  // Disparity u_left - u_right (px) of the ground point seen at left pixel (u, v); NaN where the
+  // ray does not reach the ground (at and above the horizon).
+  double DisparityPx(double u, double v) const;
+  // False when that ground point projects left of the right image's first column.
+  bool SeenByRight(double u, double v) const;
+};
+
 // Eq. 5: the harmonic mean of the three confidences (0 when any of them is 0).
 double HarmonicConfidence(double c_md, double c_std, double c_v);
 

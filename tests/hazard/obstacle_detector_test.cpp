@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "core/error.h"
 #include "geometry/transform.h"
 #include "hazard/synthetic_stereo.h"
@@ -153,6 +155,35 @@ TEST(ObstacleDetector, DenseOnUnrectifiedRigWithin2cm) {
   EXPECT_NEAR(c->height_m, box.height_m, 0.02) << "n_points " << c->n_points;
   EXPECT_LT((c->position_site.head<2>() - box.center_xy_m).norm(), 0.35);
   EXPECT_NEAR(c->median_depth_m, 3.1, 0.4);
+}
+
+// A level camera 1 m above the ground: the row 45 px below the horizon (fy 450) sees the ground at
+// 10 m, disparity fx B / Z = 450 x 0.12 / 10 = 5.4 px (plus the principal points' offset); 450 px
+// below, at 1 m, 54 px. Left columns smaller than that disparity are not seen by the right camera.
+TEST(RectifiedGroundPlane, GroundDisparityAndRightVisibilityByHand) {
+  RectifiedGroundPlane g;
+  g.R_body_rect << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // camera (right, down, forward) -> body (fwd, left, up)
+  g.camera_height_m = 1.0;
+  g.fx = g.fy = 450;
+  g.cx_left = g.cx_right = 256;
+  g.cy = 192;
+  g.baseline_m = 0.12;
+  EXPECT_NEAR(g.DisparityPx(100, 192 + 45), 5.4, 1e-9);
+  EXPECT_NEAR(g.DisparityPx(300, 192 + 450), 54.0, 1e-9);  // the column does not matter for a level camera
+  EXPECT_FALSE(g.SeenByRight(5, 192 + 45));
+  EXPECT_TRUE(g.SeenByRight(6, 192 + 45));
+  EXPECT_FALSE(g.SeenByRight(53, 192 + 450));
+  EXPECT_TRUE(g.SeenByRight(55, 192 + 450));
+  EXPECT_TRUE(std::isnan(g.DisparityPx(0, 192)));  // the horizon and above: no ground to hide
+  EXPECT_TRUE(g.SeenByRight(0, 100));
+  g.cx_right = 254;  // principal points 2 px apart: every disparity 2 px larger
+  EXPECT_NEAR(g.DisparityPx(100, 192 + 45), 7.4, 1e-9);
+  EXPECT_FALSE(g.SeenByRight(7, 192 + 45));
+  // Pitched down by 90 degrees (looking straight down from 1 m): every pixel sees ground at 1 m.
+  g.cx_right = 256;
+  g.R_body_rect << 0, -1, 0, -1, 0, 0, 0, 0, -1;
+  EXPECT_NEAR(g.DisparityPx(256, 192), 54.0, 1e-9);
+  EXPECT_NEAR(g.DisparityPx(256, 0), 54.0, 1e-9);
 }
 
 TEST(ObstacleDetector, HarmonicMeanIsEq5) {
