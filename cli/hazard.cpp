@@ -23,6 +23,9 @@ Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_option("--height-sigma-m", o->grid.height_sigma_m,
                   "Height error softening Eqs. 10-11 near the threshold (0: the paper's hard switch)")
       ->capture_default_str();
+  app->add_option("--height-bias-m", o->grid.height_bias_m,
+                  "Added to each candidate's height before Eqs. 10-11: the detector's low bias (0: as measured)")
+      ->capture_default_str();
   app->add_option("--occupancy-threshold", o->grid.occupancy_threshold, "Obstacle map: cells with p above this")
       ->capture_default_str();
   app->add_option("--min-obstacle-cells", o->grid.min_obstacle_cells,

@@ -36,6 +36,7 @@ std::string GridOptions::Validate() const {
   if (static_cast<double>(width_cells) * height_cells > 1e8) return "grid larger than 1e8 cells";
   if (!(height_threshold_m >= 0)) return "height_threshold_m must be >= 0";
   if (!(height_sigma_m >= 0)) return "height_sigma_m must be >= 0";
+  if (!(std::abs(height_bias_m) <= 1)) return "height_bias_m must be within [-1, 1] m";
   if (!(c_nd >= 0 && c_nd <= 0.5)) return "c_nd must be in [0, 0.5]";
   if (!(prior_probability > 0 && prior_probability < 1)) return "prior_probability must be in (0, 1)";
   if (!(occupancy_threshold > 0 && occupancy_threshold < 1)) return "occupancy_threshold must be in (0, 1)";
@@ -151,8 +152,9 @@ GridUpdate OccupancyGrid::Update(const FrameDetections& detections, const Rigid3
       continue;
     }
     // Eq. 10 / Eq. 11, softened near the threshold by the height's error (not in the paper: a rock
-    // 2 cm above H measured 1 cm below it would otherwise vote free with the full confidence).
-    const double above_m = c.height_m - options_.height_threshold_m;
+    // 2 cm above H measured 1 cm below it would otherwise vote free with the full confidence),
+    // after the detector's known low bias is added back.
+    const double above_m = c.height_m + options_.height_bias_m - options_.height_threshold_m;
     const double side = options_.height_sigma_m > 0 ? std::erf(above_m / (std::sqrt(2.0) * options_.height_sigma_m))
                                                     : (above_m > 0 ? 1.0 : -1.0);
     const bool hazard = side > 0;

@@ -25,6 +25,9 @@ struct GridOptions {
                                       // odds that its true height is above H; 0 = the paper's hard
                                       // switch between Eq. 10 (s = 1) and Eq. 11 (s = -1)
                                       // (0.03 and 0.05 scored lower on the simulated scenes)
+  double height_bias_m = 0.01;        // added to a candidate's height before Eqs. 10-11 (not in the
+                                      // paper): the detector's heights of 15-20 cm rocks are low by
+                                      // a median 1-2 cm (the top's last rows); 0 = as measured
   double c_nd = 0.45;                 // Eq. 12: p(m_i | z_t, x_t) of observed cells without detection
                                       // (0.4 before the dense detector: far rocks, seen tall in a
                                       // few frames only, were erased by the frames that missed them)

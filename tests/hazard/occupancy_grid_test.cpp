@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "core/error.h"
 #include "hazard/synthetic_stereo.h"
@@ -17,7 +18,8 @@ GridOptions SmallGrid() {
   o.width_cells = 200;
   o.height_cells = 200;
   o.c_nd = 0.4;            // the hand-computed values below
-  o.height_sigma_m = 0;    // the paper's hard switch between Eqs. 10 and 11
+  o.height_sigma_m = 0;    // the paper's hard switch between Eqs. 10 and 11 ...
+  o.height_bias_m = 0;     // ... on the heights as measured
   o.min_obstacle_cells = 1;  // the paper's obstacle map: every cell above the threshold
   return o;
 }
@@ -95,6 +97,26 @@ TEST(OccupancyGrid, HeightErrorSoftensTheVoteNearTheThreshold) {
   EXPECT_NEAR(grid.LogOdds(far_above.ix, far_above.iy), std::log(0.8 / 0.2), 1e-9);  // Eq. 10
   options.height_sigma_m = -0.01;
   EXPECT_THROW(OccupancyGrid{options}, InputError);
+}
+
+// The bias moves the switch: with 1 cm added, a 14.5 cm measurement is a hazard (Eq. 10) and a
+// 13.5 cm one is not (Eq. 11); without it both vote free.
+TEST(OccupancyGrid, HeightBiasIsAddedBeforeTheThreshold) {
+  const StereoRig rig = testing::MakeRig();
+  for (const double bias_m : {0.0, 0.01}) {
+    GridOptions options = SmallGrid();
+    options.height_bias_m = bias_m;
+    OccupancyGrid grid(options);
+    const GridCell a = CellAt(grid, 3.05, 0.05), b = CellAt(grid, 4.05, 0.05);
+    grid.Update(Frame({Candidate(grid.CellCenter(a.ix, a.iy), 0.145, 0.6),
+                       Candidate(grid.CellCenter(b.ix, b.iy), 0.135, 0.6)}),
+                Rigid3d::Identity(), rig);
+    EXPECT_NEAR(grid.LogOdds(a.ix, a.iy), bias_m > 0 ? std::log(0.8 / 0.2) : std::log(0.2 / 0.8), 1e-9) << bias_m;
+    EXPECT_NEAR(grid.LogOdds(b.ix, b.iy), std::log(0.2 / 0.8), 1e-9) << bias_m;
+  }
+  GridOptions bad = SmallGrid();
+  bad.height_bias_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(OccupancyGrid{bad}, InputError);
 }
 
 TEST(OccupancyGrid, FalsePositiveSeenOnceLeavesTheObstacleMap) {
