@@ -68,6 +68,13 @@ Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_flag("!--sparse", o->detector.dense_disparity,
                "The paper's FAST + SIFT corners (2.2.2) instead of the dense disparity inside the boxes; with "
                "--box-height the paper's whole path (also set --min-cluster-points/--max-corners-per-box as wanted)");
+  app->add_option("--dense-max-depth-m", o->detector.dense_max_depth_m, "Dense: farther points are dropped")
+      ->capture_default_str();
+  app->add_option("--elevation-noise-px", o->detector.elevation_noise_px,
+                  "Dense: disparity error whose vertical effect, x --elevation-sigmas, raises --min-elevation-m with range")
+      ->capture_default_str();
+  app->add_option("--elevation-sigmas", o->detector.elevation_sigmas, "Dense: see --elevation-noise-px (0: fixed)")
+      ->capture_default_str();
   app->add_option("--dense-block-px", o->detector.dense_block_px, "Dense: block-matching window (odd)")
       ->capture_default_str();
   app->add_option("--dense-uniqueness", o->detector.dense_uniqueness_percent, "Dense: uniqueness ratio (%)")

@@ -121,6 +121,9 @@ std::string DetectorOptions::Validate() const {
   if (dense_max_points_per_box < 1) return "dense_max_points_per_box must be >= 1";
   if (dense_min_points < 2) return "dense_min_points must be >= 2";
   if (!(dense_cell_m > 0)) return "dense_cell_m must be > 0";
+  if (!(elevation_noise_px >= 0) || !(elevation_sigmas >= 0)) {
+    return "elevation_noise_px and elevation_sigmas must be >= 0";
+  }
   if (!(height_quantile > 0.5 && height_quantile <= 1)) return "height_quantile must be in (0.5, 1]";
   return {};
 }
@@ -128,6 +131,13 @@ std::string DetectorOptions::Validate() const {
 double HarmonicConfidence(double c_md, double c_std, double c_v) {
   if (!(c_md > 0 && c_std > 0 && c_v > 0)) return 0;
   return 3.0 / (1.0 / c_md + 1.0 / c_std + 1.0 / c_v);  // Eq. 5
+}
+
+double ElevationThresholdM(const DetectorOptions& options, double range_m, double camera_height_m,
+                           double focal_times_baseline_px_m) {
+  const double vertical_error_m =
+      range_m * std::max(0.0, camera_height_m) * options.elevation_noise_px / focal_times_baseline_px_m;
+  return std::max(options.min_elevation_m, options.elevation_sigmas * vertical_error_m);
 }
 
 double RectifiedGroundPlane::DisparityPx(double u, double v) const {
@@ -779,6 +789,7 @@ void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches,
     cell.depth_m = depth_sum / cell.members.size();
   }
   auto link_m = [&](double depth_m) { return o.cluster_link_m + o.cluster_link_per_m2 * depth_m * depth_m; };
+  const double camera_height_m = T_body_left.translation().z();  // above the body's ground plane
   // Local ground of every cell: the ground_percentile of the median z of the cells within
   // ground_radius_m (widened by the stereo depth error), as the corner path's per-point ground.
   // (The cells' 10th percentile instead: the same f1_5 on tenerife s1, 2 cm high on the rotated
@@ -807,11 +818,12 @@ void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches,
     }
     cell.ground_z = ground;
   }
-  // Elevated cells (holding points higher than min_elevation_m above their ground) linked within
+  // Elevated cells (holding points higher than ElevationThresholdM above their ground) linked within
   // the cluster distance: the clusters (union-find).
   std::vector<char> elevated(n, 0), cell_elevated(cells.size(), 0);
   for (int i = 0; i < n; ++i) {
-    elevated[i] = points[i].p_site.z() - cells[cell_of_point[i]].ground_z > o.min_elevation_m;
+    elevated[i] = points[i].p_site.z() - cells[cell_of_point[i]].ground_z >
+                  ElevationThresholdM(o, points[i].p_left.norm(), camera_height_m, rect_fx * rect_baseline_m);
     if (elevated[i]) cell_elevated[cell_of_point[i]] = 1;
   }
   std::vector<int> parent(cells.size());

@@ -47,7 +47,9 @@ struct DetectorOptions {
   double ground_radius_m = 0.6;        // local ground: points within this horizontal radius ...
   double ground_percentile = 0.1;      // ... their z at this quantile
   int ground_min_points = 6;           // fewer neighbours: the frame's robust plane instead
-  double min_elevation_m = 0.05;       // points higher than this above the ground are obstacle points
+  double min_elevation_m = 0.05;       // points higher than this above the ground are obstacle points ...
+  double elevation_noise_px = 0.45;    // ... and than elevation_sigmas x the vertical error of a point
+  double elevation_sigmas = 2;         // for this disparity error (dense path; see ElevationThresholdM)
   double cluster_link_m = 0.15;        // obstacle points closer than this (horizontally) link ...
   double cluster_link_per_m2 = 0.004;  // ... plus this times depth^2 (stereo depth error grows as Z^2)
                                        // along the camera's ray (dense path) ...
@@ -150,6 +152,15 @@ struct RectifiedGroundPlane {
   // False when that ground point projects left of the right image's first column.
   bool SeenByRight(double u, double v) const;
 };
+
+// Dense path: the elevation above the local ground that makes a point an obstacle point at range_m
+// from a camera camera_height_m above the ground (not in the paper). A disparity error of sigma_d
+// px moves a ground point along its ray by range^2 sigma_d / (f B), which is range h sigma_d / (f B)
+// vertically. With a fixed 5 cm, the ground's noise beyond 8 m was "elevated", and it chained the
+// far rocks along the ray into clusters metres long. Their depth spread then gave c_std = 0.
+// Returns max(min_elevation_m, elevation_sigmas x that vertical error).
+double ElevationThresholdM(const DetectorOptions& options, double range_m, double camera_height_m,
+                           double focal_times_baseline_px_m);
 
 // Eq. 5: the harmonic mean of the three confidences (0 when any of them is 0).
 double HarmonicConfidence(double c_md, double c_std, double c_v);

@@ -127,10 +127,14 @@ TEST(ObstacleDetector, DenseClustersLinkAlongTheRayNotAcrossIt) {
     }
     return text;
   };
-  const FrameDetections split = ObstacleDetector(rig, DetectorOptions{}).Detect(left, right, T_site_body);
+  // The fixed 5 cm elevation threshold: with the range-grown one (0.17 m at 10 m for this 1 m high
+  // camera) only the boxes' tops are elevated, too far apart to merge even isotropically.
+  DetectorOptions ray_link;
+  ray_link.elevation_sigmas = 0;
+  const FrameDetections split = ObstacleDetector(rig, ray_link).Detect(left, right, T_site_body);
   EXPECT_EQ(tall_near(split, a), 1) << describe(split) << " a " << a.transpose();
   EXPECT_EQ(tall_near(split, b), 1) << describe(split) << " b " << b.transpose();
-  DetectorOptions isotropic;
+  DetectorOptions isotropic = ray_link;
   isotropic.cluster_link_across_px = 1e6;  // the across-ray link capped by the along-ray one
   const FrameDetections merged = ObstacleDetector(rig, isotropic).Detect(left, right, T_site_body);
   EXPECT_EQ(tall_near(merged, a) + tall_near(merged, b), 0);
@@ -184,6 +188,25 @@ TEST(RectifiedGroundPlane, GroundDisparityAndRightVisibilityByHand) {
   g.R_body_rect << 0, -1, 0, -1, 0, 0, 0, 0, -1;
   EXPECT_NEAR(g.DisparityPx(256, 192), 54.0, 1e-9);
   EXPECT_NEAR(g.DisparityPx(256, 0), 54.0, 1e-9);
+}
+
+// 0.45 px of disparity error, camera 0.5 m up, f B = 47.3 px m: the vertical error of a ground point
+// is 0.00476 m per metre of range, so the threshold is 5 cm up to 5.3 m and 2 x 0.0571 = 0.114 m at 12 m.
+TEST(ObstacleDetector, ElevationThresholdGrowsWithTheGroundsVerticalError) {
+  const DetectorOptions o;  // min 0.05 m, 0.45 px, 2 sigmas
+  const double fb = 394.2 * 0.12;
+  EXPECT_DOUBLE_EQ(ElevationThresholdM(o, 2.0, 0.5, fb), 0.05);
+  EXPECT_DOUBLE_EQ(ElevationThresholdM(o, 5.0, 0.5, fb), 0.05);
+  EXPECT_NEAR(ElevationThresholdM(o, 12.0, 0.5, fb), 2 * 12.0 * 0.5 * 0.45 / fb, 1e-12);
+  EXPECT_NEAR(ElevationThresholdM(o, 12.0, 0.5, fb), 0.114, 0.001);
+  EXPECT_NEAR(ElevationThresholdM(o, 12.0, 1.0, fb), 0.228, 0.001);  // a higher camera sees the ground steeper
+  DetectorOptions fixed = o;
+  fixed.elevation_sigmas = 0;  // the fixed 5 cm
+  EXPECT_DOUBLE_EQ(ElevationThresholdM(fixed, 12.0, 0.5, fb), 0.05);
+  EXPECT_DOUBLE_EQ(ElevationThresholdM(o, 12.0, -0.2, fb), 0.05);  // a camera below the body origin: no growth
+  DetectorOptions bad = o;
+  bad.elevation_noise_px = -1;
+  EXPECT_FALSE(bad.Validate().empty());
 }
 
 TEST(ObstacleDetector, HarmonicMeanIsEq5) {
