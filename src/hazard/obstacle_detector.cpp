@@ -166,6 +166,9 @@ struct ObstacleDetector::Impl {
   cv::Mat map_left_1, map_left_2, map_right_1, map_right_2;
   Eigen::Matrix3d R_left_rect = Eigen::Matrix3d::Identity();
   double rect_fx = 0, rect_fy = 0, rect_cx_left = 0, rect_cx_right = 0, rect_cy = 0, rect_baseline_m = 0;
+  // The rover's ground plane in the rectified frame: the left-border visibility check and the
+  // camera height of ElevationThresholdM.
+  RectifiedGroundPlane ground_plane;
   int dense_disparities = 0;  // multiple of 16
   cv::Ptr<cv::StereoBM> block_matcher;
   void SetUpDense();
@@ -264,6 +267,8 @@ void ObstacleDetector::Impl::SetUpDense() {
     rect_cy = P1.at<double>(1, 2);
     rect_baseline_m = -P2.at<double>(0, 3) / P2.at<double>(0, 0);
   }
+  ground_plane = {T_body_left.rotation() * R_left_rect, T_body_left.translation().z(), rect_fx, rect_fy,
+                  rect_cx_left, rect_cx_right, rect_cy, rect_baseline_m};
   const double max_disparity = rect_fx * rect_baseline_m / options.dense_min_depth_m + (rect_cx_left - rect_cx_right);
   dense_disparities = std::max(16, static_cast<int>(std::ceil(max_disparity / 16.0)) * 16);
   block_matcher = cv::StereoBM::create(dense_disparities, options.dense_block_px);
@@ -699,20 +704,12 @@ std::vector<ObstacleDetector::Impl::Point> ObstacleDetector::Impl::DensePoints(c
   // Left-border pixels whose ground the right camera does not see: their matches are false. Such
   // points fell metres below the ground and, taken as the local ground, made the real ground around
   // them look 0.5-3.6 m tall (most of katwijk's false obstacles at 2-5 m).
-  const RectifiedGroundPlane ground{T_body_left.rotation() * R_left_rect,
-                                    T_body_left.translation().z(),
-                                    rect_fx,
-                                    rect_fy,
-                                    rect_cx_left,
-                                    rect_cx_right,
-                                    rect_cy,
-                                    rect_baseline_m};
   auto sample = [&](const cv::Rect& region, int stride, const cv::Mat* box_of_pixel, int box) {
     for (int v = region.y + stride / 2; v < region.br().y; v += stride) {
       const std::int16_t* row = disparity.ptr<std::int16_t>(v - y0) + pad;
       for (int u = region.x + stride / 2; u < region.br().x; u += stride) {
         if (row[u] <= 0) continue;
-        if (u < dense_disparities && !ground.SeenByRight(u, v)) continue;
+        if (u < dense_disparities && !ground_plane.SeenByRight(u, v)) continue;
         const double d = row[u] / 16.0 - offset_px;
         if (!(d > 0)) continue;
         const double z = fb / d;
@@ -789,7 +786,6 @@ void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches,
     cell.depth_m = depth_sum / cell.members.size();
   }
   auto link_m = [&](double depth_m) { return o.cluster_link_m + o.cluster_link_per_m2 * depth_m * depth_m; };
-  const double camera_height_m = T_body_left.translation().z();  // above the body's ground plane
   // Local ground of every cell: the ground_percentile of the median z of the cells within
   // ground_radius_m (widened by the stereo depth error), as the corner path's per-point ground.
   // (The cells' 10th percentile instead: the same f1_5 on tenerife s1, 2 cm high on the rotated
@@ -821,9 +817,10 @@ void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches,
   // Elevated cells (holding points higher than ElevationThresholdM above their ground) linked within
   // the cluster distance: the clusters (union-find).
   std::vector<char> elevated(n, 0), cell_elevated(cells.size(), 0);
+  const double camera_height_m = ground_plane.camera_height_m, fb = rect_fx * rect_baseline_m;
   for (int i = 0; i < n; ++i) {
     elevated[i] = points[i].p_site.z() - cells[cell_of_point[i]].ground_z >
-                  ElevationThresholdM(o, points[i].p_left.norm(), camera_height_m, rect_fx * rect_baseline_m);
+                  ElevationThresholdM(o, points[i].p_left.norm(), camera_height_m, fb);
     if (elevated[i]) cell_elevated[cell_of_point[i]] = 1;
   }
   std::vector<int> parent(cells.size());

@@ -238,8 +238,12 @@ cv::Mat OccupancyGrid::ToProbabilityImage() const {
 }
 
 cv::Mat OccupancyGrid::ToMapServerImage(double free_threshold) const {
+  return ToMapServerImage(ObstacleMask(), free_threshold);
+}
+
+cv::Mat OccupancyGrid::ToMapServerImage(const cv::Mat& obstacle, double free_threshold) const {
+  CV_Assert(obstacle.type() == CV_8U && obstacle.rows == height() && obstacle.cols == width());
   cv::Mat image(height(), width(), CV_8U);
-  const cv::Mat obstacle = ObstacleMask();
   for (int iy = 0; iy < height(); ++iy) {
     std::uint8_t* row = image.ptr<std::uint8_t>(height() - 1 - iy);
     for (int ix = 0; ix < width(); ++ix) {

@@ -105,6 +105,8 @@ class OccupancyGrid {
   // occupied, 205 unknown), free below free_threshold, occupied on the obstacle map (cells above
   // occupancy_threshold in groups smaller than min_obstacle_cells are unknown).
   cv::Mat ToMapServerImage(double free_threshold = 0.25) const;
+  // The same with the obstacle map already computed (ObstacleMask()).
+  cv::Mat ToMapServerImage(const cv::Mat& obstacle_mask, double free_threshold) const;
 
  private:
   GridOptions options_;

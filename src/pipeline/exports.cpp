@@ -37,8 +37,9 @@ void EnsureDirectory(const fs::path& dir) {
 
 // Figure 4 of 001: left image with the boxes, confidence scores, occupancy grid, obstacles; the
 // rover as a circle with an arrow and the field-of-view triangle on the three map panels.
+// obstacle_map: grid.ObstacleMask().
 cv::Mat Figure4(const cv::Mat& left_bgr, const store::HazardFrameRecord& last, const hazard::OccupancyGrid& grid,
-                const store::RigRecord& rig) {
+                const cv::Mat& obstacle_map, const store::RigRecord& rig) {
   constexpr int kPanel = 384;
   cv::Mat image;
   cv::resize(left_bgr, image, cv::Size(kPanel * left_bgr.cols / left_bgr.rows, kPanel));
@@ -77,7 +78,6 @@ cv::Mat Figure4(const cv::Mat& left_bgr, const store::HazardFrameRecord& last, c
                cv::Scalar(std::lround(255 * std::clamp(c.c_h, 0.0, 1.0))), cv::FILLED);
   }
   cv::Mat occupancy(box.size(), CV_8U), obstacles(box.size(), CV_8UC3, cv::Scalar(255, 255, 255));
-  const cv::Mat obstacle_map = grid.ObstacleMask();
   for (int r = 0; r < box.height; ++r) {
     for (int c = 0; c < box.width; ++c) {
       occupancy.at<std::uint8_t>(r, c) = static_cast<std::uint8_t>(std::lround(255 * grid.Probability(box.x + c, box.y + r)));
@@ -127,12 +127,13 @@ CostmapExport ExportCostmap(store::Store& store, const CostmapExportOptions& opt
   CostmapExport out;
   out.width_cells = grid.width();
   out.height_cells = grid.height();
-  out.obstacle_cells = cv::countNonZero(grid.ObstacleMask());
+  const cv::Mat obstacle_map = grid.ObstacleMask();  // once, for the count, map.pgm and Figure 4
+  out.obstacle_cells = cv::countNonZero(obstacle_map);
 
   // map_server pair: trinary image (0 occupied, 254 free, 205 unknown), negate 0, so that
   // p = (255 - v) / 255 is 1 occupied, 0.004 free and 0.196 unknown (free_thresh 0.196 excludes it).
   out.pgm_path = (dir / "map.pgm").string();
-  if (!cv::imwrite(out.pgm_path, grid.ToMapServerImage(options.free_threshold))) {
+  if (!cv::imwrite(out.pgm_path, grid.ToMapServerImage(obstacle_map, options.free_threshold))) {
     throw InputError(out.pgm_path + ": cannot write");
   }
   out.yaml_path = (dir / "map.yaml").string();
@@ -171,7 +172,7 @@ CostmapExport ExportCostmap(store::Store& store, const CostmapExportOptions& opt
   left = io::ToGray8(left);
   cv::cvtColor(left, left, cv::COLOR_GRAY2BGR);
   out.png_path = (dir / "figure4.png").string();
-  if (!cv::imwrite(out.png_path, Figure4(left, last, grid, rig))) throw InputError(out.png_path + ": cannot write");
+  if (!cv::imwrite(out.png_path, Figure4(left, last, grid, obstacle_map, rig))) throw InputError(out.png_path + ": cannot write");
   return out;
 }
 
