@@ -1,6 +1,6 @@
 # The orchestration layer: the only place that reads the store, runs a stage and writes results.
 rovernav_module(pipeline
-  SOURCES ingest.cpp info.cpp kitti_import.cpp vo_stage.cpp vo_eval.cpp map_stage.cpp map_eval.cpp replay_stage.cpp
+  SOURCES ingest.cpp info.cpp kitti_import.cpp vo_stage.cpp vo_eval.cpp map_stage.cpp map_eval.cpp truth_depth.cpp replay_stage.cpp
           localize_stage.cpp localize_eval.cpp localize_geo.cpp
   PUBLIC_DEPS rovernav_core rovernav_store rovernav_io rovernav_fpga_model
   PRIVATE_DEPS rovernav_vo rovernav_stereo rovernav_localize nlohmann_json::nlohmann_json ${OpenCV_LIBS})

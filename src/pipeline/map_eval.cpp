@@ -2,34 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
-#include <map>
-#include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
-#include "core/file_util.h"
+#include "pipeline/truth_depth.h"
 #include "store/map_table.h"
 
 namespace rovernav::pipeline {
 
 MapEvaluation EvaluateMapping(store::Store& store, const MapEvalOptions& options) {
-  namespace fs = std::filesystem;
-  const fs::path truth_dir = options.truth_dir;
-  const fs::path index_path = truth_dir / "truth.json";
-  nlohmann::json index;
-  try {
-    index = nlohmann::json::parse(ReadFileText(index_path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(index_path.string() + ": not valid JSON (" + e.what() + ")");
-  }
-  // Truth depth maps of this rig by timestamp.
-  std::map<double, std::string> depth_by_time;
-  for (const auto& frame : index.value("frames", nlohmann::json::array())) {
-    if (frame.value("rig", "") == options.rig && frame.contains("depth_left")) {
-      depth_by_time[frame["timestamp_s"].get<double>()] = frame["depth_left"].get<std::string>();
-    }
-  }
+  const TruthDepthMaps truth_depth(options.truth_dir, options.rig);
   const store::TraverseRecord traverse = store.ResolveTraverse(options.traverse);
   const store::RigRecord rig = store.ResolveRig(traverse, options.rig);
 
@@ -44,14 +25,7 @@ MapEvaluation EvaluateMapping(store::Store& store, const MapEvalOptions& options
   for (const store::FrameInfo& info : store.ListFrames(traverse.id, rig.id)) {
     const auto map = store::FindMapFrame(store, info.id);
     if (!map) continue;
-    auto it = depth_by_time.find(info.timestamp_s);
-    if (it == depth_by_time.end()) {
-      throw InputError(index_path.string() + ": no truth depth for rig '" + options.rig + "' at timestamp_s " +
-                       std::to_string(info.timestamp_s));
-    }
-    const fs::path depth_path = truth_dir / it->second;
-    const cv::Mat truth = cv::imread(depth_path.string(), cv::IMREAD_UNCHANGED);
-    if (truth.empty() || truth.type() != CV_32F) throw InputError(depth_path.string() + ": not a float32 depth TIFF");
+    const cv::Mat truth = truth_depth.LoadAt(info.timestamp_s);
     ++e.frames;
     const double scale = static_cast<double>(truth.cols) / map->camera.width;  // pyramid level
     for (int v = 0; v < map->camera.height; ++v) {

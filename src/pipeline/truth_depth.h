@@ -1,0 +1,31 @@
+#pragma once
+// The simulator's ground-truth depth maps (truth/truth.json, truth/depth/<rig>/NNNNNN.tif: float32
+// z along the left camera's optical axis, 0 where there is no terrain), found by frame timestamp.
+// Used by `eval map` and by `hazard --truth-depth` (the detector's ceiling without stereo noise).
+#include <filesystem>
+#include <map>
+#include <opencv2/core.hpp>
+#include <string>
+
+namespace rovernav::pipeline {
+
+class TruthDepthMaps {
+ public:
+  // Reads truth_dir/truth.json; throws InputError when it is missing or not valid JSON.
+  TruthDepthMaps(const std::filesystem::path& truth_dir, const std::string& rig);
+
+  // The map's path for the frame at timestamp_s; throws InputError naming truth.json when the rig
+  // has none there.
+  std::filesystem::path PathAt(double timestamp_s) const;
+  // The CV_32F map; throws InputError naming the file when it is missing or not float32.
+  cv::Mat LoadAt(double timestamp_s) const;
+
+  const std::filesystem::path& index_path() const { return index_path_; }
+
+ private:
+  std::filesystem::path truth_dir_, index_path_;
+  std::string rig_;
+  std::map<double, std::string> depth_by_time_;
+};
+
+}  // namespace rovernav::pipeline
