@@ -33,6 +33,8 @@ Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global) {
       ->capture_default_str();
   app->add_option("--c-nd", o->grid.c_nd, "Eq. 12: p of observed cells without detection, in [0, 0.5]")
       ->capture_default_str();
+  app->add_option("--truth-depth", o->truth_depth_dir,
+                  "Diagnostics: the simulator's truth/ folder; its depth maps replace stereo (the detector's ceiling)");
   app->add_option("--fov-depth-m", o->grid.fov_depth_m, "Depth of the field-of-view triangle")->capture_default_str();
   app->add_option("--resolution-m", o->grid.resolution_m, "Grid cell side")->capture_default_str();
   app->add_option("--min-ncc", o->detector.min_ncc, "Eq. 2: boxes whose best NCC is below this are dropped")

@@ -203,7 +203,8 @@ struct ObstacleDetector::Impl {
                               FrameDetections& out) const;
   // Dense path: block-matched points of every matched box (site frame filled by the caller), and
   // the ground-relative clusters on cells.
-  std::vector<Point> DensePoints(const cv::Mat& left, const cv::Mat& right, const std::vector<BoxMatch>& matches,
+  std::vector<Point> DensePoints(const cv::Mat& left, const cv::Mat& right, const cv::Mat& depth_left_m,
+                                 const std::vector<BoxMatch>& matches,
                                  Workload& work) const;
   // camera_xy: the left camera's site-frame (x, y), the origin of the rays along which depth errs.
   void DenseClusters(const std::vector<BoxMatch>& matches, const std::vector<Point>& points,
@@ -283,14 +284,25 @@ ObstacleDetector::ObstacleDetector(ObstacleDetector&&) noexcept = default;
 ObstacleDetector& ObstacleDetector::operator=(ObstacleDetector&&) noexcept = default;
 const StereoRig& ObstacleDetector::rig() const { return impl_->rig; }
 const DetectorOptions& ObstacleDetector::options() const { return impl_->options; }
+bool ObstacleDetector::AcceptsDepthMaps() const { return impl_->options.dense_disparity && !impl_->remap; }
 
-FrameDetections ObstacleDetector::Detect(const cv::Mat& left, const cv::Mat& right, const Rigid3d& T_site_body) const {
+FrameDetections ObstacleDetector::Detect(const cv::Mat& left, const cv::Mat& right, const Rigid3d& T_site_body,
+                                         const cv::Mat& depth_left_m) const {
   const StereoRig& rig = impl_->rig;
   for (const cv::Mat* image : {&left, &right}) {
     if (image->empty() || image->depth() != CV_8U || (image->channels() != 1 && image->channels() != 3) ||
         image->cols != rig.left.width || image->rows != rig.left.height) {
       throw InputError("obstacle detector expects 8-bit 1- or 3-channel images of " +
                        std::to_string(rig.left.width) + "x" + std::to_string(rig.left.height));
+    }
+  }
+  if (!depth_left_m.empty()) {
+    if (!AcceptsDepthMaps()) {
+      throw InputError("obstacle detector: a given depth map needs the dense path on a rectified rig");
+    }
+    if (depth_left_m.type() != CV_32F || depth_left_m.size() != left.size()) {
+      throw InputError("obstacle detector: the depth map must be float32 of " + std::to_string(rig.left.width) + "x" +
+                       std::to_string(rig.left.height));
     }
   }
   FrameDetections out;
@@ -305,7 +317,7 @@ FrameDetections ObstacleDetector::Detect(const cv::Mat& left, const cv::Mat& rig
     if (impl_->MatchBox(left_grey, right_grey, box, out.workload, &m)) matches.push_back(std::move(m));
   }
   if (impl_->options.dense_disparity) {
-    std::vector<Impl::Point> points = impl_->DensePoints(left_grey, right_grey, matches, out.workload);
+    std::vector<Impl::Point> points = impl_->DensePoints(left_grey, right_grey, depth_left_m, matches, out.workload);
     for (Impl::Point& p : points) p.p_site = T_site_left * p.p_left;
     if (impl_->options.ground_relative_clusters) {
       impl_->DenseClusters(matches, points, T_site_left.translation().head<2>(), out);
@@ -670,6 +682,7 @@ void ObstacleDetector::Impl::GroundRelativeClusters(const std::vector<BoxMatch>&
 
 std::vector<ObstacleDetector::Impl::Point> ObstacleDetector::Impl::DensePoints(const cv::Mat& left,
                                                                               const cv::Mat& right,
+                                                                              const cv::Mat& depth_left_m,
                                                                               const std::vector<BoxMatch>& matches,
                                                                               Workload& work) const {
   const DetectorOptions& o = options;
@@ -697,9 +710,22 @@ std::vector<ObstacleDetector::Impl::Point> ObstacleDetector::Impl::DensePoints(c
   cv::Mat left_band, right_band, disparity;
   cv::copyMakeBorder(left_rect.rowRange(y0, y1), left_band, 0, 0, pad, 0, cv::BORDER_REPLICATE);
   cv::copyMakeBorder(right_rect.rowRange(y0, y1), right_band, 0, 0, pad, 0, cv::BORDER_REPLICATE);
-  block_matcher->compute(left_band, right_band, disparity);  // CV_16S, disparity x 16, < 0 invalid
-  work.disparity_ops += static_cast<std::int64_t>(left_band.total()) * dense_disparities;
   const double offset_px = rect_cx_left - rect_cx_right, fb = rect_fx * rect_baseline_m;
+  if (depth_left_m.empty()) {
+    block_matcher->compute(left_band, right_band, disparity);  // CV_16S, disparity x 16, < 0 invalid
+    work.disparity_ops += static_cast<std::int64_t>(left_band.total()) * dense_disparities;
+  } else {
+    // The given depth in StereoBM's encoding (rectified rig: the rectified image is the left image).
+    disparity.create(left_band.size(), CV_16S);
+    disparity.setTo(-16);
+    for (int v = y0; v < y1; ++v) {
+      const float* z = depth_left_m.ptr<float>(v);
+      std::int16_t* row = disparity.ptr<std::int16_t>(v - y0) + pad;
+      for (int u = 0; u < left.cols; ++u) {
+        if (z[u] > 0) row[u] = cv::saturate_cast<std::int16_t>(16 * (fb / z[u] + offset_px));
+      }
+    }
+  }
   const double max_depth_m = std::min(o.dense_max_depth_m, o.zero_confidence_depth_m);
   // Left-border pixels whose ground the right camera does not see: their matches are false. Such
   // points fell metres below the ground and, taken as the local ground, made the real ground around

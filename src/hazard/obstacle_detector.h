@@ -128,10 +128,16 @@ class ObstacleDetector {
 
   // left/right: CV_8UC3 (BGR) or CV_8UC1 of the rig's size (throws InputError otherwise).
   // T_site_body: the rover pose at the frame. Not thread-safe (reuses its SIFT object).
-  FrameDetections Detect(const cv::Mat& left, const cv::Mat& right, const Rigid3d& T_site_body) const;
+  // depth_left_m (diagnostics, dense path on a rectified rig only): a CV_32F z map of the left image
+  // (0 = none) that replaces block matching, e.g. the simulator's truth, so that a run measures what
+  // the rest of the detector achieves without stereo noise. Throws InputError when it cannot be used.
+  FrameDetections Detect(const cv::Mat& left, const cv::Mat& right, const Rigid3d& T_site_body,
+                         const cv::Mat& depth_left_m = cv::Mat()) const;
 
   const StereoRig& rig() const;
   const DetectorOptions& options() const;
+  // True when Detect takes a depth_left_m: the dense path on a rig whose images are rectified.
+  bool AcceptsDepthMaps() const;
 
  private:
   struct Impl;

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <optional>
 
 #include "core/error.h"
 #include "core/progress.h"
 #include "io/image_decode.h"
+#include "pipeline/truth_depth.h"
 #include "store/hazard_table.h"
 #include "store/vo_table.h"
 
@@ -114,6 +116,20 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
   std::vector<PlacedPose> poses;
   for (int index : positions) poses.push_back(PoseOf(store, all[static_cast<std::size_t>(index)], options.pose_source));
 
+  const hazard::ObstacleDetector detector(rig.rig, options.detector);
+  // Truth depth maps: every selected frame's must exist before anything is written.
+  std::optional<TruthDepthMaps> truth_depth;
+  if (!options.truth_depth_dir.empty()) {
+    if (!detector.AcceptsDepthMaps()) {
+      throw InputError("--truth-depth needs the dense path on a rectified rig; rig '" + options.rig + "' is not");
+    }
+    truth_depth.emplace(options.truth_depth_dir, options.rig);
+    for (int index : positions) {
+      const std::filesystem::path path = truth_depth->PathAt(all[static_cast<std::size_t>(index)].timestamp_s);
+      if (!std::filesystem::is_regular_file(path)) throw InputError(path.string() + ": no such depth map");
+    }
+  }
+
   store::Transaction restart(store.db());
   if (options.restart) {
     std::vector<store::FrameId> ids;
@@ -139,7 +155,6 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
   }
   restart.Commit();
   hazard::OccupancyGrid grid(grid_options);
-  const hazard::ObstacleDetector detector(rig.rig, options.detector);
 
   std::optional<Progress> progress;
   if (options.show_progress) progress.emplace("hazard " + options.rig, positions.size());
@@ -157,8 +172,9 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
     const cv::Mat left = DetectorImage(io::DecodeImage(frame.left_image, name + " left image").pixels);
     const cv::Mat right = DetectorImage(io::DecodeImage(frame.right_image, name + " right image").pixels);
     const Rigid3d& T_site_body = poses[k].T_site_body;
+    const cv::Mat depth_left_m = truth_depth ? truth_depth->LoadAt(info.timestamp_s) : cv::Mat();
     const auto frame_start = std::chrono::steady_clock::now();
-    const hazard::FrameDetections detections = detector.Detect(left, right, T_site_body);
+    const hazard::FrameDetections detections = detector.Detect(left, right, T_site_body, depth_left_m);
     const hazard::GridUpdate update = grid.Update(detections, T_site_body, rig.rig);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - frame_start).count();
     frame_seconds += seconds;

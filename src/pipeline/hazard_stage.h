@@ -21,6 +21,9 @@ struct HazardRunOptions {
   hazard::DetectorOptions detector;  // section 2.1-2.2
   hazard::GridOptions grid;          // section 2.3; origin and size are set from the traverse
   double grid_margin_m = 5;          // grid: frames' positions + fov_depth_m + this, all sides
+  // Diagnostics: the simulator's truth/ folder, whose depth maps then replace block matching, to
+  // measure the detector's ceiling without stereo noise (dense path, rectified rig). Empty: stereo.
+  std::string truth_depth_dir;
   bool show_progress = true;
 
   std::string Validate() const;      // empty when valid

@@ -161,6 +161,45 @@ TEST(ObstacleDetector, DenseOnUnrectifiedRigWithin2cm) {
   EXPECT_NEAR(c->median_depth_m, 3.1, 0.4);
 }
 
+// hazard --truth-depth: a given z map replaces block matching. The box's height from its exact depth
+// is within one sampling stride at 3 m (2 px x 3 m / 450 px = 1.3 cm); the ground's depth map under
+// the box's images gives no obstacle, so the map, not the images, placed the points.
+TEST(ObstacleDetector, GivenDepthMapReplacesBlockMatching) {
+  const StereoRig rig = testing::MakeRig();
+  const Rigid3d T_site_body = RoverPose();
+  const Eigen::Vector3d ahead = T_site_body * Eigen::Vector3d(3.0, 0.0, 0.0);
+  const SyntheticBox box{ahead.head<2>(), Eigen::Vector2d(0.4, 0.4), 0.2};
+  cv::Mat left, right;
+  testing::RenderPair(rig, T_site_body, {box}, &left, &right);
+  const Rigid3d T_site_left = T_site_body * rig.T_body_left;
+  const ObstacleDetector detector(rig, DetectorOptions{});
+  ASSERT_TRUE(detector.AcceptsDepthMaps());
+  const FrameDetections exact = detector.Detect(left, right, T_site_body, testing::DepthMap(rig.left, T_site_left, {box}));
+  const ObstacleCandidate* c = Nearest(exact, box.center_xy_m);
+  ASSERT_NE(c, nullptr);
+  EXPECT_NEAR(c->height_m, box.height_m, 0.013) << "n_points " << c->n_points;
+  EXPECT_LT((c->position_site.head<2>() - box.center_xy_m).norm(), 0.3);
+  EXPECT_EQ(exact.workload.disparity_ops, 0);  // no block matching
+  const FrameDetections ground = detector.Detect(left, right, T_site_body, testing::DepthMap(rig.left, T_site_left, {}));
+  for (const ObstacleCandidate& g : ground.candidates) EXPECT_LT(g.height_m, 0.05) << "at " << g.median_depth_m << " m";
+
+  const cv::Mat depth_m = testing::DepthMap(rig.left, T_site_left, {box});
+  EXPECT_THROW(detector.Detect(left, right, T_site_body, depth_m(cv::Rect(0, 0, 256, 384)).clone()), InputError);
+  cv::Mat depth_64f;
+  depth_m.convertTo(depth_64f, CV_64F);
+  EXPECT_THROW(detector.Detect(left, right, T_site_body, depth_64f), InputError);
+  DetectorOptions sparse;
+  sparse.dense_disparity = false;
+  const ObstacleDetector corners(rig, sparse);
+  EXPECT_FALSE(corners.AcceptsDepthMaps());
+  EXPECT_THROW(corners.Detect(left, right, T_site_body, depth_m), InputError);
+  StereoRig rotated = rig;  // not row-aligned: the dense path rectifies, so a left-image z map does not apply
+  rotated.T_right_left.linear() = Eigen::AngleAxisd(0.6 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const ObstacleDetector unrectified(rotated, DetectorOptions{});
+  EXPECT_FALSE(unrectified.AcceptsDepthMaps());
+  EXPECT_THROW(unrectified.Detect(left, right, T_site_body, depth_m), InputError);
+}
+
 // A level camera 1 m above the ground: the row 45 px below the horizon (fy 450) sees the ground at
 // 10 m, disparity fx B / Z = 450 x 0.12 / 10 = 5.4 px (plus the principal points' offset); 450 px
 // below, at 1 m, 54 px. Left columns smaller than that disparity are not seen by the right camera.

@@ -32,8 +32,9 @@ double Texture(double x, double y, int salt) {
   return value / weight;  // in [0, 1]
 }
 
-// Grey level seen along a site-frame ray.
-double Shade(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, const std::vector<SyntheticBox>& boxes) {
+// Grey level seen along a site-frame ray; *hit_t (optional) the ray parameter of the hit (inf: sky).
+double Shade(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, const std::vector<SyntheticBox>& boxes,
+             double* hit_t = nullptr) {
   double best_t = std::numeric_limits<double>::infinity();
   double shade = 40;  // sky
   if (direction.z() < -1e-9) {
@@ -71,6 +72,7 @@ double Shade(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, co
                                             : Texture(p.x(), p.z(), salt);
     shade = face * (60 + 90 * (texture - 0.5));
   }
+  if (hit_t) *hit_t = best_t;
   return shade;
 }
 
@@ -118,6 +120,19 @@ StereoRig MakeRig(double baseline_m, double pitch_deg, int width, int height) {
   rig.T_body_left.linear() = Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()).toRotationMatrix() * R_body_level;
   rig.T_body_left.translation() = Eigen::Vector3d(0, 0, 1.0);
   return rig;
+}
+
+cv::Mat DepthMap(const PinholeIntrinsics& k, const Rigid3d& T_site_camera, const std::vector<SyntheticBox>& boxes) {
+  cv::Mat depth_m(k.height, k.width, CV_32F);
+  for (int v = 0; v < k.height; ++v) {
+    for (int u = 0; u < k.width; ++u) {
+      const Eigen::Vector3d ray((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1);  // z = 1: t is the depth
+      double t = 0;
+      Shade(T_site_camera.translation(), T_site_camera.linear() * ray, boxes, &t);
+      depth_m.at<float>(v, u) = std::isfinite(t) ? static_cast<float>(t) : 0.0f;
+    }
+  }
+  return depth_m;
 }
 
 void RenderPair(const StereoRig& rig, const Rigid3d& T_site_body, const std::vector<SyntheticBox>& boxes,

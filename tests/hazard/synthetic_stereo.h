@@ -23,4 +23,8 @@ StereoRig MakeRig(double baseline_m = 0.12, double pitch_deg = 15, int width = 5
 void RenderPair(const StereoRig& rig, const Rigid3d& T_site_body, const std::vector<SyntheticBox>& boxes,
                 cv::Mat* left, cv::Mat* right);
 
+// The left view's z along the optical axis at each pixel centre (0 = sky), as the simulator's
+// truth depth maps.
+cv::Mat DepthMap(const PinholeIntrinsics& k, const Rigid3d& T_site_camera, const std::vector<SyntheticBox>& boxes);
+
 }  // namespace rovernav::hazard::testing

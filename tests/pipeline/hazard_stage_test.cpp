@@ -19,6 +19,7 @@
 #include "pipeline/hazard_stage.h"
 #include "pipeline/ingest.h"
 #include "pipeline/replay_stage.h"
+#include "pipeline/truth_depth.h"
 #include "sim/sim_options.h"
 #include "sim/simulator.h"
 #include "store/hazard_table.h"
@@ -204,6 +205,37 @@ TEST_F(HazardStageTest, ErrorsLeaveTheStoreUntouched) {
   store_->db().Exec("DELETE FROM frames WHERE frame_id IN " + locam_frames);
   ExpectRejected(options_, "has no frames");
   EXPECT_THROW(ParsePoseSource("gps"), InputError);
+}
+
+// --truth-depth: the simulator's depth maps replace stereo; a folder without truth.json, or one of
+// whose maps is missing, is rejected before anything is written.
+TEST_F(HazardStageTest, TruthDepthRunsAndBadFoldersAreRejected) {
+  const fs::path truth = *dir_ / "scene" / "truth";
+  HazardRunOptions o = options_;
+  o.truth_depth_dir = (*dir_ / "no-such-truth").string();
+  ExpectRejected(o, "truth.json");
+  // A copy of the truth folder missing the second frame's map.
+  const fs::path partial = fs::path(store_path_).parent_path() / "partial-truth";
+  fs::copy(truth, partial, fs::copy_options::recursive);
+  const TruthDepthMaps maps(partial, "locam");
+  const fs::path second = maps.PathAt(Frames()[1].timestamp_s);
+  ASSERT_TRUE(fs::remove(second));
+  o.truth_depth_dir = partial.string();
+  ExpectRejected(o, second.filename().string());
+  o.detector.dense_disparity = false;  // the corner path cannot take depth maps
+  o.truth_depth_dir = truth.string();
+  ExpectRejected(o, "dense path");
+
+  o = options_;
+  o.truth_depth_dir = truth.string();
+  const HazardRunSummary summary = RunHazardDetection(*store_, o);
+  EXPECT_EQ(summary.frames_processed, static_cast<int>(Frames().size()));
+  // No block matching was done: the stored workload counters say so.
+  const auto rows = store::RunReadOnlyQuery(store_->db(),
+                                            "SELECT count(*), sum(value) FROM workload_counters "
+                                            "WHERE stage = 'hazard' AND counter = 'disparity_ops'");
+  EXPECT_EQ(rows.rows[0][0].text, std::to_string(Frames().size()));
+  EXPECT_EQ(rows.rows[0][1].text, "0");
 }
 
 // A hand-made rocks.csv against the stored map: one tall rock on an obstacle, one tall rock 2 m in
