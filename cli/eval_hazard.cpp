@@ -40,6 +40,7 @@ Command RegisterEvalHazardCommand(CLI::App& root, const GlobalOptions& global) {
                      {"nearest_rock_height_m", f.nearest_rock_height_m}});
               }
               const nlohmann::json out = {{"frames", e.frames},
+                                          {"depth_source", e.depth_source},
                                           {"height_threshold_m", e.height_threshold_m},
                                           {"truth_rocks", e.truth_rocks},
                                           {"detected_rocks", e.detected_rocks},
@@ -61,6 +62,8 @@ Command RegisterEvalHazardCommand(CLI::App& root, const GlobalOptions& global) {
               return 0;
             }
             std::printf("frames             %d\nheight_threshold_m %.3f\n", e.frames, e.height_threshold_m);
+            std::printf("depth_source       %s%s\n", e.depth_source.c_str(),
+                        e.depth_source == "stereo" ? "" : " (hazard --truth-depth: a diagnostic, not stereo)");
             std::printf("truth_rocks        %d (detected %d)\nobstacles          %d (correct %d)\n", e.truth_rocks,
                         e.detected_rocks, e.obstacles, e.correct_obstacles);
             std::printf("false_positives    %d (%d on rocks below the threshold)\n", e.false_positives,

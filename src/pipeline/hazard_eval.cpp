@@ -49,6 +49,7 @@ HazardEvaluation EvaluateHazard(store::Store& store, const HazardEvalOptions& op
   const hazard::OccupancyGrid grid = LoadFinalGrid(store, traverse, rig);
   HazardEvaluation e;
   e.frames = static_cast<int>(run.frames.size());
+  e.depth_source = run.depth_source;
   e.height_threshold_m = options.height_threshold_m >= 0 ? options.height_threshold_m : run.grid.height_threshold_m;
 
   // Truth: rocks taller than the threshold with the centre inside the propagated field of view

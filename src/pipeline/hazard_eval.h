@@ -22,6 +22,7 @@ struct HazardEvalOptions {
 
 struct HazardEvaluation {
   int frames = 0;
+  std::string depth_source;        // of the stored run: 'stereo', or 'truth' for a hazard --truth-depth run
   int truth_rocks = 0;             // taller than the threshold, centre inside the propagated FOV
   int detected_rocks = 0;          // of which hit by at least one obstacle
   int obstacles = 0;               // connected components (8-neighbour) of the final obstacle map

@@ -130,6 +130,24 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
     }
   }
 
+  // A resumed run continues the stored grid: its frames' depths must come from the same source.
+  const std::string depth_source = truth_depth ? "truth" : "stereo";
+  {
+    std::vector<store::FrameId> restarted;
+    if (options.restart) {
+      for (int index : positions) restarted.push_back(all[static_cast<std::size_t>(index)].id);
+    }
+    for (const store::FrameInfo& info : all) {
+      if (std::find(restarted.begin(), restarted.end(), info.id) != restarted.end()) continue;
+      const auto stored = store::FindHazardFrame(store, info.id);
+      if (stored && stored->depth_source != depth_source) {
+        throw InputError(store.db().path() + ": the stored hazard run of traverse '" + traverse.name +
+                         "' took its depths from " + stored->depth_source + ", this one from " + depth_source +
+                         "; give --restart over all frames to recompute it");
+      }
+    }
+  }
+
   store::Transaction restart(store.db());
   if (options.restart) {
     std::vector<store::FrameId> ids;
@@ -182,6 +200,7 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
     store::HazardFrameRecord record;
     record.frame_id = info.id;
     record.pose_source = poses[k].source;
+    record.depth_source = depth_source;
     record.T_site_body = T_site_body;
     record.sequence = positions[k];
     record.resolution_m = grid_options.resolution_m;
@@ -251,6 +270,7 @@ StoredHazardRun ListHazardRun(store::Store& store, const store::TraverseRecord& 
   for (store::FrameId id : ids) {
     const store::HazardFrameRecord r = *store::FindHazardFrame(store, id);
     if (run.frames.empty()) run.grid = GridOfRecord(r, hazard::GridOptions{});
+    run.depth_source = run.frames.empty() || r.depth_source == run.depth_source ? r.depth_source : "mixed";
     run.frames.push_back(id);
     run.T_site_body.push_back(r.T_site_body);
   }

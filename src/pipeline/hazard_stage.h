@@ -46,6 +46,7 @@ struct StoredHazardRun {
   std::vector<store::FrameId> frames;
   std::vector<Rigid3d> T_site_body;          // pose used per frame
   hazard::GridOptions grid;                  // geometry and thresholds the run used
+  std::string depth_source;                  // 'stereo', 'truth' (hazard --truth-depth) or 'mixed'
 };
 StoredHazardRun ListHazardRun(store::Store& store, const store::TraverseRecord& traverse, const store::RigRecord& rig);
 

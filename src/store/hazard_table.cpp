@@ -16,8 +16,8 @@ void InsertHazardFrame(Store& store, const HazardFrameRecord& r) {
   auto s = store.db().Cached(
       "INSERT INTO hazard_frames (frame_id, pose_source, x_m, y_m, z_m, qw, qx, qy, qz, sequence, resolution_m, "
       "origin_x_m, origin_y_m, width_cells, height_cells, height_threshold_m, occupancy_threshold, fov_depth_m, "
-      "crop_ix, crop_iy, log_odds, cells_in_fov, candidates, seconds, min_obstacle_cells) "
-      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "crop_ix, crop_iy, log_odds, cells_in_fov, candidates, seconds, min_obstacle_cells, depth_source) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   s->Bind(1, r.frame_id.value).Bind(2, r.pose_source).Bind(3, t.x()).Bind(4, t.y()).Bind(5, t.z());
   s->Bind(6, q.w()).Bind(7, q.x()).Bind(8, q.y()).Bind(9, q.z()).Bind(10, r.sequence);
   s->Bind(11, r.resolution_m).Bind(12, r.origin_x_m).Bind(13, r.origin_y_m).Bind(14, r.width_cells);
@@ -26,7 +26,7 @@ void InsertHazardFrame(Store& store, const HazardFrameRecord& r) {
   s->Bind(21, EncodeArray<float>(r.log_odds, {static_cast<std::uint32_t>(r.crop_rows),
                                               static_cast<std::uint32_t>(r.crop_cols)}));
   s->Bind(22, r.cells_in_fov).Bind(23, static_cast<int>(r.candidates.size())).Bind(24, r.seconds);
-  s->Bind(25, r.min_obstacle_cells).Run();
+  s->Bind(25, r.min_obstacle_cells).Bind(26, r.depth_source).Run();
   for (std::size_t i = 0; i < r.candidates.size(); ++i) {
     const HazardCandidateRecord& c = r.candidates[i];
     auto ci = store.db().Cached(
@@ -45,7 +45,7 @@ std::optional<HazardFrameRecord> FindHazardFrame(Store& store, FrameId frame) {
   auto s = store.db().Cached(
       "SELECT pose_source, x_m, y_m, z_m, qw, qx, qy, qz, sequence, resolution_m, origin_x_m, origin_y_m, "
       "width_cells, height_cells, height_threshold_m, occupancy_threshold, fov_depth_m, crop_ix, crop_iy, log_odds, "
-      "cells_in_fov, seconds, min_obstacle_cells FROM hazard_frames WHERE frame_id = ?");
+      "cells_in_fov, seconds, min_obstacle_cells, depth_source FROM hazard_frames WHERE frame_id = ?");
   s->Bind(1, frame.value);
   if (!s->Step()) return std::nullopt;
   const std::string what = "hazard_frames row of frame " + std::to_string(frame.value);
@@ -75,6 +75,7 @@ std::optional<HazardFrameRecord> FindHazardFrame(Store& store, FrameId frame) {
   r.cells_in_fov = static_cast<int>(s->Int(20));
   r.seconds = s->Double(21);
   r.min_obstacle_cells = static_cast<int>(s->Int(22));
+  r.depth_source = s->Text(23);
 
   auto c = store.db().Cached(
       "SELECT box_u_px, box_v_px, box_width_px, box_height_px, right_u_px, right_v_px, ncc, x_m, y_m, z_m, radius_m, "

@@ -23,6 +23,7 @@ struct HazardCandidateRecord {
 struct HazardFrameRecord {
   FrameId frame_id;
   std::string pose_source;
+  std::string depth_source = "stereo";  // schema 0013: 'stereo', or 'truth' (hazard --truth-depth)
   Rigid3d T_site_body = Rigid3d::Identity();
   int sequence = 0;
   double resolution_m = 0, origin_x_m = 0, origin_y_m = 0;

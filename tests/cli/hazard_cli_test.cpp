@@ -92,6 +92,7 @@ TEST_F(HazardCliTest, HazardEvalAndExports) {
   EXPECT_EQ(by_height, e["truth_rocks"].get<int>());
   EXPECT_GE(e["f1_5"].get<double>(), 0.0);
   EXPECT_LE(e["f1_5"].get<double>(), 1.0);
+  EXPECT_EQ(e["depth_source"], "stereo");
   EXPECT_EQ(Run("eval hazard --truth '" + (*dir_ / "nowhere").string() + "'").exit_code, 1);
 
   const fs::path cm = *dir_ / "cm";

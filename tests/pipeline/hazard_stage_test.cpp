@@ -207,8 +207,9 @@ TEST_F(HazardStageTest, ErrorsLeaveTheStoreUntouched) {
   EXPECT_THROW(ParsePoseSource("gps"), InputError);
 }
 
-// --truth-depth: the simulator's depth maps replace stereo; a folder without truth.json, or one of
-// whose maps is missing, is rejected before anything is written.
+// --truth-depth: the simulator's depth maps replace stereo, and the run says so (schema 0013); a
+// folder without truth.json, or one of whose maps is missing, is rejected before anything is
+// written, and so is a run that would mix stereo and truth depths in one grid.
 TEST_F(HazardStageTest, TruthDepthRunsAndBadFoldersAreRejected) {
   const fs::path truth = *dir_ / "scene" / "truth";
   HazardRunOptions o = options_;
@@ -236,6 +237,18 @@ TEST_F(HazardStageTest, TruthDepthRunsAndBadFoldersAreRejected) {
                                             "WHERE stage = 'hazard' AND counter = 'disparity_ops'");
   EXPECT_EQ(rows.rows[0][0].text, std::to_string(Frames().size()));
   EXPECT_EQ(rows.rows[0][1].text, "0");
+  const auto traverse = store_->ResolveTraverse("");
+  const auto rig = store_->ResolveRig(traverse, "locam");
+  EXPECT_EQ(ListHazardRun(*store_, traverse, rig).depth_source, "truth");
+  // A stereo run cannot resume the truth-depth grid, nor restart only some of its frames.
+  ExpectRejected(options_, "--restart");
+  o = options_;
+  o.restart = true;
+  o.frame_indices = {0};
+  ExpectRejected(o, "took its depths from truth");
+  o.frame_indices.clear();
+  RunHazardDetection(*store_, o);
+  EXPECT_EQ(ListHazardRun(*store_, traverse, rig).depth_source, "stereo");
 }
 
 // A hand-made rocks.csv against the stored map: one tall rock on an obstacle, one tall rock 2 m in
