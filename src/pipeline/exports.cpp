@@ -137,13 +137,19 @@ CostmapExport ExportCostmap(store::Store& store, const CostmapExportOptions& opt
     throw InputError(out.pgm_path + ": cannot write");
   }
   out.yaml_path = (dir / "map.yaml").string();
-  char yaml[1024];
+  out.depth_source = run.depth_source;
+  const std::string depths = run.depth_source == "stereo"
+                                 ? "stereo"
+                                 : run.depth_source + " (hazard --truth-depth: a diagnostic, not an operational map)";
+  char yaml[2048];
   std::snprintf(yaml, sizeof yaml,
                 "# rovernav export costmap: traverse '%s', rig '%s', %d frames (001_e93c7ad28761889e.txt 2.3)\n"
+                "# depths: %s\n"
                 "# frame: site ENU (x east, y north) of site '%s', origin lat %.9f lon %.9f height %.3f m (%s)\n"
                 "image: map.pgm\nmode: trinary\nresolution: %.6f\norigin: [%.6f, %.6f, 0.0]\nnegate: 0\n"
                 "occupied_thresh: 0.65\nfree_thresh: 0.196\n",
-                traverse.name.c_str(), rig.rig.name.c_str(), static_cast<int>(run.frames.size()), site.name.c_str(),
+                traverse.name.c_str(), rig.rig.name.c_str(), static_cast<int>(run.frames.size()), depths.c_str(),
+                site.name.c_str(),
                 site.origin_lat_deg, site.origin_lon_deg, site.origin_height_m, site.body.c_str(), grid.resolution_m(),
                 grid.origin_xy_m().x(), grid.origin_xy_m().y());
   WriteFileAtomic(out.yaml_path, yaml);

@@ -21,6 +21,7 @@ struct CostmapExport {
   int width_cells = 0, height_cells = 0;
   int obstacle_cells = 0;
   std::array<double, 6> geotransform{};  // of the GeoTIFF, in the site's CRS
+  std::string depth_source;  // of the run: 'stereo', or 'truth' (hazard --truth-depth, a diagnostic)
 };
 
 CostmapExport ExportCostmap(store::Store& store, const CostmapExportOptions& options);

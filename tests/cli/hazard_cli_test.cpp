@@ -109,6 +109,7 @@ TEST_F(HazardCliTest, HazardEvalAndExports) {
       yaml[line.substr(0, colon)] = line.substr(colon + 2);
     }
   }
+  EXPECT_NE(ReadFileText(cm / "map.yaml").find("\n# depths: stereo\n"), std::string::npos);
   EXPECT_EQ(yaml["image"], "map.pgm");
   EXPECT_EQ(yaml["negate"], "0");
   EXPECT_NEAR(std::stod(yaml["resolution"]), 0.1, 1e-9);

@@ -10,6 +10,7 @@
 
 #include "common/test_traverse.h"
 #include "core/error.h"
+#include "core/file_util.h"
 #include <gdal_priv.h>
 
 #include "geometry/crs.h"
@@ -240,6 +241,12 @@ TEST_F(HazardStageTest, TruthDepthRunsAndBadFoldersAreRejected) {
   const auto traverse = store_->ResolveTraverse("");
   const auto rig = store_->ResolveRig(traverse, "locam");
   EXPECT_EQ(ListHazardRun(*store_, traverse, rig).depth_source, "truth");
+  // The costmap export says so too.
+  CostmapExportOptions exported;
+  exported.out_dir = (fs::path(store_path_).parent_path() / "costmap").string();
+  const CostmapExport costmap = ExportCostmap(*store_, exported);
+  EXPECT_EQ(costmap.depth_source, "truth");
+  EXPECT_NE(ReadFileText(costmap.yaml_path).find("# depths: truth (hazard --truth-depth"), std::string::npos);
   // A stereo run cannot resume the truth-depth grid, nor restart only some of its frames.
   ExpectRejected(options_, "--restart");
   o = options_;
