@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <limits>
 #include <optional>
@@ -133,18 +134,19 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
   // A resumed run continues the stored grid: its frames' depths must come from the same source.
   const std::string depth_source = truth_depth ? "truth" : "stereo";
   {
-    std::vector<store::FrameId> restarted;
+    std::vector<std::int64_t> restarted;
     if (options.restart) {
-      for (int index : positions) restarted.push_back(all[static_cast<std::size_t>(index)].id);
+      for (int index : positions) restarted.push_back(all[static_cast<std::size_t>(index)].id.value);
     }
-    for (const store::FrameInfo& info : all) {
-      if (std::find(restarted.begin(), restarted.end(), info.id) != restarted.end()) continue;
-      const auto stored = store::FindHazardFrame(store, info.id);
-      if (stored && stored->depth_source != depth_source) {
-        throw InputError(store.db().path() + ": the stored hazard run of traverse '" + traverse.name +
-                         "' took its depths from " + stored->depth_source + ", this one from " + depth_source +
-                         "; give --restart over all frames to recompute it");
-      }
+    auto s = store.db().Cached(
+        "SELECT h.frame_id, h.depth_source FROM hazard_frames h JOIN frames f USING (frame_id) "
+        "WHERE f.traverse_id = ? AND f.rig_id = ? AND h.depth_source != ?");
+    s->Bind(1, traverse.id.value).Bind(2, rig.id.value).Bind(3, depth_source);
+    while (s->Step()) {
+      if (std::find(restarted.begin(), restarted.end(), s->Int(0)) != restarted.end()) continue;
+      throw InputError(store.db().path() + ": the stored hazard run of traverse '" + traverse.name +
+                       "' took its depths from " + s->Text(1) + ", this one from " + depth_source +
+                       "; give --restart over all frames to recompute it");
     }
   }
 
