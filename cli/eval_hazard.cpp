@@ -6,6 +6,7 @@
 #include "commands.h"
 #include "eval_output.h"
 #include "pipeline/hazard_eval.h"
+#include "pipeline/hazard_stage.h"
 
 namespace rovernav::cli {
 
@@ -62,8 +63,7 @@ Command RegisterEvalHazardCommand(CLI::App& root, const GlobalOptions& global) {
               return 0;
             }
             std::printf("frames             %d\nheight_threshold_m %.3f\n", e.frames, e.height_threshold_m);
-            std::printf("depth_source       %s%s\n", e.depth_source.c_str(),
-                        e.depth_source == "stereo" ? "" : " (hazard --truth-depth: a diagnostic, not stereo)");
+            std::printf("depth_source       %s\n", pipeline::DescribeDepthSource(e.depth_source).c_str());
             std::printf("truth_rocks        %d (detected %d)\nobstacles          %d (correct %d)\n", e.truth_rocks,
                         e.detected_rocks, e.obstacles, e.correct_obstacles);
             std::printf("false_positives    %d (%d on rocks below the threshold)\n", e.false_positives,

@@ -3,6 +3,7 @@
 
 #include "commands.h"
 #include "pipeline/exports.h"
+#include "pipeline/hazard_stage.h"
 
 namespace rovernav::cli {
 
@@ -18,9 +19,8 @@ Command RegisterExportCostmapCommand(CLI::App& root, const GlobalOptions& global
   return {app, [o, &global] {
             store::Store store(global.store_path, store::OpenMode::kReadOnly);
             const pipeline::CostmapExport e = pipeline::ExportCostmap(store, *o);
-            if (e.depth_source != "stereo") {
-              std::fprintf(stderr, "warning: this hazard run took its depths from %s (hazard --truth-depth): "
-                                   "a diagnostic, not an operational map\n", e.depth_source.c_str());
+            if (e.depth_source != pipeline::kDepthFromStereo) {
+              std::fprintf(stderr, "warning: depths from %s\n", pipeline::DescribeDepthSource(e.depth_source).c_str());
             }
             std::printf("costmap %dx%d cells, %d obstacle cells: %s, %s, %s, %s\n", e.width_cells, e.height_cells,
                         e.obstacle_cells, e.yaml_path.c_str(), e.pgm_path.c_str(), e.geotiff_path.c_str(),

@@ -107,10 +107,9 @@ Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global) {
             const pipeline::HazardRunSummary s = pipeline::RunHazardDetection(store, *o);
             std::printf(
                 "hazard %s: %d frames processed (%d already stored) in %.1f s (%.3f s per frame), %d candidates, "
-                "%d obstacle cells%s\n",
+                "%d obstacle cells, depths from %s\n",
                 o->rig.c_str(), s.frames_processed, s.frames_already_done, s.seconds, s.mean_frame_seconds,
-                s.candidates, s.obstacle_cells,
-                o->truth_depth_dir.empty() ? "" : "; depths from the simulator's truth (a diagnostic, not stereo)");
+                s.candidates, s.obstacle_cells, pipeline::DescribeDepthSource(s.depth_source).c_str());
             return 0;
           }};
 }

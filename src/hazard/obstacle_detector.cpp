@@ -707,16 +707,17 @@ std::vector<ObstacleDetector::Impl::Point> ObstacleDetector::Impl::DensePoints(c
   y1 = std::min(left.rows, y1 + half);
   if (y1 - y0 < o.dense_block_px) return points;
   const int pad = dense_disparities + half;
-  cv::Mat left_band, right_band, disparity;
-  cv::copyMakeBorder(left_rect.rowRange(y0, y1), left_band, 0, 0, pad, 0, cv::BORDER_REPLICATE);
-  cv::copyMakeBorder(right_rect.rowRange(y0, y1), right_band, 0, 0, pad, 0, cv::BORDER_REPLICATE);
+  cv::Mat disparity;  // rows y0..y1, columns padded by `pad` on the left
   const double offset_px = rect_cx_left - rect_cx_right, fb = rect_fx * rect_baseline_m;
   if (depth_left_m.empty()) {
+    cv::Mat left_band, right_band;
+    cv::copyMakeBorder(left_rect.rowRange(y0, y1), left_band, 0, 0, pad, 0, cv::BORDER_REPLICATE);
+    cv::copyMakeBorder(right_rect.rowRange(y0, y1), right_band, 0, 0, pad, 0, cv::BORDER_REPLICATE);
     block_matcher->compute(left_band, right_band, disparity);  // CV_16S, disparity x 16, < 0 invalid
     work.disparity_ops += static_cast<std::int64_t>(left_band.total()) * dense_disparities;
   } else {
     // The given depth in StereoBM's encoding (rectified rig: the rectified image is the left image).
-    disparity.create(left_band.size(), CV_16S);
+    disparity.create(y1 - y0, left.cols + pad, CV_16S);
     disparity.setTo(-16);
     for (int v = y0; v < y1; ++v) {
       const float* z = depth_left_m.ptr<float>(v);

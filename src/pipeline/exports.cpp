@@ -138,9 +138,7 @@ CostmapExport ExportCostmap(store::Store& store, const CostmapExportOptions& opt
   }
   out.yaml_path = (dir / "map.yaml").string();
   out.depth_source = run.depth_source;
-  const std::string depths = run.depth_source == "stereo"
-                                 ? "stereo"
-                                 : run.depth_source + " (hazard --truth-depth: a diagnostic, not an operational map)";
+  const std::string depths = DescribeDepthSource(run.depth_source);
   char yaml[2048];
   std::snprintf(yaml, sizeof yaml,
                 "# rovernav export costmap: traverse '%s', rig '%s', %d frames (001_e93c7ad28761889e.txt 2.3)\n"

@@ -132,7 +132,7 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
   }
 
   // A resumed run continues the stored grid: its frames' depths must come from the same source.
-  const std::string depth_source = truth_depth ? "truth" : "stereo";
+  const std::string depth_source = truth_depth ? kDepthFromTruth : kDepthFromStereo;
   {
     std::vector<std::int64_t> restarted;
     if (options.restart) {
@@ -252,7 +252,13 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
   summary.obstacle_cells = cv::countNonZero(grid.ObstacleMask());
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (summary.frames_processed > 0) summary.mean_frame_seconds = frame_seconds / summary.frames_processed;
+  summary.depth_source = depth_source;
   return summary;
+}
+
+std::string DescribeDepthSource(const std::string& depth_source) {
+  if (depth_source == kDepthFromStereo) return depth_source;
+  return depth_source + " (hazard --truth-depth: a diagnostic, not an operational result)";
 }
 
 StoredHazardRun ListHazardRun(store::Store& store, const store::TraverseRecord& traverse, const store::RigRecord& rig) {

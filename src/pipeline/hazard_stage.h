@@ -29,6 +29,13 @@ struct HazardRunOptions {
   std::string Validate() const;      // empty when valid
 };
 
+// hazard_frames.depth_source (schema 0013): block matching, or the simulator's depth maps.
+inline constexpr const char* kDepthFromStereo = "stereo";
+inline constexpr const char* kDepthFromTruth = "truth";
+// How exports and reports name a run's depth source: for anything but stereo, that it is a
+// diagnostic (hazard --truth-depth), not an operational result.
+std::string DescribeDepthSource(const std::string& depth_source);
+
 struct HazardRunSummary {
   int frames_total = 0;              // frames selected
   int frames_processed = 0;
@@ -37,6 +44,7 @@ struct HazardRunSummary {
   int obstacle_cells = 0;            // cells of the obstacle map after the run
   double seconds = 0;
   double mean_frame_seconds = 0;     // detection + grid update per processed frame
+  std::string depth_source;          // kDepthFromStereo or kDepthFromTruth
 };
 
 HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions& options);

@@ -20,8 +20,6 @@ class TruthDepthMaps {
   // The CV_32F map; throws InputError naming the file when it is missing or not float32.
   cv::Mat LoadAt(double timestamp_s) const;
 
-  const std::filesystem::path& index_path() const { return index_path_; }
-
  private:
   std::filesystem::path truth_dir_, index_path_;
   std::string rig_;
