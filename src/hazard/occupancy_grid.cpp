@@ -72,14 +72,26 @@ double OccupancyGrid::Probability(int ix, int iy) const { return ProbabilityOf(L
 std::vector<Eigen::Vector2d> OccupancyGrid::FieldOfView(const Rigid3d& T_site_body, const StereoRig& rig,
                                                         double depth_m) {
   const Rigid3d T_site_left = T_site_body * rig.T_body_left;
+  const Eigen::Matrix3d& R_site_left = T_site_left.linear();
   const Eigen::Vector2d apex = T_site_left.translation().head<2>();
-  const Eigen::Vector2d forward_raw = (T_site_left.linear() * Eigen::Vector3d::UnitZ()).head<2>();
+  const Eigen::Vector2d forward_raw = (R_site_left * Eigen::Vector3d::UnitZ()).head<2>();
   if (forward_raw.norm() < 1e-6) return {apex, apex, apex};  // looking straight down: no triangle
   const Eigen::Vector2d forward = forward_raw.normalized();
-  const Eigen::Vector2d left(-forward.y(), forward.x());
-  const double half_width = depth_m * (0.5 * rig.left.width / rig.left.fx);
-  const Eigen::Vector2d far = apex + depth_m * forward;
-  return {apex, far + half_width * left, far - half_width * left};
+  // Each side of the triangle is where the plane through the camera centre and the image's outer
+  // column edge (u = -0.5 or width - 0.5) meets the horizontal plane. A pitched camera's columns
+  // lean, so this is narrower than depth x tan(hfov / 2) (by cos(pitch)): the triangle of a
+  // level camera put 0.3 m of ground at each far corner (10 m, 20 degrees down) outside the image.
+  // On ground below the camera the triangle lies inside the image.
+  auto far_corner = [&](double u_edge_px) {
+    const double k = (u_edge_px - rig.left.cx) / rig.left.fx;  // x / z on the edge column
+    const Eigen::Vector3d normal = R_site_left * Eigen::Vector3d(-1, 0, k);  // of the column's plane
+    Eigen::Vector2d along = normal.cross(Eigen::Vector3d::UnitZ()).head<2>();
+    const double ahead = along.dot(forward);
+    if (std::abs(ahead) < 1e-9) return Eigen::Vector2d(apex + depth_m * forward);
+    along /= ahead;  // unit forward component
+    return Eigen::Vector2d(apex + depth_m * along);
+  };
+  return {apex, far_corner(-0.5), far_corner(rig.left.width - 0.5)};
 }
 
 cv::Rect OccupancyGrid::FieldOfViewCells(const Rigid3d& T_site_body, const StereoRig& rig) const {

@@ -315,5 +315,46 @@ TEST(OccupancyGrid, FieldOfViewCropsReplayIntoTheSameGrid) {
   EXPECT_TRUE(grid.FieldOfViewCells(T, rig).empty());
 }
 
+// The triangle's far corners are imaged: on the ground below a pitched camera they project inside
+// the image, within 4 % of its width of the outer columns (the image's footprint on ground below
+// the camera is a little wider than the triangle). A level camera's triangle is the classic
+// depth x tan(hfov / 2). The triangle of a level camera put on a pitched one (the earlier rule)
+// reaches past the image's edge.
+TEST(OccupancyGrid, FieldOfViewCornersLieInsideThePitchedCameraImage) {
+  const double depth_m = 10;
+  for (double pitch_deg : {0.0, 20.0, 35.0}) {
+    const StereoRig rig = testing::MakeRig(0.12, pitch_deg);
+    const Rigid3d T_site_body = MakeRigid(Eigen::Vector3d(2.0, -1.0, 0.0),
+                                          Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ())));
+    const Rigid3d T_site_left = T_site_body * rig.T_body_left;
+    const auto fov = OccupancyGrid::FieldOfView(T_site_body, rig, depth_m);
+    ASSERT_EQ(fov.size(), 3u);
+    EXPECT_LT((fov[0] - T_site_left.translation().head<2>()).norm(), 1e-9);
+    const double level_half_width_m = depth_m * (rig.left.cx + 0.5) / rig.left.fx;
+    for (int corner : {1, 2}) {
+      // The corner on the ground (site z = 0, the camera 1 m above it), in the left image.
+      const Eigen::Vector3d p_left = T_site_left.inverse() * Eigen::Vector3d(fov[corner].x(), fov[corner].y(), 0);
+      ASSERT_GT(p_left.z(), 0);
+      const double u_px = rig.left.fx * p_left.x() / p_left.z() + rig.left.cx;
+      const double edge_px = corner == 1 ? -0.5 : rig.left.width - 0.5;
+      EXPECT_NEAR(u_px, edge_px, 0.04 * rig.left.width) << pitch_deg;
+      EXPECT_TRUE(u_px >= -0.5 - 1e-6 && u_px <= rig.left.width - 0.5 + 1e-6) << pitch_deg << " " << u_px;
+      const double half_width_m = (fov[corner] - 0.5 * (fov[1] + fov[2])).norm();
+      if (pitch_deg == 0) {
+        EXPECT_NEAR(half_width_m, level_half_width_m, 1e-9);
+      } else {
+        EXPECT_NEAR(half_width_m, level_half_width_m * std::cos(pitch_deg * M_PI / 180), 1e-9);
+      }
+    }
+    if (pitch_deg > 0) {
+      // The level rule's far-left corner, put on the same ground, falls outside the image.
+      const Eigen::Vector2d mid = 0.5 * (fov[1] + fov[2]);
+      const Eigen::Vector2d old_left = mid + level_half_width_m * (fov[1] - mid).normalized();
+      const Eigen::Vector3d p_left = T_site_left.inverse() * Eigen::Vector3d(old_left.x(), old_left.y(), 0);
+      EXPECT_LT(rig.left.fx * p_left.x() / p_left.z() + rig.left.cx, -0.5) << pitch_deg;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace rovernav::hazard
