@@ -60,6 +60,9 @@ Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global) {
       ->capture_default_str();
   app->add_option("--cluster-link-m", o->detector.cluster_link_m, "Clusters: single-linkage distance (near range)")
       ->capture_default_str();
+  app->add_option("--cluster-link-per-m2", o->detector.cluster_link_per_m2,
+                  "Dense clusters: the link along the camera's ray grows by this times depth^2 (stereo depth error)")
+      ->capture_default_str();
   app->add_option("--cluster-link-across-px", o->detector.cluster_link_across_px,
                   "Dense clusters: link across the camera's ray within --cluster-link-m plus this many pixels")
       ->capture_default_str();
@@ -90,6 +93,13 @@ Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global) {
                   "Dense: the stride widens so one box gives at most about this many points")
       ->capture_default_str();
   app->add_option("--dense-min-points", o->detector.dense_min_points, "Dense: smaller clusters/boxes are dropped")
+      ->capture_default_str();
+  app->add_option("--dense-min-points-range-m", o->detector.dense_min_points_range_m,
+                  "Dense: beyond this range a cluster mostly inside the segmented boxes needs only "
+                  "--dense-min-points x (range_m / range)^2 points (0: fixed minimum)")
+      ->capture_default_str();
+  app->add_option("--dense-min-points-far", o->detector.dense_min_points_far,
+                  "Dense: ... but at least this many")
       ->capture_default_str();
   app->add_option("--dense-cell-m", o->detector.dense_cell_m, "Dense: cell side of the local ground and clusters")
       ->capture_default_str();

@@ -120,6 +120,9 @@ std::string DetectorOptions::Validate() const {
   if (dense_stride_px < 1) return "dense_stride_px must be >= 1";
   if (dense_max_points_per_box < 1) return "dense_max_points_per_box must be >= 1";
   if (dense_min_points < 2) return "dense_min_points must be >= 2";
+  if (!(dense_min_points_range_m >= 0)) return "dense_min_points_range_m must be >= 0";
+  if (dense_min_points_far < 2 || dense_min_points_far > dense_min_points)
+    return "dense_min_points_far must be in [2, dense_min_points]";
   if (!(dense_cell_m > 0)) return "dense_cell_m must be > 0";
   if (!(elevation_noise_px >= 0) || !(elevation_sigmas >= 0)) {
     return "elevation_noise_px and elevation_sigmas must be >= 0";
@@ -197,8 +200,10 @@ struct ObstacleDetector::Impl {
                                     Workload& work) const;
   // Eq. 3 removal over `points`, then the candidate of the survivors. ground_z: NaN for the paper's
   // Eq. 4 (max Zw - min Zw), else the height is max Zw - ground_z. False when too few survive.
+  // min_points < 0: MinPoints(cluster).
   bool Candidate(const std::vector<Point>& points, const BoxMatch& m, double ground_z, bool cluster,
-                 ObstacleCandidate* c) const;
+                 ObstacleCandidate* c, int min_points = -1) const;
+  int DenseClusterMinPoints(const std::vector<int>& members, const std::vector<Point>& points) const;
   void GroundRelativeClusters(const std::vector<BoxMatch>& matches, std::vector<Point>& points,
                               FrameDetections& out) const;
   // Dense path: block-matched points of every matched box (site frame filled by the caller), and
@@ -445,10 +450,32 @@ std::vector<ObstacleDetector::Impl::Point> ObstacleDetector::Impl::TriangulateBo
   return points;
 }
 
-bool ObstacleDetector::Impl::Candidate(const std::vector<Point>& points, const BoxMatch& m, double ground_z,
-                                       bool cluster, ObstacleCandidate* out) const {
+int ObstacleDetector::Impl::DenseClusterMinPoints(const std::vector<int>& members,
+                                                  const std::vector<Point>& points) const {
   const DetectorOptions& o = options;
-  const int min_points = MinPoints(cluster);
+  const int full = o.dense_min_points;
+  const int n = static_cast<int>(members.size());
+  if (!(o.dense_min_points_range_m > 0) || n >= full || n < o.dense_min_points_far) return full;
+  // A rock's pixel count falls as 1 / range^2, so a fixed minimum drops small rocks at the
+  // triangle's far edge (a 17 cm rock at 9 m keeps about 12 points above the grown elevation
+  // threshold). Only clusters the segmentation (001 section 2.1) also saw get the lower minimum:
+  // an image cue independent of the disparity, which stereo speckle outside the boxes lacks.
+  std::vector<double> ranges_m;
+  int in_boxes = 0;
+  for (int i : members) {
+    ranges_m.push_back(points[i].p_left.norm());
+    in_boxes += points[i].box >= 0;
+  }
+  const double range_m = Quantile(ranges_m, 0.5);
+  if (range_m <= o.dense_min_points_range_m || 2 * in_boxes < n) return full;
+  const double shrink = (o.dense_min_points_range_m / range_m) * (o.dense_min_points_range_m / range_m);
+  return std::max(o.dense_min_points_far, static_cast<int>(std::lround(full * shrink)));
+}
+
+bool ObstacleDetector::Impl::Candidate(const std::vector<Point>& points, const BoxMatch& m, double ground_z,
+                                       bool cluster, ObstacleCandidate* out, int min_points_given) const {
+  const DetectorOptions& o = options;
+  const int min_points = min_points_given >= 0 ? min_points_given : MinPoints(cluster);
   if (static_cast<int>(points.size()) < min_points) return false;
   // 2.2.3: depth D (Eq. 3) of every point, n-sigma removal.
   auto mean_std = [](const std::vector<double>& values) {
@@ -892,7 +919,8 @@ void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches,
   std::vector<char> has_cluster(matches.size(), 0);
   std::vector<int> votes(matches.size() + 1, 0);  // [0]: outside every box
   for (const std::vector<int>& members : clusters) {
-    if (static_cast<int>(members.size()) < o.dense_min_points) continue;
+    const int min_points = DenseClusterMinPoints(members, points);
+    if (static_cast<int>(members.size()) < min_points) continue;
     std::vector<Point> cluster;
     std::vector<double> grounds, disparities;
     std::fill(votes.begin(), votes.end(), 0);
@@ -912,7 +940,7 @@ void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches,
       own.box_right = pixels - cv::Point(static_cast<int>(Quantile(disparities, 0.5)), 0);
     }
     ObstacleCandidate c;
-    if (Candidate(cluster, box < 0 ? own : matches[box], Quantile(grounds, 0.5), true, &c)) {
+    if (Candidate(cluster, box < 0 ? own : matches[box], Quantile(grounds, 0.5), true, &c, min_points)) {
       out.candidates.push_back(c);
       if (box >= 0) has_cluster[box] = 1;
     }

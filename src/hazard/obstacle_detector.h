@@ -50,7 +50,8 @@ struct DetectorOptions {
   double min_elevation_m = 0.05;       // points higher than this above the ground are obstacle points ...
   double elevation_noise_px = 0.45;    // ... and than elevation_sigmas x the vertical error of a point
   double elevation_sigmas = 2;         // for this disparity error (dense path; see ElevationThresholdM)
-  double cluster_link_m = 0.15;        // obstacle points closer than this (horizontally) link ...
+  double cluster_link_m = 0.1;         // obstacle points closer than this (horizontally) link (0.15
+                                       // joined katwijk's speckle into large false obstacles) ...
   double cluster_link_per_m2 = 0.004;  // ... plus this times depth^2 (stereo depth error grows as Z^2)
                                        // along the camera's ray (dense path) ...
   double cluster_link_across_px = 4;   // ... and across it cluster_link_m plus this many pixels' footprint
@@ -74,7 +75,11 @@ struct DetectorOptions {
   int dense_stride_px = 2;             // every n-th pixel of a box in both directions ...
   int dense_max_points_per_box = 600;  // ... widened so that one box gives at most about this many
   int dense_min_points = 20;           // min_points and min_cluster_points of the dense path (5, 8,
-                                       // 12 and 30 scored lower on tenerife s1)
+                                       // 12 and 30 scored lower on tenerife s1) ...
+  double dense_min_points_range_m = 6; // ... up to this range; beyond it a cluster lying mostly
+  int dense_min_points_far = 6;        // inside the segmentation's boxes needs only
+                                       // dense_min_points (range_m / range)^2, at least this many:
+                                       // a rock's pixels fall as 1/range^2 (0: fixed minimum)
   double dense_cell_m = 0.05;          // local ground and clusters on cells of this side
   bool dense_whole_image = true;       // points from every pixel, not only the boxes' (obstacles
                                        // the segmentation missed get a box of their own pixels;

@@ -200,6 +200,41 @@ TEST(ObstacleDetector, GivenDepthMapReplacesBlockMatching) {
   EXPECT_THROW(unrectified.Detect(left, right, T_site_body, depth_m), InputError);
 }
 
+// A narrow box at 9 m gives a cluster of about a dozen points at the 2 px stride, fewer than the
+// fixed dense minimum of 20. Beyond dense_min_points_range_m the minimum shrinks as 1 / range^2,
+// so the box is found, but only where the segmentation also has a box around it: the same depth
+// under images that do not show it (stereo speckle has no image cue) stays dropped.
+TEST(ObstacleDetector, FarSmallClusterNeedsFewerPointsInsideASegmentedBox) {
+  const StereoRig rig = testing::MakeRig();
+  const Rigid3d T_site_body = RoverPose();
+  const Eigen::Vector3d ahead = T_site_body * Eigen::Vector3d(9.0, 0.0, 0.0);
+  const SyntheticBox box{ahead.head<2>(), Eigen::Vector2d(0.12, 0.12), 0.3};
+  cv::Mat left, right, left_empty, right_empty;
+  testing::RenderPair(rig, T_site_body, {box}, &left, &right);
+  testing::RenderPair(rig, T_site_body, {}, &left_empty, &right_empty);
+  const Rigid3d T_site_left = T_site_body * rig.T_body_left;
+  const cv::Mat depth_m = testing::DepthMap(rig.left, T_site_left, {box});
+  auto tall_near_box = [&](const FrameDetections& d) {
+    const ObstacleCandidate* c = Nearest(d, box.center_xy_m);
+    return c != nullptr && (c->position_site.head<2>() - box.center_xy_m).norm() < 0.4 && c->height_m > 0.15 ? c
+                                                                                                            : nullptr;
+  };
+  DetectorOptions scaled;
+  ASSERT_GT(scaled.dense_min_points_range_m, 0);
+  const FrameDetections found = ObstacleDetector(rig, scaled).Detect(left, right, T_site_body, depth_m);
+  const ObstacleCandidate* c = tall_near_box(found);
+  ASSERT_NE(c, nullptr);
+  EXPECT_LT(c->n_points, scaled.dense_min_points);
+  EXPECT_GE(c->n_points, scaled.dense_min_points_far);
+  EXPECT_NEAR(c->height_m, box.height_m, 0.05);
+
+  DetectorOptions fixed;
+  fixed.dense_min_points_range_m = 0;
+  EXPECT_EQ(tall_near_box(ObstacleDetector(rig, fixed).Detect(left, right, T_site_body, depth_m)), nullptr);
+  EXPECT_EQ(tall_near_box(ObstacleDetector(rig, scaled).Detect(left_empty, right_empty, T_site_body, depth_m)),
+            nullptr);
+}
+
 // A level camera 1 m above the ground: the row 45 px below the horizon (fy 450) sees the ground at
 // 10 m, disparity fx B / Z = 450 x 0.12 / 10 = 5.4 px (plus the principal points' offset); 450 px
 // below, at 1 m, 54 px. Left columns smaller than that disparity are not seen by the right camera.
@@ -275,6 +310,9 @@ TEST(ObstacleDetector, ValidateAndInputErrors) {
   EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_block_px = 8; }));
   EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_block_px = 3; }));
   EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_min_points = 1; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_min_points_range_m = -1; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_min_points_far = 1; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_min_points_far = o.dense_min_points + 1; }));
   EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_stride_px = 0; }));
   EXPECT_TRUE(invalid([](DetectorOptions& o) { o.height_quantile = 0.4; }));
   EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_cell_m = 0; }));
