@@ -199,11 +199,12 @@ struct ObstacleDetector::Impl {
   std::vector<Point> TriangulateBox(const cv::Mat& left, const cv::Mat& right, const BoxMatch& m,
                                     Workload& work) const;
   // Eq. 3 removal over `points`, then the candidate of the survivors. ground_z: NaN for the paper's
-  // Eq. 4 (max Zw - min Zw), else the height is max Zw - ground_z. False when too few survive.
-  // min_points < 0: MinPoints(cluster).
+  // Eq. 4 (max Zw - min Zw), else the height is max Zw - ground_z. False when fewer than
+  // min_points survive (MinPoints, or DenseClusterMinPoints for a dense cluster).
   bool Candidate(const std::vector<Point>& points, const BoxMatch& m, double ground_z, bool cluster,
-                 ObstacleCandidate* c, int min_points = -1) const;
-  int DenseClusterMinPoints(const std::vector<int>& members, const std::vector<Point>& points) const;
+                 int min_points, ObstacleCandidate* c) const;
+  // The fewest points a dense cluster needs; points_in_boxes of them lie in segmented boxes.
+  int DenseClusterMinPoints(const std::vector<Point>& cluster, int points_in_boxes) const;
   void GroundRelativeClusters(const std::vector<BoxMatch>& matches, std::vector<Point>& points,
                               FrameDetections& out) const;
   // Dense path: block-matched points of every matched box (site frame filled by the caller), and
@@ -331,7 +332,8 @@ FrameDetections ObstacleDetector::Detect(const cv::Mat& left, const cv::Mat& rig
       for (const Impl::Point& p : points) of_box[p.box].push_back(p);
       for (std::size_t i = 0; i < matches.size(); ++i) {
         ObstacleCandidate c;  // the paper's 2.2.3 on the dense points: one candidate per box
-        if (impl_->Candidate(of_box[i], matches[i], std::numeric_limits<double>::quiet_NaN(), false, &c)) {
+        if (impl_->Candidate(of_box[i], matches[i], std::numeric_limits<double>::quiet_NaN(), false,
+                             impl_->MinPoints(false), &c)) {
           out.candidates.push_back(c);
         }
       }
@@ -350,7 +352,8 @@ FrameDetections ObstacleDetector::Detect(const cv::Mat& left, const cv::Mat& rig
     }
     if (!impl_->options.ground_relative_clusters) {
       ObstacleCandidate c;  // the paper's 2.2.3: one candidate per box
-      if (impl_->Candidate(points, matches[i], std::numeric_limits<double>::quiet_NaN(), false, &c)) {
+      if (impl_->Candidate(points, matches[i], std::numeric_limits<double>::quiet_NaN(), false,
+                             impl_->MinPoints(false), &c)) {
         out.candidates.push_back(c);
       }
     } else {
@@ -450,32 +453,27 @@ std::vector<ObstacleDetector::Impl::Point> ObstacleDetector::Impl::TriangulateBo
   return points;
 }
 
-int ObstacleDetector::Impl::DenseClusterMinPoints(const std::vector<int>& members,
-                                                  const std::vector<Point>& points) const {
+int ObstacleDetector::Impl::DenseClusterMinPoints(const std::vector<Point>& cluster, int points_in_boxes) const {
   const DetectorOptions& o = options;
   const int full = o.dense_min_points;
-  const int n = static_cast<int>(members.size());
+  const int n = static_cast<int>(cluster.size());
   if (!(o.dense_min_points_range_m > 0) || n >= full || n < o.dense_min_points_far) return full;
   // A rock's pixel count falls as 1 / range^2, so a fixed minimum drops small rocks at the
   // triangle's far edge (a 17 cm rock at 9 m keeps about 12 points above the grown elevation
   // threshold). Only clusters the segmentation (001 section 2.1) also saw get the lower minimum:
   // an image cue independent of the disparity, which stereo speckle outside the boxes lacks.
+  if (2 * points_in_boxes < n) return full;
   std::vector<double> ranges_m;
-  int in_boxes = 0;
-  for (int i : members) {
-    ranges_m.push_back(points[i].p_left.norm());
-    in_boxes += points[i].box >= 0;
-  }
+  for (const Point& p : cluster) ranges_m.push_back(p.p_left.norm());
   const double range_m = Quantile(ranges_m, 0.5);
-  if (range_m <= o.dense_min_points_range_m || 2 * in_boxes < n) return full;
+  if (range_m <= o.dense_min_points_range_m) return full;
   const double shrink = (o.dense_min_points_range_m / range_m) * (o.dense_min_points_range_m / range_m);
   return std::max(o.dense_min_points_far, static_cast<int>(std::lround(full * shrink)));
 }
 
 bool ObstacleDetector::Impl::Candidate(const std::vector<Point>& points, const BoxMatch& m, double ground_z,
-                                       bool cluster, ObstacleCandidate* out, int min_points_given) const {
+                                       bool cluster, int min_points, ObstacleCandidate* out) const {
   const DetectorOptions& o = options;
-  const int min_points = min_points_given >= 0 ? min_points_given : MinPoints(cluster);
   if (static_cast<int>(points.size()) < min_points) return false;
   // 2.2.3: depth D (Eq. 3) of every point, n-sigma removal.
   auto mean_std = [](const std::vector<double>& values) {
@@ -665,7 +663,7 @@ void ObstacleDetector::Impl::GroundRelativeClusters(const std::vector<BoxMatch>&
         if (p.box == static_cast<int>(b)) box_points.push_back(p);
       }
       ObstacleCandidate c;
-      if (Candidate(box_points, matches[b], clusters_of_box[b][0].second, false, &c)) {
+      if (Candidate(box_points, matches[b], clusters_of_box[b][0].second, false, MinPoints(false), &c)) {
         out.candidates.push_back(c);
         has_cluster[b] = 1;
         continue;
@@ -674,7 +672,7 @@ void ObstacleDetector::Impl::GroundRelativeClusters(const std::vector<BoxMatch>&
     // Several obstacles in one box (a rock among gravel, the far band): one candidate each.
     for (const auto& [cluster, ground_z] : clusters_of_box[b]) {
       ObstacleCandidate c;
-      if (Candidate(cluster, matches[b], ground_z, true, &c)) {
+      if (Candidate(cluster, matches[b], ground_z, true, MinPoints(true), &c)) {
         out.candidates.push_back(c);
         has_cluster[b] = 1;
       }
@@ -699,7 +697,7 @@ void ObstacleDetector::Impl::GroundRelativeClusters(const std::vector<BoxMatch>&
       }
     }
     ObstacleCandidate c;
-    if (!box_points.empty() && Candidate(box_points, matches[b], at_ground, false, &c)) {
+    if (!box_points.empty() && Candidate(box_points, matches[b], at_ground, false, MinPoints(false), &c)) {
       c.height_m = std::max(0.0, highest);
       out.candidates.push_back(c);
     }
@@ -918,9 +916,9 @@ void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches,
   // the height_quantile of the cluster's Zw above the median local ground under it.
   std::vector<char> has_cluster(matches.size(), 0);
   std::vector<int> votes(matches.size() + 1, 0);  // [0]: outside every box
+  const int fewest_points = o.dense_min_points_range_m > 0 ? o.dense_min_points_far : o.dense_min_points;
   for (const std::vector<int>& members : clusters) {
-    const int min_points = DenseClusterMinPoints(members, points);
-    if (static_cast<int>(members.size()) < min_points) continue;
+    if (static_cast<int>(members.size()) < fewest_points) continue;
     std::vector<Point> cluster;
     std::vector<double> grounds, disparities;
     std::fill(votes.begin(), votes.end(), 0);
@@ -933,6 +931,8 @@ void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches,
       const cv::Rect px(points[i].u_px, static_cast<int>(points[i].v_px), 1, 1);
       pixels = pixels.empty() ? px : (pixels | px);
     }
+    const int min_points = DenseClusterMinPoints(cluster, static_cast<int>(cluster.size()) - votes[0]);
+    if (static_cast<int>(cluster.size()) < min_points) continue;
     const int box = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin()) - 1;
     BoxMatch own;  // a cluster outside the boxes: the box of its pixels, no NCC peak (0)
     if (box < 0) {
@@ -940,7 +940,7 @@ void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches,
       own.box_right = pixels - cv::Point(static_cast<int>(Quantile(disparities, 0.5)), 0);
     }
     ObstacleCandidate c;
-    if (Candidate(cluster, box < 0 ? own : matches[box], Quantile(grounds, 0.5), true, &c, min_points)) {
+    if (Candidate(cluster, box < 0 ? own : matches[box], Quantile(grounds, 0.5), true, min_points, &c)) {
       out.candidates.push_back(c);
       if (box >= 0) has_cluster[box] = 1;
     }
@@ -956,7 +956,7 @@ void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches,
   }
   for (std::size_t b = 0; b < matches.size(); ++b) {
     ObstacleCandidate c;
-    if (!ground_of_box[b].empty() && Candidate(ground_of_box[b], matches[b], 0.0, false, &c)) {
+    if (!ground_of_box[b].empty() && Candidate(ground_of_box[b], matches[b], 0.0, false, MinPoints(false), &c)) {
       c.height_m = highest[b];
       out.candidates.push_back(c);
     }
