@@ -87,6 +87,10 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
       ->capture_default_str();
   app->add_option("--hessian-n-sigma", o->orbital_detector.hessian_n_sigma, "Orbital: Hessian eigenvalue threshold, sigmas")
       ->capture_default_str();
+  app->add_option("--min-blob-side-m", o->orbital_detector.min_blob_side_m,
+                  "Orbital (3.1.3): blobs under this side squared (metres) are dropped; the paper's 0.5 m suits "
+                  "0.25 m/px, a finer tile can take a smaller side")
+      ->capture_default_str();
   app->add_option("--split-blobs-m", o->orbital_detector.split_blob_side_m,
                   "Orbital: blobs larger than this side squared (metres) are split into their fine-scale Hessian "
                   "cores and the rest (0: no split; 1.25 is the measured best with pooled training)")

@@ -227,6 +227,7 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
                      {"split_blobs_m", options.detector.split_blob_side_m},
                      {"split_core_sigma_px", options.detector.split_core_max_sigma_px},
                      {"hessian_n_sigma", options.detector.hessian_n_sigma},
+                     {"min_blob_side_m", options.detector.min_blob_side_m},
                      {"rock_vote_share", std::isnan(options.min_rock_vote_share) ? 0.0 : options.min_rock_vote_share},
                      {"selection", selection}}
           .dump();
@@ -314,7 +315,8 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   const std::pair<const char*, double> detector_settings[] = {
       {"split_blobs_m", options.detector.split_blob_side_m},
       {"split_core_sigma_px", options.detector.split_core_max_sigma_px},
-      {"hessian_n_sigma", options.detector.hessian_n_sigma}};
+      {"hessian_n_sigma", options.detector.hessian_n_sigma},
+      {"min_blob_side_m", options.detector.min_blob_side_m}};
   for (const auto& [key, value] : detector_settings) {
     const double trained_with = provenance_number(key);
     if (std::isfinite(trained_with) && trained_with != value)

@@ -49,6 +49,7 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
   expect_error("roi --traverse x --train-from '" + scene + "' --train-also-from '" + scene + "'", "--train-also-from");  // orbital training only
   expect_error("roi --tile 2 --train-also-from '" + scene + "'", "--train-also-from");  // needs --train-from
   expect_error("roi --tile 2 --train-from '" + scene + "' --split-blobs-m -1", "split_blob_side_m");
+  expect_error("roi --tile 2 --train-from '" + scene + "' --min-blob-side-m -0.5", "min_blob_side_m");
   expect_error("roi --tile 2 --train-from '" + scene + "' --split-blobs-m 1.25 --split-core-sigma-px 0", "split_core_max_sigma_px");
   expect_error("roi --tile 2 --train-from '" + scene + "' --split-blobs-m 1.25 --split-core-sigma-px 0.5", "no core");
   expect_error("roi --tile 2 --train-from '" + scene + "' --rock-vote-share 1.5", "--rock-vote-share");
@@ -80,6 +81,9 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
   r = Run("roi --tile 2 --restart --split-blobs-m 1.25");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("warning: detector setting split_blobs_m 1.25 (the model was trained with 0)"), std::string::npos) << r.err;
+  r = Run("roi --tile 2 --restart --min-blob-side-m 0.35");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: detector setting min_blob_side_m 0.35 (the model was trained with 0.5)"), std::string::npos) << r.err;
   r = Run("roi --tile 2 --restart --rock-vote-share 0.6");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("rock vote share: 0.6 (given)"), std::string::npos) << r.out;
