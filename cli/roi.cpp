@@ -150,7 +150,8 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
               std::printf("tile %lld: %d ROIs%s (%d rock, %d outcrop, %d ground) detected in %.2f s, %.1f s in all\n",
                           static_cast<long long>(o->tile_id), s.rois, s.already_done ? " already stored" : "",
                           s.per_class[1], s.per_class[2], s.per_class[0], s.detect_seconds, s.seconds);
-              std::printf("blob DEM relief: %s\n", s.dem_relief ? "yes" : "no (no DEM linked, or --no-dem)");
+              if (!s.already_done)
+                std::printf("blob DEM relief: %s\n", s.dem_relief ? "yes" : "no (no DEM linked, or --no-dem)");
               if (!s.already_done && s.rock_vote_share_source == "majority")
                 std::printf("rock vote share: majority (none given or recorded with the model)\n");
               else if (!s.already_done)
@@ -192,6 +193,9 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
                         o->traverse.c_str(), o->rig.c_str(), s.frames, s.frames_skipped, s.rois, s.already_done ? " already stored" : "",
                         s.per_class[1], s.per_class[2], s.per_class[0], s.rois_placed, s.landmarks,
                         s.landmarks_unconfirmed, s.min_observations_used, s.pose_source.c_str(), s.seconds);
+            if (!o->overlay.empty() && !s.overlay_written)
+              std::fprintf(stderr, "rovernav roi: warning: %s not written: the traverse's landmarks are already stored "
+                           "(rover ROIs keep no outlines); --restart detects again and draws it\n", o->overlay.c_str());
             if (o->icp)
               std::printf("ICP: %d frame increments refined (mean correction %.3f m), %d kept as the pose source gave them\n",
                           s.icp_refined, s.icp_mean_correction_m, s.icp_failed);

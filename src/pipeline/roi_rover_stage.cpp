@@ -334,7 +334,10 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
       boxes.push_back(blob.box);
       classes.push_back(p.label);
     }
-    if (!o.overlay_png.empty() && summary.frames == 0) WriteRoiOverlay(left, outlines, boxes, classes, o.overlay_png);
+    if (!o.overlay_png.empty() && summary.frames == 0) {
+      WriteRoiOverlay(left, outlines, boxes, classes, o.overlay_png);
+      summary.overlay_written = true;
+    }
     ++summary.frames;
   }
   if (pose_source.empty()) pose_source = "truth";

@@ -282,6 +282,24 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
     summary.already_done = true;
     summary.rois = static_cast<int>(existing.size());
     for (const auto& r : existing) ++summary.per_class[r.roi_class == "rock" ? 1 : r.roi_class == "outcrop" ? 2 : 0];
+    if (!options.overlay_png.empty()) {
+      // The overlay of the ROIs already stored: the same picture the run that stored them drew.
+      if (!fs::exists(tile.path)) throw InputError(tile.path + ": the tile's image is missing (moved since ingest-orbital?)");
+      std::vector<std::vector<cv::Point>> outlines;
+      std::vector<cv::Rect> boxes;
+      std::vector<int> classes;
+      for (const store::OrbitalRoiRecord& r : existing) {
+        std::vector<cv::Point> outline;
+        for (std::size_t i = 0; i + 1 < r.polygon_px.size(); i += 2)
+          outline.emplace_back(static_cast<int>(r.polygon_px[i]), static_cast<int>(r.polygon_px[i + 1]));
+        outlines.push_back(std::move(outline));
+        boxes.emplace_back(r.box_x_px, r.box_y_px, r.box_w_px, r.box_h_px);
+        classes.push_back(r.roi_class == "rock" ? roi::kRockClass : r.roi_class == "outcrop" ? roi::kOutcropClass : roi::kGroundClass);
+      }
+      WriteRoiOverlay(OrbitalImage8(io::ReadRasterPixels(tile.path, tile.band_count >= 3)), outlines, boxes, classes,
+                      options.overlay_png);
+      summary.overlay_written = true;
+    }
     if (resolved.pending) {  // a newly trained or copied model is still stored
       store::Transaction transaction(store.db());
       summary.model.model_id = store::InsertRoiModel(store, *resolved.pending);
@@ -431,7 +449,10 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
     boxes.push_back(blob.box);
     classes.push_back(p.label);
   }
-  if (!options.overlay_png.empty()) WriteRoiOverlay(image, outlines, boxes, classes, options.overlay_png);
+  if (!options.overlay_png.empty()) {
+    WriteRoiOverlay(image, outlines, boxes, classes, options.overlay_png);
+    summary.overlay_written = true;
+  }
 
   store::Transaction transaction(store.db());
   std::optional<std::int64_t> model_id = resolved.summary.model_id;

@@ -48,6 +48,7 @@ struct OrbitalRoiRunOptions {
 struct OrbitalRoiRunSummary {
   RoiModelSummary model;
   bool already_done = false;     // the tile had ROIs and restart was not asked
+  bool overlay_written = false;  // overlay_png drawn (from the stored ROIs when already_done)
   int rois = 0;
   int per_class[3] = {0, 0, 0};  // ground, rock, outcrop
   double detect_seconds = 0, seconds = 0;
@@ -151,6 +152,7 @@ struct RoverRoiRunOptions {
 struct RoverRoiRunSummary {
   RoiModelSummary model;
   bool already_done = false;
+  bool overlay_written = false;  // overlay_png drawn; not when already_done (rover ROIs keep no outlines)
   int frames = 0, frames_skipped = 0, rois = 0, rois_placed = 0, landmarks = 0;
   int landmarks_unconfirmed = 0;      // merged from fewer than min_observations frames: not stored
   int min_observations_used = 0;      // min_observations, resolved when 0

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "common/test_traverse.h"
@@ -114,6 +115,24 @@ TEST_F(RoiStageTest, TrainsDetectsStoresAndEvaluatesAnOrbitalTile) {
   // A second run without --restart keeps what is stored.
   orbital_.model.train_from.clear();
   EXPECT_TRUE(RunOrbitalRoi(*store_, orbital_).already_done);
+  // An overlay asked of stored ROIs is drawn from them: the same picture a fresh detection draws.
+  {
+    OrbitalRoiRunOptions drawn = orbital_;
+    drawn.overlay_png = (*dir_ / "stored_rois.png").string();
+    const OrbitalRoiRunSummary from_store = RunOrbitalRoi(*store_, drawn);
+    EXPECT_TRUE(from_store.already_done);
+    EXPECT_TRUE(from_store.overlay_written);
+    drawn.restart = true;
+    drawn.overlay_png = (*dir_ / "fresh_rois.png").string();
+    EXPECT_TRUE(RunOrbitalRoi(*store_, drawn).overlay_written);
+    auto bytes = [](const fs::path& p) {
+      std::ifstream in(p, std::ios::binary);
+      return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    };
+    const std::string stored_png = bytes(*dir_ / "stored_rois.png");
+    EXPECT_GT(stored_png.size(), 100u);
+    EXPECT_EQ(stored_png, bytes(*dir_ / "fresh_rois.png"));
+  }
   // --no-shadow-correction: every ROI stands at its centroid.
   {
     OrbitalRoiRunOptions plain = orbital_;
@@ -518,6 +537,17 @@ TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
     grown += whole_sizes[i] > fragment_sizes[i] + 1e-6;
   }
   EXPECT_GT(grown, 0);
+  // The overlay: drawn by a run that detects, not by one that finds the landmarks stored.
+  o.overlay_png = (*dir_ / "rover_rois.png").string();
+  o.restart = false;
+  const RoverRoiRunSummary stored = RunRoverRoi(*store_, o);
+  EXPECT_TRUE(stored.already_done);
+  EXPECT_FALSE(stored.overlay_written);
+  EXPECT_FALSE(fs::exists(o.overlay_png));
+  o.restart = true;
+  EXPECT_TRUE(RunRoverRoi(*store_, o).overlay_written);
+  EXPECT_TRUE(fs::exists(o.overlay_png));
+  o.overlay_png.clear();
   o.whole_rocks = false;
   // --restart after a localization run that used the landmarks: the run goes with them (it used
   // to fail on the foreign keys).
