@@ -194,8 +194,8 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
                         s.per_class[1], s.per_class[2], s.per_class[0], s.rois_placed, s.landmarks,
                         s.landmarks_unconfirmed, s.min_observations_used, s.pose_source.c_str(), s.seconds);
             if (!o->overlay.empty() && !s.overlay_written)
-              std::fprintf(stderr, "rovernav roi: warning: %s not written: the traverse's landmarks are already stored "
-                           "(rover ROIs keep no outlines); --restart detects again and draws it\n", o->overlay.c_str());
+              std::fprintf(stderr, "rovernav roi: warning: %s not written: no frame of the traverse has stored ROIs\n",
+                           o->overlay.c_str());
             if (o->icp)
               std::printf("ICP: %d frame increments refined (mean correction %.3f m), %d kept as the pose source gave them\n",
                           s.icp_refined, s.icp_mean_correction_m, s.icp_failed);

@@ -189,6 +189,28 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   if (!store::ListLandmarks(store, traverse.id).empty() && !o.restart) {
     summary.already_done = true;
     summary.landmarks = static_cast<int>(store::ListLandmarks(store, traverse.id).size());
+    if (!o.overlay_png.empty()) {
+      // Rover ROIs keep their boxes, not their outlines: the first frame with ROIs, boxes drawn.
+      for (const store::FrameInfo& info : store.ListFrames(traverse.id, rig.id)) {
+        const std::vector<store::RoverRoiRecord> stored = store::ListRoverRois(store, info.id);
+        if (stored.empty()) continue;
+        std::vector<std::vector<cv::Point>> outlines;
+        std::vector<cv::Rect> boxes;
+        std::vector<int> classes;
+        for (const store::RoverRoiRecord& r : stored) {
+          const cv::Rect box(r.box_x_px, r.box_y_px, r.box_w_px, r.box_h_px);
+          outlines.push_back({box.tl(), {box.x + box.width - 1, box.y}, box.br() - cv::Point(1, 1), {box.x, box.y + box.height - 1}});
+          boxes.push_back(box);
+          classes.push_back(r.roi_class == "rock" ? roi::kRockClass : r.roi_class == "outcrop" ? roi::kOutcropClass : roi::kGroundClass);
+        }
+        const store::FrameRecord frame = store.GetFrame(info.id);
+        const cv::Mat left = io::ToGray8(
+            io::DecodeImage(frame.left_image, "frame " + std::to_string(info.id.value) + " left image").pixels);
+        WriteRoiOverlay(left, outlines, boxes, classes, o.overlay_png);
+        summary.overlay_written = true;
+        break;
+      }
+    }
     if (resolved.pending) {
       store::Transaction transaction(store.db());
       summary.model.model_id = store::InsertRoiModel(store, *resolved.pending);

@@ -152,7 +152,7 @@ struct RoverRoiRunOptions {
 struct RoverRoiRunSummary {
   RoiModelSummary model;
   bool already_done = false;
-  bool overlay_written = false;  // overlay_png drawn; not when already_done (rover ROIs keep no outlines)
+  bool overlay_written = false;  // overlay_png drawn (when already_done: the stored boxes, rover ROIs keep no outlines)
   int frames = 0, frames_skipped = 0, rois = 0, rois_placed = 0, landmarks = 0;
   int landmarks_unconfirmed = 0;      // merged from fewer than min_observations frames: not stored
   int min_observations_used = 0;      // min_observations, resolved when 0

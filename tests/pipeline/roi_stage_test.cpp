@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "common/test_traverse.h"
 #include "core/error.h"
@@ -537,16 +538,33 @@ TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
     grown += whole_sizes[i] > fragment_sizes[i] + 1e-6;
   }
   EXPECT_GT(grown, 0);
-  // The overlay: drawn by a run that detects, not by one that finds the landmarks stored.
+  // The overlay: a run that finds the landmarks stored draws the stored boxes on the first frame.
   o.overlay_png = (*dir_ / "rover_rois.png").string();
   o.restart = false;
   const RoverRoiRunSummary stored = RunRoverRoi(*store_, o);
   EXPECT_TRUE(stored.already_done);
-  EXPECT_FALSE(stored.overlay_written);
-  EXPECT_FALSE(fs::exists(o.overlay_png));
+  EXPECT_TRUE(stored.overlay_written);
+  const cv::Mat drawn = cv::imread(o.overlay_png, cv::IMREAD_COLOR);
+  ASSERT_FALSE(drawn.empty());
+  {
+    std::vector<store::RoverRoiRecord> first_rois;  // of the first frame with ROIs
+    for (const auto& f : store_->ListFrames(traverse.id, store_->ResolveRig(traverse, o.rig).id)) {
+      first_rois = store::ListRoverRois(*store_, f.id);
+      if (!first_rois.empty()) break;
+    }
+    ASSERT_FALSE(first_rois.empty());
+    const cv::Vec3b red(0, 0, 255);  // rock boxes are red, drawn one pixel outside the box
+    int red_corners = 0, rocks = 0;
+    for (const auto& r : first_rois) {
+      if (r.roi_class != "rock" || r.box_x_px < 1 || r.box_y_px < 1) continue;
+      ++rocks;
+      red_corners += drawn.at<cv::Vec3b>(r.box_y_px - 1, r.box_x_px - 1) == red;
+    }
+    EXPECT_GT(rocks, 0);
+    EXPECT_GT(red_corners, 0);
+  }
   o.restart = true;
   EXPECT_TRUE(RunRoverRoi(*store_, o).overlay_written);
-  EXPECT_TRUE(fs::exists(o.overlay_png));
   o.overlay_png.clear();
   o.whole_rocks = false;
   // --restart after a localization run that used the landmarks: the run goes with them (it used
