@@ -186,29 +186,33 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   summary.min_observations_used = o.min_observations > 0 ? o.min_observations : o.min_spacing_m > 0 ? 1 : 3;
   const ResolvedModel resolved = ResolveRoiModel(store, "rover", o.model, [&] { return TrainRoverFromSimulator(o); });
   summary.model = resolved.summary;
-  if (!store::ListLandmarks(store, traverse.id).empty() && !o.restart) {
+  const std::vector<store::LandmarkRecord> stored_landmarks = store::ListLandmarks(store, traverse.id);
+  if (!stored_landmarks.empty() && !o.restart) {
     summary.already_done = true;
-    summary.landmarks = static_cast<int>(store::ListLandmarks(store, traverse.id).size());
-    if (!o.overlay_png.empty()) {
-      // Rover ROIs keep their boxes, not their outlines: the first frame with ROIs, boxes drawn.
-      for (const store::FrameInfo& info : store.ListFrames(traverse.id, rig.id)) {
-        const std::vector<store::RoverRoiRecord> stored = store::ListRoverRois(store, info.id);
-        if (stored.empty()) continue;
-        std::vector<std::vector<cv::Point>> outlines;
-        std::vector<cv::Rect> boxes;
-        std::vector<int> classes;
-        for (const store::RoverRoiRecord& r : stored) {
-          const cv::Rect box(r.box_x_px, r.box_y_px, r.box_w_px, r.box_h_px);
-          outlines.push_back({box.tl(), {box.x + box.width - 1, box.y}, box.br() - cv::Point(1, 1), {box.x, box.y + box.height - 1}});
-          boxes.push_back(box);
-          classes.push_back(r.roi_class == "rock" ? roi::kRockClass : r.roi_class == "outcrop" ? roi::kOutcropClass : roi::kGroundClass);
-        }
+    summary.landmarks = static_cast<int>(stored_landmarks.size());
+    summary.pose_source = stored_landmarks.front().pose_source;
+    for (const store::FrameInfo& info : store.ListFrames(traverse.id, rig.id)) {
+      const std::vector<store::RoverRoiRecord> stored = store::ListRoverRois(store, info.id);
+      std::vector<std::vector<cv::Point>> outlines;
+      std::vector<cv::Rect> boxes;
+      std::vector<int> classes;
+      for (const store::RoverRoiRecord& r : stored) {
+        const int label = r.roi_class == "rock" ? roi::kRockClass : r.roi_class == "outcrop" ? roi::kOutcropClass : roi::kGroundClass;
+        ++summary.rois;
+        ++summary.per_class[label];
+        summary.rois_placed += r.x_site_m.has_value();
+        // Rover ROIs keep their boxes, not their outlines: each box stands in for its outline.
+        const cv::Rect box(r.box_x_px, r.box_y_px, r.box_w_px, r.box_h_px);
+        outlines.push_back({box.tl(), {box.x + box.width - 1, box.y}, box.br() - cv::Point(1, 1), {box.x, box.y + box.height - 1}});
+        boxes.push_back(box);
+        classes.push_back(label);
+      }
+      if (!o.overlay_png.empty() && !summary.overlay_written && !stored.empty()) {  // the first frame with ROIs
         const store::FrameRecord frame = store.GetFrame(info.id);
         const cv::Mat left = io::ToGray8(
             io::DecodeImage(frame.left_image, "frame " + std::to_string(info.id.value) + " left image").pixels);
         WriteRoiOverlay(left, outlines, boxes, classes, o.overlay_png);
         summary.overlay_written = true;
-        break;
       }
     }
     if (resolved.pending) {

@@ -544,6 +544,9 @@ TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
   const RoverRoiRunSummary stored = RunRoverRoi(*store_, o);
   EXPECT_TRUE(stored.already_done);
   EXPECT_TRUE(stored.overlay_written);
+  EXPECT_EQ(stored.rois, Count("rover_rois"));  // what is stored, read back
+  EXPECT_EQ(stored.per_class[0] + stored.per_class[1] + stored.per_class[2], stored.rois);
+  EXPECT_EQ(stored.pose_source, "truth");
   const cv::Mat drawn = cv::imread(o.overlay_png, cv::IMREAD_COLOR);
   ASSERT_FALSE(drawn.empty());
   {
