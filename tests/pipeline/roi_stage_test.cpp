@@ -123,6 +123,18 @@ TEST_F(RoiStageTest, TrainsDetectsStoresAndEvaluatesAnOrbitalTile) {
     const OrbitalRoiRunSummary from_store = RunOrbitalRoi(*store_, drawn);
     EXPECT_TRUE(from_store.already_done);
     EXPECT_TRUE(from_store.overlay_written);
+    // The tile's image moved away since ingest: a clear error, no picture, and the store as it was.
+    {
+      const std::string image_path = store_->GetTile(store::TileId{tile_}).path;
+      const std::string before = rovernav::testing::StoreFingerprint(store_->db().path());
+      fs::rename(image_path, image_path + ".moved");
+      OrbitalRoiRunOptions missing = drawn;
+      missing.overlay_png = (*dir_ / "missing_image.png").string();
+      EXPECT_THROW(RunOrbitalRoi(*store_, missing), InputError);
+      fs::rename(image_path + ".moved", image_path);
+      EXPECT_FALSE(fs::exists(missing.overlay_png));
+      EXPECT_EQ(rovernav::testing::StoreFingerprint(store_->db().path()), before);
+    }
     drawn.restart = true;
     drawn.overlay_png = (*dir_ / "fresh_rois.png").string();
     EXPECT_TRUE(RunOrbitalRoi(*store_, drawn).overlay_written);
