@@ -14,13 +14,12 @@
 #include "io/raster.h"
 #include "pipeline/sim_truth.h"
 #include "roi/blob_detector.h"
+#include "roi/knn_classifier.h"
 #include "store/roi_table.h"
 
 namespace rovernav::pipeline {
 namespace fs = std::filesystem;
 namespace {
-
-int ClassIndex(const std::string& name) { return name == "rock" ? 1 : name == "outcrop" ? 2 : 0; }
 
 double Share(int num, int den) { return den > 0 ? static_cast<double>(num) / den : 0.0; }
 
@@ -86,7 +85,7 @@ void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEval
       }
     const int coverage_class = roi::CoverageClass(counts);
     truth_class[i] = coverage_class != 1 && matcher.MatchesAny(box) ? 1 : coverage_class;
-    const std::size_t predicted = static_cast<std::size_t>(ClassIndex(r.roi_class));
+    const std::size_t predicted = static_cast<std::size_t>(roi::ClassFromName(r.roi_class));
     const bool dont_care = coverage_class == 0 && BoxHoldsMarkedPixel(small_rock_centres, box);
     if (truth_class[i] == 0 && dont_care) {
       ++e->orbital_small_rock_rois[predicted];
@@ -258,7 +257,7 @@ void EvaluateRover(store::Store& store, const RoiEvalOptions& options, RoiEvalua
           if (l <= 2) ++counts[l];
         }
       const int t = roi::CoverageClass(counts);
-      ++e->rover_confusion[static_cast<std::size_t>(t)][static_cast<std::size_t>(ClassIndex(r.roi_class))];
+      ++e->rover_confusion[static_cast<std::size_t>(t)][static_cast<std::size_t>(roi::ClassFromName(r.roi_class))];
     }
   }
   if (model_id && *model_id > 0)

@@ -193,25 +193,23 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
     summary.pose_source = stored_landmarks.front().pose_source;
     for (const store::FrameInfo& info : store.ListFrames(traverse.id, rig.id)) {
       const std::vector<store::RoverRoiRecord> stored = store::ListRoverRois(store, info.id);
-      std::vector<std::vector<cv::Point>> outlines;
-      std::vector<cv::Rect> boxes;
-      std::vector<int> classes;
       for (const store::RoverRoiRecord& r : stored) {
-        const int label = r.roi_class == "rock" ? roi::kRockClass : r.roi_class == "outcrop" ? roi::kOutcropClass : roi::kGroundClass;
         ++summary.rois;
-        ++summary.per_class[label];
+        ++summary.per_class[roi::ClassFromName(r.roi_class)];
         summary.rois_placed += r.x_site_m.has_value();
-        // Rover ROIs keep their boxes, not their outlines: each box stands in for its outline.
-        const cv::Rect box(r.box_x_px, r.box_y_px, r.box_w_px, r.box_h_px);
-        outlines.push_back({box.tl(), {box.x + box.width - 1, box.y}, box.br() - cv::Point(1, 1), {box.x, box.y + box.height - 1}});
-        boxes.push_back(box);
-        classes.push_back(label);
       }
       if (!o.overlay_png.empty() && !summary.overlay_written && !stored.empty()) {  // the first frame with ROIs
+        // Rover ROIs keep their boxes, not their outlines: the overlay draws the boxes.
+        std::vector<cv::Rect> boxes;
+        std::vector<int> classes;
+        for (const store::RoverRoiRecord& r : stored) {
+          boxes.emplace_back(r.box_x_px, r.box_y_px, r.box_w_px, r.box_h_px);
+          classes.push_back(roi::ClassFromName(r.roi_class));
+        }
         const store::FrameRecord frame = store.GetFrame(info.id);
         const cv::Mat left = io::ToGray8(
             io::DecodeImage(frame.left_image, "frame " + std::to_string(info.id.value) + " left image").pixels);
-        WriteRoiOverlay(left, outlines, boxes, classes, o.overlay_png);
+        WriteRoiOverlay(left, {}, boxes, classes, o.overlay_png);
         summary.overlay_written = true;
       }
     }

@@ -66,7 +66,11 @@ void WriteRoiOverlay(const cv::Mat& image8, const std::vector<std::vector<cv::Po
   const cv::Scalar colours[3] = {cv::Scalar(160, 160, 160), cv::Scalar(0, 0, 255), cv::Scalar(0, 220, 0)};
   for (std::size_t i = 0; i < classes.size(); ++i) {
     const cv::Scalar& c = colours[std::clamp(classes[i], 0, 2)];
-    if (i < outlines.size() && !outlines[i].empty()) cv::polylines(canvas, outlines[i], true, c, 1);
+    if (i < outlines.size() && !outlines[i].empty()) {
+      cv::polylines(canvas, outlines[i], true, c, 1);
+    } else if (i < boxes.size()) {
+      cv::rectangle(canvas, boxes[i], c, 1);
+    }
     if (i < boxes.size() && classes[i] != roi::kGroundClass) {
       const cv::Rect& b = boxes[i];
       cv::rectangle(canvas, cv::Rect(b.x - 1, b.y - 1, b.width + 2, b.height + 2), c, 1);
@@ -277,14 +281,17 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   const ResolvedModel resolved = ResolveRoiModel(store, "orbital", options.model,
                                                  [&] { return TrainOrbitalFromSimulator(options); });
   summary.model = resolved.summary;
+  auto read_tile_image = [&] {
+    if (!fs::exists(tile.path)) throw InputError(tile.path + ": the tile's image is missing (moved since ingest-orbital?)");
+    return OrbitalImage8(io::ReadRasterPixels(tile.path, tile.band_count >= 3));
+  };
   const std::vector<store::OrbitalRoiRecord> existing = store::ListOrbitalRois(store, tile.id);
   if (!existing.empty() && !options.restart) {
     summary.already_done = true;
     summary.rois = static_cast<int>(existing.size());
-    for (const auto& r : existing) ++summary.per_class[r.roi_class == "rock" ? 1 : r.roi_class == "outcrop" ? 2 : 0];
+    for (const auto& r : existing) ++summary.per_class[roi::ClassFromName(r.roi_class)];
     if (!options.overlay_png.empty()) {
       // The overlay of the ROIs already stored: the same picture the run that stored them drew.
-      if (!fs::exists(tile.path)) throw InputError(tile.path + ": the tile's image is missing (moved since ingest-orbital?)");
       std::vector<std::vector<cv::Point>> outlines;
       std::vector<cv::Rect> boxes;
       std::vector<int> classes;
@@ -294,10 +301,9 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
           outline.emplace_back(static_cast<int>(r.polygon_px[i]), static_cast<int>(r.polygon_px[i + 1]));
         outlines.push_back(std::move(outline));
         boxes.emplace_back(r.box_x_px, r.box_y_px, r.box_w_px, r.box_h_px);
-        classes.push_back(r.roi_class == "rock" ? roi::kRockClass : r.roi_class == "outcrop" ? roi::kOutcropClass : roi::kGroundClass);
+        classes.push_back(roi::ClassFromName(r.roi_class));
       }
-      WriteRoiOverlay(OrbitalImage8(io::ReadRasterPixels(tile.path, tile.band_count >= 3)), outlines, boxes, classes,
-                      options.overlay_png);
+      WriteRoiOverlay(read_tile_image(), outlines, boxes, classes, options.overlay_png);
       summary.overlay_written = true;
     }
     if (resolved.pending) {  // a newly trained or copied model is still stored
@@ -309,8 +315,7 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
     return summary;
   }
 
-  if (!fs::exists(tile.path)) throw InputError(tile.path + ": the tile's image is missing (moved since ingest-orbital?)");
-  const cv::Mat image = OrbitalImage8(io::ReadRasterPixels(tile.path, tile.band_count >= 3));
+  const cv::Mat image = read_tile_image();
   roi::BlobDetectorOptions detector = options.detector;
   detector.pixel_scale_m = tile.pixel_scale_m;
   const auto detect_start = std::chrono::steady_clock::now();

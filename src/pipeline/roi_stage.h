@@ -70,7 +70,8 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
 // the 99th percentile of their valid pixels (HiRISE ISIS3 cubes are 16-bit or float).
 cv::Mat OrbitalImage8(const cv::Mat& pixels);
 
-// ROIs over an image: outline and box per class (rock red, outcrop green, ground grey).
+// ROIs over an image: outline and box per class (rock red, outcrop green, ground grey). A ROI
+// without an outline (none given, or empty: stored rover ROIs keep only boxes) is drawn by its box.
 void WriteRoiOverlay(const cv::Mat& image8, const std::vector<std::vector<cv::Point>>& outlines,
                      const std::vector<cv::Rect>& boxes, const std::vector<int>& classes, const std::string& png_path);
 

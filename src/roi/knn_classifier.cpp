@@ -75,6 +75,10 @@ const char* ClassName(int roi_class) {
   }
 }
 
+int ClassFromName(const std::string& name) {
+  return name == "rock" ? kRockClass : name == "outcrop" ? kOutcropClass : kGroundClass;
+}
+
 std::string TrainOptions::Validate() const {
   if (k_candidates.empty()) return "k_candidates is empty";
   for (int k : k_candidates)

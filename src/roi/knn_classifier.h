@@ -16,6 +16,7 @@ namespace rovernav::roi {
 enum RoiClass : int { kGroundClass = 0, kRockClass = 1, kOutcropClass = 2 };
 inline constexpr int kNumClasses = 3;
 const char* ClassName(int roi_class);  // "ground", "rock", "outcrop"
+int ClassFromName(const std::string& name);  // ClassName's inverse; any other name is ground
 
 struct TrainingSample {
   RoiFeatures features;

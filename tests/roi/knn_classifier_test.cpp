@@ -200,5 +200,11 @@ TEST(KnnModel, BadInputsThrow) {
   EXPECT_THROW(r.model.Predict(wrong), InputError);
 }
 
+// The stored class names (orbital_rois.class, rover_rois.class) read back as the ids they came from.
+TEST(RoiClass, NamesReadBackAsTheirIds) {
+  for (int c : {kGroundClass, kRockClass, kOutcropClass}) EXPECT_EQ(ClassFromName(ClassName(c)), c);
+  EXPECT_EQ(ClassFromName("sand"), kGroundClass);
+}
+
 }  // namespace
 }  // namespace rovernav::roi
