@@ -2,29 +2,30 @@
 #include <cstdio>
 
 #include "commands.h"
+#include "pipeline/stage_config.h"
 #include "pipeline/vo_stage.h"
+#include "stage_config.h"
 
 namespace rovernav::cli {
 
 Command RegisterVoCommand(CLI::App& root, const GlobalOptions& global) {
   auto options = std::make_shared<pipeline::VoRunOptions>();
-  auto arith = std::make_shared<std::string>("fixed");
+  auto config = std::make_shared<ConfigFlags>();
   auto initial = std::make_shared<std::string>("prior");
   CLI::App* app = root.add_subcommand("vo", "Stereo visual odometry (000_a9c6031ef00979ae.txt 3.2) over the stored frames");
   app->add_option("--traverse", options->traverse, "Traverse name (default: the store's only traverse)");
   app->add_option("--rig", options->rig, "Rig to run on")->capture_default_str();
   app->add_flag("--restart", options->restart, "Drop stored VO results and recompute from the first frame");
-  app->add_option("--arith", *arith, "Harris arithmetic: fixed (the FPGA datapath) or float")
-      ->check(CLI::IsMember({"fixed", "float"}))
-      ->capture_default_str();
   app->add_option("--initial-pose", *initial, "Pose of the first frame: prior, truth or identity")
       ->check(CLI::IsMember({"prior", "truth", "identity"}))
       ->capture_default_str();
-  app->add_flag("--kitti-tuning", options->kitti_tuning, "Options tuned for KITTI's 1241x376 images");
-  app->add_flag("!--no-odometry-prior", options->odometry_prior,
-                "Predict each step by constant velocity, not by the frames' wheel-odometry/IMU prior poses");
-  return {app, [options, arith, initial, &global] {
-            options->fixed_point_harris = *arith == "fixed";
+  AddConfigFlags(app, *config);
+  return {app, [options, config, initial, &global] {
+            ApplyConfigFile(*config, *options);
+            if (config->dump) {
+              PrintConfig(config::ToJson(*options));
+              return 0;
+            }
             options->initial_pose = *initial == "truth"      ? pipeline::InitialPose::kTruth
                                     : *initial == "identity" ? pipeline::InitialPose::kIdentity
                                                              : pipeline::InitialPose::kPrior;

@@ -5,3 +5,5 @@ rovernav_module(features
   PUBLIC_DEPS rovernav_core opencv_core opencv_imgproc
   PRIVATE_DEPS flann::flann_cpp)
 target_include_directories(rovernav_features PUBLIC ${OpenCV_INCLUDE_DIRS})
+# Typed configuration (issue 26): the Options structs as JSON keys (core/config.h).
+target_sources(rovernav_features PRIVATE options_json.cpp)

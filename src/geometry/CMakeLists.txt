@@ -6,3 +6,5 @@ rovernav_module(geometry
           absolute_orientation.cpp icp.cpp geodesy.cpp crs.cpp
   PUBLIC_DEPS rovernav_core Eigen3::Eigen opencv_core
   PRIVATE_DEPS GeographicLib::GeographicLib GDAL::GDAL flann::flann_cpp)
+# Typed configuration (issue 26): the Options structs as JSON keys (core/config.h).
+target_sources(rovernav_geometry PRIVATE options_json.cpp)

@@ -4,3 +4,5 @@
 rovernav_module(hazard
   SOURCES segmentation.cpp obstacle_detector.cpp occupancy_grid.cpp
   PUBLIC_DEPS rovernav_geometry rovernav_core ${OpenCV_LIBS})
+# Typed configuration (issue 26): the Options structs as JSON keys (core/config.h).
+target_sources(rovernav_hazard PRIVATE options_json.cpp)

@@ -3,3 +3,5 @@
 rovernav_module(localize
   SOURCES association.cpp refinement.cpp localizer.cpp
   PUBLIC_DEPS rovernav_geometry Eigen3::Eigen Ceres::ceres)
+# Typed configuration (issue 26): the Options structs as JSON keys (core/config.h).
+target_sources(rovernav_localize PRIVATE options_json.cpp)

@@ -19,3 +19,6 @@ target_link_libraries(rovernav_pipeline PUBLIC rovernav_plot)
 # rovernav export gpkg | mmgis | kml (issue 30): GDAL/OGR vector exports and MMGIS GeoJSON.
 target_sources(rovernav_pipeline PRIVATE gis_export.cpp gis_export_data.cpp gis_export_web.cpp)
 target_link_libraries(rovernav_pipeline PRIVATE GDAL::GDAL)
+# Typed configuration of the stage commands (issue 26): their keys, provenance of their runs.
+target_sources(rovernav_pipeline PRIVATE stage_config.cpp)
+target_link_libraries(rovernav_pipeline PUBLIC rovernav_vo rovernav_localize)

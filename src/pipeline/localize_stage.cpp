@@ -73,10 +73,10 @@ std::string LocalizeRunOptions::Validate() const {
   if (tile_id <= 0) return "--tile is required (an orbital_tiles id of an orthoimage)";
   if (!(observation_sigma_px > 0) || !(gap_sigma_m > 0) || !(gap_sigma_deg > 0)) return "sigmas must be > 0";
   if (!std::isfinite(prior_offset_east_m) || !std::isfinite(prior_offset_north_m) || !(std::abs(prior_offset_deg) <= 180))
-    return "--prior-offset-m must be finite and --prior-offset-deg within [-180, 180]";
-  if (!(min_landmark_size_m >= 0)) return "--min-landmark-size-m must be >= 0";
+    return "prior_offset_east_m and prior_offset_north_m must be finite and prior_offset_deg within [-180, 180]";
+  if (!(min_landmark_size_m >= 0)) return "min_landmark_size_m must be >= 0";
   for (double scale : vo_sigma_scale)
-    if (!(scale > 0) || !std::isfinite(scale)) return "--vo-sigma-scale values must be > 0";
+    if (!(scale > 0) || !std::isfinite(scale)) return "vo_sigma_scale values must be > 0";
   return localize.Validate();
 }
 
@@ -203,7 +203,7 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
   }
   if (input.landmarks.empty() && small_landmarks > 0) {
     throw InputError(where + ": " + std::to_string(small_landmarks) + " of the " + std::to_string(landmarks.size()) +
-                     " landmarks of traverse '" + traverse.name + "' are smaller than --min-landmark-size-m " +
+                     " landmarks of traverse '" + traverse.name + "' are smaller than min_landmark_size_m " +
                      std::to_string(options.min_landmark_size_m) + " and none of the others has a stereo observation in a VO keyframe");
   }
   if (input.landmarks.empty()) {

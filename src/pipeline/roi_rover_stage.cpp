@@ -177,8 +177,8 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   if (const std::string p = o.features.Validate(); !p.empty()) throw InputError("roi feature options: " + p);
   if (!(o.max_depth_m > 0) || !(o.merge_radius_m > 0) || !(o.disparity_sigma_px > 0))
     throw InputError("roi: max_depth_m, merge_radius_m and disparity_sigma_px must be > 0");
-  if (!(o.min_spacing_m >= 0)) throw InputError("roi: --min-spacing-m must be >= 0");
-  if (o.min_observations < 0) throw InputError("roi: --min-observations must be >= 0 (0: automatic)");
+  if (!(o.min_spacing_m >= 0)) throw InputError("roi: rover.min_spacing_m must be >= 0");
+  if (o.min_observations < 0) throw InputError("roi: rover.min_observations must be >= 0 (0: automatic)");
   if (const std::string p = o.icp_options.Validate(); !p.empty()) throw InputError("roi ICP options: " + p);
   if (!(o.icp_max_depth_m > 0) || o.icp_step_px < 1) throw InputError("roi: icp_max_depth_m must be > 0 and icp_step_px >= 1");
   CheckRectified(rig.rig, store.db().path());

@@ -294,11 +294,11 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   if (const std::string p = options.detector.Validate(); !p.empty()) throw InputError("roi detector options: " + p);
   if (const std::string p = options.features.Validate(); !p.empty()) throw InputError("roi feature options: " + p);
   if (!(options.train_skip_small_rocks_below_m >= 0) || !std::isfinite(options.train_skip_small_rocks_below_m))
-    throw InputError("--train-skip-small-rocks-m must be a diameter >= 0 (metres)");
+    throw InputError("train_skip_small_rocks_below_m must be a diameter >= 0 (metres)");
   if (!std::isnan(options.min_rock_vote_share) && !(options.min_rock_vote_share >= 0 && options.min_rock_vote_share <= 1))
-    throw InputError("--rock-vote-share must be a share in [0, 1] (0: the majority vote)");
+    throw InputError("min_rock_vote_share must be a share in [0, 1] (0: the majority vote)");
   if (!options.train_also_from.empty() && options.model.train_from.empty())
-    throw InputError("--train-also-from adds folders to --train-from's training set: give --train-from too");
+    throw InputError("train_also_from adds folders to the training set of --train-from: give --train-from too");
   store::TileRecord tile;
   try {
     tile = store.GetTile(store::TileId{options.tile_id});
@@ -398,7 +398,7 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   if ((resolved.model.feature_set & roi::kBlob) && !std::isfinite(sun_azimuth_deg)) {
     throw InputError("model '" + resolved.summary.name + "' uses the blob shading features (" +
                      roi::FeatureSetName(resolved.model.feature_set) +
-                     "): give the tile's sun azimuth (--sun-azimuth-deg, from the image's metadata)");
+                     "): give the tile's sun azimuth (orbital.sun_azimuth_deg, from the image's metadata)");
   }
   // Shadow correction of rock centroids: the shift measured on the model's training tile, scaled by
   // shadow length (cot of the sun elevation) when this tile's elevation is given.

@@ -7,7 +7,6 @@
 #include "core/progress.h"
 #include "io/image_decode.h"
 #include "store/vo_table.h"
-#include "vo/kitti_check.h"
 #include "vo/stereo_odometry.h"
 
 namespace rovernav::pipeline {
@@ -73,9 +72,8 @@ VoRunSummary RunVisualOdometry(store::Store& store, const VoRunOptions& options)
   summary.frames_total = static_cast<int>(frames.size());
   if (frames.empty()) return summary;
 
-  vo::StereoOdometryOptions vo_options = options.kitti_tuning ? vo::KittiOptions() : vo::StereoOdometryOptions{};
-  vo_options.harris.arithmetic =
-      options.fixed_point_harris ? features::HarrisArithmetic::kFixed : features::HarrisArithmetic::kFloat;
+  const vo::StereoOdometryOptions& vo_options = options.odometry;
+  if (const std::string problem = vo_options.Validate(); !problem.empty()) throw InputError("vo options: " + problem);
 
   std::vector<store::FrameId> ids;
   for (const auto& f : frames) ids.push_back(f.id);

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "store/store.h"
+#include "vo/stereo_odometry.h"
 
 namespace rovernav::pipeline {
 
@@ -13,8 +14,7 @@ struct VoRunOptions {
   std::string traverse;           // empty: the store's only traverse
   std::string rig = "locam";
   bool restart = false;           // drop stored VO rows and recompute from the first frame
-  bool fixed_point_harris = true; // the FPGA datapath (--arith fixed) or floating point (--arith float)
-  bool kitti_tuning = false;      // options tuned for KITTI's 1241x376 images
+  vo::StereoOdometryOptions odometry;  // the tracker (its keys: docs/config.md; KITTI's: datasets/profiles/kitti.json)
   bool odometry_prior = true;     // predict each step with the frames' wheel-odometry/IMU prior poses
   InitialPose initial_pose = InitialPose::kPrior;  // pose of the first frame (falls back to truth, identity)
   bool show_progress = true;

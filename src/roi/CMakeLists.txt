@@ -5,3 +5,5 @@ rovernav_module(roi
   SOURCES blob_detector.cpp roi_features.cpp knn_classifier.cpp saliency.cpp rover_detector.cpp rock_outline.cpp
   PUBLIC_DEPS rovernav_geometry rovernav_core ${OpenCV_LIBS}
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
+# Typed configuration (issue 26): the Options structs as JSON keys (core/config.h).
+target_sources(rovernav_roi PRIVATE options_json.cpp)

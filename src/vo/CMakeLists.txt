@@ -4,3 +4,5 @@ rovernav_module(vo
   SOURCES motion_estimation.cpp stereo_odometry.cpp kitti_check.cpp
   PUBLIC_DEPS rovernav_features rovernav_io rovernav_geometry Eigen3::Eigen opencv_core
   PRIVATE_DEPS opencv_imgcodecs opencv_imgproc)
+# Typed configuration (issue 26): the Options structs as JSON keys (core/config.h).
+target_sources(rovernav_vo PRIVATE options_json.cpp)

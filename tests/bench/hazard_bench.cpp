@@ -67,7 +67,7 @@ void DetectAndGridUpdate(benchmark::State& state, bool dense) {
 // The default detector: dense block matching inside the boxes.
 void BM_DetectAndGridUpdate(benchmark::State& state) { DetectAndGridUpdate(state, true); }
 BENCHMARK(BM_DetectAndGridUpdate)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
-// The paper's FAST + SIFT corners (2.2.2), `rovernav hazard --sparse`.
+// The paper's FAST + SIFT corners (2.2.2), `rovernav hazard` with detector.dense_disparity false.
 void BM_DetectAndGridUpdateCorners(benchmark::State& state) { DetectAndGridUpdate(state, false); }
 BENCHMARK(BM_DetectAndGridUpdateCorners)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
 
@@ -118,7 +118,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
                   1 / peer_s_, peer_s_ / ours_s_);
     }
     if (corners_s_ > 0 && peer_s_ > 0) {
-      std::printf("hazard Detect+grid, FAST + SIFT corners (--sparse): %.1f frames/s; ratio to peer = %.2fx\n",
+      std::printf("hazard Detect+grid, FAST + SIFT corners (dense_disparity false): %.1f frames/s; ratio to peer = %.2fx\n",
                   1 / corners_s_, peer_s_ / corners_s_);
     }
   }

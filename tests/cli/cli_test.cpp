@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -220,9 +221,11 @@ TEST(CliLocalizeTest, LocalizeErrorsExitOneAndLeaveTheStoreUntouched) {
   const auto no_tile = RunCommand(kBinary + " --store '" + store + "' localize --tile 7");
   EXPECT_EQ(no_tile.exit_code, 1);
   EXPECT_NE(no_tile.err.find("no orbital tile with id 7"), std::string::npos) << no_tile.err;
-  const auto bad_scale = RunCommand(kBinary + " --store '" + store + "' localize --tile 7 --vo-sigma-scale 2,3");
+  std::ofstream(dir / "scale.json") << R"({"vo_sigma_scale": [2, 3]})";
+  const auto bad_scale =
+      RunCommand(kBinary + " --store '" + store + "' localize --tile 7 --config '" + (dir / "scale.json").string() + "'");
   EXPECT_EQ(bad_scale.exit_code, 1);
-  EXPECT_NE(bad_scale.err.find("--vo-sigma-scale takes one value or six"), std::string::npos) << bad_scale.err;
+  EXPECT_NE(bad_scale.err.find("scale.json: vo_sigma_scale: expected 6 numbers, not 2"), std::string::npos) << bad_scale.err;
   const auto no_run = RunCommand(kBinary + " --store '" + store + "' eval localize --json");
   EXPECT_EQ(no_run.exit_code, 1);
   EXPECT_NE(no_run.err.find("no localization run"), std::string::npos) << no_run.err;

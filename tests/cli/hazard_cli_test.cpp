@@ -82,7 +82,8 @@ GeoTiff ReadGeoTiff(const std::string& path) {
 TEST_F(HazardCliTest, HazardEvalAndExports) {
   EXPECT_EQ(Run("hazard --traverse nowhere").exit_code, 1);
   EXPECT_EQ(Run("hazard --pose gps").exit_code, 2);
-  EXPECT_EQ(Run("hazard --c-nd 0.9").exit_code, 1);
+  std::ofstream(*dir_ / "c_nd.json") << R"({"grid": {"c_nd": 0.9}})";
+  EXPECT_EQ(Run("hazard --config '" + (*dir_ / "c_nd.json").string() + "'").exit_code, 1);
   EXPECT_EQ(Run("eval hazard --truth '" + (*scene_ / "truth").string() + "'").exit_code, 1) << "nothing stored yet";
   EXPECT_EQ(Run("export costmap --out '" + (*dir_ / "cm").string() + "'").exit_code, 1);
   const auto no_maps = Run("export elevation --out '" + (*dir_ / "dem.tif").string() + "'");

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "common/rock_masks.h"
@@ -55,16 +56,31 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
   EXPECT_EQ(Run("roi --tile 2 --train-from '" + scene + "/nothing'").exit_code, 1);
   EXPECT_EQ(Run("roi").exit_code, 2) << "neither --tile nor --traverse: bad usage";
   EXPECT_EQ(Run("roi --tile 2 --traverse x").exit_code, 2) << "both: bad usage";
-  expect_error("roi --tile 2 --train-from '" + scene + "' --train-skip-small-rocks-m -1", "--train-skip-small-rocks-m");
-  expect_error("roi --traverse x --train-from '" + scene + "' --train-also-from '" + scene + "'", "--train-also-from");  // orbital training only
-  expect_error("roi --tile 2 --train-also-from '" + scene + "'", "--train-also-from");  // needs --train-from
-  expect_error("roi --tile 2 --train-from '" + scene + "' --split-blobs-m -1", "split_blob_side_m");
-  expect_error("roi --tile 2 --train-from '" + scene + "' --min-blob-side-m -0.5", "min_blob_side_m");
-  expect_error("roi --tile 2 --train-from '" + scene + "' --split-blobs-m 1.25 --split-core-sigma-px 0", "split_core_max_sigma_px");
-  expect_error("roi --tile 2 --train-from '" + scene + "' --split-blobs-m 1.25 --split-core-sigma-px 0.5", "no core");
-  expect_error("roi --tile 2 --train-from '" + scene + "' --rock-vote-share 1.5", "--rock-vote-share");
-  expect_error("roi --traverse x --rock-vote-share 0.7", "--rock-vote-share");  // orbital only
-  expect_error("roi --tile 2 --train-from '" + scene + "' --rock-vote-share nan", "--rock-vote-share");
+  // Former tuning flags are configuration keys (--config FILE.json): bad values name the file and the key.
+  auto config = [&](const std::string& name, const std::string& json) {
+    const fs::path path = *dir_ / (name + ".json");
+    std::ofstream(path) << json;
+    return "--config '" + path.string() + "'";
+  };
+  expect_error("roi --tile 2 --train-from '" + scene + "' " + config("skip", R"({"orbital": {"train_skip_small_rocks_below_m": -1}})"),
+               "skip.json: orbital.train_skip_small_rocks_below_m: -1 is outside >= 0");
+  expect_error("roi --traverse x --train-from '" + scene + "' --train-from '" + scene + "'", "--train-from");  // orbital pools only
+  expect_error("roi --tile 2 --train-from '" + scene + "' " + config("split", R"({"orbital": {"detector": {"split_blob_side_m": -1}}})"),
+               "orbital.detector.split_blob_side_m");
+  expect_error("roi --tile 2 --train-from '" + scene + "' " + config("side", R"({"orbital": {"detector": {"min_blob_side_m": -0.5}}})"),
+               "orbital.detector.min_blob_side_m");
+  expect_error("roi --tile 2 --train-from '" + scene + "' " +
+                   config("core", R"({"orbital": {"detector": {"split_blob_side_m": 1.25, "split_core_max_sigma_px": 0}}})"),
+               "orbital.detector.split_core_max_sigma_px");
+  expect_error("roi --tile 2 --train-from '" + scene + "' " +
+                   config("nocore", R"({"orbital": {"detector": {"split_blob_side_m": 1.25, "split_core_max_sigma_px": 0.5}}})"),
+               "no core");
+  expect_error("roi --tile 2 --train-from '" + scene + "' " + config("vote", R"({"orbital": {"min_rock_vote_share": 1.5}})"),
+               "vote.json: orbital.min_rock_vote_share: 1.5 is outside [0, 1]");
+  expect_error("roi --traverse x " + config("rover_vote", R"({"rover": {"min_rock_vote_share": 0.7}})"),
+               "rover_vote.json: rover.min_rock_vote_share: unknown key");  // orbital only
+  expect_error("roi --tile 2 --train-from '" + scene + "' " + config("nan", R"({"orbital": {"min_rock_vote_share": "nan"}})"),
+               "orbital.min_rock_vote_share: expected a number or null");
   EXPECT_EQ(Run("roi --tile 2 --traverse x").exit_code, 2);  // exclusive options: usage
   EXPECT_EQ(Run("eval roi --truth '" + scene + "/truth'").exit_code, 1);  // nothing to evaluate yet
   EXPECT_EQ(rovernav::testing::StoreFingerprint((*dir_ / "s.sqlite").string()), before);
@@ -88,13 +104,13 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
   EXPECT_TRUE(j["orbital.rock.recall_by_diameter_m"][4]["max"].is_null()) << "the last bin is open";
   EXPECT_EQ(Run("eval roi --truth '" + scene + "/nothing'").exit_code, 1);
   // The stored model (trained without a split) run with one: a warning, and the run goes on.
-  r = Run("roi --tile 2 --restart --split-blobs-m 1.25");
+  r = Run("roi --tile 2 --restart " + config("split125", R"({"orbital": {"detector": {"split_blob_side_m": 1.25}}})"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("warning: detector setting split_blobs_m 1.25 (the model was trained with 0)"), std::string::npos) << r.err;
-  r = Run("roi --tile 2 --restart --min-blob-side-m 0.35");
+  r = Run("roi --tile 2 --restart " + config("side035", R"({"orbital": {"detector": {"min_blob_side_m": 0.35}}})"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("warning: detector setting min_blob_side_m 0.35 (the model was trained with 0.5)"), std::string::npos) << r.err;
-  r = Run("roi --tile 2 --restart --rock-vote-share 0.6");
+  r = Run("roi --tile 2 --restart " + config("vote06", R"({"orbital": {"min_rock_vote_share": 0.6}})"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("rock vote share: 0.6 (given)"), std::string::npos) << r.out;
 }

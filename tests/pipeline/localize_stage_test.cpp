@@ -274,7 +274,7 @@ TEST_F(LocalizeStageTest, TiesRocksAtTheirShadowCorrectedGroundPositions) {
   EXPECT_LT(e.rms_error_m, 0.25);  // tied at the centroids it would be about 2 m
 }
 
-// --prior-offset-m/-deg on top of the synthetic prior's own 30 m / 10 deg: still found, as accurately.
+// prior_offset_east_m/_north_m/_deg on top of the synthetic prior's own 30 m / 10 deg: still found, as accurately.
 TEST_F(LocalizeStageTest, APriorDisplacedFurtherIsStillRecovered) {
   InsertAll();
   LocalizeRunOptions o = Options();
@@ -334,7 +334,7 @@ TEST_F(LocalizeStageTest, ObservationsBehindTheirCameraAreDroppedAndSmallLandmar
     RunLocalization(*store_, o);
     ADD_FAILURE() << "no InputError";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("--min-landmark-size-m"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("min_landmark_size_m"), std::string::npos) << e.what();
   }
   o.min_landmark_size_m = -1;
   EXPECT_THROW(RunLocalization(*store_, o), InputError);
@@ -344,9 +344,9 @@ TEST_F(LocalizeStageTest, ObservationsBehindTheirCameraAreDroppedAndSmallLandmar
     o.vo_sigma_scale[3] = scale;
     try {
       RunLocalization(*store_, o);
-      ADD_FAILURE() << "no InputError for --vo-sigma-scale " << scale;
+      ADD_FAILURE() << "no InputError for vo_sigma_scale " << scale;
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("--vo-sigma-scale"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("vo_sigma_scale"), std::string::npos) << e.what();
     }
   }
   EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM localization_runs"), 1);

@@ -143,7 +143,7 @@ TEST(DetectBlobs, SplitsLargeBlobsIntoFineScaleCores) {
 }
 
 // Two small rocks a pixel apart inside a larger patch: the cores of the scales up to 2 px merge
-// them, those of the 1 px scale alone keep them apart (--split-core-sigma-px 1).
+// them, those of the 1 px scale alone keep them apart (split_core_max_sigma_px 1).
 TEST(DetectBlobs, FinestCoresKeepAdjacentSmallRocksApart) {
   const cv::Point left(80, 66), right(84, 66);
   const cv::Mat image8 = SmallRocksOnAPatch({left, right});

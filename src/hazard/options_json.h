@@ -1,0 +1,17 @@
+#pragma once
+// The typed configuration (core/config.h) of the obstacle detector and the occupancy grid
+// (001_e93c7ad28761889e.txt section 2).
+#include "core/config.h"
+#include "hazard/obstacle_detector.h"
+#include "hazard/occupancy_grid.h"
+#include "hazard/segmentation.h"
+
+namespace rovernav::hazard {
+
+void Visit(config::Visitor& v, ChannelOptions& o);
+void Visit(config::Visitor& v, SegmentationOptions& o);
+void Visit(config::Visitor& v, DetectorOptions& o);
+// The grid's geometry (origin, size) is set from the traverse, so only its thresholds and model are keys.
+void Visit(config::Visitor& v, GridOptions& o);
+
+}  // namespace rovernav::hazard

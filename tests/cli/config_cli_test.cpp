@@ -1,0 +1,128 @@
+// The stage commands' typed configuration as a user meets it (issue 26): at most 12 options in
+// each stage's --help, --dump-config, --config merged over the defaults, and a bad file refused in
+// one line naming the file and the key, with the store untouched.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "common/test_traverse.h"
+#include "rovernav_binary.h"
+
+namespace rovernav {
+namespace config_cli {
+
+namespace fs = std::filesystem;
+using rovernav::testing::kBinary;
+using rovernav::testing::RunCommand;
+
+constexpr const char* kStages[] = {"vo", "map", "hazard", "roi", "localize"};
+
+// Option lines of a CLI11 help text: those starting, after indentation, with '-'.
+int CountOptions(const std::string& help) {
+  std::istringstream lines(help);
+  int count = 0;
+  for (std::string line; std::getline(lines, line);) {
+    const std::size_t first = line.find_first_not_of(' ');
+    if (first != std::string::npos && first > 0 && line[first] == '-') ++count;
+  }
+  return count;
+}
+
+TEST(ConfigCliTest, EveryStageHelpListsAtMostTwelveOptions) {
+  for (const char* stage : kStages) {
+    const auto help = RunCommand(kBinary + " " + stage + " --help");
+    ASSERT_EQ(help.exit_code, 0) << stage;
+    const int options = CountOptions(help.out);
+    EXPECT_LE(options, 12) << stage << ":\n" << help.out;
+    EXPECT_GE(options, 5) << "the count must see the options: " << stage << ":\n" << help.out;
+    EXPECT_NE(help.out.find("--config"), std::string::npos) << stage;
+    EXPECT_NE(help.out.find("--dump-config"), std::string::npos) << stage;
+  }
+}
+
+TEST(ConfigCliTest, DumpConfigPrintsTheResolvedConfigurationAndMergesAPartialFile) {
+  const fs::path dir = rovernav::testing::MakeScratchDir("cli-config-dump");
+  for (const char* stage : kStages) {
+    const auto dump = RunCommand(kBinary + " --store '" + (dir / "never.sqlite").string() + "' " + stage + " --dump-config");
+    ASSERT_EQ(dump.exit_code, 0) << stage << ": " << dump.err;
+    const nlohmann::json j = nlohmann::json::parse(dump.out);
+    EXPECT_TRUE(j.is_object() && !j.empty()) << stage;
+    // The dump read back as a configuration gives itself.
+    std::ofstream(dir / "dump.json") << dump.out;
+    const auto again = RunCommand(kBinary + " " + stage + " --config '" + (dir / "dump.json").string() + "' --dump-config");
+    ASSERT_EQ(again.exit_code, 0) << stage << ": " << again.err;
+    EXPECT_EQ(nlohmann::json::parse(again.out), j) << stage;
+  }
+  EXPECT_FALSE(fs::exists(dir / "never.sqlite")) << "--dump-config does not open the store";
+
+  const nlohmann::json defaults = nlohmann::json::parse(RunCommand(kBinary + " hazard --dump-config").out);
+  std::ofstream(dir / "partial.json") << R"({"grid": {"height_threshold_m": 0.2}, "detector": {"min_ncc": 0.6}})";
+  const auto merged = RunCommand(kBinary + " hazard --config '" + (dir / "partial.json").string() + "' --dump-config");
+  ASSERT_EQ(merged.exit_code, 0) << merged.err;
+  nlohmann::json expected = defaults;
+  expected["grid"]["height_threshold_m"] = 0.2;
+  expected["detector"]["min_ncc"] = 0.6;
+  EXPECT_EQ(nlohmann::json::parse(merged.out), expected) << "the file's keys over the defaults, nothing else";
+
+  // A flag kept on the command line wins over the file: localize --lost.
+  std::ofstream(dir / "found.json") << R"({"lost": false, "gate_m": 0.7})";
+  const nlohmann::json lost = nlohmann::json::parse(
+      RunCommand(kBinary + " localize --lost --config '" + (dir / "found.json").string() + "' --dump-config").out);
+  EXPECT_EQ(lost["lost"], true);
+  EXPECT_EQ(lost["gate_m"], 0.7);
+  fs::remove_all(dir);
+}
+
+TEST(ConfigCliTest, BadConfigurationFilesExitOneNamingFileAndKeyStoreUntouched) {
+  const fs::path dir = rovernav::testing::MakeScratchDir("cli-config-bad");
+  const std::string store = (dir / "store.sqlite").string();
+  rovernav::testing::WriteTestTraverse(dir / "t", {});
+  ASSERT_EQ(RunCommand(kBinary + " --store '" + store + "' ingest '" + (dir / "t").string() + "'").exit_code, 0);
+  const std::string before = rovernav::testing::StoreFingerprint(store);
+  struct Case {
+    const char* stage;
+    const char* json;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"vo", R"({"harris": {"treshold": 50}})", "harris.treshold: unknown key"},
+      {"vo", R"({"harris": {"arithmetic": "double"}})", "harris.arithmetic: \"double\" is not one of fixed, float"},
+      {"vo", R"({"max_depth_m": -3})", "max_depth_m: -3 is outside > 0"},
+      {"map", R"({"num_planes": 1.5})", "num_planes: expected a whole number, not 1.5"},
+      {"map", R"({"cost": "ssd"})", "cost: \"ssd\" is not one of zncc, sad"},
+      {"hazard", R"({"grid": {"c_nd": 0.7}})", "grid.c_nd: 0.7 is outside [0, 0.5]"},
+      {"hazard", R"({"detector": {"segmentation": {"intensity": {"t": "12"}}}})",
+       "detector.segmentation.intensity.t: expected a number, not \"12\""},
+      {"hazard", R"({"grid": 3})", "grid: expected an object, not 3"},
+      {"roi --tile 1", R"({"orbital": {"train": {"feature_sets": ["grey+colour"]}}})",
+       "orbital.train.feature_sets: 'grey+colour' is not a feature set"},
+      {"roi --traverse t", R"({"rover": {"detector": {"num_disparities": 20}}})",
+       "rover.detector.num_disparities: must be a multiple of 16"},
+      {"localize --tile 1", R"({"gate_m": 0})", "gate_m: 0 is outside > 0"},
+      {"localize --tile 1", R"({"no_such_key": 1})", "no_such_key: unknown key"},
+      {"localize --tile 1", R"([1, 2])", "expected a JSON object"},
+      {"localize --tile 1", R"({"gate_m": )", "not JSON"},
+  };
+  int index = 0;
+  for (const Case& c : cases) {
+    const fs::path file = dir / ("bad" + std::to_string(index++) + ".json");
+    std::ofstream(file) << c.json;
+    const auto r = RunCommand(kBinary + " --store '" + store + "' " + c.stage + " --config '" + file.string() + "'");
+    EXPECT_EQ(r.exit_code, 1) << c.stage << " " << c.json;
+    EXPECT_NE(r.err.find(file.string() + ": "), std::string::npos) << "names the file: " << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+  }
+  const auto missing = RunCommand(kBinary + " --store '" + store + "' vo --config '" + (dir / "absent.json").string() + "'");
+  EXPECT_EQ(missing.exit_code, 1);
+  EXPECT_NE(missing.err.find("absent.json"), std::string::npos) << missing.err;
+  EXPECT_EQ(rovernav::testing::StoreFingerprint(store), before);
+  fs::remove_all(dir);
+}
+
+}  // namespace config_cli
+}  // namespace rovernav
