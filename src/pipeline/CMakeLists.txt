@@ -20,5 +20,5 @@ target_link_libraries(rovernav_pipeline PUBLIC rovernav_plot)
 target_sources(rovernav_pipeline PRIVATE gis_export.cpp gis_export_data.cpp gis_export_web.cpp)
 target_link_libraries(rovernav_pipeline PRIVATE GDAL::GDAL)
 # Typed configuration of the stage commands (issue 26): their keys, provenance of their runs.
-target_sources(rovernav_pipeline PRIVATE stage_config.cpp)
+target_sources(rovernav_pipeline PRIVATE stage_config.cpp provenance.cpp)
 target_link_libraries(rovernav_pipeline PUBLIC rovernav_vo rovernav_localize)

@@ -1,5 +1,7 @@
 #include "pipeline/hazard_stage.h"
 #include "pipeline/pds_ingest.h"
+#include "pipeline/provenance.h"
+#include "pipeline/stage_config.h"
 
 #include <algorithm>
 #include <chrono>
@@ -151,6 +153,13 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
     }
   }
 
+  // The stored grid comes from one configuration: resuming it under another is refused.
+  const nlohmann::json config = config::ToJson(options);
+  const StageTarget target{"hazard", "hazard of traverse '" + traverse.name + "', rig '" + rig.rig.name + "'",
+                           traverse.id.value, rig.id.value, std::nullopt};
+  if (!options.restart) RefuseOtherConfiguration(store, target, config, FirstStoredFrame(store, traverse, rig).has_value());
+  bool recorded = false;
+
   store::Transaction restart(store.db());
   if (options.restart) {
     std::vector<store::FrameId> ids;
@@ -229,6 +238,7 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
     for (const hazard::ObstacleCandidate& c : detections.candidates) record.candidates.push_back(ToRecord(c));
     const hazard::Workload& w = detections.workload;
     store::Transaction transaction(store.db());
+    if (!recorded) recorded = RecordStageRun(store, target, config, options.restart) > 0;
     store::InsertHazardFrame(store, record);
     store::InsertWorkloadCounters(store, info.id, "hazard",
                                   {{"pixels_filtered", w.pixels_filtered},

@@ -10,6 +10,8 @@
 #include "geometry/crs.h"
 #include "geometry/geodesy.h"
 #include "localize/localizer.h"
+#include "pipeline/provenance.h"
+#include "pipeline/stage_config.h"
 #include "pipeline/localize_geo.h"
 #include "store/localize_table.h"
 #include "store/roi_table.h"
@@ -319,6 +321,10 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
   }
   store::Transaction transaction(store.db());
   const std::int64_t run_id = store::InsertLocalizationRun(store, run);
+  // Each localization is a run of its own (never resumed): its configuration is recorded.
+  RecordStageRun(store,
+                 {"localize", "localize of traverse '" + traverse.name + "'", traverse.id.value, rig.id.value, tile.id.value},
+                 config::ToJson(options), false);
   if (result.localized) {
     for (std::size_t k = 0; k < input.keyframes.size(); ++k) {
       store::LocalizedPoseRecord p;

@@ -1,5 +1,7 @@
 #include "pipeline/map_stage.h"
 #include "pipeline/pds_ingest.h"
+#include "pipeline/provenance.h"
+#include "pipeline/stage_config.h"
 
 #include <algorithm>
 #include <chrono>
@@ -52,6 +54,17 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
   }
   MapRunSummary summary;
   summary.frames_total = static_cast<int>(frames.size());
+  // The rig's depth maps come from one configuration: a run over other frames resumes it.
+  const nlohmann::json config = config::ToJson(options);
+  const StageTarget target{"map", "map of traverse '" + traverse.name + "', rig '" + rig.rig.name + "'", traverse.id.value,
+                           rig.id.value, std::nullopt};
+  if (!options.restart) {
+    const bool stored = std::any_of(all.begin(), all.end(), [&](const store::FrameInfo& f) {
+      return store::FindMapFrame(store, f.id).has_value();
+    });
+    RefuseOtherConfiguration(store, target, config, stored);
+  }
+  bool recorded = false;
   if (options.restart) {
     std::vector<store::FrameId> ids;
     for (const auto& f : frames) ids.push_back(f.id);
@@ -134,6 +147,7 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
     const stereo::ElevationMap elevation = stereo::CropToCoveredCells(stereo::BuildElevationMap(local, grid));
 
     store::Transaction transaction(store.db());
+    if (!recorded) recorded = RecordStageRun(store, target, config, options.restart) > 0;
     store::MapFrameRecord record;
     record.frame_id = info.id;
     record.plane_family = options.ground_parallel ? "ground" : "fronto";

@@ -13,7 +13,9 @@
 #include "core/file_util.h"
 #include "core/progress.h"
 #include "io/image_decode.h"
+#include "pipeline/provenance.h"
 #include "pipeline/roi_stage.h"
+#include "pipeline/stage_config.h"
 #include "store/localize_table.h"
 #include "store/roi_table.h"
 #include "store/vo_table.h"
@@ -184,6 +186,11 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   CheckRectified(rig.rig, store.db().path());
   RoverRoiRunSummary summary;
   summary.min_observations_used = o.min_observations > 0 ? o.min_observations : o.min_spacing_m > 0 ? 1 : 3;
+  // The traverse's landmarks come from one configuration: keeping them under another is refused.
+  const nlohmann::json config = {{"rover", config::ToJson(options)}};
+  const StageTarget target{"roi_rover", "roi of traverse '" + traverse.name + "', rig '" + rig.rig.name + "'",
+                           traverse.id.value, rig.id.value, std::nullopt};
+  if (!o.restart) RefuseOtherConfiguration(store, target, config, !store::ListLandmarks(store, traverse.id).empty());
   const ResolvedModel resolved = ResolveRoiModel(store, "rover", o.model, [&] { return TrainRoverFromSimulator(o); });
   summary.model = resolved.summary;
   const std::vector<store::LandmarkRecord> stored_landmarks = store::ListLandmarks(store, traverse.id);
@@ -374,6 +381,7 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   if (resolved.pending) model_id = summary.model.model_id = store::InsertRoiModel(store, *resolved.pending);
   summary.localization_runs_dropped = store::DeleteLocalizationRunsOfTraverse(store, traverse.id);
   store::DeleteRoverRois(store, traverse.id);
+  RecordStageRun(store, target, config, options.restart);
   std::vector<std::optional<std::int64_t>> landmark_ids;
   for (const Landmark& l : landmarks) {
     // Frames, not observations: two ROIs of one frame merged into a landmark are one sighting.

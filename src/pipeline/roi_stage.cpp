@@ -13,8 +13,10 @@
 #include "core/file_util.h"
 #include "geometry/crs.h"
 #include "io/raster.h"
+#include "pipeline/provenance.h"
 #include "pipeline/roi_model.h"
 #include "pipeline/sim_truth.h"
+#include "pipeline/stage_config.h"
 #include "plot/figure.h"
 #include "store/localize_table.h"
 #include "store/roi_table.h"
@@ -308,6 +310,12 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   if (tile.kind != "image") throw InputError(store.db().path() + ": tile " + std::to_string(options.tile_id) + " is a " + tile.kind + ", not an image");
   if (!(tile.pixel_scale_m > 0) || tile.geotransform.size() != 6) throw InputError(tile.path + ": tile has no pixel scale");
 
+  // The tile's ROIs come from one configuration: keeping them under another is refused.
+  const nlohmann::json config = {{"orbital", config::ToJson(options)}};
+  const StageTarget target{"roi_orbital", "roi of tile " + std::to_string(tile.id.value), std::nullopt, std::nullopt,
+                           tile.id.value};
+  if (!options.restart) RefuseOtherConfiguration(store, target, config, !store::ListOrbitalRois(store, tile.id).empty());
+
   OrbitalRoiRunSummary summary;
   const ResolvedModel resolved = ResolveRoiModel(store, "orbital", options.model,
                                                  [&] { return TrainOrbitalFromSimulator(options); });
@@ -497,6 +505,7 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   if (resolved.pending) model_id = summary.model.model_id = store::InsertRoiModel(store, *resolved.pending);
   summary.localization_runs_dropped = store::DeleteLocalizationRunsOfTile(store, tile.id);
   store::DeleteOrbitalRois(store, tile.id);
+  RecordStageRun(store, target, config, options.restart);
   for (store::OrbitalRoiRecord& r : records) {
     r.model_id = model_id;
     store::InsertOrbitalRoi(store, r);

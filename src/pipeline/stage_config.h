@@ -3,9 +3,8 @@
 // `rovernav STAGE --config FILE.json` reads them and `--dump-config` prints them
 // (docs/config.md lists every key). Operational settings (store, traverse, rig, frames, pose
 // source, restart, model, overlay, output) are command-line flags and not keys.
-#include <nlohmann/json.hpp>
-
 #include "core/config.h"
+#include "core/config_json.h"
 #include "pipeline/hazard_stage.h"
 #include "pipeline/localize_stage.h"
 #include "pipeline/map_stage.h"

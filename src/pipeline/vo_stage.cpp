@@ -1,5 +1,7 @@
 #include "pipeline/vo_stage.h"
 #include "pipeline/pds_ingest.h"
+#include "pipeline/provenance.h"
+#include "pipeline/stage_config.h"
 
 #include <chrono>
 
@@ -92,6 +94,10 @@ VoRunSummary RunVisualOdometry(store::Store& store, const VoRunOptions& options)
     }
   }
   summary.frames_already_done = static_cast<int>(first_todo);
+  const nlohmann::json config = config::ToJson(options);
+  const StageTarget target{"vo", "vo of traverse '" + traverse.name + "', rig '" + rig.rig.name + "'", traverse.id.value,
+                           rig.id.value, std::nullopt};
+  RefuseOtherConfiguration(store, target, config, first_todo > 0);
   if (first_todo == frames.size()) return summary;
 
   // Starting point: the traverse's initial pose, or a resume. VO is sequential: the tracker's state
@@ -140,6 +146,7 @@ VoRunSummary RunVisualOdometry(store::Store& store, const VoRunOptions& options)
   std::size_t next = first_todo;
   while (next < frames.size()) {
     store::Transaction transaction(store.db());
+    if (next == first_todo) RecordStageRun(store, target, config, options.restart);
     const std::size_t end = std::min(frames.size(), next + static_cast<std::size_t>(options.batch_frames));
     for (; next < end; ++next) {
       const GrayPair pair = LoadPair(store, frames[next].id);

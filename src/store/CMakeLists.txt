@@ -14,3 +14,4 @@ rovernav_module(store
   PRIVATE_DEPS SQLite::SQLite3)
 target_sources(rovernav_store PRIVATE hazard_table.cpp)
 target_sources(rovernav_store PRIVATE roi_table.cpp)  # schema/0006_roi.sql
+target_sources(rovernav_store PRIVATE stage_run_table.cpp)  # schema/0016_stage_runs.sql

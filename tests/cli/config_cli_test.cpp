@@ -124,5 +124,47 @@ TEST(ConfigCliTest, BadConfigurationFilesExitOneNamingFileAndKeyStoreUntouched) 
   fs::remove_all(dir);
 }
 
+// Provenance (issue 26): a resume under another configuration is refused in one line naming the
+// first differing key, the store unchanged; --restart recomputes; info lists the runs' hashes.
+TEST(ConfigCliTest, AResumeUnderAnotherConfigurationIsRefusedAndInfoListsTheRuns) {
+  const fs::path dir = rovernav::testing::MakeScratchDir("cli-config-resume");
+  const std::string store = (dir / "store.sqlite").string();
+  auto run = [&](const std::string& args) { return RunCommand(kBinary + " --store '" + store + "' " + args); };
+  rovernav::testing::WriteTestTraverse(dir / "t", {});
+  ASSERT_EQ(run("ingest '" + (dir / "t").string() + "'").exit_code, 0);
+  const auto first = run("vo");
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  std::ofstream(dir / "other.json") << R"({"harris": {"threshold": 50}})";
+  const std::string before = rovernav::testing::StoreFingerprint(store);
+  const auto refused = run("vo --config '" + (dir / "other.json").string() + "'");
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_NE(refused.err.find("vo of traverse 'test-traverse', rig 'locam' was stored under another configuration"),
+            std::string::npos)
+      << refused.err;
+  EXPECT_NE(refused.err.find("first differing key: harris.threshold, stored 100.0, now 50.0"), std::string::npos)
+      << refused.err;
+  EXPECT_EQ(std::count(refused.err.begin(), refused.err.end(), '\n'), 1) << refused.err;
+  EXPECT_EQ(rovernav::testing::StoreFingerprint(store), before) << "the refusal writes nothing";
+  const auto restarted = run("vo --restart --config '" + (dir / "other.json").string() + "'");
+  ASSERT_EQ(restarted.exit_code, 0) << restarted.err;
+
+  const auto info = run("info");
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_NE(info.out.find("stage runs: 2"), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("vo run 1: traverse test-traverse rig locam, config "), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("(restart), rovernav 0."), std::string::npos) << info.out;
+  const auto hashes = run("sql --csv 'SELECT config_sha256, length(config_json) > 100, length(git_commit) > 0 FROM stage_runs ORDER BY run_id'");
+  ASSERT_EQ(hashes.exit_code, 0) << hashes.err;
+  std::istringstream rows(hashes.out);
+  std::string header, one, two;
+  std::getline(rows, header);
+  std::getline(rows, one);
+  std::getline(rows, two);
+  EXPECT_EQ(one.size(), 64u + 4) << hashes.out;
+  EXPECT_NE(one.substr(0, 64), two.substr(0, 64)) << "another configuration, another hash";
+  EXPECT_NE(info.out.find(one.substr(0, 12)), std::string::npos) << info.out;
+  fs::remove_all(dir);
+}
+
 }  // namespace config_cli
 }  // namespace rovernav

@@ -1,4 +1,4 @@
-rovernav_test(pipeline_test SOURCES ingest_test.cpp vo_stage_test.cpp map_stage_test.cpp localize_stage_test.cpp
+rovernav_test(pipeline_test SOURCES ingest_test.cpp vo_stage_test.cpp map_stage_test.cpp localize_stage_test.cpp provenance_test.cpp
   DEPS rovernav_pipeline rovernav_sim rovernav_test_common GDAL::GDAL nlohmann_json::nlohmann_json rovernav_localize_synthetic
   SCENES tiny)
 target_sources(pipeline_test PRIVATE hazard_stage_test.cpp)

@@ -18,6 +18,7 @@
 #include "store/query.h"
 #include "store/localize_table.h"
 #include "store/roi_table.h"
+#include "store/stage_run_table.h"
 
 namespace rovernav::pipeline {
 namespace {
@@ -148,7 +149,7 @@ TEST_F(RoiStageTest, TrainsDetectsStoresAndEvaluatesAnOrbitalTile) {
     EXPECT_GT(stored_png.size(), 100u);
     EXPECT_EQ(stored_png, bytes(*dir_ / "fresh_rois.png"));
   }
-  // --no-shadow-correction: every ROI stands at its centroid.
+  // orbital.shadow_correction false: every ROI stands at its centroid.
   {
     OrbitalRoiRunOptions plain = orbital_;
     plain.restart = true;
@@ -326,7 +327,7 @@ TEST_F(RoiStageTest, ReusesAModelFromAnotherStore) {
   EXPECT_EQ(RunOrbitalRoi(*store_, orbital_).model.origin, "stored");
 }
 
-// --train-also-from: the extra folder's blobs join the training set (the same folder twice gives
+// train_also_from (more --train-from folders): the extra folder's blobs join the training set (the same folder twice gives
 // twice the blobs of each class before the per-class subsample) and are named in the provenance.
 TEST_F(RoiStageTest, TrainingPoolsMoreSimulatorFolders) {
   orbital_.model.train_from = scene_->string();
@@ -349,6 +350,40 @@ TEST_F(RoiStageTest, TrainingPoolsMoreSimulatorFolders) {
     single_total += single["samples_per_class"][c].get<int>();
   }
   EXPECT_GT(single_total, 0);
+}
+
+// Provenance (issue 26): the tile's ROIs are kept only under the configuration that made them.
+TEST_F(RoiStageTest, TheTilesRoisAreNotKeptUnderAnotherConfiguration) {
+  orbital_.model.train_from = scene_->string();
+  RunOrbitalRoi(*store_, orbital_);
+  orbital_.model.train_from.clear();
+  EXPECT_TRUE(RunOrbitalRoi(*store_, orbital_).already_done) << "the same configuration";
+  OrbitalRoiRunOptions other = orbital_;
+  other.detector.hessian_n_sigma = 1.5;
+  const std::string before = rovernav::testing::StoreFingerprint(store_->db().path());
+  try {
+    RunOrbitalRoi(*store_, other);
+    ADD_FAILURE() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("roi of tile " + std::to_string(tile_) +
+                                         " was stored under another configuration"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("first differing key: orbital.detector.hessian_n_sigma, stored 2.0, now 1.5"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(rovernav::testing::StoreFingerprint(store_->db().path()), before);
+  other.restart = true;
+  EXPECT_FALSE(RunOrbitalRoi(*store_, other).already_done);
+  const auto runs = store::ListStageRuns(*store_);
+  ASSERT_EQ(runs.size(), 2u);
+  for (const auto& run : runs) {
+    EXPECT_EQ(run.stage, "roi_orbital");
+    EXPECT_EQ(run.tile_id, tile_);
+    EXPECT_FALSE(run.traverse_id.has_value());
+  }
+  EXPECT_EQ(nlohmann::json::parse(runs[1].config_json)["orbital"]["detector"]["hessian_n_sigma"], 1.5);
 }
 
 // A stored model run with detector settings other than its training's says which ones differ.
@@ -507,7 +542,7 @@ TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
   EXPECT_THROW(RunRoverRoi(*store_, o), InputError);
   EXPECT_EQ(Count("landmarks"), every.landmarks);
   o.min_observations = 0;
-  // --icp: every frame after the first is refined or keeps its increment; the same detections.
+  // rover.icp: every frame after the first is refined or keeps its increment; the same detections.
   o.icp = true;
   const RoverRoiRunSummary icp = RunRoverRoi(*store_, o);
   EXPECT_EQ(icp.icp_refined + icp.icp_failed, icp.frames - 1);
@@ -520,7 +555,7 @@ TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
   EXPECT_EQ(Count("rover_rois"), icp.rois);
   o.icp_options = IcpOptions{};
   o.icp = false;
-  // --min-spacing-m: a spacing longer than the traverse keeps the first frame only.
+  // rover.min_spacing_m: a spacing longer than the traverse keeps the first frame only.
   o.min_spacing_m = 1e6;
   const RoverRoiRunSummary first_only = RunRoverRoi(*store_, o);
   EXPECT_EQ(first_only.min_observations_used, 1);  // sparse frames: no confirmation asked

@@ -85,6 +85,8 @@ std::string SortedRows(const std::string& store_path) {
     if (name == "schema_migrations") continue;  // applied_at is the time of the run
     std::string select;
     for (const auto& column : store::RunReadOnlyQuery(db, "SELECT name FROM pragma_table_info('" + name + "')").rows) {
+      // A stage run's id and time follow the order and time the writers took their turns.
+      if (name == "stage_runs" && (column[0].text == "run_id" || column[0].text == "created_at")) continue;
       const std::string c = "\"" + column[0].text + "\"";
       select += (select.empty() ? "" : " || '|' || ") +
                 ("CASE typeof(" + c + ") WHEN 'real' THEN printf('%!.17g', " + c + ") ELSE quote(" + c + ") END");
