@@ -59,10 +59,10 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
   const StageTarget target{"map", "map of traverse '" + traverse.name + "', rig '" + rig.rig.name + "'", traverse.id.value,
                            rig.id.value, std::nullopt};
   if (!options.restart) {
-    const bool stored = std::any_of(all.begin(), all.end(), [&](const store::FrameInfo& f) {
-      return store::FindMapFrame(store, f.id).has_value();
-    });
-    RefuseOtherConfiguration(store, target, config, stored);
+    auto stored = store.db().Cached(
+        "SELECT 1 FROM map_frames JOIN frames USING (frame_id) WHERE traverse_id = ? AND rig_id = ? LIMIT 1");
+    stored->Bind(1, traverse.id.value).Bind(2, rig.id.value);
+    RefuseOtherConfiguration(store, target, config, stored->Step());
   }
   bool recorded = false;
   if (options.restart) {
