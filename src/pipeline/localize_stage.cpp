@@ -10,6 +10,8 @@
 #include "geometry/crs.h"
 #include "geometry/geodesy.h"
 #include "localize/localizer.h"
+#include "pipeline/provenance.h"
+#include "pipeline/stage_config.h"
 #include "pipeline/localize_geo.h"
 #include "store/localize_table.h"
 #include "store/roi_table.h"
@@ -73,10 +75,10 @@ std::string LocalizeRunOptions::Validate() const {
   if (tile_id <= 0) return "--tile is required (an orbital_tiles id of an orthoimage)";
   if (!(observation_sigma_px > 0) || !(gap_sigma_m > 0) || !(gap_sigma_deg > 0)) return "sigmas must be > 0";
   if (!std::isfinite(prior_offset_east_m) || !std::isfinite(prior_offset_north_m) || !(std::abs(prior_offset_deg) <= 180))
-    return "--prior-offset-m must be finite and --prior-offset-deg within [-180, 180]";
-  if (!(min_landmark_size_m >= 0)) return "--min-landmark-size-m must be >= 0";
+    return "prior_offset_east_m and prior_offset_north_m must be finite and prior_offset_deg within [-180, 180]";
+  if (!(min_landmark_size_m >= 0)) return "min_landmark_size_m must be >= 0";
   for (double scale : vo_sigma_scale)
-    if (!(scale > 0) || !std::isfinite(scale)) return "--vo-sigma-scale values must be > 0";
+    if (!(scale > 0) || !std::isfinite(scale)) return "vo_sigma_scale values must be > 0";
   return localize.Validate();
 }
 
@@ -203,7 +205,7 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
   }
   if (input.landmarks.empty() && small_landmarks > 0) {
     throw InputError(where + ": " + std::to_string(small_landmarks) + " of the " + std::to_string(landmarks.size()) +
-                     " landmarks of traverse '" + traverse.name + "' are smaller than --min-landmark-size-m " +
+                     " landmarks of traverse '" + traverse.name + "' are smaller than min_landmark_size_m " +
                      std::to_string(options.min_landmark_size_m) + " and none of the others has a stereo observation in a VO keyframe");
   }
   if (input.landmarks.empty()) {
@@ -319,6 +321,10 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
   }
   store::Transaction transaction(store.db());
   const std::int64_t run_id = store::InsertLocalizationRun(store, run);
+  // Each localization is a run of its own (never resumed): its configuration is recorded.
+  RecordStageRun(store,
+                 {"localize", "localize of traverse '" + traverse.name + "'", traverse.id.value, rig.id.value, tile.id.value},
+                 config::ToJson(options), false);
   if (result.localized) {
     for (std::size_t k = 0; k < input.keyframes.size(); ++k) {
       store::LocalizedPoseRecord p;

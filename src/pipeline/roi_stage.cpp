@@ -13,8 +13,10 @@
 #include "core/file_util.h"
 #include "geometry/crs.h"
 #include "io/raster.h"
+#include "pipeline/provenance.h"
 #include "pipeline/roi_model.h"
 #include "pipeline/sim_truth.h"
+#include "pipeline/stage_config.h"
 #include "plot/figure.h"
 #include "store/localize_table.h"
 #include "store/roi_table.h"
@@ -294,11 +296,11 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   if (const std::string p = options.detector.Validate(); !p.empty()) throw InputError("roi detector options: " + p);
   if (const std::string p = options.features.Validate(); !p.empty()) throw InputError("roi feature options: " + p);
   if (!(options.train_skip_small_rocks_below_m >= 0) || !std::isfinite(options.train_skip_small_rocks_below_m))
-    throw InputError("--train-skip-small-rocks-m must be a diameter >= 0 (metres)");
+    throw InputError("train_skip_small_rocks_below_m must be a diameter >= 0 (metres)");
   if (!std::isnan(options.min_rock_vote_share) && !(options.min_rock_vote_share >= 0 && options.min_rock_vote_share <= 1))
-    throw InputError("--rock-vote-share must be a share in [0, 1] (0: the majority vote)");
+    throw InputError("min_rock_vote_share must be a share in [0, 1] (0: the majority vote)");
   if (!options.train_also_from.empty() && options.model.train_from.empty())
-    throw InputError("--train-also-from adds folders to --train-from's training set: give --train-from too");
+    throw InputError("train_also_from adds folders to the training set of --train-from: give --train-from too");
   store::TileRecord tile;
   try {
     tile = store.GetTile(store::TileId{options.tile_id});
@@ -307,6 +309,12 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   }
   if (tile.kind != "image") throw InputError(store.db().path() + ": tile " + std::to_string(options.tile_id) + " is a " + tile.kind + ", not an image");
   if (!(tile.pixel_scale_m > 0) || tile.geotransform.size() != 6) throw InputError(tile.path + ": tile has no pixel scale");
+
+  // The tile's ROIs come from one configuration: keeping them under another is refused.
+  const nlohmann::json config = {{"orbital", config::ToJson(options)}};
+  const StageTarget target{"roi_orbital", "roi of tile " + std::to_string(tile.id.value), std::nullopt, std::nullopt,
+                           tile.id.value};
+  if (!options.restart) RefuseOtherConfiguration(store, target, config, !store::ListOrbitalRois(store, tile.id).empty());
 
   OrbitalRoiRunSummary summary;
   const ResolvedModel resolved = ResolveRoiModel(store, "orbital", options.model,
@@ -398,7 +406,7 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   if ((resolved.model.feature_set & roi::kBlob) && !std::isfinite(sun_azimuth_deg)) {
     throw InputError("model '" + resolved.summary.name + "' uses the blob shading features (" +
                      roi::FeatureSetName(resolved.model.feature_set) +
-                     "): give the tile's sun azimuth (--sun-azimuth-deg, from the image's metadata)");
+                     "): give the tile's sun azimuth (orbital.sun_azimuth_deg, from the image's metadata)");
   }
   // Shadow correction of rock centroids: the shift measured on the model's training tile, scaled by
   // shadow length (cot of the sun elevation) when this tile's elevation is given.
@@ -497,6 +505,7 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   if (resolved.pending) model_id = summary.model.model_id = store::InsertRoiModel(store, *resolved.pending);
   summary.localization_runs_dropped = store::DeleteLocalizationRunsOfTile(store, tile.id);
   store::DeleteOrbitalRois(store, tile.id);
+  RecordStageRun(store, target, config, options.restart);
   for (store::OrbitalRoiRecord& r : records) {
     r.model_id = model_id;
     store::InsertOrbitalRoi(store, r);

@@ -1,5 +1,7 @@
 #include "pipeline/vo_stage.h"
 #include "pipeline/pds_ingest.h"
+#include "pipeline/provenance.h"
+#include "pipeline/stage_config.h"
 
 #include <chrono>
 
@@ -7,7 +9,6 @@
 #include "core/progress.h"
 #include "io/image_decode.h"
 #include "store/vo_table.h"
-#include "vo/kitti_check.h"
 #include "vo/stereo_odometry.h"
 
 namespace rovernav::pipeline {
@@ -73,9 +74,8 @@ VoRunSummary RunVisualOdometry(store::Store& store, const VoRunOptions& options)
   summary.frames_total = static_cast<int>(frames.size());
   if (frames.empty()) return summary;
 
-  vo::StereoOdometryOptions vo_options = options.kitti_tuning ? vo::KittiOptions() : vo::StereoOdometryOptions{};
-  vo_options.harris.arithmetic =
-      options.fixed_point_harris ? features::HarrisArithmetic::kFixed : features::HarrisArithmetic::kFloat;
+  const vo::StereoOdometryOptions& vo_options = options.odometry;
+  if (const std::string problem = vo_options.Validate(); !problem.empty()) throw InputError("vo options: " + problem);
 
   std::vector<store::FrameId> ids;
   for (const auto& f : frames) ids.push_back(f.id);
@@ -94,6 +94,10 @@ VoRunSummary RunVisualOdometry(store::Store& store, const VoRunOptions& options)
     }
   }
   summary.frames_already_done = static_cast<int>(first_todo);
+  const nlohmann::json config = config::ToJson(options);
+  const StageTarget target{"vo", "vo of traverse '" + traverse.name + "', rig '" + rig.rig.name + "'", traverse.id.value,
+                           rig.id.value, std::nullopt};
+  RefuseOtherConfiguration(store, target, config, first_todo > 0);
   if (first_todo == frames.size()) return summary;
 
   // Starting point: the traverse's initial pose, or a resume. VO is sequential: the tracker's state
@@ -142,6 +146,7 @@ VoRunSummary RunVisualOdometry(store::Store& store, const VoRunOptions& options)
   std::size_t next = first_todo;
   while (next < frames.size()) {
     store::Transaction transaction(store.db());
+    if (next == first_todo) RecordStageRun(store, target, config, options.restart);
     const std::size_t end = std::min(frames.size(), next + static_cast<std::size_t>(options.batch_frames));
     for (; next < end; ++next) {
       const GrayPair pair = LoadPair(store, frames[next].id);
