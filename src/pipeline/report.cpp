@@ -159,7 +159,16 @@ class ReportWriter {
 
   void AddFigure(const std::string& title, const std::string& file, const plot::Figure& figure, const std::string& caption) {
     figure.Save((dir_ / file).string());
-    html_.Figure(title, file, figure.width_px(), figure.height_px(), caption);
+    // The alt text names what the legends list, e.g. "Trajectory over the orbital tile: truth,
+    // visual odometry, localized, 3-sigma ellipses".
+    std::string alt = title;
+    const char* separator = ": ";
+    for (int i = 0; i < figure.axes_count(); ++i)
+      for (const std::string& label : figure.axes(i).LegendLabels()) {
+        alt += separator + label;
+        separator = ", ";
+      }
+    html_.Figure(title, file, figure.width_px(), figure.height_px(), caption, alt);
     report_.sections.push_back({title, file, ""});
   }
   void AddAbsent(const std::string& title, const std::string& sentence) {

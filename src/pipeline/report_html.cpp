@@ -107,9 +107,10 @@ void Html::Callout(const std::string& kind, const std::string& text) {
 
 void Html::Heading(const std::string& title) { out_ << "<h2>" << HtmlEscape(title) << "</h2>\n"; }
 
-void Html::Figure(const std::string& title, const std::string& file, int width_px, int height_px, const std::string& caption) {
+void Html::Figure(const std::string& title, const std::string& file, int width_px, int height_px, const std::string& caption,
+                  const std::string& alt) {
   out_ << "<h2>" << HtmlEscape(title) << "</h2>\n<figure>\n<img src=\"" << HtmlEscape(file) << "\" width=\"" << width_px
-       << "\" height=\"" << height_px << "\" alt=\"" << HtmlEscape(title) << "\">\n<figcaption>" << HtmlEscape(caption)
+       << "\" height=\"" << height_px << "\" alt=\"" << HtmlEscape(alt) << "\">\n<figcaption>" << HtmlEscape(caption)
        << "</figcaption>\n</figure>\n";
 }
 

@@ -26,7 +26,9 @@ class Html {
   void Header(const std::string& title, const std::vector<std::pair<std::string, std::string>>& summary);
   void Callout(const std::string& kind, const std::string& text);  // kind: ok, warn, none
   void Heading(const std::string& title);
-  void Figure(const std::string& title, const std::string& file, int width_px, int height_px, const std::string& caption);
+  // alt: what the figure shows in words (its legend), for readers who cannot see it.
+  void Figure(const std::string& title, const std::string& file, int width_px, int height_px, const std::string& caption,
+              const std::string& alt);
   void Absent(const std::string& title, const std::string& sentence);
   void Table(const std::string& title, const HtmlTable& table);
   void Footer(const std::string& text);

@@ -143,6 +143,8 @@ class Figure {
   void SavePng(const std::string& path) const;
   void SaveSvg(const std::string& path) const;
   int width_px() const { return width_; }
+  int axes_count() const { return static_cast<int>(axes_.size()); }
+  const Axes& axes(int i) const { return axes_.at(static_cast<std::size_t>(i)); }
   int height_px() const { return height_; }
 
  private:

@@ -24,6 +24,7 @@
 #include "pipeline/localize_geo.h"
 #include "pipeline/localize_stage.h"
 #include "pipeline/map_stage.h"
+#include "pipeline/report.h"
 #include "pipeline/roi_stage.h"
 #include "pipeline/vo_stage.h"
 #include "sim/sim_options.h"
@@ -192,6 +193,60 @@ class GisExportTest : public ::testing::Test {
   static inline std::int64_t tile_ = 0, run_id_ = 0;
   std::unique_ptr<store::Store> store_;
 };
+
+// The report of a localized run (issue 30 item 4): the summary says localized with the run's tie
+// count, the trajectory draws the localized track with its ellipses, the error figure has the
+// localized series, the tie residuals are drawn and the landmark table names each tie. On a copy
+// of the store without the later not_localized run, so that the localized run is the latest.
+TEST_F(GisExportTest, ReportOfALocalizedRunDrawsItsTrackEllipsesAndTies) {
+  const fs::path copy = *dir_ / "report-localized.sqlite";
+  fs::copy_file(*store_path_, copy, fs::copy_options::overwrite_existing);
+  std::int64_t ties = 0;
+  {
+    store::Store store(copy.string());
+    store.db().Exec("DELETE FROM localization_runs WHERE decision = 'not_localized'");
+    ties = Count(store, "SELECT COUNT(*) FROM localization_ties WHERE run_id = " + std::to_string(run_id_));
+    store.db().Exec("UPDATE localization_runs SET n_ties = " + std::to_string(ties) + " WHERE run_id = " + std::to_string(run_id_));
+  }
+  ASSERT_GT(ties, 0);
+  store::Store store(copy.string(), store::OpenMode::kReadOnly);
+  ReportOptions o;
+  o.out_dir = (*dir_ / "report-localized").string();
+  const Report report = WriteReport(store, o);
+  EXPECT_EQ(report.decision, "localized");
+  const std::string html = rovernav::ReadFileText(report.index_path);
+  EXPECT_NE(html.find("Localized on tile " + std::to_string(tile_) + " (run " + std::to_string(run_id_) + ", " +
+                      std::to_string(ties) + " ties)"),
+            std::string::npos);
+  EXPECT_EQ(html.find("Not localized"), std::string::npos);
+  std::map<std::string, std::string> figure_of;
+  for (const ReportSection& section : report.sections) figure_of[section.title] = section.figure;
+  EXPECT_EQ(figure_of["Trajectory over the orbital tile"], "trajectory.svg");
+  EXPECT_EQ(figure_of["Position error against distance"], "position_error.svg");
+  EXPECT_EQ(figure_of["Tie residuals"], "tie_residuals.svg");
+  for (const char* file : {"trajectory.svg", "position_error.svg", "tie_residuals.svg"})
+    EXPECT_GT(fs::file_size(fs::path(o.out_dir) / file), 1000u) << file;
+  // The alt texts list the legends: the localized track with its 3-sigma ellipses over the tile,
+  // the localized error series, and the tie residuals' RMS circle.
+  const auto alt_of = [&](const std::string& file) {
+    const std::size_t img = html.find("<img src=\"" + file + "\"");
+    if (img == std::string::npos) return std::string();
+    const std::size_t from = html.find("alt=\"", img) + 5;
+    return html.substr(from, html.find('"', from) - from);
+  };
+  const std::string trajectory = alt_of("trajectory.svg");
+  EXPECT_NE(trajectory.find("localized"), std::string::npos) << trajectory;
+  EXPECT_NE(trajectory.find("3-sigma ellipses"), std::string::npos) << trajectory;
+  EXPECT_NE(trajectory.find("truth"), std::string::npos) << trajectory;
+  EXPECT_NE(alt_of("position_error.svg").find("localized"), std::string::npos) << alt_of("position_error.svg");
+  EXPECT_NE(alt_of("tie_residuals.svg").find("RMS radius"), std::string::npos) << alt_of("tie_residuals.svg");
+  // The landmark table: a row per landmark, and the untied ones end with "-" for ROI and residual.
+  const std::int64_t landmarks = Count(store, "SELECT COUNT(*) FROM landmarks");
+  ASSERT_LE(landmarks, o.max_landmarks);
+  int untied_rows = 0;
+  for (std::size_t p = 0; (p = html.find("<td>-</td><td>-</td></tr>", p)) != std::string::npos; ++p) ++untied_rows;
+  EXPECT_EQ(untied_rows, landmarks - ties);
+}
 
 TEST_F(GisExportTest, GeoPackageHoldsEveryLayerWithTheStoresRowsInTheTilesMarsCrs) {
   const fs::path out_dir = *dir_ / "gpkg";
