@@ -268,4 +268,58 @@ plot::Figure HazardMapFigure(const hazard::OccupancyGrid& grid, const std::vecto
   return figure;
 }
 
+namespace {
+
+// The outer contours of a mask as closed polylines through pixel centres, NaN between them.
+void AddContours(const cv::Mat& mask8, std::vector<double>* x, std::vector<double>* y) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask8.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  for (const auto& contour : contours) {
+    for (std::size_t i = 0; i <= contour.size(); ++i) {
+      const cv::Point& p = contour[i % contour.size()];
+      x->push_back(p.x + 0.5);
+      y->push_back(p.y + 0.5);
+    }
+    x->push_back(NAN);
+    y->push_back(NAN);
+  }
+}
+
+}  // namespace
+
+plot::Figure RockMaskOverlayFigure(const cv::Mat& bgr8, const cv::Mat& rock8, const cv::Mat& truth8,
+                                   const cv::Mat& outline8, const std::string& title) {
+  CV_Assert(bgr8.type() == CV_8UC3 && rock8.type() == CV_8U && truth8.type() == CV_8U && outline8.type() == CV_8U);
+  // The rock ROIs' pixels blended half-way to vermillion, so the rock under them stays visible.
+  const plot::Colour tint = plot::kVermillion;
+  cv::Mat tinted = bgr8.clone();
+  for (int row = 0; row < tinted.rows; ++row)
+    for (int col = 0; col < tinted.cols; ++col)
+      if (rock8.at<std::uint8_t>(row, col)) {
+        cv::Vec3b& p = tinted.at<cv::Vec3b>(row, col);
+        p = cv::Vec3b(cv::saturate_cast<std::uint8_t>(p[0] / 2 + 127.5 * tint.b),
+                      cv::saturate_cast<std::uint8_t>(p[1] / 2 + 127.5 * tint.g),
+                      cv::saturate_cast<std::uint8_t>(p[2] / 2 + 127.5 * tint.r));
+      }
+  plot::Raster raster = ToRaster(tinted);
+  raster.x_max = bgr8.cols;
+  raster.y_max = bgr8.rows;
+  const double aspect = static_cast<double>(bgr8.rows) / std::max(1, bgr8.cols);
+  plot::Figure figure(1000, static_cast<int>(std::clamp(900 * aspect + 190, 420.0, 1400.0)));
+  plot::Axes& ax = figure.AddAxes();
+  ax.SetTitle(title).SetXLabel("column (px)").SetYLabel("row (px)").SetImageAxes();
+  ax.Image(raster).SetXLimits(0, bgr8.cols).SetYLimits(0, bgr8.rows);
+  // Its legend swatch: the tint over a mid-grey pixel.
+  if (cv::countNonZero(rock8))
+    ax.LegendPatch({0.25 + tint.r / 2, 0.25 + tint.g / 2, 0.25 + tint.b / 2}, "ROIs classified rock");
+  std::vector<double> x, y;
+  AddContours(truth8, &x, &y);
+  ax.Line(x, y, {.colour = plot::kYellow, .width_px = 2, .halo = true}, "truth mask outline");
+  x.clear();
+  y.clear();
+  AddContours(outline8, &x, &y);
+  ax.Line(x, y, {.colour = plot::kSkyBlue, .width_px = 2, .dash_px = {6, 3}, .halo = true}, "outline grown from the rock ROIs");
+  return figure;
+}
+
 }  // namespace rovernav::pipeline

@@ -3,6 +3,7 @@
 // error against distance, tie residuals and the hazard map. `eval vo --plot`, `eval localize --plot`,
 // `export costmap` and `rovernav report` draw through these, so a figure looks the same everywhere.
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -62,5 +63,10 @@ plot::Figure HazardMapFigure(const hazard::OccupancyGrid& grid, const std::vecto
 plot::Raster HazardRaster(const hazard::OccupancyGrid& grid, int margin_cells);
 // Legend entries of HazardRaster's classes.
 void AddHazardLegend(plot::Axes& axes, const hazard::OccupancyGrid& grid);
+
+// `eval rock-masks --overlay-dir`: one image with the ROIs classified rock tinted, the truth mask's
+// outline and the outlines grown from the rock ROIs (CV_8U masks, non-zero inside), pixel axes.
+plot::Figure RockMaskOverlayFigure(const cv::Mat& bgr8, const cv::Mat& rock8, const cv::Mat& truth8,
+                                   const cv::Mat& outline8, const std::string& title);
 
 }  // namespace rovernav::pipeline

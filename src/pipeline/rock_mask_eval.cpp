@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "pipeline/figures.h"
 #include "pipeline/roi_model.h"
 #include "pipeline/roi_stage.h"
 #include "roi/roi_features.h"
@@ -137,26 +138,6 @@ cv::Mat ReadImage(const fs::path& path, int flags) {
   return m;
 }
 
-// rock8: CV_8U, non-zero on the rock ROIs' pixels.
-void WriteOverlay(const cv::Mat& bgr8, const cv::Mat& rock8, const cv::Mat& truth8, const cv::Mat& outline8,
-                  const fs::path& png) {
-  cv::Mat out = bgr8.clone();
-  for (int y = 0; y < out.rows; ++y)
-    for (int x = 0; x < out.cols; ++x) {
-      if (rock8.at<std::uint8_t>(y, x)) {
-        cv::Vec3b& p = out.at<cv::Vec3b>(y, x);
-        p = cv::Vec3b(p[0] / 2, p[1] / 2, static_cast<std::uint8_t>(p[2] / 2 + 127));
-      }
-    }
-  std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(truth8.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-  cv::drawContours(out, contours, -1, cv::Scalar(0, 255, 255), 1);
-  contours.clear();
-  cv::findContours(outline8.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-  cv::drawContours(out, contours, -1, cv::Scalar(255, 255, 0), 1);
-  if (!cv::imwrite(png.string(), out)) throw InputError(png.string() + ": cannot write the overlay");
-}
-
 // One image pair, detected: its blobs' features and mask classes, and the label image of ROIs.
 struct DetectedImage {
   std::string name;
@@ -267,7 +248,8 @@ RockMaskEvaluation EvaluateRockMasks(store::Store* store, const RockMaskEvalOpti
     e.mean_iou += r.score.Iou() / static_cast<double>(images.size());
     e.mean_outline_iou += r.score.OutlineIou() / static_cast<double>(images.size());
     if (!options.overlay_dir.empty())
-      WriteOverlay(image.bgr, seeds, image.truth, outline, fs::path(options.overlay_dir) / ("rocks_" + image.name + ".png"));
+      RockMaskOverlayFigure(image.bgr, seeds, image.truth, outline, "Rock ROIs and outlines on img_" + image.name + ".png")
+          .Save((fs::path(options.overlay_dir) / ("rocks_" + image.name + ".png")).string());
     e.images.push_back(r);
   }
   if (options.leave_one_image_out) e.training_samples = training_samples_sum / static_cast<int>(images.size());

@@ -61,16 +61,25 @@ void WriteRoiOverlay(const cv::Mat& image8, const std::vector<std::vector<cv::Po
                      const std::string& title, double metres_per_px) {
   cv::Mat rgb;
   cv::cvtColor(image8, rgb, image8.channels() == 1 ? cv::COLOR_GRAY2RGB : cv::COLOR_BGR2RGB);
-  plot::Raster raster{.width = rgb.cols, .height = rgb.rows, .x_min = 0, .x_max = double(rgb.cols), .y_min = 0,
-                      .y_max = double(rgb.rows)};
+  // An orbital tile (its pixel scale known) is drawn in metres from its north-west corner, so that a
+  // reader sizes a rock from the axes; a rover image keeps pixel axes.
+  const bool metric = metres_per_px > 0;
+  const double unit_per_px = metric ? metres_per_px : 1.0;
+  const double width = rgb.cols * unit_per_px, height = rgb.rows * unit_per_px;
+  plot::Raster raster{.width = rgb.cols, .height = rgb.rows, .x_min = 0, .x_max = width, .y_min = 0, .y_max = height};
   raster.rgb.assign(rgb.datastart, rgb.dataend);
   raster.smooth = false;  // a 64 px tile enlarged shows its pixels, not a blur
   // At least 900 px across whatever the image's size, the legend and labels outside it.
   const double aspect = static_cast<double>(rgb.rows) / std::max(1, rgb.cols);
   plot::Figure figure(1000, static_cast<int>(std::clamp(900 * aspect + 190, 420.0, 1400.0)));
   plot::Axes& ax = figure.AddAxes();
-  ax.SetTitle(title).SetXLabel("column (px)").SetYLabel("row (px)").SetImageAxes().SetScaleBar(metres_per_px);
-  ax.Image(raster).SetXLimits(0, rgb.cols).SetYLimits(0, rgb.rows);
+  ax.SetTitle(title).SetImageAxes();
+  if (metric) {
+    ax.SetXLabel("east of the tile's west edge (m)").SetYLabel("south of the tile's north edge (m)").SetScaleBar(1.0);
+  } else {
+    ax.SetXLabel("column (px)").SetYLabel("row (px)");
+  }
+  ax.Image(raster).SetXLimits(0, width).SetYLimits(0, height);
   const struct {
     int roi_class;
     plot::Colour colour;
@@ -82,7 +91,7 @@ void WriteRoiOverlay(const cv::Mat& image8, const std::vector<std::vector<cv::Po
     std::vector<double> x, y;
     for (std::size_t i = 0; i < classes.size(); ++i) {
       if (std::clamp(classes[i], 0, 2) != kind.roi_class) continue;
-      std::vector<cv::Point2d> ring;
+      std::vector<cv::Point2d> ring;  // pixel units
       if (i < outlines.size() && !outlines[i].empty()) {
         for (const cv::Point& p : outlines[i]) ring.emplace_back(p.x + 0.5, p.y + 0.5);
       } else if (i < boxes.size()) {
@@ -93,8 +102,8 @@ void WriteRoiOverlay(const cv::Mat& image8, const std::vector<std::vector<cv::Po
       if (ring.empty()) continue;
       ring.push_back(ring.front());
       for (const auto& p : ring) {
-        x.push_back(p.x);
-        y.push_back(p.y);
+        x.push_back(p.x * unit_per_px);
+        y.push_back(p.y * unit_per_px);
       }
       x.push_back(NAN);
       y.push_back(NAN);
@@ -102,9 +111,9 @@ void WriteRoiOverlay(const cv::Mat& image8, const std::vector<std::vector<cv::Po
     const std::string label = std::string(kind.label) + " (" + std::to_string(counts[kind.roi_class]) + ")";
     ax.Line(x, y, {.colour = kind.colour, .width_px = 2, .halo = kind.roi_class != roi::kGroundClass}, label);
   }
-  if (metres_per_px > 0) {
-    char note[64];
-    std::snprintf(note, sizeof note, "%.3g m per pixel", metres_per_px);
+  if (metric) {
+    char note[96];
+    std::snprintf(note, sizeof note, "%.3g m per pixel, %d x %d px", metres_per_px, rgb.cols, rgb.rows);
     ax.SetNote(note);
   }
   figure.Save(png_path);

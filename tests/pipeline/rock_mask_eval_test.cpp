@@ -13,6 +13,7 @@
 #include "common/test_traverse.h"
 #include "tiny_scene_fixture.h"
 #include "core/error.h"
+#include "pipeline/figures.h"
 #include "pipeline/ingest.h"
 #include "pipeline/roi_stage.h"
 
@@ -20,6 +21,40 @@ namespace rovernav::pipeline {
 namespace {
 
 namespace fs = std::filesystem;
+
+// The rock-mask overlay is a titled figure: the legend lists what is drawn, the rock ROIs' pixels
+// are tinted and the rest of the image is left as it was.
+TEST(RockMaskOverlayFigure, LegendListsOnlyWhatIsDrawnAndTintsTheRockRois) {
+  cv::Mat bgr(60, 80, CV_8UC3, cv::Scalar(90, 100, 110));
+  cv::Mat rock = cv::Mat::zeros(bgr.size(), CV_8U), truth = rock.clone(), outline = rock.clone();
+  rock(cv::Rect(10, 10, 8, 8)).setTo(255);
+  truth(cv::Rect(9, 9, 12, 12)).setTo(255);
+  outline(cv::Rect(9, 9, 11, 11)).setTo(255);
+  plot::Figure all = RockMaskOverlayFigure(bgr, rock, truth, outline, "all");
+  EXPECT_EQ(all.axes(0).LegendLabels(),
+            (std::vector<std::string>{"ROIs classified rock", "truth mask outline", "outline grown from the rock ROIs"}));
+  const cv::Mat none = cv::Mat::zeros(bgr.size(), CV_8U);
+  plot::Figure truth_only = RockMaskOverlayFigure(bgr, none, truth, none, "truth only");
+  EXPECT_EQ(truth_only.axes(0).LegendLabels(), std::vector<std::string>{"truth mask outline"});
+
+  const fs::path png = fs::path(rovernav::testing::MakeScratchDir("rock-mask-overlay")) / "rocks.png";
+  all.Save(png.string());
+  const cv::Mat drawn = cv::imread(png.string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(drawn.empty());
+  EXPECT_GE(drawn.cols, 900) << "readable without zooming, whatever the image's size";
+  // The image is enlarged into the axes: its untinted grey (B 90, G 100, R 110) and the tint, whose
+  // red exceeds its blue by far, are both on the canvas.
+  int grey = 0, tinted = 0;
+  for (int y = 0; y < drawn.rows; ++y)
+    for (int x = 0; x < drawn.cols; ++x) {
+      const cv::Vec3b p = drawn.at<cv::Vec3b>(y, x);
+      grey += p == cv::Vec3b(90, 100, 110);
+      tinted += p[2] > p[0] + 80 && p[2] > 150;
+    }
+  EXPECT_GT(grey, 1000);
+  EXPECT_GT(tinted, 100);
+  fs::remove_all(png.parent_path());
+}
 
 TEST(ScoreRockMask, PixelIouRecallAndPrecisionByTheRule) {
   cv::Mat truth = cv::Mat::zeros(80, 100, CV_8U);
@@ -164,7 +199,9 @@ TEST_F(RockMaskEvalTest, ScoresSimulatedFramesAgainstTheirRockMasks) {
   EXPECT_LE(s.rocks_outlined, s.truth_rocks);
   EXPECT_LE(s.outlines_correct, s.outlines);
   EXPECT_NEAR(e.mean_outline_iou, (e.images[0].score.OutlineIou() + e.images[1].score.OutlineIou()) / 2, 1e-12);
-  EXPECT_TRUE(fs::exists(*dir_ / "rocks_1.png"));
+  const cv::Mat overlay = cv::imread((*dir_ / "rocks_1.png").string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(overlay.empty());
+  EXPECT_GT(overlay.cols, e.images[0].width) << "a figure around the image, not the image itself";
   // Leave one image out: each frame classified by a model of the other frame's blobs; the same
   // detections, so the same truth and detector recall.
   o.leave_one_image_out = true;
