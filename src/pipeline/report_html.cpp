@@ -5,6 +5,9 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "core/config_json.h"
+#include "pipeline/stage_config.h"
+
 namespace rovernav::pipeline {
 namespace {
 
@@ -67,6 +70,30 @@ std::string ConfigText(const std::string& json_text) {
   } catch (const nlohmann::json::exception&) {
     return json_text;
   }
+}
+
+// The configuration this build's stage command runs with no --config, as stage_runs stores it.
+nlohmann::json DefaultStageConfig(const std::string& stage) {
+  if (stage == "vo") return config::ToJson(VoRunOptions{});
+  if (stage == "map") return config::ToJson(MapRunOptions{});
+  if (stage == "hazard") return config::ToJson(HazardRunOptions{});
+  if (stage == "roi_orbital") return {{"orbital", config::ToJson(OrbitalRoiRunOptions{})}};
+  if (stage == "roi_rover") return {{"rover", config::ToJson(RoverRoiRunOptions{})}};
+  if (stage == "localize") return config::ToJson(LocalizeRunOptions{});
+  return nlohmann::json::object();
+}
+
+// "key: value" lines of the keys where a run's configuration differs from the defaults.
+void ConfigDifferences(const nlohmann::json& run, const nlohmann::json& defaults, const std::string& prefix,
+                       std::string* out) {
+  if (run.is_object() && defaults.is_object()) {
+    for (auto it = run.begin(); it != run.end(); ++it) {
+      const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+      ConfigDifferences(it.value(), defaults.contains(it.key()) ? defaults.at(it.key()) : nlohmann::json(), key, out);
+    }
+    return;
+  }
+  if (run != defaults) Flatten(run, prefix, out);
 }
 
 }  // namespace
@@ -204,6 +231,34 @@ void RunTablesOf(store::Store& store, const store::TraverseRecord& traverse, Htm
       absent("Hazard detection", "No hazard run is stored (rovernav hazard).");
     } else {
       html.Table("Hazard detection", table);
+    }
+  }
+  {  // provenance (schema 0016): every stage run of this traverse, and the orbital ROI runs of its tiles
+    HtmlTable table{"Every recorded run of a stage, oldest first: its configuration's SHA-256 (the first 12 hex digits; "
+                    "rovernav info lists the same), the build that ran it, and the keys where its configuration differs "
+                    "from this build's defaults (docs/config.md).",
+                    {"run", "stage", "rig", "tile", "created", "configuration", "rovernav", "differs from the defaults"}, {}};
+    auto s = store.db().Cached(
+        "SELECT s.run_id, s.stage, coalesce(c.name, '-'), coalesce(s.tile_id, '-'), s.created_at, s.config_sha256, "
+        "s.rovernav_version || ' (' || s.git_commit || ')', s.config_json, s.restart "
+        "FROM stage_runs s LEFT JOIN camera_rigs c ON c.rig_id = s.rig_id "
+        "WHERE s.traverse_id = ? OR (s.traverse_id IS NULL AND s.stage = 'roi_orbital') ORDER BY s.run_id");
+    s->Bind(1, t);
+    while (s->Step()) {
+      std::string differences;
+      try {
+        ConfigDifferences(nlohmann::json::parse(s->Text(7)), DefaultStageConfig(s->Text(1)), "", &differences);
+      } catch (const nlohmann::json::exception&) {
+        differences = "(the stored configuration is not JSON)";
+      }
+      if (differences.empty()) differences = "none";
+      table.rows.push_back({std::to_string(s->Int(0)), s->Text(1) + (s->Int(8) ? " (restart)" : ""), s->Text(2), s->Text(3),
+                            s->Text(4), s->Text(5).substr(0, 12), s->Text(6), differences});
+    }
+    if (table.rows.empty()) {
+      absent("Stage runs", "No stage run is recorded for this traverse (runs are recorded since schema 0016).");
+    } else {
+      html.Table("Stage runs and their configurations", table);
     }
   }
   {  // ROI models (store-wide)

@@ -240,6 +240,17 @@ TEST_F(GisExportTest, ReportOfALocalizedRunDrawsItsTrackEllipsesAndTies) {
   EXPECT_NE(trajectory.find("truth"), std::string::npos) << trajectory;
   EXPECT_NE(alt_of("position_error.svg").find("localized"), std::string::npos) << alt_of("position_error.svg");
   EXPECT_NE(alt_of("tie_residuals.svg").find("RMS radius"), std::string::npos) << alt_of("tie_residuals.svg");
+  // Provenance: the fixture's stage runs with their configuration hashes, and what the mapping run
+  // set apart from the defaults (pyramid level 1); the VO run used the defaults.
+  EXPECT_NE(html.find("Stage runs and their configurations"), std::string::npos);
+  for (const char* sql : {"SELECT config_sha256 FROM stage_runs WHERE stage = 'map'",
+                          "SELECT config_sha256 FROM stage_runs WHERE stage = 'vo'"}) {
+    auto q = store.db().Cached(sql);
+    ASSERT_TRUE(q->Step()) << sql;
+    EXPECT_NE(html.find("<td>" + q->Text(0).substr(0, 12) + "</td>"), std::string::npos) << sql;
+  }
+  EXPECT_NE(html.find("<td><code>pyramid_level: 1<br></code></td>"), std::string::npos);
+  EXPECT_NE(html.find("<td>vo</td>"), std::string::npos);
   // The landmark table: a row per landmark, and the untied ones end with "-" for ROI and residual.
   const std::int64_t landmarks = Count(store, "SELECT COUNT(*) FROM landmarks");
   ASSERT_LE(landmarks, o.max_landmarks);
