@@ -12,6 +12,7 @@ endif()
 option(ROVERNAV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ROVERNAV_BENCHMARKS "Build the Google Benchmark programs in tests/bench" OFF)
 option(ROVERNAV_TESTS "Build the GoogleTest suites" ON)
+option(ROVERNAV_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; scripts/fuzz)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
@@ -26,6 +27,15 @@ if(ROVERNAV_SANITIZE)
   # links of the ASan build shrink (docs/development.md has the build times). -g for a debugger.
   set(ROVERNAV_SANITIZE_DEBUG_INFO "-g1" CACHE STRING "Debug-info flag of the sanitizer build (e.g. -g1, -g)")
   add_compile_options(${ROVERNAV_SANITIZE_DEBUG_INFO})  # after CMAKE_CXX_FLAGS_<CONFIG>'s -g, so it wins
+endif()
+if(ROVERNAV_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ROVERNAV_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Every module built here is instrumented, so the fuzzers see coverage of the parsers they call.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g1)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 # lld links the ~15 executables (each with the whole static stack) several times faster than ld.bfd.
 option(ROVERNAV_USE_LLD "Link with lld when the compiler accepts -fuse-ld=lld" ON)
@@ -87,6 +97,9 @@ endif()
 
 if(ROVERNAV_TESTS)
   add_subdirectory(tests)
+endif()
+if(ROVERNAV_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 if(ROVERNAV_BENCHMARKS AND EXISTS ${CMAKE_SOURCE_DIR}/tests/bench/CMakeLists.txt)
   add_subdirectory(tests/bench)
