@@ -1,5 +1,6 @@
 #include "io/kitti_sequence.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -25,11 +26,18 @@ std::vector<std::vector<double>> ReadRows12(const fs::path& path) {
     std::vector<double> row;
     while (words >> word) {
       if (!word.empty() && word.back() == ':') continue;
+      // The whole word, finite: stod alone reads "1.5x" as 1.5, and "nan" and "inf" as numbers.
+      std::size_t used = 0;
+      double number = 0;
       try {
-        row.push_back(std::stod(word));
+        number = std::stod(word, &used);
       } catch (const std::exception&) {
-        throw InputError(path.string() + ": not a number: '" + word + "'");
+        used = 0;
       }
+      if (used != word.size() || !std::isfinite(number)) {
+        throw InputError(path.string() + ": not a finite number: '" + word + "'");
+      }
+      row.push_back(number);
     }
     if (row.empty()) continue;
     if (row.size() != 12) throw InputError(path.string() + ": a row has " + std::to_string(row.size()) + " numbers, not 12");
@@ -91,6 +99,12 @@ KittiSequence LoadKittiSequence(const std::string& directory, int max_frames) {
       Rigid3d T = Rigid3d::Identity();
       for (int r = 0; r < 3; ++r) {
         for (int c = 0; c < 4; ++c) T.matrix()(r, c) = row[4 * r + c];
+      }
+      // KITTI prints rotations to 7 digits; anything further from one is not a pose.
+      const Eigen::Matrix3d R = T.linear();
+      if ((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-3 || R.determinant() < 0) {
+        throw InputError((dir / "poses.txt").string() + ": pose " + std::to_string(sequence.T_first_left_truth.size()) +
+                         " is not a rotation and translation");
       }
       // Re-orthonormalise the 7-digit rotation.
       T.linear() = Eigen::Quaterniond(T.linear()).normalized().toRotationMatrix();

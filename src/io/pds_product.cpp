@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <string_view>
 
 #include <nlohmann/json.hpp>
@@ -93,6 +94,27 @@ double ParseSclk(const std::string& text, const fs::path& file) {
   return value;
 }
 
+// A labelled count or index as an int: a whole number an int holds (casting 1e300 is undefined).
+int WholeNumber(double value, const fs::path& file, const std::string& what) {
+  if (value != std::floor(value) || std::abs(value) > std::numeric_limits<int>::max()) {
+    Fail(file, what + " " + std::to_string(value) + " is not a whole number of at most 2^31");
+  }
+  return static_cast<int>(value);
+}
+
+// The size of an image rovernav reads (io/image_decode.h's bounds), so that strides and offsets
+// computed from it cannot wrap 64 bits.
+void CheckImageSize(const ImageLayout& layout, const fs::path& file) {
+  constexpr int kMaxBands = 1 << 15;
+  if (layout.lines > kMaxImageSidePx || layout.samples > kMaxImageSidePx ||
+      std::int64_t{layout.lines} * layout.samples > kMaxImagePixels || layout.bands > kMaxBands) {
+    Fail(file, "image of " + std::to_string(layout.samples) + "x" + std::to_string(layout.lines) + " samples and " +
+                   std::to_string(layout.bands) + " bands is larger than rovernav reads (" +
+                   std::to_string(kMaxImageSidePx) + " a side, " + std::to_string(kMaxImagePixels) + " samples, " +
+                   std::to_string(kMaxBands) + " bands)");
+  }
+}
+
 Eigen::Vector3d Vector3(const std::vector<double>& v, const fs::path& file, const std::string& what) {
   if (v.size() != 3) Fail(file, what + " has " + std::to_string(v.size()) + " values, expected 3");
   return {v[0], v[1], v[2]};
@@ -128,7 +150,7 @@ void SetModelComponents(LabelledCameraModel& model, const std::vector<std::vecto
     if (type != 1 && type != 2 && type != 3) {
       Fail(file, "CAHVORE camera model type T = " + std::to_string(type) + ", expected 1, 2 or 3");
     }
-    model.T = static_cast<int>(type);
+    model.T = WholeNumber(type, file, "CAHVORE camera model type T");
     model.P = components[8][0];
   }
 }
@@ -162,12 +184,13 @@ void ReadLabelMetadata(const OdlBlock& root, MissionProduct& product) {
   product.product_id = root.Find("PRODUCT_ID") ? root.Find("PRODUCT_ID")->text : product.image_path.stem().string();
   product.sclk = required("SPACECRAFT_CLOCK_START_COUNT")->text;
   product.sclk_s = ParseSclk(product.sclk, file);
-  product.sol = static_cast<int>(required("PLANET_DAY_NUMBER")->Number(file.string() + ": PLANET_DAY_NUMBER"));
+  product.sol = WholeNumber(required("PLANET_DAY_NUMBER")->Number(file.string() + ": PLANET_DAY_NUMBER"), file,
+                            "PLANET_DAY_NUMBER");
   if (const OdlValue* counter = root.Find("ROVER_MOTION_COUNTER")) {
     const std::vector<double> counts = counter->Numbers(file.string() + ": ROVER_MOTION_COUNTER");
     if (counts.size() < 2) Fail(file, "ROVER_MOTION_COUNTER has fewer than 2 values (site, drive)");
-    product.site_index = static_cast<int>(counts[0]);
-    product.drive_index = static_cast<int>(counts[1]);
+    product.site_index = WholeNumber(counts[0], file, "ROVER_MOTION_COUNTER's site");
+    product.drive_index = WholeNumber(counts[1], file, "ROVER_MOTION_COUNTER's drive");
   }
 
   const OdlBlock* model_block = root.FindBlock("GEOMETRIC_CAMERA_MODEL_PARMS");
@@ -209,7 +232,9 @@ void ReadLabelMetadata(const OdlBlock& root, MissionProduct& product) {
       pose.rotation = rotation.normalized();
     }
     if (const OdlValue* index = block.Find("REFERENCE_COORD_SYSTEM_INDEX")) {
-      pose.reference_index = static_cast<int>(index->Numbers(file.string() + ": REFERENCE_COORD_SYSTEM_INDEX").at(0));
+      const std::vector<double> indices = index->Numbers(file.string() + ": REFERENCE_COORD_SYSTEM_INDEX");
+      if (indices.empty()) Fail(file, "REFERENCE_COORD_SYSTEM_INDEX of the rover frame is empty");
+      pose.reference_index = WholeNumber(indices[0], file, "REFERENCE_COORD_SYSTEM_INDEX");
     }
     product.rover = pose;
     break;
@@ -283,15 +308,18 @@ void ReadPds3Layout(const OdlBlock& root, MissionProduct& product, bool attached
   if (location) {
     const double n = location->Number(file.string() + ": ^IMAGE");
     if (n < 1 || n != std::floor(n)) Fail(file, "^IMAGE offset " + location->text + " is not a positive integer");
-    if (Upper(location->unit) == "BYTES") {
-      offset_bytes = static_cast<std::uint64_t>(n) - 1;
-    } else {
+    // Offsets beyond 2^53 bytes are past the end of any file; the bound keeps the cast defined.
+    constexpr double kMaxOffsetBytes = 9007199254740992.0;  // 2^53
+    double offset = n - 1;
+    if (Upper(location->unit) != "BYTES") {
       const OdlValue* record_bytes = root.Find("RECORD_BYTES");
       if (!record_bytes) Fail(file, "^IMAGE counts records but the label has no RECORD_BYTES");
       const double r = record_bytes->Number(file.string() + ": RECORD_BYTES");
-      if (r < 1) Fail(file, "RECORD_BYTES must be positive");
-      offset_bytes = (static_cast<std::uint64_t>(n) - 1) * static_cast<std::uint64_t>(r);
+      if (r < 1 || r != std::floor(r)) Fail(file, "RECORD_BYTES must be a positive integer");
+      offset *= r;
     }
+    if (!(offset < kMaxOffsetBytes)) Fail(file, "^IMAGE offset " + location->text + " is past any file's end");
+    offset_bytes = static_cast<std::uint64_t>(offset);
   }
   const bool names_itself = Upper(named_file) == Upper(file.filename().string());
   if (attached && (named_file.empty() || names_itself)) {
@@ -310,7 +338,8 @@ void ReadPds3Layout(const OdlBlock& root, MissionProduct& product, bool attached
       if (fallback) return *fallback;
       Fail(file, "IMAGE object has no " + std::string(keyword));
     }
-    return static_cast<int>(value->Number(file.string() + ": IMAGE " + std::string(keyword)));
+    return WholeNumber(value->Number(file.string() + ": IMAGE " + std::string(keyword)), file,
+                       "IMAGE " + std::string(keyword));
   };
   ImageLayout layout;
   layout.lines = number("LINES", std::nullopt);
@@ -321,6 +350,7 @@ void ReadPds3Layout(const OdlBlock& root, MissionProduct& product, bool attached
   if (layout.lines < 1 || layout.samples < 1 || layout.bands < 1 || prefix < 0 || suffix < 0) {
     Fail(file, "IMAGE object has a non-positive LINES, LINE_SAMPLES or BANDS");
   }
+  CheckImageSize(layout, file);
   const std::string sample_type = image->Find("SAMPLE_TYPE") ? Upper(image->Find("SAMPLE_TYPE")->text) : "";
   const std::uint64_t bytes = static_cast<std::uint64_t>(BytesPerSample(layout.sample_bits, file));
   if (sample_type.find("REAL") != std::string::npos || sample_type.find("FLOAT") != std::string::npos) {
@@ -412,6 +442,11 @@ ImageLayout VicarLayout(const VicarLabel& label, const fs::path& file) {
   layout.lines = label.lines;
   layout.samples = label.samples;
   layout.bands = label.bands;
+  CheckImageSize(layout, file);
+  // RECSIZE beyond 2^31 is no image rovernav reads; the bound keeps the strides below 2^47.
+  if (label.record_size_bytes > std::numeric_limits<int>::max()) {
+    Fail(file, "VICAR RECSIZE " + std::to_string(label.record_size_bytes) + " is larger than 2^31");
+  }
   const std::uint64_t bytes = layout.sample_bits / 8;
   const std::uint64_t record = static_cast<std::uint64_t>(label.record_size_bytes);
   const std::uint64_t nbb = static_cast<std::uint64_t>(label.binary_prefix_bytes);
@@ -492,9 +527,11 @@ MissionProduct ReadRawJson(const fs::path& path) {
     const nlohmann::json& sclk = field("sclk");
     product.sclk_s = sclk.get<double>();
     product.sclk = sclk.dump();
-    product.sol = field("sol").get<int>();
-    if (meta.contains("site")) product.site_index = meta.at("site").get<int>();
-    if (meta.contains("drive")) product.drive_index = meta.at("drive").get<int>();
+    product.sol = WholeNumber(field("sol").get<double>(), path, "metadata \"sol\"");
+    if (meta.contains("site")) product.site_index = WholeNumber(meta.at("site").get<double>(), path, "metadata \"site\"");
+    if (meta.contains("drive")) {
+      product.drive_index = WholeNumber(meta.at("drive").get<double>(), path, "metadata \"drive\"");
+    }
     product.model.type = Upper(field("camera_model_type").get<std::string>());
     std::vector<std::vector<double>> components;
     const std::string list = field("camera_model_component_list").get<std::string>();

@@ -1,6 +1,7 @@
 #include "io/traverse_manifest.h"
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -36,6 +37,15 @@ class ManifestReader {
     return number;
   }
 
+  // A whole number an int holds (casting 1e300 to int is undefined).
+  int Integer(const json& object, const std::string& key, const std::string& where) const {
+    const double number = Number(object, key, where);
+    if (number != std::floor(number) || std::abs(number) > std::numeric_limits<int>::max()) {
+      Fail(where + "." + key, "expected a whole number of at most 2^31");
+    }
+    return static_cast<int>(number);
+  }
+
   std::string Text(const json& object, const std::string& key, const std::string& where) const {
     const json& value = Field(object, key, where);
     if (!value.is_string() || value.get<std::string>().empty()) Fail(where + "." + key, "expected a non-empty string");
@@ -67,8 +77,8 @@ class ManifestReader {
 
   PinholeIntrinsics Intrinsics(const json& value, const std::string& where) const {
     PinholeIntrinsics k;
-    k.width = static_cast<int>(Number(value, "width", where));
-    k.height = static_cast<int>(Number(value, "height", where));
+    k.width = Integer(value, "width", where);
+    k.height = Integer(value, "height", where);
     k.fx = Number(value, "fx", where);
     k.fy = Number(value, "fy", where);
     k.cx = Number(value, "cx", where);
@@ -182,9 +192,8 @@ TraverseManifest ReadTraverseManifest(const std::filesystem::path& directory) {
     ManifestFrame frame;
     frame.rig = reader.Text(frames[i], "rig", where);
     if (!manifest.FindRig(frame.rig)) reader.Fail(where, "unknown rig '" + frame.rig + "'");
-    const double sol = reader.Number(frames[i], "sol", where);
-    if (sol < 0 || sol != std::floor(sol)) reader.Fail(where + ".sol", "must be a non-negative integer");
-    frame.sol = static_cast<int>(sol);
+    frame.sol = reader.Integer(frames[i], "sol", where);
+    if (frame.sol < 0) reader.Fail(where + ".sol", "must be a non-negative integer");
     frame.timestamp_s = reader.Number(frames[i], "timestamp_s", where);
     frame.left_path = reader.Text(frames[i], "left", where);
     frame.right_path = reader.Text(frames[i], "right", where);

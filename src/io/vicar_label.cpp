@@ -3,6 +3,7 @@
 #include <cctype>
 #include <charconv>
 #include <cstring>
+#include <limits>
 
 #include "core/error.h"
 
@@ -103,12 +104,20 @@ VicarLabel ParseVicarLabel(std::span<const std::uint8_t> bytes, const std::strin
   label.format = label.Find("FORMAT");
   label.organization = label.Find("ORG").empty() ? "BSQ" : label.Find("ORG");
   label.int_format = label.Find("INTFMT").empty() ? "LOW" : label.Find("INTFMT");
-  label.lines = static_cast<int>(required("NL"));
-  label.samples = static_cast<int>(required("NS"));
-  label.bands = label.Find("NB").empty() ? 1 : static_cast<int>(required("NB"));
+  // Counts kept as int: NL=4294967297 must be refused, not read as 1.
+  auto required_int = [&](const std::string& key) {
+    const std::int64_t value = required(key);
+    if (value < std::numeric_limits<int>::min() || value > std::numeric_limits<int>::max()) {
+      throw InputError(source + ": VICAR label's " + key + "=" + std::to_string(value) + " is out of range");
+    }
+    return static_cast<int>(value);
+  };
+  label.lines = required_int("NL");
+  label.samples = required_int("NS");
+  label.bands = label.Find("NB").empty() ? 1 : required_int("NB");
   label.record_size_bytes = required("RECSIZE");
-  label.binary_header_records = label.Find("NLB").empty() ? 0 : static_cast<int>(required("NLB"));
-  label.binary_prefix_bytes = label.Find("NBB").empty() ? 0 : static_cast<int>(required("NBB"));
+  label.binary_header_records = label.Find("NLB").empty() ? 0 : required_int("NLB");
+  label.binary_prefix_bytes = label.Find("NBB").empty() ? 0 : required_int("NBB");
   if (label.lines <= 0 || label.samples <= 0 || label.bands <= 0 || label.record_size_bytes <= 0 ||
       label.binary_header_records < 0 || label.binary_prefix_bytes < 0) {
     throw InputError(source + ": VICAR label has a non-positive NL, NS, NB or RECSIZE");

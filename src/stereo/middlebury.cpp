@@ -120,11 +120,22 @@ MiddleburyCalib ParseMiddleburyCalib(const std::string& text, const std::string&
     throw InputError(file_name + ": missing '" + key + "='");
   };
   auto number = [&](const std::string& key) {
+    double parsed = 0;
     try {
-      return std::stod(value(key));
-    } catch (const std::invalid_argument&) {
+      parsed = std::stod(value(key));
+    } catch (const std::logic_error&) {  // invalid_argument, and out_of_range for 1e999
       throw InputError(file_name + ": '" + key + "' is not a number");
     }
+    if (!std::isfinite(parsed)) throw InputError(file_name + ": '" + key + "' is not a finite number");
+    return parsed;
+  };
+  // A size or a disparity count: a whole number within ReadPfm's bound on a side (and an int).
+  auto count = [&](const std::string& key) {
+    const double parsed = number(key);
+    if (parsed != std::floor(parsed) || std::abs(parsed) > 100000) {
+      throw InputError(file_name + ": '" + key + "' must be a whole number of at most 100000");
+    }
+    return static_cast<int>(parsed);
   };
   auto matrix = [&](const std::string& key) {
     std::string body = value(key);
@@ -140,9 +151,9 @@ MiddleburyCalib ParseMiddleburyCalib(const std::string& text, const std::string&
   calib.K1 = matrix("cam1");
   calib.doffs_px = number("doffs");
   calib.baseline_mm = number("baseline");
-  calib.width = static_cast<int>(number("width"));
-  calib.height = static_cast<int>(number("height"));
-  calib.ndisp = static_cast<int>(number("ndisp"));
+  calib.width = count("width");
+  calib.height = count("height");
+  calib.ndisp = count("ndisp");
   if (!(calib.K0(0, 0) > 0) || !(calib.baseline_mm > 0) || calib.width <= 0 || calib.height <= 0 ||
       calib.ndisp <= 0) {
     throw InputError(file_name + ": focal length, baseline, size and ndisp must be positive");

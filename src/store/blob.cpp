@@ -1,5 +1,6 @@
 #include "store/blob.h"
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 
@@ -71,7 +72,18 @@ ArrayBlob DecodeBlob(std::span<const std::uint8_t> bytes, const std::string& wha
   const std::size_t data_offset = kHeaderBytes + 4 * ndim;
   if (bytes.size() < data_offset) throw StoreError(what + ": truncated header");
   for (std::size_t i = 0; i < ndim; ++i) array.shape.push_back(ReadU32(bytes.data() + kHeaderBytes + 4 * i));
-  const std::size_t expected = ElementCount(array.shape) * DTypeSize(array.dtype);
+  // The bytes the shape implies, computed so that extents whose product wraps past 2^64 (four of
+  // 65536 wrap to 0) cannot match a short blob: a product growing past the blob's size is refused.
+  std::size_t expected = 0;
+  if (std::find(array.shape.begin(), array.shape.end(), 0u) == array.shape.end()) {
+    expected = DTypeSize(array.dtype);
+    for (std::uint32_t extent : array.shape) {
+      if (expected > bytes.size() / extent) {
+        throw StoreError(what + ": shape needs more data bytes than the blob's " + std::to_string(bytes.size()));
+      }
+      expected *= extent;
+    }
+  }
   if (bytes.size() - data_offset != expected) {
     throw StoreError(what + ": " + std::to_string(bytes.size() - data_offset) + " data bytes, shape needs " +
                      std::to_string(expected));

@@ -2,6 +2,8 @@
 #include "stereo/middlebury.h"
 
 #include <gtest/gtest.h>
+
+#include <tuple>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -106,6 +108,28 @@ TEST(MiddleburyCalib, ParsesIrregularSpacing) {
     ADD_FAILURE();
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("scene/calib.txt: missing 'ndisp='"), std::string::npos) << e.what();
+  }
+}
+
+// Found while writing tests/fuzz/fuzz_middlebury: "1e999" escaped as std::out_of_range (not an InputError
+// naming the file), and a size of 1e300 was cast to int (undefined).
+TEST(MiddleburyCalib, NumbersOutOfRangeNameTheFile) {
+  const std::string valid = "cam0=[999.4 0 294.1; 0 999.4 252.9; 0 0 1]\ncam1=[999.4 0 326.9; 0 999.4 252.9; 0 0 1]\n"
+                            "doffs=32.7\nbaseline=193.0\nwidth=714\nheight=497\nndisp=70\n";
+  ASSERT_EQ(ParseMiddleburyCalib(valid, "scene/calib.txt").ndisp, 70);
+  for (const auto& [from, to, said] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"baseline=193.0", "baseline=1e999", "'baseline' is not a number"},
+           {"width=714", "width=1e300", "'width' must be a whole number of at most 100000"},
+           {"height=497", "height=-4e9", "'height' must be a whole number of at most 100000"},
+           {"ndisp=70", "ndisp=70.5", "'ndisp' must be a whole number"}}) {
+    std::string text = valid;
+    text.replace(text.find(from), from.size(), to);
+    try {
+      ParseMiddleburyCalib(text, "scene/calib.txt");
+      ADD_FAILURE() << to;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("scene/calib.txt: " + said), std::string::npos) << e.what();
+    }
   }
 }
 

@@ -69,6 +69,30 @@ TEST(BlobCodec, RejectsMalformedBlobs) {
   EXPECT_THROW(EncodeArray<float>(values, {4}), StoreError);
 }
 
+// Found while writing tests/fuzz/fuzz_blob: four extents of 65536 multiply to 2^64, which wrapped to 0 and
+// matched a blob without data, so a 2^64-element array decoded from 24 bytes.
+TEST(BlobCodec, ExtentsWhoseProductWrapsAreRefused) {
+  std::vector<std::uint8_t> blob = EncodeArray<std::uint8_t>(std::span<const std::uint8_t>(), {0, 1, 1, 1});
+  for (int i = 0; i < 4; ++i) {
+    blob[8 + 4 * i] = 0;
+    blob[8 + 4 * i + 1] = 0;
+    blob[8 + 4 * i + 2] = 1;  // 65536, little-endian
+    blob[8 + 4 * i + 3] = 0;
+  }
+  try {
+    DecodeBlob(blob, "frames.keypoints of frame 5");
+    FAIL() << "a 2^64-element shape decoded from " << blob.size() << " bytes";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("frames.keypoints of frame 5: shape needs more data bytes"), std::string::npos)
+        << e.what();
+  }
+  // A zero extent after large ones is an empty array, as the encoder writes it.
+  const auto empty = EncodeArray<float>(std::span<const float>(), {100000, 70000, 0});
+  std::vector<std::uint32_t> shape;
+  EXPECT_TRUE(DecodeArray<float>(empty, "x", &shape).empty());
+  EXPECT_EQ(shape, (std::vector<std::uint32_t>{100000, 70000, 0}));
+}
+
 TEST(Migrations, FreshStoreIsAtLatestVersionAndRecordsEachMigration) {
   Store store(":memory:");
   const auto& migrations = BuiltinMigrations();
