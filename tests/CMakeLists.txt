@@ -32,3 +32,7 @@ foreach(dir core plot geometry store io features stereo vo hazard roi localize s
     add_subdirectory(${dir})
   endif()
 endforeach()
+# Not a module's suite: the kill harness runs the binary's stages (tests/kill/CMakeLists.txt).
+if(NOT ROVERNAV_ONLY)
+  add_subdirectory(kill)
+endif()
