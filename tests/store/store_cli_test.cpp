@@ -275,8 +275,8 @@ TEST_F(StoreCliTest, TwoWritersAndFourReadersAtOnceEndAsASerialRun) {
   }
 }
 
-// Each writing stage of a tiny simulated scene (not yet `roi --traverse` and `localize`: the rover
-// model needs a scene with rocks of two classes in its labelled frames, which seed 1 lacks), run on a full file system (a tmpfs with a few
+// Each writing stage of a tiny simulated scene (the rover-side ROIs with the locam rig, whose
+// labelled frames hold rocks of two classes), run on a full file system (a tmpfs with a few
 // kilobytes free, and RLIMIT_FSIZE with SIGXFSZ ignored) and on a read-only one (a read-only bind
 // mount): exit 1, one line naming the store, and the store exactly as before the run. The mounts
 // are made in a private user and mount namespace (unshare -rm), so the test needs no privilege;
@@ -297,6 +297,8 @@ class StageFailureTest : public ::testing::Test {
         {"hazard", "hazard --pose truth --frames 0 1"},
         {"ingest-orbital", "ingest-orbital SCENE/orbital/ortho.tif --dem SCENE/orbital/dem.tif"},
         {"roi-tile", "roi --tile 2 --train-from SCENE"},
+        {"roi-traverse", "roi --traverse TRAVERSE --rig locam --model rover-locam --train-from SCENE"},
+        {"localize", "localize --tile 2"},
         {"replay", "replay --sol 1"}};
     const auto sim = RunCommand(kBinary + " simulate --preset tiny --seed 1 --out " + Quoted((*dir_ / "scene").string()));
     ASSERT_EQ(sim.exit_code, 0) << sim.err;
