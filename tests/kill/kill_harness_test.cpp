@@ -1,7 +1,8 @@
 // A kill at any moment of any long stage (issue 31 item 4). Each stage of the tiny simulated scene
 // (ingest, ingest-orbital, vo, map, hazard, roi on a tile and on a traverse, localize) runs on a
 // copy of the store the stages before it made, and is sent SIGKILL after a seeded random delay
-// drawn uniformly from [0, the stage's uninterrupted wall time); then PRAGMA integrity_check must
+// drawn uniformly from [0, T) for even kills and [T/2, T) for odd ones, T the stage's
+// uninterrupted wall time measured in the same run; then PRAGMA integrity_check must
 // say ok, the same command is run again, and the store's rows must equal those of the
 // uninterrupted run.
 //
@@ -290,7 +291,10 @@ TEST_P(KillHarnessTest, AKilledStageReRunGivesTheUninterruptedRowsAndAnIntactSto
     SCOPED_TRACE(stage.name + " kill " + std::to_string(kill));
     std::seed_seq seed{base_seed, stage_index, kill};
     std::mt19937 rng(seed);
-    const double delay_s = std::uniform_real_distribution<double>(0.0, record.clean_s)(rng);
+    // Even kills anywhere in the run; odd kills in its second half, where the stages write (the
+    // first half of a tiny scene's run is mostly starting up and reading).
+    const double earliest_s = kill % 2 == 0 ? 0.0 : 0.5 * record.clean_s;
+    const double delay_s = std::uniform_real_distribution<double>(earliest_s, record.clean_s)(rng);
     const fs::path work = *dir_ / (stage.name + "-" + std::to_string(kill));
     fs::create_directories(work);
     const std::string store = (work / "s.sqlite").string();
