@@ -1,8 +1,9 @@
 // A kill at any moment of any long stage (issue 31 item 4). Each stage of the tiny simulated scene
 // (ingest, ingest-orbital, vo, map, hazard, roi on a tile and on a traverse, localize) runs on a
 // copy of the store the stages before it made, and is sent SIGKILL after a seeded random delay
-// drawn uniformly from [0, T) for even kills and [T/2, T) for odd ones, T the stage's
-// uninterrupted wall time measured in the same run; then PRAGMA integrity_check must
+// drawn uniformly, in turn, from [0, T), from [T/2, T), and from [0, T/10) after the stage's first
+// progress line of work done, T its uninterrupted wall time measured in the same run; then
+// PRAGMA integrity_check must
 // say ok, the same command is run again, and the store's rows must equal those of the
 // uninterrupted run.
 //
@@ -25,6 +26,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -193,16 +195,36 @@ class StageProcess {
   void Kill() const { kill(pid_, SIGKILL); }
   // The exit code, or -signal when a signal ended it.
   int Wait() {
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : WIFSIGNALED(status) ? -WTERMSIG(status) : -1000;
+    if (!ended_) {
+      waitpid(pid_, &status_, 0);
+      ended_ = true;
+    }
+    return WIFEXITED(status_) ? WEXITSTATUS(status_) : WIFSIGNALED(status_) ? -WTERMSIG(status_) : -1000;
+  }
+  bool Ended() {
+    if (!ended_ && waitpid(pid_, &status_, WNOHANG) == pid_) ended_ = true;
+    return ended_;
   }
   std::string Err() const { return ReadText(err_); }
 
  private:
   pid_t pid_ = -1;
+  int status_ = 0;
+  bool ended_ = false;
   std::string out_, err_;
 };
+
+// Whether a stage's stderr holds a progress line of work done ("hazard locam: 1/5"; stderr is no
+// terminal, so core/progress.h prints a line per decile).
+bool ShowsProgress(const std::string& err) {
+  for (std::size_t at = err.find(": "); at != std::string::npos; at = err.find(": ", at + 1)) {
+    std::size_t i = at + 2;
+    const std::size_t digits = i;
+    while (i < err.size() && std::isdigit(static_cast<unsigned char>(err[i]))) ++i;
+    if (i > digits && i < err.size() && err[i] == '/' && err.compare(digits, i - digits, "0") != 0) return true;
+  }
+  return false;
+}
 
 struct Stage {
   std::string name;
@@ -286,22 +308,35 @@ TEST_P(KillHarnessTest, AKilledStageReRunGivesTheUninterruptedRowsAndAnIntactSto
   const int kills = EnvInt("ROVERNAV_KILLS_PER_STAGE", 2);
   const int base_seed = EnvInt("ROVERNAV_KILL_SEED", 31);
   const int stage_index = static_cast<int>(found - stages.begin());
-  int killed_running = 0, left_partial = 0, left_complete = 0, rerun_refused = 0;
+  int killed_running = 0, left_partial = 0, left_complete = 0, rerun_refused = 0, after_progress = 0;
   for (int kill = 0; kill < kills; ++kill) {
     SCOPED_TRACE(stage.name + " kill " + std::to_string(kill));
     std::seed_seq seed{base_seed, stage_index, kill};
     std::mt19937 rng(seed);
-    // Even kills anywhere in the run; odd kills in its second half, where the stages write (the
-    // first half of a tiny scene's run is mostly starting up and reading).
-    const double earliest_s = kill % 2 == 0 ? 0.0 : 0.5 * record.clean_s;
-    const double delay_s = std::uniform_real_distribution<double>(earliest_s, record.clean_s)(rng);
+    // Three kinds of moment, in turn: anywhere in the run; in its second half; and after the first
+    // progress line of work done, within a tenth of the run (the first half of a tiny scene's run
+    // is mostly starting up and reading, and its writes are a few tens of milliseconds apart).
+    const int kind = kill % 3;
+    const double earliest_s = kind == 1 ? 0.5 * record.clean_s : 0.0;
+    const double latest_s = kind == 2 ? 0.1 * record.clean_s : record.clean_s;
+    double delay_s = std::uniform_real_distribution<double>(earliest_s, latest_s)(rng);
     const fs::path work = *dir_ / (stage.name + "-" + std::to_string(kill));
     fs::create_directories(work);
     const std::string store = (work / "s.sqlite").string();
     fs::copy_file(record.before_store, store);
 
+    const auto started = std::chrono::steady_clock::now();
     StageProcess killed(Command(stage, store), work / "killed");
+    if (kind == 2) {
+      // Stages without a progress line (ingest-orbital, localize) are killed after the delay alone.
+      while (!killed.Ended() && !ShowsProgress(killed.Err()) &&
+             std::chrono::steady_clock::now() - started < std::chrono::duration<double>(record.clean_s)) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+      ++after_progress;
+    }
     std::this_thread::sleep_for(std::chrono::duration<double>(delay_s));
+    delay_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     killed.Kill();
     const int code = killed.Wait();
     if (code == -SIGKILL) {
@@ -346,9 +381,10 @@ TEST_P(KillHarnessTest, AKilledStageReRunGivesTheUninterruptedRowsAndAnIntactSto
     fs::remove_all(work);
   }
   // One line per stage for docs/development.md's table (scripts/kill-harness prints them).
-  std::printf("kill-harness %s: %d kills (%d while running, %d left a partial store, %d a complete one, %d "
-              "re-runs refused to re-train a stored model), uninterrupted run %.2f s, %s\n",
-              stage.name.c_str(), kills, killed_running, left_partial, left_complete, rerun_refused, record.clean_s,
+  std::printf("kill-harness %s: %d kills (%d after a progress line; %d while running, %d left a partial store, %d a "
+              "complete one, %d re-runs refused to re-train a stored model), uninterrupted run %.2f s, %s\n",
+              stage.name.c_str(), kills, after_progress, killed_running, left_partial, left_complete, rerun_refused,
+              record.clean_s,
               HasFailure() ? "NOT ALL EQUAL" : "all re-runs equal, integrity ok");
 }
 
