@@ -1,8 +1,8 @@
 // A kill at any moment of any long stage (issue 31 item 4). Each stage of the tiny simulated scene
 // (ingest, ingest-orbital, vo, map, hazard, roi on a tile and on a traverse, localize) runs on a
 // copy of the store the stages before it made, and is sent SIGKILL after a seeded random delay
-// drawn uniformly, in turn, from [0, T), from [T/2, T), and from [0, T/10) after the stage's first
-// progress line of work done, T its uninterrupted wall time measured in the same run; then
+// drawn uniformly, in turn, from [0, T), from [0, T/10) after the stage's first progress line of
+// work done, and from [T/2, T), T its uninterrupted wall time measured in the same run; then
 // PRAGMA integrity_check must
 // say ok, the same command is run again, and the store's rows must equal those of the
 // uninterrupted run.
@@ -313,12 +313,14 @@ TEST_P(KillHarnessTest, AKilledStageReRunGivesTheUninterruptedRowsAndAnIntactSto
     SCOPED_TRACE(stage.name + " kill " + std::to_string(kill));
     std::seed_seq seed{base_seed, stage_index, kill};
     std::mt19937 rng(seed);
-    // Three kinds of moment, in turn: anywhere in the run; in its second half; and after the first
-    // progress line of work done, within a tenth of the run (the first half of a tiny scene's run
-    // is mostly starting up and reading, and its writes are a few tens of milliseconds apart).
+    // Three kinds of moment, in turn: anywhere in the run; after the first progress line of work
+    // done, within a tenth of the run; and in its second half (the first half of a tiny scene's
+    // run is mostly starting up and reading, and its writes are a few tens of milliseconds apart).
+    // The 2 kills of the short run are of the first two kinds.
     const int kind = kill % 3;
-    const double earliest_s = kind == 1 ? 0.5 * record.clean_s : 0.0;
-    const double latest_s = kind == 2 ? 0.1 * record.clean_s : record.clean_s;
+    const bool after_progress_line = kind == 1;
+    const double earliest_s = kind == 2 ? 0.5 * record.clean_s : 0.0;
+    const double latest_s = after_progress_line ? 0.1 * record.clean_s : record.clean_s;
     double delay_s = std::uniform_real_distribution<double>(earliest_s, latest_s)(rng);
     const fs::path work = *dir_ / (stage.name + "-" + std::to_string(kill));
     fs::create_directories(work);
@@ -327,7 +329,7 @@ TEST_P(KillHarnessTest, AKilledStageReRunGivesTheUninterruptedRowsAndAnIntactSto
 
     const auto started = std::chrono::steady_clock::now();
     StageProcess killed(Command(stage, store), work / "killed");
-    if (kind == 2) {
+    if (after_progress_line) {
       // Stages without a progress line (ingest-orbital, localize) are killed after the delay alone.
       while (!killed.Ended() && !ShowsProgress(killed.Err()) &&
              std::chrono::steady_clock::now() - started < std::chrono::duration<double>(record.clean_s)) {
