@@ -3,9 +3,8 @@
 // copy of the store the stages before it made, and is sent SIGKILL after a seeded random delay
 // drawn uniformly, in turn, from [0, T), from [0, T/10) after the stage's first progress line of
 // work done, and from [T/2, T), T its uninterrupted wall time measured in the same run; then
-// PRAGMA integrity_check must
-// say ok, the same command is run again, and the store's rows must equal those of the
-// uninterrupted run.
+// PRAGMA integrity_check must say ok, the same command is run again, and the store's rows must
+// equal those of the uninterrupted run.
 //
 // Equal means every column byte for byte, except the columns that record the wall clock rather
 // than a result: the timestamps ingested_at, created_at and applied_at (SQLite's 'now'), and the
