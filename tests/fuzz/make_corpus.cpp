@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -116,7 +117,6 @@ int main(int argc, char** argv) {
   const std::vector<double> doubles = {1e-300, 2.5};
   const std::vector<std::int64_t> longs = {-7};
   const std::vector<std::uint8_t> bytes = {1, 2, 3, 4, 5, 6, 7, 8};
-  std::string ignored_selector;
   auto blob = [&](const std::string& name, const std::vector<std::uint8_t>& encoded) {
     // The blob target reads every byte (no selector): the seed is the blob alone.
     fs::create_directories(g_corpus / "fuzz_blob");
