@@ -14,7 +14,9 @@
 // transaction committed leaves one complete run and the re-run adds a second: each stored run's
 // rows (run ids aside) must equal the uninterrupted run's. roi --train-from refuses to train a
 // model that is stored already, so when the killed run had committed, the re-run's refusal (exit 1,
-// one line) is what a user sees, and the rows must already be equal.
+// one line) is what a user sees, and the rows must already be equal. stage_runs records each
+// invocation that stored results, so a resumed run adds a row like the first: its rows compare
+// as a set (ids and created_at aside).
 //
 // ROVERNAV_KILLS_PER_STAGE sets the kills per stage (default 2: ctest's kill_harness; 20:
 // kill_harness_long, scripts/kill-harness); ROVERNAV_KILL_SEED the base seed (default 31).
@@ -53,7 +55,12 @@ const std::set<std::string> kClockColumns = {
     "traverses.ingested_at",        "orbital_tiles.ingested_at",        "roi_models.created_at",
     "localization_runs.created_at", "schema_migrations.applied_at",     "replay_runs.created_at",
     "map_frames.seconds",           "hazard_frames.seconds",            "localization_runs.association_s",
-    "localization_runs.solve_s"};
+    "localization_runs.solve_s",    "stage_runs.created_at"};
+
+// Tables of one row per stage invocation that stored results (schema 0016): a run resumed after
+// a kill adds a second row with the same configuration, so these compare as the set of distinct
+// rows, their ids blanked.
+const std::set<std::string> kInvocationTables = {"stage_runs"};
 
 // Tables whose rows belong to one localization run (a column run_id).
 const std::set<std::string> kPerRunTables = {"localization_runs", "localized_poses", "landmark_positions",
@@ -89,7 +96,7 @@ Rows ReadRows(const std::string& store_path) {
       std::string value;
       if (kClockColumns.count(name + "." + column[0].text)) {
         value = "CASE WHEN " + c + " IS NULL THEN 'NULL' ELSE 'clock' END";
-      } else if (per_run && column[0].text == "run_id") {
+      } else if ((per_run || kInvocationTables.count(name)) && column[0].text == "run_id") {
         value = "'run'";
       } else {
         value = "CASE typeof(" + c + ") WHEN 'real' THEN printf('%!.17g', " + c + ") ELSE quote(" + c + ") END";
@@ -102,7 +109,10 @@ Rows ReadRows(const std::string& store_path) {
       const std::size_t bar = text.find('|');
       by_run[text.substr(0, bar)].push_back(text.substr(bar + 1));
     }
-    for (auto& [run, list] : by_run) std::sort(list.begin(), list.end());
+    for (auto& [run, list] : by_run) {
+      std::sort(list.begin(), list.end());
+      if (kInvocationTables.count(name)) list.erase(std::unique(list.begin(), list.end()), list.end());
+    }
   }
   return rows;
 }
