@@ -66,7 +66,7 @@ if(ROVERNAV_BENCHMARKS)
 endif()
 
 # Modules, bottom to top (docs/architecture.md). A module links only to those listed before it.
-set(ROVERNAV_MODULES core plot geometry store io features stereo vo hazard roi localize sim pipeline)
+set(ROVERNAV_MODULES core plot geometry store io features stereo vo hazard roi localize sim eval pipeline)
 # For working on a few modules while others are mid-edit: -DROVERNAV_ONLY="core;geometry;store"
 # configures just those (and their tests), without the CLI.
 set(ROVERNAV_ONLY "" CACHE STRING "Configure only these modules (developer aid; empty = all)")

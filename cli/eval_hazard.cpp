@@ -5,14 +5,14 @@
 
 #include "commands.h"
 #include "eval_output.h"
-#include "pipeline/hazard_eval.h"
+#include "pipeline/evaluate.h"
 #include "pipeline/hazard_stage.h"
 
 namespace rovernav::cli {
 
 Command RegisterEvalHazardCommand(CLI::App& root, const GlobalOptions& global) {
   struct Options {
-    pipeline::HazardEvalOptions eval;
+    rovernav::eval::HazardEvalOptions eval;
     bool json = false;
   };
   auto o = std::make_shared<Options>();
@@ -26,7 +26,7 @@ Command RegisterEvalHazardCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_flag("--json", o->json, "Print one JSON object");
   return {app, [o, &global] {
             store::Store store(global.store_path, store::OpenMode::kReadOnly);
-            const pipeline::HazardEvaluation e = pipeline::EvaluateHazard(store, o->eval);
+            const eval::HazardEvaluation e = pipeline::EvaluateHazard(store, o->eval);
             if (o->json) {
               nlohmann::json misses = nlohmann::json::array();
               for (const auto& m : e.misses) {

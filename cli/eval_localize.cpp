@@ -4,13 +4,13 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "pipeline/localize_eval.h"
+#include "pipeline/evaluate.h"
 
 namespace rovernav::cli {
 
 Command RegisterEvalLocalizeCommand(CLI::App& root, const GlobalOptions& global) {
   struct Options {
-    pipeline::LocalizeEvalOptions eval;
+    rovernav::eval::LocalizeEvalOptions eval;
     std::int64_t run_id = 0;
     bool json = false;
   };
@@ -24,7 +24,7 @@ Command RegisterEvalLocalizeCommand(CLI::App& root, const GlobalOptions& global)
   return {app, [o, &global] {
             if (o->run_id > 0) o->eval.run_id = o->run_id;
             store::Store store(global.store_path, store::OpenMode::kReadOnly);
-            const pipeline::LocalizeEvaluation e = pipeline::EvaluateLocalization(store, o->eval);
+            const eval::LocalizeEvaluation e = pipeline::EvaluateLocalization(store, o->eval);
             auto number = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
             if (o->json) {
               nlohmann::json out = {{"run_id", e.run_id},

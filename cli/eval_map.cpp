@@ -4,13 +4,13 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "pipeline/map_eval.h"
+#include "pipeline/evaluate.h"
 
 namespace rovernav::cli {
 
 Command RegisterEvalMapCommand(CLI::App& root, const GlobalOptions& global) {
   struct Options {
-    pipeline::MapEvalOptions eval;
+    rovernav::eval::MapEvalOptions eval;
     bool json = false;
   };
   auto o = std::make_shared<Options>();
@@ -23,7 +23,7 @@ Command RegisterEvalMapCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_flag("--json", o->json, "Print one JSON object");
   return {app, [o, &global] {
             store::Store store(global.store_path, store::OpenMode::kReadOnly);
-            const pipeline::MapEvaluation e = pipeline::EvaluateMapping(store, o->eval);
+            const eval::MapEvaluation e = pipeline::EvaluateMapping(store, o->eval);
             if (o->json) {
               nlohmann::json bins = nlohmann::json::array();
               for (double b : e.bins_m) bins.push_back(std::isfinite(b) ? nlohmann::json(b) : nlohmann::json(nullptr));

@@ -6,14 +6,14 @@
 #include <string>
 #include <vector>
 
-#include "pipeline/recall_bins.h"
+#include "eval/recall_bins.h"
 
 namespace rovernav::cli {
 
 // [{"min": a, "max": b or null (open), "truth": n, "found": m, "recall": m / n or null (n = 0)}, ...]
-inline nlohmann::json RecallBinsJson(const std::vector<pipeline::RecallBin>& bins) {
+inline nlohmann::json RecallBinsJson(const std::vector<eval::RecallBin>& bins) {
   nlohmann::json out = nlohmann::json::array();
-  for (const pipeline::RecallBin& b : bins) {
+  for (const eval::RecallBin& b : bins) {
     out.push_back({{"min", b.min},
                    {"max", std::isfinite(b.max) ? nlohmann::json(b.max) : nlohmann::json(nullptr)},
                    {"truth", b.truth},
@@ -24,8 +24,8 @@ inline nlohmann::json RecallBinsJson(const std::vector<pipeline::RecallBin>& bin
 }
 
 // One line per bin: "<label> 0.50-1.00 m: 0.812 (13 of 16)", "n/a (0 of 0)" for an empty bin.
-inline void PrintRecallBins(const std::string& label, const std::vector<pipeline::RecallBin>& bins) {
-  for (const pipeline::RecallBin& b : bins) {
+inline void PrintRecallBins(const std::string& label, const std::vector<eval::RecallBin>& bins) {
+  for (const eval::RecallBin& b : bins) {
     char range[64];
     if (std::isfinite(b.max)) {
       std::snprintf(range, sizeof range, "%.2f-%.2f", b.min, b.max);

@@ -10,7 +10,7 @@
 namespace rovernav::cli {
 namespace {
 
-nlohmann::json ScoreJson(const pipeline::RockMaskScore& s) {
+nlohmann::json ScoreJson(const eval::RockMaskScore& s) {
   const auto or_null = [](bool defined, double share) { return defined ? nlohmann::json(share) : nlohmann::json(nullptr); };
   return {{"pixel_iou", s.Iou()},
           {"outline_iou", s.OutlineIou()},
@@ -82,7 +82,7 @@ Command RegisterEvalRockMasksCommand(CLI::App& root, const GlobalOptions& global
                         e.k, e.training_samples, o->eval.leave_one_image_out ? " per held-out image" : "");
             std::printf("%-8s %9s %8s %10s %10s %9s %6s %11s %9s %9s\n", "image", "pixel_iou", "rocks", "recall",
                         "detected", "precision", "rois", "outline_iou", "outlined", "outline_p");
-            auto row = [](const std::string& name, const pipeline::RockMaskScore& s) {
+            auto row = [](const std::string& name, const eval::RockMaskScore& s) {
               std::printf("%-8s %9.3f %8d %10.3f %10.3f %9.3f %6d %11.3f %9.3f %9.3f\n", name.c_str(), s.Iou(), s.truth_rocks,
                           s.Recall(), s.Detected(), s.Precision(), s.rois, s.OutlineIou(), s.OutlinedRecall(),
                           s.OutlinePrecision());

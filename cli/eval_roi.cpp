@@ -1,16 +1,16 @@
 // rovernav eval roi: stored ROIs and landmarks against the simulator's truth (docs/cli.md; the
-// matching rule is in src/pipeline/roi_eval.h and docs/accuracy.md).
+// matching rule is in src/eval/roi_eval.h and docs/accuracy.md).
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "eval_output.h"
-#include "pipeline/roi_eval.h"
+#include "pipeline/evaluate.h"
 
 namespace rovernav::cli {
 namespace {
 
-nlohmann::json ConfusionJson(const pipeline::Confusion& c) {
+nlohmann::json ConfusionJson(const eval::Confusion& c) {
   nlohmann::json rows = nlohmann::json::object();
   const char* names[3] = {"ground", "rock", "outcrop"};
   for (int t = 0; t < 3; ++t)
@@ -18,7 +18,7 @@ nlohmann::json ConfusionJson(const pipeline::Confusion& c) {
   return rows;
 }
 
-void PrintConfusion(const char* title, const pipeline::Confusion& c) {
+void PrintConfusion(const char* title, const eval::Confusion& c) {
   std::printf("%s confusion [truth \\ predicted]   ground     rock  outcrop\n", title);
   const char* names[3] = {"ground", "rock", "outcrop"};
   for (int t = 0; t < 3; ++t)
@@ -32,7 +32,7 @@ nlohmann::json OrNull(double v) { return v < 0 ? nlohmann::json(nullptr) : nlohm
 
 Command RegisterEvalRoiCommand(CLI::App& root, const GlobalOptions& global) {
   struct Options {
-    pipeline::RoiEvalOptions eval;
+    rovernav::eval::RoiEvalOptions eval;
     bool json = false;
   };
   auto o = std::make_shared<Options>();
@@ -46,7 +46,7 @@ Command RegisterEvalRoiCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_flag("--json", o->json, "Print one JSON object");
   return {app, [o, &global] {
             store::Store store(global.store_path, store::OpenMode::kReadOnly);
-            const pipeline::RoiEvaluation e = pipeline::EvaluateRoi(store, o->eval);
+            const eval::RoiEvaluation e = pipeline::EvaluateRoi(store, o->eval);
             if (o->json) {
               nlohmann::json out = nlohmann::json::object();
               if (e.has_orbital) {

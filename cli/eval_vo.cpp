@@ -4,7 +4,7 @@
 #include <string>
 
 #include "commands.h"
-#include "pipeline/vo_eval.h"
+#include "pipeline/evaluate.h"
 
 namespace rovernav::cli {
 namespace {
@@ -21,7 +21,7 @@ std::string SegmentKey(double length_m) {
 
 Command RegisterEvalVoCommand(CLI::App& root, const GlobalOptions& global) {
   struct Options {
-    pipeline::VoEvalOptions eval;
+    rovernav::eval::VoEvalOptions eval;
     bool json = false;
   };
   auto o = std::make_shared<Options>();
@@ -33,7 +33,7 @@ Command RegisterEvalVoCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_flag("--json", o->json, "Print one JSON object");
   return {app, [o, &global] {
             store::Store store(global.store_path, store::OpenMode::kReadOnly);
-            const pipeline::VoEvaluation e = pipeline::EvaluateVisualOdometry(store, o->eval);
+            const eval::VoEvaluation e = pipeline::EvaluateVisualOdometry(store, o->eval);
             if (o->json) {
               nlohmann::json segments = nlohmann::json::object();
               for (const auto& s : e.segments) segments[SegmentKey(s.length_m)] = s.error_pct;

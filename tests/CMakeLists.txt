@@ -24,7 +24,7 @@ rovernav_scene(tiny_no_orbital simulate --preset tiny --seed 1 --no-orbital)
 rovernav_scene(tiny_seed3 simulate --preset tiny --seed 3)
 
 add_subdirectory(common)
-foreach(dir core plot geometry store io features stereo vo hazard roi localize sim pipeline fpga_model cli)
+foreach(dir core plot geometry store io features stereo vo hazard roi localize sim eval pipeline fpga_model cli)
   if((ROVERNAV_ONLY AND NOT dir IN_LIST ROVERNAV_ONLY) OR dir IN_LIST ROVERNAV_SKIP)
     continue()
   endif()

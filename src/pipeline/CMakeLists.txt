@@ -1,15 +1,15 @@
 # The orchestration layer: the only place that reads the store, runs a stage and writes results.
 rovernav_module(pipeline
-  SOURCES ingest.cpp info.cpp kitti_import.cpp vo_stage.cpp vo_eval.cpp map_stage.cpp map_eval.cpp truth_depth.cpp replay_stage.cpp
-          localize_stage.cpp localize_eval.cpp localize_geo.cpp
-  PUBLIC_DEPS rovernav_core rovernav_store rovernav_io rovernav_fpga_model
+  SOURCES ingest.cpp info.cpp kitti_import.cpp vo_stage.cpp map_stage.cpp replay_stage.cpp
+          localize_stage.cpp localize_geo.cpp evaluate.cpp
+  PUBLIC_DEPS rovernav_core rovernav_store rovernav_io rovernav_fpga_model rovernav_eval
   PRIVATE_DEPS rovernav_vo rovernav_stereo rovernav_localize nlohmann_json::nlohmann_json ${OpenCV_LIBS})
-# Hazard detection (issue 6): stage, evaluation, costmap/elevation exports.
-target_sources(rovernav_pipeline PRIVATE pose_source.cpp hazard_stage.cpp hazard_eval.cpp exports.cpp)
+# Hazard detection (issue 6): stage, costmap/elevation exports.
+target_sources(rovernav_pipeline PRIVATE pose_source.cpp hazard_stage.cpp exports.cpp)
 target_link_libraries(rovernav_pipeline PUBLIC rovernav_hazard)
-# rovernav roi (002_cc4ba08b552528cf.txt): orbital and rover ROIs, models, landmarks, eval.
-target_sources(rovernav_pipeline PRIVATE roi_model.cpp roi_stage.cpp roi_eval.cpp roi_rover_stage.cpp
-  rock_mask_eval.cpp sim_truth.cpp)
+# rovernav roi (002_cc4ba08b552528cf.txt): orbital and rover ROIs, models, landmarks; eval rock-masks.
+target_sources(rovernav_pipeline PRIVATE roi_model.cpp roi_stage.cpp roi_rover_stage.cpp
+  rock_mask_eval.cpp)
 target_link_libraries(rovernav_pipeline PUBLIC rovernav_roi)
 # Mission products (issue 27): rovernav ingest --format pds.
 target_sources(rovernav_pipeline PRIVATE pds_ingest.cpp)

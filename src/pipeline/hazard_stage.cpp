@@ -12,7 +12,7 @@
 #include "core/error.h"
 #include "core/progress.h"
 #include "io/image_decode.h"
-#include "pipeline/truth_depth.h"
+#include "eval/truth_depth.h"
 #include "store/hazard_table.h"
 #include "store/vo_table.h"
 
@@ -120,7 +120,7 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
 
   const hazard::ObstacleDetector detector(rig.rig, options.detector);
   // Truth depth maps: every selected frame's must exist before anything is written.
-  std::optional<TruthDepthMaps> truth_depth;
+  std::optional<eval::TruthDepthMaps> truth_depth;
   if (!options.truth_depth_dir.empty()) {
     if (!detector.AcceptsDepthMaps()) {
       throw InputError("--truth-depth needs the dense path on a rectified rig; rig '" + options.rig + "' is not");

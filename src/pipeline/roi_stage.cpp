@@ -14,7 +14,7 @@
 #include "geometry/crs.h"
 #include "io/raster.h"
 #include "pipeline/roi_model.h"
-#include "pipeline/sim_truth.h"
+#include "eval/sim_truth.h"
 #include "plot/figure.h"
 #include "store/localize_table.h"
 #include "store/roi_table.h"
@@ -196,13 +196,13 @@ SimulatorSamples SamplesFromSimulator(const fs::path& dir, const OrbitalRoiRunOp
   // training, as `eval roi` leaves them out (a don't-care): neither a rock to find nor ground to reject.
   cv::Mat small_rock_centres;
   if (options.train_skip_small_rocks_below_m > 0)
-    small_rock_centres = RockCentres(ReadTruthRocks(dir / "truth" / "rocks.csv"), info.pixel_scale_m,
-                                     options.train_skip_small_rocks_below_m, GeodeticToPixel(info.crs_wkt, info.geotransform),
+    small_rock_centres = eval::RockCentres(eval::ReadTruthRocks(dir / "truth" / "rocks.csv"), info.pixel_scale_m,
+                                     options.train_skip_small_rocks_below_m, eval::GeodeticToPixel(info.crs_wkt, info.geotransform),
                                      image.size());
   for (const roi::Blob& blob : detection.blobs) {
     roi::TrainingSample s;
     s.label = roi::TruthClassOfBlob(labels, detection.labels, blob);
-    if (s.label == 0 && !small_rock_centres.empty() && BoxHoldsMarkedPixel(small_rock_centres, blob.box)) {
+    if (s.label == 0 && !small_rock_centres.empty() && eval::BoxHoldsMarkedPixel(small_rock_centres, blob.box)) {
       ++out.skipped_small_rocks;
       continue;
     }

@@ -5,6 +5,6 @@ target_sources(pipeline_test PRIVATE hazard_stage_test.cpp)
 rovernav_test(roi_stage_test SOURCES roi_stage_test.cpp
   DEPS rovernav_pipeline rovernav_sim rovernav_test_common GDAL::GDAL nlohmann_json::nlohmann_json
   SCENES tiny)
-target_sources(roi_stage_test PRIVATE rock_mask_eval_test.cpp recall_bins_test.cpp sim_truth_test.cpp)
+target_sources(roi_stage_test PRIVATE rock_mask_eval_test.cpp)
 rovernav_test(gis_export_test SOURCES gis_export_test.cpp
   DEPS rovernav_pipeline rovernav_sim rovernav_test_common rovernav_geometry GDAL::GDAL nlohmann_json::nlohmann_json)

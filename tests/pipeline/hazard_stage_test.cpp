@@ -21,10 +21,10 @@
 #include "geometry/crs.h"
 #include "geometry/geodesy.h"
 #include "pipeline/exports.h"
-#include "pipeline/hazard_eval.h"
+#include "pipeline/evaluate.h"
 #include "pipeline/ingest.h"
 #include "pipeline/replay_stage.h"
-#include "pipeline/truth_depth.h"
+#include "eval/truth_depth.h"
 #include "store/hazard_table.h"
 #include "store/map_table.h"
 #include "store/query.h"
@@ -259,7 +259,7 @@ TEST_F(HazardStageTest, TruthDepthRunsAndBadFoldersAreRejected) {
   // A copy of the truth folder missing the second frame's map.
   const fs::path partial = fs::path(store_path_).parent_path() / "partial-truth";
   fs::copy(truth, partial, fs::copy_options::recursive);
-  const TruthDepthMaps maps(partial, "locam");
+  const rovernav::eval::TruthDepthMaps maps(partial, "locam");
   const fs::path second = maps.PathAt(Frames()[1].timestamp_s);
   ASSERT_TRUE(fs::remove(second));
   o.truth_depth_dir = partial.string();
@@ -346,10 +346,10 @@ TEST_F(HazardStageTest, EvaluationFollowsTheDocumentedMatchingRule) {
     csv << "3," << first_cell[1].x() << "," << first_cell[1].y() << ",0,0.2,0.05\n";
     csv << "4," << outside.x() << "," << outside.y() << ",0,0.2,0.4\n";
   }
-  HazardEvalOptions eval;
+  rovernav::eval::HazardEvalOptions eval;
   eval.truth_dir = truth.string();
   eval.match_tolerance_m = 0;
-  const HazardEvaluation e = EvaluateHazard(*store_, eval);
+  const rovernav::eval::HazardEvaluation e = EvaluateHazard(*store_, eval);
   EXPECT_EQ(e.truth_rocks, 2) << "rock 3 is short, rock 4 outside the propagated field of view";
   EXPECT_EQ(e.detected_rocks, 1);
   EXPECT_EQ(e.obstacles, components);
@@ -394,7 +394,7 @@ TEST_F(HazardStageTest, EvaluationRefusesTheTruthOfAnotherScene) {
   fs::create_directories(truth);
   fs::copy_file(*scene_ / "truth" / "rocks.csv", truth / "rocks.csv");
   nlohmann::json index = nlohmann::json::parse(ReadFileText(*scene_ / "truth" / "truth.json"));
-  HazardEvalOptions eval;
+  rovernav::eval::HazardEvalOptions eval;
   eval.truth_dir = truth.string();
   auto expect_refused = [&](const nlohmann::json& json, const std::string& fragment) {
     std::ofstream(truth / "truth.json") << json.dump();

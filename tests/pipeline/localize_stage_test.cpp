@@ -10,7 +10,7 @@
 #include "geometry/crs.h"
 #include "geometry/geodesy.h"
 #include "localize/synthetic_traverse.h"
-#include "pipeline/localize_eval.h"
+#include "pipeline/evaluate.h"
 #include "pipeline/localize_geo.h"
 #include "pipeline/localize_stage.h"
 #include "store/localize_table.h"
@@ -245,9 +245,9 @@ TEST_F(LocalizeStageTest, LocalizesAndStoresGeoreferencedPosesLandmarksAndTies) 
   ASSERT_TRUE(run->alignment_covariance);
 
   const fs::path plot = rovernav::testing::MakeScratchDir("localize-eval") / "top.png";
-  LocalizeEvalOptions eval;
+  rovernav::eval::LocalizeEvalOptions eval;
   eval.plot_path = plot.string();
-  const LocalizeEvaluation e = EvaluateLocalization(*store_, eval);
+  const rovernav::eval::LocalizeEvaluation e = EvaluateLocalization(*store_, eval);
   EXPECT_EQ(e.decision, "localized");
   EXPECT_LT(e.rms_error_m, 0.25);
   EXPECT_LT(e.max_error_m, 0.5);
@@ -270,7 +270,7 @@ TEST_F(LocalizeStageTest, TiesRocksAtTheirShadowCorrectedGroundPositions) {
   ASSERT_TRUE(run);
   EXPECT_NE(run->inputs_json.find("\"orbital_rois_shadow_corrected\":" + std::to_string(s.rois)), std::string::npos)
       << run->inputs_json;
-  const LocalizeEvaluation e = EvaluateLocalization(*store_, LocalizeEvalOptions{});
+  const rovernav::eval::LocalizeEvaluation e = EvaluateLocalization(*store_, rovernav::eval::LocalizeEvalOptions{});
   EXPECT_LT(e.rms_error_m, 0.25);  // tied at the centroids it would be about 2 m
 }
 
@@ -283,7 +283,7 @@ TEST_F(LocalizeStageTest, APriorDisplacedFurtherIsStillRecovered) {
   o.prior_offset_deg = -8;
   const LocalizeRunSummary s = RunLocalization(*store_, o);
   ASSERT_EQ(s.decision, "localized") << s.reason;
-  const LocalizeEvaluation e = EvaluateLocalization(*store_, {});
+  const rovernav::eval::LocalizeEvaluation e = EvaluateLocalization(*store_, {});
   EXPECT_LT(e.rms_error_m, 0.25);
   EXPECT_LT(e.max_error_m, 0.5);
   const auto run = store::FindLocalizationRun(*store_, traverse_);
@@ -399,7 +399,7 @@ TEST_F(LocalizeStageTest, TileWithoutTheTraverseIsNotLocalizedAndStoresOnlyTheRu
   EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM localization_runs WHERE decision = 'not_localized'"), 1);
   EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM localized_poses"), 0);
   EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM poses_geo"), 0);
-  const LocalizeEvaluation e = EvaluateLocalization(*store_, {});
+  const rovernav::eval::LocalizeEvaluation e = EvaluateLocalization(*store_, {});
   EXPECT_EQ(e.decision, "not_localized");
   EXPECT_TRUE(std::isnan(e.rms_error_m));
   EXPECT_GT(e.vo_only_final_error_m, 0);

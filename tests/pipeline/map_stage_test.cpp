@@ -8,7 +8,7 @@
 #include "tiny_scene_fixture.h"
 #include "core/error.h"
 #include "pipeline/ingest.h"
-#include "pipeline/map_eval.h"
+#include "pipeline/evaluate.h"
 #include "pipeline/map_stage.h"
 #include "pipeline/replay_stage.h"
 #include "pipeline/vo_stage.h"
@@ -87,9 +87,9 @@ TEST_F(MapStageTest, StoresDepthPointsElevationAndCounters) {
 
 TEST_F(MapStageTest, EvaluatesAgainstTheSimulatorDepth) {
   RunMapping(*store_, options_);
-  MapEvalOptions eval;
+  rovernav::eval::MapEvalOptions eval;
   eval.truth_dir = truth_dir().string();
-  const MapEvaluation e = EvaluateMapping(*store_, eval);
+  const rovernav::eval::MapEvaluation e = EvaluateMapping(*store_, eval);
   EXPECT_EQ(e.frames, 5);
   EXPECT_GT(e.completeness, 0.3);
   EXPECT_GT(e.points, 1000);

@@ -12,9 +12,9 @@
 #include "tiny_scene_fixture.h"
 #include "core/error.h"
 #include "pipeline/ingest.h"
-#include "pipeline/roi_eval.h"
+#include "pipeline/evaluate.h"
 #include "pipeline/roi_stage.h"
-#include "pipeline/sim_truth.h"
+#include "eval/sim_truth.h"
 #include "store/query.h"
 #include "store/localize_table.h"
 #include "store/roi_table.h"
@@ -49,11 +49,11 @@ class RoiStageTest : public ::testing::Test {
   }
   // truth/rocks.csv with the given rocks, plus one of at_every_roi_m (if > 0) at every stored
   // ROI's centroid.
-  void WriteRocks(const fs::path& truth, const std::vector<TruthRock>& rocks, double at_every_roi_m) {
+  void WriteRocks(const fs::path& truth, const std::vector<rovernav::eval::TruthRock>& rocks, double at_every_roi_m) {
     std::ofstream csv(truth / "rocks.csv");
     csv.precision(12);
     csv << "x_m,y_m,z_top_m,lat_deg,lon_deg,diameter_m,visible\n";
-    for (const TruthRock& r : rocks)
+    for (const rovernav::eval::TruthRock& r : rocks)
       csv << r.x_m << "," << r.y_m << "," << r.z_top_m << "," << r.lat_deg << "," << r.lon_deg << "," << r.diameter_m << ",1\n";
     if (at_every_roi_m > 0)
       for (const auto& roi : store::ListOrbitalRois(*store_, store::TileId{tile_}))
@@ -160,9 +160,9 @@ TEST_F(RoiStageTest, TrainsDetectsStoresAndEvaluatesAnOrbitalTile) {
     }
   }
 
-  RoiEvalOptions eval;
+  rovernav::eval::RoiEvalOptions eval;
   eval.truth_dir = (*scene_ / "truth").string();
-  const RoiEvaluation e = EvaluateRoi(*store_, eval);
+  const rovernav::eval::RoiEvaluation e = EvaluateRoi(*store_, eval);
   EXPECT_TRUE(e.has_orbital);
   EXPECT_EQ(e.orbital_rois, s.rois);
   int total = 0;
@@ -171,7 +171,7 @@ TEST_F(RoiStageTest, TrainsDetectsStoresAndEvaluatesAnOrbitalTile) {
   for (int v : e.orbital_small_rock_rois) total += v;
   EXPECT_EQ(total, s.rois) << "every ROI is in the confusion or a don't-care";
   int by_diameter = 0;
-  for (const RecallBin& b : e.orbital_rock_recall_by_diameter) by_diameter += b.truth;
+  for (const rovernav::eval::RecallBin& b : e.orbital_rock_recall_by_diameter) by_diameter += b.truth;
   EXPECT_EQ(by_diameter, e.truth_rocks);
   for (double v : {e.orbital_rock_recall, e.orbital_rock_precision, e.orbital_ground_rejected}) {
     EXPECT_GE(v, 0.0);
@@ -191,14 +191,14 @@ TEST_F(RoiStageTest, RocksBelowTheSizeLimitAreDontCares) {
   fs::remove_all(truth);
   fs::copy(*scene_ / "truth", truth, fs::copy_options::recursive);
   // Only the rocks of 0.5 m and more: no don't-care at all.
-  std::vector<TruthRock> rocks = ReadTruthRocks(truth / "rocks.csv");
-  std::erase_if(rocks, [](const TruthRock& r) { return r.diameter_m < 0.5; });
+  std::vector<rovernav::eval::TruthRock> rocks = rovernav::eval::ReadTruthRocks(truth / "rocks.csv");
+  std::erase_if(rocks, [](const rovernav::eval::TruthRock& r) { return r.diameter_m < 0.5; });
   // small_diameter_m > 0: one small rock at every ROI's centroid.
   auto write_rocks = [&](double small_diameter_m) { WriteRocks(truth, rocks, small_diameter_m); };
-  RoiEvalOptions eval;
+  rovernav::eval::RoiEvalOptions eval;
   eval.truth_dir = truth.string();
   write_rocks(0);
-  const RoiEvaluation none = EvaluateRoi(*store_, eval);
+  const rovernav::eval::RoiEvaluation none = EvaluateRoi(*store_, eval);
   EXPECT_EQ(none.orbital_small_rock_rois, (std::array<int, 3>{0, 0, 0}));
   EXPECT_DOUBLE_EQ(none.orbital_rock_precision, none.orbital_rock_precision_strict);
   EXPECT_DOUBLE_EQ(none.orbital_ground_rejected, none.orbital_ground_rejected_strict);
@@ -211,14 +211,14 @@ TEST_F(RoiStageTest, RocksBelowTheSizeLimitAreDontCares) {
 
   // Between a pixel and 0.5 m under every ROI: every false detection becomes a don't-care.
   write_rocks(0.5 * (tile.pixel_scale_m + 0.5));
-  const RoiEvaluation small = EvaluateRoi(*store_, eval);
+  const rovernav::eval::RoiEvaluation small = EvaluateRoi(*store_, eval);
   EXPECT_EQ(small.orbital_small_rock_rois, ground);
   EXPECT_EQ(small.false_detections, 0);
   EXPECT_EQ(small.orbital_confusion[1], none.orbital_confusion[1]);
   EXPECT_EQ(small.orbital_confusion[2], none.orbital_confusion[2]);
   EXPECT_DOUBLE_EQ(small.orbital_rock_precision_strict, none.orbital_rock_precision);
   EXPECT_DOUBLE_EQ(small.orbital_ground_rejected_strict, none.orbital_ground_rejected);
-  const Confusion& c = small.orbital_confusion;
+  const rovernav::eval::Confusion& c = small.orbital_confusion;
   EXPECT_DOUBLE_EQ(small.orbital_rock_precision, static_cast<double>(c[1][1]) / std::max(1, c[1][1] + c[2][1]));
   EXPECT_EQ(small.truth_rocks, none.truth_rocks) << "the small rocks are not asked for";
 }
@@ -233,21 +233,21 @@ TEST_F(RoiStageTest, RoisThatFindARockAreRockDetections) {
   fs::copy(*scene_ / "truth", truth, fs::copy_options::recursive);
   // A rock of diameter_m at every ROI's centroid, 0: none.
   auto write_rocks = [&](double diameter_m) { WriteRocks(truth, {}, diameter_m); };
-  RoiEvalOptions eval;
+  rovernav::eval::RoiEvalOptions eval;
   eval.truth_dir = truth.string();
   write_rocks(0);
-  const RoiEvaluation bare = EvaluateRoi(*store_, eval);
+  const rovernav::eval::RoiEvaluation bare = EvaluateRoi(*store_, eval);
   const auto& ground = bare.orbital_confusion[0];
   ASSERT_GT(ground[0] + ground[1] + ground[2], 0) << "the tiny tile needs false detections for this test";
   EXPECT_DOUBLE_EQ(bare.orbital_rock_precision, bare.orbital_rock_precision_by_coverage) << "no rock to find";
   EXPECT_DOUBLE_EQ(bare.orbital_ground_rejected, bare.orbital_ground_rejected_by_coverage);
   // A 10 m rock at every ROI's centroid: every box is short enough to find one.
   write_rocks(10.0);
-  const RoiEvaluation rocks = EvaluateRoi(*store_, eval);
+  const rovernav::eval::RoiEvaluation rocks = EvaluateRoi(*store_, eval);
   EXPECT_EQ(rocks.orbital_confusion[0], (std::array<int, 3>{0, 0, 0}));
   EXPECT_EQ(rocks.orbital_confusion[2], (std::array<int, 3>{0, 0, 0}));
   EXPECT_EQ(rocks.false_detections, 0);
-  const Confusion& c = bare.orbital_confusion;
+  const rovernav::eval::Confusion& c = bare.orbital_confusion;
   ASSERT_GT(c[0][1] + c[1][1] + c[2][1], 0) << "some ROI is classified rock";
   EXPECT_DOUBLE_EQ(rocks.orbital_rock_precision, 1.0);
   EXPECT_GT(rocks.orbital_rock_recall, 0.0);
@@ -258,18 +258,18 @@ TEST_F(RoiStageTest, RoisThatFindARockAreRockDetections) {
   // don't-cares out even where a ROI now finds a 10 m rock.
   const store::TileRecord tile = store_->GetTile(store::TileId{tile_});
   ASSERT_LT(tile.pixel_scale_m, 0.3);
-  std::vector<TruthRock> small;
+  std::vector<rovernav::eval::TruthRock> small;
   for (const auto& roi : store::ListOrbitalRois(*store_, store::TileId{tile_})) {
-    TruthRock r;
+    rovernav::eval::TruthRock r;
     r.lat_deg = roi.lat_deg;
     r.lon_deg = roi.lon_deg;
     r.diameter_m = 0.3;
     small.push_back(r);
   }
   WriteRocks(truth, small, 0);
-  const RoiEvaluation small_only = EvaluateRoi(*store_, eval);
+  const rovernav::eval::RoiEvaluation small_only = EvaluateRoi(*store_, eval);
   WriteRocks(truth, small, 10.0);
-  const RoiEvaluation small_and_big = EvaluateRoi(*store_, eval);
+  const rovernav::eval::RoiEvaluation small_and_big = EvaluateRoi(*store_, eval);
   EXPECT_DOUBLE_EQ(small_and_big.orbital_rock_precision_by_coverage, small_only.orbital_rock_precision_by_coverage);
   EXPECT_DOUBLE_EQ(small_and_big.orbital_ground_rejected_by_coverage, small_only.orbital_ground_rejected_by_coverage);
 }
@@ -454,7 +454,7 @@ TEST_F(RoiStageTest, BadInputLeavesTheStoreUntouched) {
   RunOrbitalRoi(*store_, o);
   o.restart = true;
   EXPECT_THROW(RunOrbitalRoi(*store_, o), InputError);
-  RoiEvalOptions eval;
+  rovernav::eval::RoiEvalOptions eval;
   eval.truth_dir = (*dir_ / "nowhere").string();
   EXPECT_THROW(EvaluateRoi(*store_, eval), InputError);
 }
@@ -616,9 +616,9 @@ TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
   o.restart = true;
   EXPECT_THROW(RunRoverRoi(*store_, o), InputError);
   EXPECT_EQ(Count("rover_rois"), before);
-  RoiEvalOptions eval;
+  rovernav::eval::RoiEvalOptions eval;
   eval.truth_dir = (*scene_ / "truth").string();
-  const RoiEvaluation e = EvaluateRoi(*store_, eval);
+  const rovernav::eval::RoiEvaluation e = EvaluateRoi(*store_, eval);
   EXPECT_TRUE(e.has_rover);
   EXPECT_GE(e.rover_rock_recall, 0.0);
   EXPECT_LE(e.rover_rock_recall, 1.0);

@@ -9,7 +9,7 @@
 #include "core/error.h"
 #include "pipeline/ingest.h"
 #include "pipeline/kitti_import.h"
-#include "pipeline/vo_eval.h"
+#include "pipeline/evaluate.h"
 #include "pipeline/vo_stage.h"
 #include "sim/sim_options.h"
 #include "sim/simulator.h"
@@ -53,7 +53,7 @@ TEST_F(VoStageTest, StoresPosesDescriptorsAndWorkloadCounters) {
   EXPECT_GT(last->covariance_site_body.trace(), first->covariance_site_body.trace());
   EXPECT_TRUE(last->motion_valid);
 
-  const VoEvaluation e = EvaluateVisualOdometry(*store_, {});
+  const rovernav::eval::VoEvaluation e = EvaluateVisualOdometry(*store_, {});
   EXPECT_EQ(e.frames, static_cast<int>(frames.size()));
   EXPECT_GT(e.distance_m, 1.0);
   EXPECT_LT(e.final_error_m, 0.1 * e.distance_m) << "VO should track a clean simulated traverse";

@@ -1,13 +1,9 @@
-#include "pipeline/vo_eval.h"
+#include "eval/vo_eval.h"
 
 #include <algorithm>
 #include <cmath>
 
-#include "core/error.h"
-#include "pipeline/figures.h"
-#include "store/vo_table.h"
-
-namespace rovernav::pipeline {
+namespace rovernav::eval {
 namespace {
 
 std::vector<SegmentError> SegmentErrors(const std::vector<Rigid3d>& truth, const std::vector<Rigid3d>& estimate,
@@ -33,38 +29,10 @@ std::vector<SegmentError> SegmentErrors(const std::vector<Rigid3d>& truth, const
   return errors;
 }
 
-// Top view: truth wide underneath, the wheel odometry dashed over it, VO on top; axes fitted to
-// the track with equal scales and a scale bar (pipeline/figures).
-void PlotTopView(const std::string& path, const std::vector<Rigid3d>& truth, const std::vector<Rigid3d>& vo,
-                 const std::vector<Rigid3d>& wheel) {
-  TrajectoryTracks tracks;
-  for (const Rigid3d& T : truth) tracks.truth.push_back(T.translation().head<2>());
-  for (const Rigid3d& T : vo) tracks.vo.push_back(T.translation().head<2>());
-  for (const Rigid3d& T : wheel) tracks.prior.push_back(T.translation().head<2>());
-  TrajectoryFigureOptions options;
-  options.title = "Visual odometry against the truth (top view)";
-  TrajectoryFigure(tracks, options).Save(path);
-}
-
 }  // namespace
 
-VoEvaluation EvaluateVisualOdometry(store::Store& store, const VoEvalOptions& options) {
-  const store::TraverseRecord traverse = store.ResolveTraverse(options.traverse);
-  const store::RigRecord rig = store.ResolveRig(traverse, options.rig);
-  std::vector<Rigid3d> truth, estimate, wheel;
-  for (const store::FrameInfo& frame : store.ListFrames(traverse.id, rig.id)) {
-    const auto vo = store::FindVoFrame(store, frame.id);
-    if (!vo) continue;
-    if (!frame.T_site_body_truth) {
-      throw InputError(store.db().path() + ": frame " + std::to_string(frame.id.value) + " has no ground-truth pose");
-    }
-    truth.push_back(*frame.T_site_body_truth);
-    estimate.push_back(vo->T_site_body);
-    if (frame.T_site_body_prior) wheel.push_back(*frame.T_site_body_prior);
-  }
-  if (truth.size() < 2) {
-    throw InputError(store.db().path() + ": fewer than 2 frames of rig '" + options.rig + "' have VO poses; run rovernav vo first");
-  }
+VoEvaluation ScoreVisualOdometry(const std::vector<Rigid3d>& truth, const std::vector<Rigid3d>& estimate,
+                                 const std::vector<Rigid3d>& wheel) {
   VoEvaluation e;
   e.frames = static_cast<int>(truth.size());
   std::vector<double> path_m = {0.0};
@@ -84,8 +52,7 @@ VoEvaluation EvaluateVisualOdometry(store::Store& store, const VoEvalOptions& op
                                                            : std::vector<double>{0.1 * e.distance_m, 0.2 * e.distance_m,
                                                                                  0.5 * e.distance_m};
   if (e.distance_m > 0) e.segments = SegmentErrors(truth, estimate, path_m, lengths);
-  if (!options.plot_path.empty()) PlotTopView(options.plot_path, truth, estimate, wheel.size() == truth.size() ? wheel : std::vector<Rigid3d>{});
   return e;
 }
 
-}  // namespace rovernav::pipeline
+}  // namespace rovernav::eval

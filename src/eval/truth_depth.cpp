@@ -1,4 +1,4 @@
-#include "pipeline/truth_depth.h"
+#include "eval/truth_depth.h"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -6,7 +6,7 @@
 #include "core/error.h"
 #include "core/file_util.h"
 
-namespace rovernav::pipeline {
+namespace rovernav::eval {
 
 TruthDepthMaps::TruthDepthMaps(const std::filesystem::path& truth_dir, const std::string& rig)
     : truth_dir_(truth_dir), index_path_(truth_dir / "truth.json"), rig_(rig) {
@@ -39,4 +39,4 @@ cv::Mat TruthDepthMaps::LoadAt(double timestamp_s) const {
   return depth_m;
 }
 
-}  // namespace rovernav::pipeline
+}  // namespace rovernav::eval

@@ -1,6 +1,7 @@
 #pragma once
-// The simulator's rock list (truth/rocks.csv, docs/simulator.md) as read by the ROI evaluation and
-// by training on a simulator folder.
+// The simulator's rock list (truth/rocks.csv, docs/simulator.md) as read by the ROI and hazard
+// evaluations and by training on a simulator folder; the check that a truth folder belongs to the
+// traverse being scored; the rule that pairs an orbital ROI with a truth rock.
 #include <filesystem>
 #include <initializer_list>
 #include <opencv2/core.hpp>
@@ -8,10 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "geometry/crs.h"
-#include "store/store.h"
+#include <Eigen/Core>
 
-namespace rovernav::pipeline {
+#include "geometry/crs.h"
+
+namespace rovernav::eval {
 
 struct TruthRock {
   long long id = 0;
@@ -30,13 +32,21 @@ inline constexpr std::initializer_list<const char*> kHazardRockColumns = {"id", 
 std::vector<TruthRock> ReadTruthRocks(const std::filesystem::path& path,
                                       std::initializer_list<const char*> required = kRoiRockColumns);
 
-// InputError naming truth_dir/truth.json when it is missing, not JSON, or not the truth of this
-// traverse: every stored frame with a truth pose must have a frame of the same rig and timestamp
-// in truth.json, at the same position (within kTruthPoseToleranceM). Evaluations call it before
-// scoring, so that another scene's truth folder is refused rather than scored against.
+// A stored frame's truth pose as CheckTruthOfTraverse compares it with truth.json.
+struct FrameTruthPosition {
+  std::string rig;
+  double timestamp_s = 0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // site frame
+};
+
+// InputError naming truth_dir/truth.json when it is missing, not JSON, or not the truth of the
+// traverse named traverse_name: every frame given (the stored frames with a truth pose) must have
+// a frame of the same rig and timestamp in truth.json, at the same position (within
+// kTruthPoseToleranceM). Evaluations call it before scoring, so that another scene's truth folder
+// is refused rather than scored against.
 inline constexpr double kTruthPoseToleranceM = 1e-3;
-void CheckTruthOfTraverse(store::Store& store, const store::TraverseRecord& traverse,
-                          const std::filesystem::path& truth_dir);
+void CheckTruthOfTraverse(const std::filesystem::path& truth_dir, const std::string& traverse_name,
+                          const std::vector<FrameTruthPosition>& frames);
 
 // Latitude/longitude to the pixel-centre indices (col, row) of a north-up raster in a projected
 // CRS (GDAL geotransform; its rotation terms are not used). InputError for a geotransform that
@@ -84,4 +94,4 @@ class RockMatcher {
   double pixel_scale_m_;
 };
 
-}  // namespace rovernav::pipeline
+}  // namespace rovernav::eval

@@ -6,7 +6,7 @@
 #include <optional>
 #include <vector>
 
-namespace rovernav::pipeline {
+namespace rovernav::eval {
 
 struct RecallBin {
   double min = 0;                                         // the bin is [min, max)
@@ -42,4 +42,4 @@ inline void CountRecall(std::vector<RecallBin>& bins, double size, bool found) {
   }
 }
 
-}  // namespace rovernav::pipeline
+}  // namespace rovernav::eval

@@ -1,14 +1,18 @@
 #pragma once
 // `rovernav eval hazard`: the stored obstacle map against the simulator's rocks (truth/rocks.csv),
 // object-wise, as 001_e93c7ad28761889e.txt section 3 scores it (F-beta, beta = 1.5). The matching
-// rule is documented in docs/cli.md ("eval hazard").
+// rule is documented in docs/cli.md ("eval hazard"). pipeline::EvaluateHazard reads the stored run
+// into a HazardRun and the truth rocks, and calls ScoreHazard.
 #include <string>
 #include <vector>
 
-#include "pipeline/recall_bins.h"
-#include "store/store.h"
+#include "eval/recall_bins.h"
+#include "eval/sim_truth.h"
+#include "geometry/stereo_rig.h"
+#include "hazard/occupancy_grid.h"
+#include "store/hazard_table.h"
 
-namespace rovernav::pipeline {
+namespace rovernav::eval {
 
 struct HazardEvalOptions {
   std::string traverse;
@@ -50,6 +54,21 @@ struct HazardEvaluation {
   std::vector<FalsePositive> false_positive_obstacles;  // obstacles that hit no rock above the threshold
 };
 
-HazardEvaluation EvaluateHazard(store::Store& store, const HazardEvalOptions& options);
+// A stored hazard run as the scoring needs it (the store's record types, no store access).
+struct HazardRun {
+  StereoRig rig;
+  std::vector<Rigid3d> T_site_body;                     // pose used per frame
+  std::vector<store::HazardFrameRecord> frames;         // per frame, in the same order
+  hazard::GridOptions grid;                             // geometry and thresholds the run used
+  std::string depth_source;
+  const hazard::OccupancyGrid* final_grid = nullptr;    // every frame's cells replayed in order
+};
 
-}  // namespace rovernav::pipeline
+// InputError unless beta > 0, the match tolerance >= 0 and the near range > 0.
+void CheckHazardEvalOptions(const HazardEvalOptions& options);
+
+// rocks: truth/rocks.csv read with kHazardRockColumns.
+HazardEvaluation ScoreHazard(const HazardRun& run, const std::vector<TruthRock>& rocks,
+                             const HazardEvalOptions& options);
+
+}  // namespace rovernav::eval

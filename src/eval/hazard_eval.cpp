@@ -1,18 +1,13 @@
-#include "pipeline/hazard_eval.h"
+#include "eval/hazard_eval.h"
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
-#include "hazard/occupancy_grid.h"
-#include "pipeline/hazard_stage.h"
-#include "pipeline/sim_truth.h"
-#include "store/hazard_table.h"
 
-namespace rovernav::pipeline {
+namespace rovernav::eval {
 namespace {
 
 // A truth rock as the evaluation uses it: site-frame (x, y) and radius.
@@ -22,9 +17,9 @@ struct HazardRock {
   double radius_m = 0, height_m = 0;
 };
 
-std::vector<HazardRock> ReadRocks(const std::filesystem::path& path) {
+std::vector<HazardRock> HazardRocks(const std::vector<TruthRock>& truth_rocks) {
   std::vector<HazardRock> rocks;
-  for (const TruthRock& r : ReadTruthRocks(path, kHazardRockColumns)) {
+  for (const TruthRock& r : truth_rocks) {
     rocks.push_back({r.id, Eigen::Vector2d(r.x_m, r.y_m), 0.5 * r.diameter_m, r.height_m});
   }
   return rocks;
@@ -38,16 +33,17 @@ bool InTriangle(const std::vector<Eigen::Vector2d>& t, const Eigen::Vector2d& p)
 
 }  // namespace
 
-HazardEvaluation EvaluateHazard(store::Store& store, const HazardEvalOptions& options) {
+void CheckHazardEvalOptions(const HazardEvalOptions& options) {
   if (!(options.beta > 0) || !(options.match_tolerance_m >= 0) || !(options.near_range_m > 0)) {
     throw InputError("eval hazard: need beta > 0, match tolerance >= 0, near range > 0");
   }
-  const store::TraverseRecord traverse = store.ResolveTraverse(options.traverse);
-  CheckTruthOfTraverse(store, traverse, options.truth_dir);  // not another scene's rocks
-  const std::vector<HazardRock> rocks = ReadRocks(std::filesystem::path(options.truth_dir) / "rocks.csv");
-  const store::RigRecord rig = store.ResolveRig(traverse, options.rig);
-  const StoredHazardRun run = ListHazardRun(store, traverse, rig);
-  const hazard::OccupancyGrid grid = LoadFinalGrid(store, traverse, rig);
+}
+
+HazardEvaluation ScoreHazard(const HazardRun& run, const std::vector<TruthRock>& truth_rocks,
+                             const HazardEvalOptions& options) {
+  CheckHazardEvalOptions(options);
+  const std::vector<HazardRock> rocks = HazardRocks(truth_rocks);
+  const hazard::OccupancyGrid& grid = *run.final_grid;
   HazardEvaluation e;
   e.frames = static_cast<int>(run.frames.size());
   e.depth_source = run.depth_source;
@@ -56,7 +52,7 @@ HazardEvaluation EvaluateHazard(store::Store& store, const HazardEvalOptions& op
   // Truth: rocks taller than the threshold with the centre inside the propagated field of view
   // (the union of every frame's triangle); closest_m: their nearest in-FOV range from a camera.
   std::vector<std::vector<Eigen::Vector2d>> fovs;
-  for (const Rigid3d& T : run.T_site_body) fovs.push_back(hazard::OccupancyGrid::FieldOfView(T, rig.rig, run.grid.fov_depth_m));
+  for (const Rigid3d& T : run.T_site_body) fovs.push_back(hazard::OccupancyGrid::FieldOfView(T, run.rig, run.grid.fov_depth_m));
   std::vector<std::size_t> truth;
   std::vector<double> closest;
   for (std::size_t i = 0; i < rocks.size(); ++i) {
@@ -142,8 +138,8 @@ HazardEvaluation EvaluateHazard(store::Store& store, const HazardEvalOptions& op
   // Per-frame candidates: range of correct hazard detections, height error on truth rocks.
   std::vector<double> height_errors;
   for (std::size_t k = 0; k < run.frames.size(); ++k) {
-    const store::HazardFrameRecord frame = *store::FindHazardFrame(store, run.frames[k]);
-    const Eigen::Vector2d camera = (run.T_site_body[k] * rig.rig.T_body_left).translation().head<2>();
+    const store::HazardFrameRecord& frame = run.frames[k];
+    const Eigen::Vector2d camera = (run.T_site_body[k] * run.rig.T_body_left).translation().head<2>();
     for (const store::HazardCandidateRecord& c : frame.candidates) {
       const Eigen::Vector2d p(c.x_m, c.y_m);
       const HazardRock* best = nullptr;
@@ -169,4 +165,4 @@ HazardEvaluation EvaluateHazard(store::Store& store, const HazardEvalOptions& op
   return e;
 }
 
-}  // namespace rovernav::pipeline
+}  // namespace rovernav::eval

@@ -1,11 +1,12 @@
 #pragma once
-// `rovernav eval vo`: stored VO poses against the ground-truth poses of the same frames.
+// `rovernav eval vo`: VO poses against the ground-truth poses of the same frames
+// (pipeline::EvaluateVisualOdometry reads them from the store and draws the plot).
 #include <string>
 #include <vector>
 
-#include "store/store.h"
+#include "geometry/transform.h"
 
-namespace rovernav::pipeline {
+namespace rovernav::eval {
 
 struct SegmentError {
   double length_m = 0;
@@ -24,12 +25,16 @@ struct VoEvaluation {
   std::vector<SegmentError> segments;  // 10/20/50 m, or 10/20/50 % of a traverse under 100 m
 };
 
+// What to score; read by pipeline::EvaluateVisualOdometry.
 struct VoEvalOptions {
   std::string traverse;
   std::string rig = "locam";
   std::string plot_path;  // top-view PNG (truth, VO, wheel odometry); empty: none
 };
 
-VoEvaluation EvaluateVisualOdometry(store::Store& store, const VoEvalOptions& options);
+// truth[i] and estimate[i] are the poses of one frame (at least 2 frames); wheel is the
+// wheel-odometry prior of the same frames, or empty when some frame has none.
+VoEvaluation ScoreVisualOdometry(const std::vector<Rigid3d>& truth, const std::vector<Rigid3d>& estimate,
+                                 const std::vector<Rigid3d>& wheel);
 
-}  // namespace rovernav::pipeline
+}  // namespace rovernav::eval

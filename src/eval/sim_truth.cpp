@@ -1,4 +1,4 @@
-#include "pipeline/sim_truth.h"
+#include "eval/sim_truth.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,10 +12,10 @@
 #include "core/error.h"
 #include "core/file_util.h"
 
-namespace rovernav::pipeline {
+namespace rovernav::eval {
 
-void CheckTruthOfTraverse(store::Store& store, const store::TraverseRecord& traverse,
-                          const std::filesystem::path& truth_dir) {
+void CheckTruthOfTraverse(const std::filesystem::path& truth_dir, const std::string& traverse_name,
+                          const std::vector<FrameTruthPosition>& frames) {
   const std::filesystem::path index_path = truth_dir / "truth.json";
   if (!std::filesystem::is_regular_file(index_path)) {
     throw InputError(index_path.string() + ": missing (is --truth the simulator's truth/ folder?)");
@@ -32,23 +32,20 @@ void CheckTruthOfTraverse(store::Store& store, const store::TraverseRecord& trav
   } catch (const nlohmann::json::exception& e) {
     throw InputError(index_path.string() + ": not the simulator's truth index (" + e.what() + ")");
   }
-  std::map<std::int64_t, std::string> rig_names;
-  for (const store::FrameInfo& f : store.ListFrames(traverse.id)) {
-    if (!f.T_site_body_truth) continue;
-    if (!rig_names.count(f.rig_id.value)) rig_names[f.rig_id.value] = store.GetRig(f.rig_id).rig.name;
-    const std::string& rig = rig_names[f.rig_id.value];
+  for (const FrameTruthPosition& f : frames) {
+    const std::string& rig = f.rig;
     char when[64];
     std::snprintf(when, sizeof when, "%.3f", f.timestamp_s);
     const auto it = truth_positions.find({rig, f.timestamp_s});
     if (it == truth_positions.end()) {
-      throw InputError(index_path.string() + ": not the truth of traverse '" + traverse.name +
+      throw InputError(index_path.string() + ": not the truth of traverse '" + traverse_name +
                        "' (no frame of rig " + rig + " at " + when + " s)");
     }
-    const double off_m = (it->second - f.T_site_body_truth->translation()).norm();
+    const double off_m = (it->second - f.position).norm();
     if (!(off_m <= kTruthPoseToleranceM)) {
       char off[32];
       std::snprintf(off, sizeof off, "%.3f", off_m);
-      throw InputError(index_path.string() + ": not the truth of traverse '" + traverse.name +
+      throw InputError(index_path.string() + ": not the truth of traverse '" + traverse_name +
                        "' (its frame of rig " + rig + " at " + when + " s is " + off +
                        " m from the stored truth pose)");
     }
@@ -157,4 +154,4 @@ bool RockMatcher::MatchesAny(const cv::Rect& box) const {
   return std::any_of(rocks_.begin(), rocks_.end(), [&](const Rock& rock) { return Matches(box, rock); });
 }
 
-}  // namespace rovernav::pipeline
+}  // namespace rovernav::eval

@@ -3,9 +3,9 @@
 
 #include <cmath>
 
-#include "pipeline/recall_bins.h"
+#include "eval/recall_bins.h"
 
-namespace rovernav::pipeline {
+namespace rovernav::eval {
 namespace {
 
 TEST(RecallBins, CountsEachObjectInTheBinOfItsSize) {
@@ -37,4 +37,4 @@ TEST(RecallBins, SkipsEdgesThatDoNotIncrease) {
 }
 
 }  // namespace
-}  // namespace rovernav::pipeline
+}  // namespace rovernav::eval

@@ -5,7 +5,7 @@
 // - Orbital rock recall: truth rocks (rocks.csv) of diameter >= min_rock_diameter_m whose centre
 //   falls inside the tile at least 2 px from its edge; found when a ROI classified rock matches it:
 //   its box, grown by 1 px on each side, holds the rock centre's pixel and its longest side is at
-//   most 3 times the rock's diameter (RockMatcher, pipeline/sim_truth.h).
+//   most 3 times the rock's diameter (RockMatcher, eval/sim_truth.h).
 // - Orbital outcrop recall: truth outcrops (outcrops.json) whose polygon centroid is in the tile;
 //   found when a ROI classified outcrop has its centroid inside the polygon (2 px tolerance).
 // - Each ROI's truth class: rock when it matches a rock of the size limit by the recall's rule
@@ -32,10 +32,14 @@
 #include <string>
 #include <vector>
 
-#include "pipeline/recall_bins.h"
-#include "store/store.h"
+#include <Eigen/Core>
+#include <optional>
 
-namespace rovernav::pipeline {
+#include "eval/recall_bins.h"
+#include "store/records.h"
+#include "store/roi_table.h"
+
+namespace rovernav::eval {
 
 struct RoiEvalOptions {
   std::string truth_dir;             // the simulator's truth/ folder
@@ -73,6 +77,31 @@ struct RoiEvaluation {
   double loo_accuracy_rover = -1;
 };
 
-RoiEvaluation EvaluateRoi(store::Store& store, const RoiEvalOptions& options);
+// The stored orbital ROIs of one tile (pipeline::EvaluateRoi reads them).
+struct OrbitalRoiInput {
+  store::TileRecord tile;
+  std::vector<store::OrbitalRoiRecord> rois;  // not empty
+  double loo_accuracy = -1;                   // of the ROIs' model; -1: none
+};
 
-}  // namespace rovernav::pipeline
+// The stored rover side of one traverse: its landmarks and, per frame, the truth position and ROIs.
+struct RoverRoiInput {
+  std::vector<store::LandmarkRecord> landmarks;
+  struct Frame {
+    std::string rig;
+    double timestamp_s = 0;
+    Eigen::Vector2d rover_xy = Eigen::Vector2d::Zero();  // truth pose, site frame
+    std::vector<store::RoverRoiRecord> rois;
+  };
+  std::vector<Frame> frames;
+  double loo_accuracy = -1;  // of the first frame's ROIs' model; -1: none
+};
+
+// InputError unless options.truth_dir is a folder.
+void CheckRoiTruthFolder(const RoiEvalOptions& options);
+
+// The rules above against options.truth_dir; a side that is absent stays has_* = false.
+RoiEvaluation ScoreRoi(const std::optional<OrbitalRoiInput>& orbital, const std::optional<RoverRoiInput>& rover,
+                       const RoiEvalOptions& options);
+
+}  // namespace rovernav::eval

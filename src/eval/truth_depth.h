@@ -7,7 +7,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
-namespace rovernav::pipeline {
+namespace rovernav::eval {
 
 class TruthDepthMaps {
  public:
@@ -26,4 +26,4 @@ class TruthDepthMaps {
   std::map<double, std::string> depth_by_time_;
 };
 
-}  // namespace rovernav::pipeline
+}  // namespace rovernav::eval

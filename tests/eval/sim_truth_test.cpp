@@ -1,4 +1,4 @@
-#include "pipeline/sim_truth.h"
+#include "eval/sim_truth.h"
 
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 
 #include "geometry/crs.h"
 
-namespace rovernav::pipeline {
+namespace rovernav::eval {
 namespace {
 
 // A 0.25 m/px north-up raster in UTM 28N, and a rock of the given diameter centred on a pixel.
@@ -54,4 +54,4 @@ TEST(RockMatcher, KeepsOnlyRocksOfTheSizeLimitInsideTheRaster) {
 }
 
 }  // namespace
-}  // namespace rovernav::pipeline
+}  // namespace rovernav::eval

@@ -1,4 +1,4 @@
-#include "pipeline/roi_eval.h"
+#include "eval/roi_eval.h"
 
 #include <algorithm>
 #include <array>
@@ -12,38 +12,20 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "io/raster.h"
-#include "pipeline/sim_truth.h"
+#include "eval/sim_truth.h"
 #include "roi/blob_detector.h"
 #include "roi/knn_classifier.h"
-#include "store/roi_table.h"
 
-namespace rovernav::pipeline {
+namespace rovernav::eval {
 namespace fs = std::filesystem;
 namespace {
 
 double Share(int num, int den) { return den > 0 ? static_cast<double>(num) / den : 0.0; }
 
-void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEvaluation* e) {
+void ScoreOrbital(const OrbitalRoiInput& input, const RoiEvalOptions& options, RoiEvaluation* e) {
   const fs::path truth = options.truth_dir;
-  store::TileRecord tile;
-  if (options.tile_id >= 0) {
-    try {
-      tile = store.GetTile(store::TileId{options.tile_id});
-    } catch (const NotFoundError&) {
-      throw InputError(store.db().path() + ": no orbital tile " + std::to_string(options.tile_id));
-    }
-  } else {
-    int with_rois = 0;
-    for (const store::TileRecord& t : store.ListTiles())
-      if (t.kind == "image" && !store::ListOrbitalRois(store, t.id).empty()) {
-        tile = t;
-        ++with_rois;
-      }
-    if (with_rois == 0) return;
-    if (with_rois > 1) throw InputError(store.db().path() + ": several tiles have ROIs; choose one with --tile");
-  }
-  const std::vector<store::OrbitalRoiRecord> rois = store::ListOrbitalRois(store, tile.id);
-  if (rois.empty()) throw InputError(store.db().path() + ": tile " + std::to_string(tile.id.value) + " has no ROIs; run rovernav roi --tile first");
+  const store::TileRecord& tile = input.tile;
+  const std::vector<store::OrbitalRoiRecord>& rois = input.rois;
   e->has_orbital = true;
   e->tile_id = tile.id.value;
   e->orbital_rois = static_cast<int>(rois.size());
@@ -163,8 +145,7 @@ void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEval
     }
   }
   e->orbital_outcrop_recall = Share(outcrops_found, e->truth_outcrops);
-  if (rois.front().model_id)
-    if (auto m = store::FindRoiModelById(store, *rois.front().model_id)) e->loo_accuracy_orbital = m->loo_accuracy;
+  e->loo_accuracy_orbital = input.loo_accuracy;
 }
 
 double Median(std::vector<double> v) {
@@ -173,21 +154,12 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-void EvaluateRover(store::Store& store, const RoiEvalOptions& options, RoiEvaluation* e) {
+void ScoreRover(const RoverRoiInput& input, const RoiEvalOptions& options, RoiEvaluation* e) {
   const fs::path truth = options.truth_dir;
-  if (options.traverse.empty() && store.ListTraverses().size() != 1) return;
-  const store::TraverseRecord traverse = store.ResolveTraverse(options.traverse);
-  const std::vector<store::LandmarkRecord> landmarks = store::ListLandmarks(store, traverse.id);
-  const std::vector<store::FrameInfo> frames = store.ListFrames(traverse.id);
-  bool any_rois = false;
-  for (const store::FrameInfo& f : frames) any_rois |= !store::ListRoverRois(store, f.id).empty();
-  if (!any_rois) return;
+  const std::vector<store::LandmarkRecord>& landmarks = input.landmarks;
   e->has_rover = true;
   std::vector<Eigen::Vector2d> rover;
-  for (const store::FrameInfo& f : frames) {
-    if (!f.T_site_body_truth) throw InputError(store.db().path() + ": frame " + std::to_string(f.id.value) + " has no truth pose");
-    rover.push_back(f.T_site_body_truth->translation().head<2>());
-  }
+  for (const RoverRoiInput::Frame& f : input.frames) rover.push_back(f.rover_xy);
   auto in_range = [&](double x, double y) {
     for (const Eigen::Vector2d& p : rover)
       if ((p - Eigen::Vector2d(x, y)).norm() <= options.landmark_range_m) return true;
@@ -238,13 +210,10 @@ void EvaluateRover(store::Store& store, const RoiEvalOptions& options, RoiEvalua
   std::map<std::pair<std::string, double>, std::string> label_of;
   for (const auto& f : index.value("frames", nlohmann::json::array()))
     if (f.contains("labels_left")) label_of[{f.value("rig", ""), f.at("timestamp_s").get<double>()}] = f.at("labels_left");
-  std::optional<std::int64_t> model_id;
-  for (const store::FrameInfo& f : frames) {
-    const std::vector<store::RoverRoiRecord> rois = store::ListRoverRois(store, f.id);
+  for (const RoverRoiInput::Frame& f : input.frames) {
+    const std::vector<store::RoverRoiRecord>& rois = f.rois;
     if (rois.empty()) continue;
-    if (!model_id) model_id = rois.front().model_id;
-    const std::string rig_name = store.GetRig(f.rig_id).rig.name;
-    const auto it = label_of.find({rig_name, f.timestamp_s});
+    const auto it = label_of.find({f.rig, f.timestamp_s});
     if (it == label_of.end()) continue;
     const cv::Mat labels = cv::imread((truth / it->second).string(), cv::IMREAD_GRAYSCALE);
     if (labels.empty()) throw InputError((truth / it->second).string() + ": cannot read the label image");
@@ -260,21 +229,23 @@ void EvaluateRover(store::Store& store, const RoiEvalOptions& options, RoiEvalua
       ++e->rover_confusion[static_cast<std::size_t>(t)][static_cast<std::size_t>(roi::ClassFromName(r.roi_class))];
     }
   }
-  if (model_id && *model_id > 0)
-    if (auto m = store::FindRoiModelById(store, *model_id)) e->loo_accuracy_rover = m->loo_accuracy;
+  e->loo_accuracy_rover = input.loo_accuracy;
 }
 
 }  // namespace
 
-RoiEvaluation EvaluateRoi(store::Store& store, const RoiEvalOptions& options) {
+void CheckRoiTruthFolder(const RoiEvalOptions& options) {
   if (options.truth_dir.empty() || !fs::is_directory(options.truth_dir))
     throw InputError(options.truth_dir + ": not a folder (--truth is the simulator's truth/ folder)");
+}
+
+RoiEvaluation ScoreRoi(const std::optional<OrbitalRoiInput>& orbital, const std::optional<RoverRoiInput>& rover,
+                       const RoiEvalOptions& options) {
+  CheckRoiTruthFolder(options);
   RoiEvaluation e;
-  EvaluateOrbital(store, options, &e);
-  EvaluateRover(store, options, &e);
-  if (!e.has_orbital && !e.has_rover)
-    throw InputError(store.db().path() + ": no orbital ROIs and no landmarks; run rovernav roi first");
+  if (orbital) ScoreOrbital(*orbital, options, &e);
+  if (rover) ScoreRover(*rover, options, &e);
   return e;
 }
 
-}  // namespace rovernav::pipeline
+}  // namespace rovernav::eval
