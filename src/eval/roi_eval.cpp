@@ -15,6 +15,7 @@
 #include "eval/sim_truth.h"
 #include "roi/blob_detector.h"
 #include "roi/knn_classifier.h"
+#include "sim/truth_layout.h"
 
 namespace rovernav::eval {
 namespace fs = std::filesystem;
@@ -29,14 +30,14 @@ void ScoreOrbital(const OrbitalRoiInput& input, const RoiEvalOptions& options, R
   e->has_orbital = true;
   e->tile_id = tile.id.value;
   e->orbital_rois = static_cast<int>(rois.size());
-  const fs::path labels_path = truth / "ortho_labels.tif";
+  const fs::path labels_path = truth / sim::kOrthoLabelsTif;
   if (!fs::exists(labels_path)) throw InputError(labels_path.string() + ": missing");
   const cv::Mat labels = io::ReadRasterPixels(labels_path.string());
   if (labels.type() != CV_8U || labels.cols != tile.width || labels.rows != tile.height)
     throw InputError(labels_path.string() + ": not an 8-bit label raster of tile " + std::to_string(tile.id.value) + "'s size");
   const GeodeticToPixel to_pixel(tile.crs_wkt, tile.geotransform);
 
-  const std::vector<TruthRock> rocks = ReadTruthRocks(truth / "rocks.csv");
+  const std::vector<TruthRock> rocks = ReadTruthRocks(truth / sim::kRocksCsv);
   // Don't-care rocks: from a pixel (smaller ones make no blob of their own) to the size limit.
   const cv::Mat small_rock_centres =
       RockCentres(rocks, tile.pixel_scale_m, options.min_rock_diameter_m, to_pixel, labels.size());
@@ -116,7 +117,7 @@ void ScoreOrbital(const OrbitalRoiInput& input, const RoiEvalOptions& options, R
   e->orbital_rock_detected = Share(static_cast<int>(e->orbital_rock_detected), e->truth_rocks);
 
   // Outcrop recall.
-  const fs::path outcrops_path = truth / "outcrops.json";
+  const fs::path outcrops_path = truth / sim::kOutcropsJson;
   nlohmann::json outcrops;
   try {
     outcrops = nlohmann::json::parse(ReadFileText(outcrops_path));
@@ -165,7 +166,7 @@ void ScoreRover(const RoverRoiInput& input, const RoiEvalOptions& options, RoiEv
       if ((p - Eigen::Vector2d(x, y)).norm() <= options.landmark_range_m) return true;
     return false;
   };
-  const std::vector<TruthRock> rocks = ReadTruthRocks(truth / "rocks.csv");
+  const std::vector<TruthRock> rocks = ReadTruthRocks(truth / sim::kRocksCsv);
   auto reference = [](const TruthRock& r) { return Eigen::Vector3d(r.x_m, r.y_m, r.z_top_m - 0.5 * r.height_m); };
   std::vector<const store::LandmarkRecord*> rock_landmarks;
   for (const auto& l : landmarks)
@@ -203,9 +204,9 @@ void ScoreRover(const RoverRoiInput& input, const RoiEvalOptions& options, RoiEv
   // Confusion of the per-frame ROIs against the truth label images (box under the label image).
   nlohmann::json index;
   try {
-    index = nlohmann::json::parse(ReadFileText(truth / "truth.json"));
+    index = nlohmann::json::parse(ReadFileText(truth / sim::kTruthIndex));
   } catch (const nlohmann::json::exception& ex) {
-    throw InputError((truth / "truth.json").string() + ": not valid JSON (" + ex.what() + ")");
+    throw InputError((truth / sim::kTruthIndex).string() + ": not valid JSON (" + ex.what() + ")");
   }
   std::map<std::pair<std::string, double>, std::string> label_of;
   for (const auto& f : index.value("frames", nlohmann::json::array()))

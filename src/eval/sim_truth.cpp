@@ -11,12 +11,13 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "sim/truth_layout.h"
 
 namespace rovernav::eval {
 
 void CheckTruthOfTraverse(const std::filesystem::path& truth_dir, const std::string& traverse_name,
                           const std::vector<FrameTruthPosition>& frames) {
-  const std::filesystem::path index_path = truth_dir / "truth.json";
+  const std::filesystem::path index_path = truth_dir / sim::kTruthIndex;
   if (!std::filesystem::is_regular_file(index_path)) {
     throw InputError(index_path.string() + ": missing (is --truth the simulator's truth/ folder?)");
   }

@@ -5,11 +5,12 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "sim/truth_layout.h"
 
 namespace rovernav::eval {
 
 TruthDepthMaps::TruthDepthMaps(const std::filesystem::path& truth_dir, const std::string& rig)
-    : truth_dir_(truth_dir), index_path_(truth_dir / "truth.json"), rig_(rig) {
+    : truth_dir_(truth_dir), index_path_(truth_dir / sim::kTruthIndex), rig_(rig) {
   nlohmann::json index;
   try {
     index = nlohmann::json::parse(ReadFileText(index_path_));

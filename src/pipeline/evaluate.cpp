@@ -10,6 +10,7 @@
 #include "pipeline/hazard_stage.h"
 #include "pipeline/localize_geo.h"
 #include "pipeline/localize_stage.h"
+#include "sim/truth_layout.h"
 #include "store/hazard_table.h"
 #include "store/localize_table.h"
 #include "store/map_table.h"
@@ -170,7 +171,7 @@ eval::HazardEvaluation EvaluateHazard(store::Store& store, const eval::HazardEva
   const store::TraverseRecord traverse = store.ResolveTraverse(options.traverse);
   CheckTruthOfTraverse(store, traverse, options.truth_dir);  // not another scene's rocks
   const std::vector<eval::TruthRock> rocks =
-      eval::ReadTruthRocks(fs::path(options.truth_dir) / "rocks.csv", eval::kHazardRockColumns);
+      eval::ReadTruthRocks(fs::path(options.truth_dir) / sim::kRocksCsv, eval::kHazardRockColumns);
   const store::RigRecord rig = store.ResolveRig(traverse, options.rig);
   const StoredHazardRun stored = ListHazardRun(store, traverse, rig);
   const hazard::OccupancyGrid grid = LoadFinalGrid(store, traverse, rig);

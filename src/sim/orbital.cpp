@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "sim/noise.h"
 #include "sim/sensor.h"
+#include "sim/truth_layout.h"
 
 namespace rovernav::sim {
 
@@ -140,7 +141,7 @@ OrbitalSummary WriteOrbitalProducts(Terrain& terrain, const SiteFrame& site, con
   {
     DatasetPtr ortho = CreateGeoTiff(orbital_dir / "ortho.tif", ortho_w, ortho_h, GDT_Byte,
                                      summary.ortho_geotransform, summary.crs_wkt);
-    DatasetPtr labels = CreateGeoTiff(truth_dir / "ortho_labels.tif", ortho_w, ortho_h, GDT_Byte,
+    DatasetPtr labels = CreateGeoTiff(truth_dir / kOrthoLabelsTif, ortho_w, ortho_h, GDT_Byte,
                                       summary.ortho_geotransform, summary.crs_wkt);
     const int level = level_for(ortho_res);
     const std::size_t block_px = static_cast<std::size_t>(ortho_w) * BlockRows(terrain, summary.ortho_geotransform);

@@ -25,6 +25,7 @@
 #include "sim/renderer.h"
 #include "sim/sensor.h"
 #include "sim/terrain.h"
+#include "sim/truth_layout.h"
 
 namespace rovernav::sim {
 
@@ -110,7 +111,7 @@ SimulationSummary Simulate(const SimOptions& options, const fs::path& out_dir, i
   const auto start = std::chrono::steady_clock::now();
   if (std::string error = options.Validate(); !error.empty()) throw InputError("simulator options: " + error);
   threads = std::clamp(threads, 1, 16);
-  const fs::path traverse_dir = out_dir / "traverse", truth_dir = out_dir / "truth", orbital_dir = out_dir / "orbital";
+  const fs::path traverse_dir = out_dir / kTraverseDir, truth_dir = out_dir / kTruthDir, orbital_dir = out_dir / kOrbitalDir;
   std::error_code ec;
   for (const fs::path& d : {traverse_dir, truth_dir, orbital_dir}) {
     fs::create_directories(d, ec);
@@ -270,7 +271,7 @@ SimulationSummary Simulate(const SimOptions& options, const fs::path& out_dir, i
   const double margin = options.orbital.margin_m;
   const std::array<double, 4> box{min_x - margin, min_y - margin, max_x + margin, max_y + margin};
   {
-    std::ofstream csv(truth_dir / "rocks.csv");
+    std::ofstream csv(truth_dir / kRocksCsv);
     csv << "id,x_m,y_m,z_top_m,z_centre_m,lat_deg,lon_deg,diameter_m,height_m,axis_ratio,yaw_deg,visible,max_pixels\n";
     csv.precision(10);
     for (std::int64_t iy = terrain.TileIndex(box[1]); iy <= terrain.TileIndex(box[3]); ++iy)
@@ -288,7 +289,7 @@ SimulationSummary Simulate(const SimOptions& options, const fs::path& out_dir, i
           ++summary.rocks;
           if (pixels >= kVisiblePixels) ++summary.rocks_visible;
         }
-    if (!csv) throw InputError((truth_dir / "rocks.csv").string() + ": cannot write");
+    if (!csv) throw InputError((truth_dir / kRocksCsv).string() + ": cannot write");
   }
   ordered_json outcrops = ordered_json::array();
   for (const Outcrop& o : terrain.OutcropsNear(box[0], box[1], box[2], box[3])) {
@@ -302,7 +303,7 @@ SimulationSummary Simulate(const SimOptions& options, const fs::path& out_dir, i
                         {"albedo", o.albedo}, {"polygon_site_m", site_polygon}, {"polygon_lonlat_deg", lonlat}});
   }
   summary.outcrops = static_cast<int>(outcrops.size());
-  WriteFileAtomic(truth_dir / "outcrops.json", outcrops.dump(1) + "\n");
+  WriteFileAtomic(truth_dir / kOutcropsJson, outcrops.dump(1) + "\n");
 
   ordered_json orbital_json = nullptr;
   if (options.orbital.enabled) {
@@ -312,7 +313,7 @@ SimulationSummary Simulate(const SimOptions& options, const fs::path& out_dir, i
     summary.ortho_height = orbital.ortho_height;
     orbital_json = {{"ortho", "../orbital/ortho.tif"},
                     {"dem", "../orbital/dem.tif"},
-                    {"labels", "ortho_labels.tif"},
+                    {"labels", kOrthoLabelsTif},
                     {"crs_name", crs.Name()},
                     {"ortho_size", {orbital.ortho_width, orbital.ortho_height}},
                     {"ortho_geotransform", orbital.ortho_geotransform},
@@ -330,16 +331,16 @@ SimulationSummary Simulate(const SimOptions& options, const fs::path& out_dir, i
                {"direction_enu", sun}}},
       {"labels", {{"0", "ground"}, {"1", "rock"}, {"2", "outcrop"}, {"255", "sky"}}},
       {"traverse", "../traverse/traverse.json"},
-      {"rocks", "rocks.csv"},
+      {"rocks", kRocksCsv},
       {"rock_visible_min_pixels", kVisiblePixels},
-      {"outcrops", "outcrops.json"},
+      {"outcrops", kOutcropsJson},
       {"rock_model", {{"name", "Golombek & Rapp 1997"}, {"k", options.rocks.k}, {"q", terrain.rock_model().q()},
                       {"min_diameter_m", options.rocks.min_diameter_m}, {"max_diameter_m", options.rocks.max_diameter_m}}},
       {"mapped_box_site_m", box},
       {"orbital", orbital_json},
       {"frames", truth_frames},
       {"options", ordered_json::parse(OptionsToJson(options))}};
-  WriteFileAtomic(truth_dir / "truth.json", truth.dump(1) + "\n");
+  WriteFileAtomic(truth_dir / kTruthIndex, truth.dump(1) + "\n");
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }
