@@ -85,8 +85,42 @@ if(NOT ROVERNAV_ONLY)
   add_subdirectory(cli)
 endif()
 
+# Each module's direct links, for scripts/check-layering (the include check and the dependency
+# table of docs/architecture.md), one line each: target|source folder|PUBLIC links|PRIVATE links.
+get_property(module_targets GLOBAL PROPERTY ROVERNAV_MODULE_TARGETS)
+if(TARGET rovernav)
+  set_property(TARGET rovernav PROPERTY ROVERNAV_MODULE_DIR ${CMAKE_SOURCE_DIR}/cli)
+  list(APPEND module_targets rovernav)
+endif()
+set(module_links "")
+foreach(target IN LISTS module_targets)
+  get_target_property(dir ${target} ROVERNAV_MODULE_DIR)
+  get_target_property(all ${target} LINK_LIBRARIES)
+  get_target_property(interface ${target} INTERFACE_LINK_LIBRARIES)
+  set(public "")
+  set(private "")
+  foreach(lib IN LISTS all)
+    if(lib IN_LIST interface)
+      list(APPEND public ${lib})
+    else()
+      list(APPEND private ${lib})
+    endif()
+  endforeach()
+  string(APPEND module_links "${target}|${dir}|${public}|${private}\n")
+endforeach()
+file(WRITE ${CMAKE_BINARY_DIR}/module_links.txt "${module_links}")
+
 if(ROVERNAV_TESTS)
   add_subdirectory(tests)
+  add_test(NAME layering COMMAND ${CMAKE_SOURCE_DIR}/scripts/check-layering ${CMAKE_BINARY_DIR})
+  # The check fails on a missing link: the same graph without vo's link to core (vo's sources
+  # include core/error.h).
+  string(REGEX REPLACE "(rovernav_vo\\|[^\n]*)rovernav_core;" "\\1" broken_links "${module_links}")
+  file(WRITE ${CMAKE_BINARY_DIR}/layering-broken/module_links.txt "${broken_links}")
+  add_test(NAME layering_refuses_a_missing_link
+           COMMAND ${CMAKE_SOURCE_DIR}/scripts/check-layering ${CMAKE_BINARY_DIR}/layering-broken)
+  set_tests_properties(layering_refuses_a_missing_link PROPERTIES
+    PASS_REGULAR_EXPRESSION "src/vo/[a-z_]+\\.cpp includes \"core/error\\.h\" but vo does not link core")
 endif()
 if(ROVERNAV_BENCHMARKS AND EXISTS ${CMAKE_SOURCE_DIR}/tests/bench/CMakeLists.txt)
   add_subdirectory(tests/bench)

@@ -19,7 +19,7 @@ add_executable(rovernav
   eval_rock_masks.cpp
 )
 target_include_directories(rovernav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rovernav PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json rovernav_pipeline)
+target_link_libraries(rovernav PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json rovernav_core rovernav_store rovernav_eval rovernav_pipeline)
 target_link_libraries(rovernav PRIVATE rovernav_sim)
 target_link_libraries(rovernav PRIVATE rovernav_fpga_model)
 target_link_libraries(rovernav PRIVATE rovernav_stereo)

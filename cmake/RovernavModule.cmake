@@ -1,11 +1,25 @@
+# rovernav_include_root(NAME DIR): the include root of module NAME, a folder of the build tree
+# holding only NAME -> DIR (a symlink made at configure time), so that code includes
+# "NAME/header.h" and a target sees the headers of exactly the modules it links (docs/architecture.md).
+function(rovernav_include_root name dir)
+  set(root ${CMAKE_BINARY_DIR}/include/${name})
+  file(MAKE_DIRECTORY ${root})
+  file(CREATE_LINK ${dir} ${root}/${name} SYMBOLIC)
+  set(ROVERNAV_INCLUDE_ROOT ${root} PARENT_SCOPE)
+endfunction()
+
 # rovernav_module(NAME SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
-# Defines the library target rovernav_NAME with src/ as its include root, so that
-# code includes "NAME/header.h". Dependencies must point down the module stack.
+# Defines the library target rovernav_NAME, whose sources are in src/NAME, with its own include
+# root: code includes "NAME/header.h". Dependencies must point down the module stack; PUBLIC only
+# where a public header of NAME includes the dependency's headers (scripts/check-layering).
 function(rovernav_module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(rovernav_${name} STATIC ${ARG_SOURCES})
-  target_include_directories(rovernav_${name} PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR})
+  rovernav_include_root(${name} ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(rovernav_${name} PUBLIC ${ROVERNAV_INCLUDE_ROOT})
   target_link_libraries(rovernav_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  set_property(GLOBAL APPEND PROPERTY ROVERNAV_MODULE_TARGETS rovernav_${name})
+  set_property(TARGET rovernav_${name} PROPERTY ROVERNAV_MODULE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 endfunction()
 
 # rovernav_test(NAME SOURCES ... DEPS ... [SCENES ...]): one GoogleTest executable, registered with
@@ -14,7 +28,8 @@ endfunction()
 function(rovernav_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;SCENES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  # Every suite throws or expects core's errors: core is linked to each (the modules link it PRIVATE).
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} rovernav_core GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE
     ROVERNAV_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data"

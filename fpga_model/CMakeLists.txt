@@ -9,6 +9,10 @@ add_library(rovernav_fpga_model STATIC
   replay.cpp
   replay_plot.cpp
 )
-target_include_directories(rovernav_fpga_model PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/src)
+rovernav_include_root(fpga_model ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(rovernav_fpga_model PUBLIC ${ROVERNAV_INCLUDE_ROOT})
+set_property(GLOBAL APPEND PROPERTY ROVERNAV_MODULE_TARGETS rovernav_fpga_model)
+set_property(TARGET rovernav_fpga_model PROPERTY ROVERNAV_MODULE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rovernav_fpga_model
-  PUBLIC rovernav_core rovernav_plot nlohmann_json::nlohmann_json)
+  PUBLIC rovernav_plot nlohmann_json::nlohmann_json
+  PRIVATE rovernav_core)

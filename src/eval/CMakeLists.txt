@@ -4,5 +4,5 @@
 rovernav_module(eval
   SOURCES vo_eval.cpp map_eval.cpp hazard_eval.cpp localize_eval.cpp roi_eval.cpp rock_mask_score.cpp
           sim_truth.cpp truth_depth.cpp
-  PUBLIC_DEPS rovernav_core rovernav_geometry rovernav_store rovernav_hazard ${OpenCV_LIBS}
-  PRIVATE_DEPS rovernav_io rovernav_roi rovernav_sim nlohmann_json::nlohmann_json)
+  PUBLIC_DEPS rovernav_geometry rovernav_store rovernav_hazard ${OpenCV_LIBS}
+  PRIVATE_DEPS rovernav_core rovernav_io rovernav_roi rovernav_sim nlohmann_json::nlohmann_json)

@@ -2,6 +2,6 @@
 # corner collection (ANMS, adaptive threshold, grid binning), upright SIFT, Chi-squared matchers.
 rovernav_module(features
   SOURCES harris.cpp corner_selection.cpp upright_sift.cpp matcher.cpp keypoint_grid.cpp
-  PUBLIC_DEPS rovernav_core opencv_core opencv_imgproc
-  PRIVATE_DEPS flann::flann_cpp)
+  PUBLIC_DEPS opencv_core opencv_imgproc
+  PRIVATE_DEPS rovernav_core flann::flann_cpp)
 target_include_directories(rovernav_features PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -4,5 +4,5 @@
 rovernav_module(geometry
   SOURCES transform.cpp camera.cpp cahv.cpp cahv_rectify.cpp site_frames.cpp stereo_rig.cpp
           absolute_orientation.cpp icp.cpp geodesy.cpp crs.cpp
-  PUBLIC_DEPS rovernav_core Eigen3::Eigen opencv_core
-  PRIVATE_DEPS GeographicLib::GeographicLib GDAL::GDAL flann::flann_cpp)
+  PUBLIC_DEPS Eigen3::Eigen opencv_core
+  PRIVATE_DEPS rovernav_core GeographicLib::GeographicLib GDAL::GDAL flann::flann_cpp)

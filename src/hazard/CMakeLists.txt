@@ -3,4 +3,5 @@
 # confidences, log-odds grid.
 rovernav_module(hazard
   SOURCES segmentation.cpp obstacle_detector.cpp occupancy_grid.cpp
-  PUBLIC_DEPS rovernav_geometry rovernav_core ${OpenCV_LIBS})
+  PUBLIC_DEPS rovernav_geometry ${OpenCV_LIBS}
+  PRIVATE_DEPS rovernav_core)

@@ -2,4 +2,5 @@
 # with orbital ROIs, verification and decision, Ceres refinement with marginal covariances.
 rovernav_module(localize
   SOURCES association.cpp refinement.cpp localizer.cpp
-  PUBLIC_DEPS rovernav_geometry Eigen3::Eigen Ceres::ceres)
+  PUBLIC_DEPS rovernav_geometry Eigen3::Eigen Ceres::ceres
+  PRIVATE_DEPS rovernav_core)

@@ -2,8 +2,8 @@
 rovernav_module(pipeline
   SOURCES ingest.cpp info.cpp kitti_import.cpp vo_stage.cpp map_stage.cpp replay_stage.cpp
           localize_stage.cpp localize_geo.cpp evaluate.cpp
-  PUBLIC_DEPS rovernav_core rovernav_store rovernav_io rovernav_fpga_model rovernav_eval
-  PRIVATE_DEPS rovernav_vo rovernav_stereo rovernav_localize nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+  PUBLIC_DEPS rovernav_geometry rovernav_store rovernav_io rovernav_fpga_model rovernav_eval rovernav_localize
+  PRIVATE_DEPS rovernav_core rovernav_vo rovernav_stereo rovernav_sim nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 # Hazard detection (issue 6): stage, costmap/elevation exports.
 target_sources(rovernav_pipeline PRIVATE pose_source.cpp hazard_stage.cpp exports.cpp)
 target_link_libraries(rovernav_pipeline PUBLIC rovernav_hazard)

@@ -3,5 +3,5 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 rovernav_module(plot
   SOURCES figure.cpp axes.cpp ticks.cpp
-  PUBLIC_DEPS rovernav_core Eigen3::Eigen
-  PRIVATE_DEPS PkgConfig::CAIRO)
+  PUBLIC_DEPS Eigen3::Eigen
+  PRIVATE_DEPS rovernav_core PkgConfig::CAIRO)

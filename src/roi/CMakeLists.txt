@@ -3,5 +3,5 @@
 # selection; rover detection (Hessian, entropy, graph-based saliency, V-disparity) and landmarks.
 rovernav_module(roi
   SOURCES blob_detector.cpp roi_features.cpp knn_classifier.cpp saliency.cpp rover_detector.cpp rock_outline.cpp
-  PUBLIC_DEPS rovernav_geometry rovernav_core ${OpenCV_LIBS}
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PUBLIC_DEPS ${OpenCV_LIBS}
+  PRIVATE_DEPS rovernav_geometry rovernav_core nlohmann_json::nlohmann_json)

@@ -10,7 +10,7 @@ add_custom_command(
 
 rovernav_module(store
   SOURCES database.cpp writer_lock.cpp blob.cpp migrations.cpp store.cpp query.cpp vo_table.cpp map_table.cpp localize_table.cpp ${embedded_schema}
-  PUBLIC_DEPS rovernav_core rovernav_geometry
-  PRIVATE_DEPS SQLite::SQLite3)
+  PUBLIC_DEPS rovernav_geometry
+  PRIVATE_DEPS rovernav_core SQLite::SQLite3)
 target_sources(rovernav_store PRIVATE hazard_table.cpp)
 target_sources(rovernav_store PRIVATE roi_table.cpp)  # schema/0006_roi.sql

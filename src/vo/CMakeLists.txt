@@ -3,4 +3,4 @@
 rovernav_module(vo
   SOURCES motion_estimation.cpp stereo_odometry.cpp kitti_check.cpp
   PUBLIC_DEPS rovernav_features rovernav_io rovernav_geometry Eigen3::Eigen opencv_core
-  PRIVATE_DEPS opencv_imgcodecs opencv_imgproc)
+  PRIVATE_DEPS rovernav_core opencv_imgcodecs opencv_imgproc)

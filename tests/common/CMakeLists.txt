@@ -3,7 +3,7 @@
 add_library(rovernav_test_common STATIC test_traverse.cpp rock_masks.cpp shared_scene.cpp)
 target_include_directories(rovernav_test_common PUBLIC ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(rovernav_test_common PUBLIC rovernav_io rovernav_store ${OpenCV_LIBS})
-target_link_libraries(rovernav_test_common PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(rovernav_test_common PRIVATE rovernav_core nlohmann_json::nlohmann_json)
 target_compile_definitions(rovernav_test_common PRIVATE ROVERNAV_TEST_SCENES="${ROVERNAV_TEST_SCENES}")
 
 # The synthetic stereo renderer of the stereo, VO and hazard tests (synthetic_stereo.h).
