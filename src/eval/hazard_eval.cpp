@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/robust_stats.h"
 
 namespace rovernav::eval {
 namespace {
@@ -159,8 +160,7 @@ HazardEvaluation ScoreHazard(const HazardRun& run, const std::vector<TruthRock>&
   }
   e.height_samples = static_cast<int>(height_errors.size());
   if (!height_errors.empty()) {
-    std::nth_element(height_errors.begin(), height_errors.begin() + height_errors.size() / 2, height_errors.end());
-    e.height_error_m = height_errors[height_errors.size() / 2];
+    e.height_error_m = MedianInPlace(height_errors);
   }
   return e;
 }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/robust_stats.h"
+
 namespace rovernav::eval {
 
 MapScorer::MapScorer(double max_range_m)
@@ -56,8 +58,7 @@ MapEvaluation MapScorer::Result() const {
     e.mean_signed_error_m = signed_sum_m_ / errors.size();
     std::nth_element(errors.begin(), errors.begin() + errors.size() * 9 / 10, errors.end());
     e.p90_error_m = errors[errors.size() * 9 / 10];
-    std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
-    e.median_error_m = errors[errors.size() / 2];
+    e.median_error_m = MedianInPlace(errors);
   }
   for (int b = 0; b < bins_; ++b) e.bins_m.push_back(bin_count_[b] ? bin_sum_[b] / bin_count_[b] : std::nan(""));
   return e;

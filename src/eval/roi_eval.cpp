@@ -11,6 +11,7 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/robust_stats.h"
 #include "io/raster.h"
 #include "eval/sim_truth.h"
 #include "roi/blob_detector.h"
@@ -149,11 +150,7 @@ void ScoreOrbital(const OrbitalRoiInput& input, const RoiEvalOptions& options, R
   e->loo_accuracy_orbital = input.loo_accuracy;
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return -1;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
+double Median(std::vector<double> v) { return v.empty() ? -1 : MedianInPlace(v); }
 
 void ScoreRover(const RoverRoiInput& input, const RoiEvalOptions& options, RoiEvaluation* e) {
   const fs::path truth = options.truth_dir;

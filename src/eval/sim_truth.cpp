@@ -99,14 +99,13 @@ std::vector<TruthRock> ReadTruthRocks(const std::filesystem::path& path, std::in
   return rocks;
 }
 
-GeodeticToPixel::GeodeticToPixel(const std::string& crs_wkt, std::span<const double> geotransform) : crs_(crs_wkt) {
-  if (geotransform.size() != 6) throw InputError("a geotransform has 6 values, not " + std::to_string(geotransform.size()));
-  std::copy(geotransform.begin(), geotransform.end(), gt_);
-}
+GeodeticToPixel::GeodeticToPixel(const std::string& crs_wkt, std::span<const double> geotransform)
+    : crs_(crs_wkt), geo_(GeoTransform::FromValues(geotransform)) {}
 
 cv::Point2d GeodeticToPixel::operator()(double lat_deg, double lon_deg) const {
   const Eigen::Vector2d en = crs_.ProjectedFromGeodetic(lat_deg, lon_deg);
-  return cv::Point2d((en.x() - gt_[0]) / gt_[1] - 0.5, (en.y() - gt_[3]) / gt_[5] - 0.5);
+  const Eigen::Vector2d pixel = geo_.PixelOfProjected(en.x(), en.y());
+  return cv::Point2d(pixel.x(), pixel.y());
 }
 
 namespace {

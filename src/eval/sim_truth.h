@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "geometry/crs.h"
+#include "geometry/geo_transform.h"
 
 namespace rovernav::eval {
 
@@ -48,9 +49,9 @@ inline constexpr double kTruthPoseToleranceM = 1e-3;
 void CheckTruthOfTraverse(const std::filesystem::path& truth_dir, const std::string& traverse_name,
                           const std::vector<FrameTruthPosition>& frames);
 
-// Latitude/longitude to the pixel-centre indices (col, row) of a north-up raster in a projected
-// CRS (GDAL geotransform; its rotation terms are not used). InputError for a geotransform that
-// has not 6 values or a CRS that does not parse.
+// Latitude/longitude to the pixel-centre indices (col, row) of a raster in a projected CRS
+// (geometry/geo_transform.h). InputError for a geotransform that has not 6 values or a CRS that
+// does not parse.
 class GeodeticToPixel {
  public:
   GeodeticToPixel(const std::string& crs_wkt, std::span<const double> geotransform);
@@ -58,7 +59,7 @@ class GeodeticToPixel {
 
  private:
   CrsConverter crs_;
-  double gt_[6];
+  GeoTransform geo_;
 };
 
 // An 8-bit mask of the raster's size with 1 at the pixel holding the centre of every rock with a

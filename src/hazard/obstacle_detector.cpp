@@ -8,6 +8,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/robust_stats.h"
+#include "core/union_find.h"
+#include "geometry/rectified_stereo.h"
 
 namespace rovernav::hazard {
 namespace {
@@ -65,25 +68,6 @@ cv::Point2f RefineSubpixel(const cv::Mat& left, const cv::Mat& right, cv::Point2
 
 double Clamp01(double value) { return std::clamp(value, 0.0, 1.0); }
 
-// The q-quantile of values (reordered), q in [0, 1]; values non-empty.
-double Quantile(std::vector<double>& values, double q) {
-  const std::size_t k = static_cast<std::size_t>(std::lround(q * static_cast<double>(values.size() - 1)));
-  std::nth_element(values.begin(), values.begin() + k, values.end());
-  return values[k];
-}
-
-// True when the rig's images are already row-aligned: no distortion, equal intrinsics, the right
-// camera displaced along the left camera's x axis without rotation.
-bool IsRectified(const StereoRig& rig) {
-  const PinholeIntrinsics &l = rig.left, &r = rig.right;
-  for (int i = 0; i < 5; ++i) {
-    if (l.distortion[i] != 0 || r.distortion[i] != 0) return false;
-  }
-  if (l.fx != r.fx || l.fy != r.fy || l.cy != r.cy || l.width != r.width || l.height != r.height) return false;
-  const Eigen::Vector3d t = rig.T_right_left.translation();
-  const double angle = Eigen::AngleAxisd(rig.T_right_left.rotation()).angle();
-  return angle < 1e-9 && t.x() < 0 && std::abs(t.y()) < 1e-9 * -t.x() && std::abs(t.z()) < 1e-9 * -t.x();
-}
 
 }  // namespace
 
@@ -465,7 +449,7 @@ int ObstacleDetector::Impl::DenseClusterMinPoints(const std::vector<Point>& clus
   if (2 * points_in_boxes < n) return full;
   std::vector<double> ranges_m;
   for (const Point& p : cluster) ranges_m.push_back(p.p_left.norm());
-  const double range_m = Quantile(ranges_m, 0.5);
+  const double range_m = QuantileInPlace(ranges_m, 0.5);
   if (range_m <= o.dense_min_points_range_m) return full;
   const double shrink = (o.dense_min_points_range_m / range_m) * (o.dense_min_points_range_m / range_m);
   return std::max(o.dense_min_points_far, static_cast<int>(std::lround(full * shrink)));
@@ -518,14 +502,13 @@ bool ObstacleDetector::Impl::Candidate(const std::vector<Point>& points, const B
     // Dense points: max / min Zw as quantiles, so that a few mismatched pixels set no height.
     std::vector<double> zs;
     for (const Point* p : inliers) zs.push_back(p->p_site.z());
-    z_max = Quantile(zs, o.height_quantile);
-    z_min = Quantile(zs, 1 - o.height_quantile);
+    z_max = QuantileInPlace(zs, o.height_quantile);
+    z_min = QuantileInPlace(zs, 1 - o.height_quantile);
   }
   // Eq. 4; with ground-relative clusters the lowest point is the local ground under the cluster.
   c.height_m = std::isnan(ground_z) ? z_max - z_min : std::max(0.0, z_max - ground_z);
   std::vector<double> sorted = inlier_depths;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  c.median_depth_m = sorted[sorted.size() / 2];
+  c.median_depth_m = MedianInPlace(sorted);
   c.depth_std_m = mean_std(inlier_depths).second;
   // Confidences of 2.2.3 (the paper names them but gives no formula; linear ramps here).
   c.c_md = Clamp01((o.zero_confidence_depth_m - c.median_depth_m) /
@@ -603,18 +586,11 @@ void ObstacleDetector::Impl::GroundRelativeClusters(const std::vector<BoxMatch>&
     if (static_cast<int>(zs.size()) < o.ground_min_points) {
       ground[i] = plane_z;
     } else {
-      const std::size_t k = static_cast<std::size_t>(o.ground_percentile * (zs.size() - 1));
-      std::nth_element(zs.begin(), zs.begin() + k, zs.end());
-      ground[i] = zs[k];
+      ground[i] = QuantileInPlace(zs, o.ground_percentile, QuantileRank::kFloor);
     }
   }
   // Obstacle points: single-linkage clusters over horizontal distance (union-find).
-  std::vector<int> parent(n);
-  for (int i = 0; i < n; ++i) parent[i] = i;
-  auto find = [&](int i) {
-    while (parent[i] != i) i = parent[i] = parent[parent[i]];
-    return i;
-  };
+  UnionFind sets(n);
   std::vector<char> elevated(n);
   for (int i = 0; i < n; ++i) elevated[i] = points[i].p_site.z() - ground[i] > o.min_elevation_m;
   const double max_link = [&] {
@@ -630,12 +606,12 @@ void ObstacleDetector::Impl::GroundRelativeClusters(const std::vector<BoxMatch>&
       if (!elevated[j]) continue;
       double limit = std::max(link_m(i), link_m(j));
       if (points[i].box == points[j].box) limit = std::max(limit, o.same_box_link_m);
-      if ((points[i].p_site.head<2>() - points[j].p_site.head<2>()).norm() <= limit) parent[find(i)] = find(j);
+      if ((points[i].p_site.head<2>() - points[j].p_site.head<2>()).norm() <= limit) sets.Union(i, j);
     }
   }
   std::vector<std::vector<int>> clusters(n);
   for (int i = 0; i < n; ++i) {
-    if (elevated[i]) clusters[find(i)].push_back(i);
+    if (elevated[i]) clusters[sets.Find(i)].push_back(i);
   }
   // Clusters per box (by the box holding most of their points).
   std::vector<std::vector<std::pair<std::vector<Point>, double>>> clusters_of_box(matches.size());
@@ -649,9 +625,9 @@ void ObstacleDetector::Impl::GroundRelativeClusters(const std::vector<BoxMatch>&
       grounds.push_back(ground[i]);
       ++votes[points[i].box];
     }
-    std::nth_element(grounds.begin(), grounds.begin() + grounds.size() / 2, grounds.end());
+    const double ground_z = MedianInPlace(grounds);
     const int box = static_cast<int>(std::max_element(votes.begin(), votes.end()) - votes.begin());
-    clusters_of_box[box].emplace_back(std::move(cluster), grounds[grounds.size() / 2]);
+    clusters_of_box[box].emplace_back(std::move(cluster), ground_z);
   }
   std::vector<char> has_cluster(matches.size(), 0);
   for (std::size_t b = 0; b < matches.size(); ++b) {
@@ -733,7 +709,7 @@ std::vector<ObstacleDetector::Impl::Point> ObstacleDetector::Impl::DensePoints(c
   if (y1 - y0 < o.dense_block_px) return points;
   const int pad = dense_disparities + half;
   cv::Mat disparity;  // rows y0..y1, columns padded by `pad` on the left
-  const double offset_px = rect_cx_left - rect_cx_right, fb = rect_fx * rect_baseline_m;
+  const RectifiedStereo rect{rect_fx, rect_fy, rect_cx_left, rect_cx_right, rect_cy, rect_baseline_m};
   if (depth_left_m.empty()) {
     cv::Mat left_band, right_band;
     cv::copyMakeBorder(left_rect.rowRange(y0, y1), left_band, 0, 0, pad, 0, cv::BORDER_REPLICATE);
@@ -748,7 +724,7 @@ std::vector<ObstacleDetector::Impl::Point> ObstacleDetector::Impl::DensePoints(c
       const float* z = depth_left_m.ptr<float>(v);
       std::int16_t* row = disparity.ptr<std::int16_t>(v - y0) + pad;
       for (int u = 0; u < left.cols; ++u) {
-        if (z[u] > 0) row[u] = cv::saturate_cast<std::int16_t>(16 * (fb / z[u] + offset_px));
+        if (z[u] > 0) row[u] = cv::saturate_cast<std::int16_t>(16 * rect.DisparityOfDepth(z[u]));
       }
     }
   }
@@ -762,11 +738,9 @@ std::vector<ObstacleDetector::Impl::Point> ObstacleDetector::Impl::DensePoints(c
       for (int u = region.x + stride / 2; u < region.br().x; u += stride) {
         if (row[u] <= 0) continue;
         if (u < dense_disparities && !ground_plane.SeenByRight(u, v)) continue;
-        const double d = row[u] / 16.0 - offset_px;
-        if (!(d > 0)) continue;
-        const double z = fb / d;
-        if (z > max_depth_m) continue;
-        const Eigen::Vector3d p_rect((u - rect_cx_left) * z / rect_fx, (v - rect_cy) * z / rect_fy, z);
+        const std::optional<Eigen::Vector3d> point = rect.PointOfDisparity(u, v, row[u] / 16.0);
+        if (!point || point->z() > max_depth_m) continue;
+        const Eigen::Vector3d& p_rect = *point;
         Point p;
         p.p_left = R_left_rect * p_rect;
         p.v_px = v;
@@ -834,7 +808,7 @@ void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches,
       zs.push_back(points[i].p_site.z());
       depth_sum += points[i].p_left.norm();
     }
-    cell.z_median = Quantile(zs, 0.5);
+    cell.z_median = QuantileInPlace(zs, 0.5);
     cell.depth_m = depth_sum / cell.members.size();
   }
   auto link_m = [&](double depth_m) { return o.cluster_link_m + o.cluster_link_per_m2 * depth_m * depth_m; };
@@ -862,7 +836,7 @@ void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches,
           zs.push_back(cells[c].z_median);
         }
       }
-      ground = Quantile(zs, o.ground_percentile);  // zs holds at least the cell itself
+      ground = QuantileInPlace(zs, o.ground_percentile);  // zs holds at least the cell itself
     }
     cell.ground_z = ground;
   }
@@ -875,12 +849,7 @@ void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches,
                   ElevationThresholdM(o, points[i].p_left.norm(), camera_height_m, fb);
     if (elevated[i]) cell_elevated[cell_of_point[i]] = 1;
   }
-  std::vector<int> parent(cells.size());
-  for (std::size_t c = 0; c < cells.size(); ++c) parent[c] = static_cast<int>(c);
-  auto find = [&](int c) {
-    while (parent[c] != c) c = parent[c] = parent[parent[c]];
-    return c;
-  };
+  UnionFind sets(static_cast<int>(cells.size()));
   // The link is an ellipse: link_m(depth) along the camera's ray, where the depth error grows as
   // Z^2, but only cluster_link_m plus a few pixels' footprint across it, where the error is a
   // pixel's. (Isotropic, far rocks merged with each other and with the ground's noise into
@@ -904,13 +873,13 @@ void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches,
         const double along = offset.dot(along_dir) / along_m;
         const double across = (offset.x() * along_dir.y() - offset.y() * along_dir.x()) / across_m;
         if (along * along + across * across > 1 + 1e-9) continue;
-        parent[find(static_cast<int>(a))] = find(b);
+        sets.Union(static_cast<int>(a), b);
       }
     }
   }
   std::vector<std::vector<int>> clusters(cells.size());
   for (int i = 0; i < n; ++i) {
-    if (elevated[i]) clusters[find(cell_of_point[i])].push_back(i);
+    if (elevated[i]) clusters[sets.Find(cell_of_point[i])].push_back(i);
   }
   // One candidate per cluster, attached to the box holding most of its points; the height is
   // the height_quantile of the cluster's Zw above the median local ground under it.
@@ -937,10 +906,10 @@ void ObstacleDetector::Impl::DenseClusters(const std::vector<BoxMatch>& matches,
     BoxMatch own;  // a cluster outside the boxes: the box of its pixels, no NCC peak (0)
     if (box < 0) {
       own.box = pixels;
-      own.box_right = pixels - cv::Point(static_cast<int>(Quantile(disparities, 0.5)), 0);
+      own.box_right = pixels - cv::Point(static_cast<int>(QuantileInPlace(disparities, 0.5)), 0);
     }
     ObstacleCandidate c;
-    if (Candidate(cluster, box < 0 ? own : matches[box], Quantile(grounds, 0.5), true, min_points, &c)) {
+    if (Candidate(cluster, box < 0 ? own : matches[box], QuantileInPlace(grounds, 0.5), true, min_points, &c)) {
       out.candidates.push_back(c);
       if (box >= 0) has_cluster[box] = 1;
     }

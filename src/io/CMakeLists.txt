@@ -3,6 +3,6 @@ rovernav_module(io
   SOURCES traverse_manifest.cpp image_decode.cpp raster.cpp kitti_sequence.cpp
   PUBLIC_DEPS rovernav_geometry ${OpenCV_LIBS}
   PRIVATE_DEPS rovernav_core GDAL::GDAL nlohmann_json::nlohmann_json)
-target_sources(rovernav_io PRIVATE geotiff.cpp)
+target_sources(rovernav_io PRIVATE geotiff.cpp orbital_image.cpp)
 # Mission products: PDS3 (ODL) and VICAR labels, raw-image JSON metadata (docs/formats.md).
 target_sources(rovernav_io PRIVATE pds_label.cpp vicar_label.cpp pds_product.cpp)

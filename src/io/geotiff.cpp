@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "geometry/crs.h"
+#include "geometry/geo_transform.h"
 
 namespace rovernav::io {
 namespace {
@@ -20,17 +21,29 @@ struct GdalCloser {
 
 }  // namespace
 
-void WriteGeoTiff(const std::string& path, const cv::Mat& pixels, const std::array<double, 6>& geotransform,
-                  const std::string& crs_wkt, std::optional<double> nodata) {
-  GDALDataType type;
-  switch (pixels.depth()) {
-    case CV_8U: type = GDT_Byte; break;
-    case CV_16U: type = GDT_UInt16; break;
-    case CV_32F: type = GDT_Float32; break;
+struct GeoTiffWriter::Impl {
+  std::string path;
+  int width = 0, height = 0, type = 0;
+  GDALDataType gdal_type = GDT_Byte;
+  std::unique_ptr<GDALDataset, GdalCloser> ds;
+};
+
+GeoTiffWriter::GeoTiffWriter(const std::string& path, int width, int height, int type,
+                             const std::array<double, 6>& geotransform, const std::string& crs_wkt,
+                             std::optional<double> nodata)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->path = path;
+  impl_->width = width;
+  impl_->height = height;
+  impl_->type = type;
+  switch (CV_MAT_DEPTH(type)) {
+    case CV_8U: impl_->gdal_type = GDT_Byte; break;
+    case CV_16U: impl_->gdal_type = GDT_UInt16; break;
+    case CV_32F: impl_->gdal_type = GDT_Float32; break;
     default: throw InputError(path + ": GeoTIFF writer takes 8/16-bit or float32 pixels");
   }
-  const int bands = pixels.channels();
-  if (pixels.empty() || !(bands == 1 || (bands == 3 && type == GDT_Byte))) {
+  const int bands = CV_MAT_CN(type);
+  if (width < 1 || height < 1 || !(bands == 1 || (bands == 3 && impl_->gdal_type == GDT_Byte))) {
     throw InputError(path + ": GeoTIFF writer takes a non-empty 1-band or 8-bit 3-band image");
   }
   GDALAllRegister();
@@ -38,29 +51,50 @@ void WriteGeoTiff(const std::string& path, const cv::Mat& pixels, const std::arr
   if (driver == nullptr) throw Error("GDAL has no GTiff driver");
   char** options = nullptr;
   options = CSLSetNameValue(options, "COMPRESS", "DEFLATE");
-  options = CSLSetNameValue(options, "PREDICTOR", type == GDT_Float32 ? "3" : "2");
+  options = CSLSetNameValue(options, "PREDICTOR", impl_->gdal_type == GDT_Float32 ? "3" : "2");
   if (bands == 3) options = CSLSetNameValue(options, "PHOTOMETRIC", "RGB");
-  std::unique_ptr<GDALDataset, GdalCloser> ds(driver->Create(path.c_str(), pixels.cols, pixels.rows, bands, type, options));
+  impl_->ds.reset(driver->Create(path.c_str(), width, height, bands, impl_->gdal_type, options));
   CSLDestroy(options);
-  if (!ds) throw InputError(path + ": GDAL cannot create the GeoTIFF");
+  if (!impl_->ds) throw InputError(path + ": GDAL cannot create the GeoTIFF");
   std::array<double, 6> gt = geotransform;
-  if (ds->SetGeoTransform(gt.data()) != CE_None || ds->SetProjection(crs_wkt.c_str()) != CE_None) {
+  if (impl_->ds->SetGeoTransform(gt.data()) != CE_None || impl_->ds->SetProjection(crs_wkt.c_str()) != CE_None) {
     throw InputError(path + ": GDAL cannot set the georeferencing");
   }
+  if (nodata) {
+    for (int b = 0; b < bands; ++b) impl_->ds->GetRasterBand(b + 1)->SetNoDataValue(*nodata);
+  }
+}
+
+GeoTiffWriter::~GeoTiffWriter() = default;
+
+void GeoTiffWriter::WriteRows(int row0, const cv::Mat& rows) {
+  if (!impl_->ds) throw Error(impl_->path + ": GeoTIFF already closed");
+  if (rows.type() != impl_->type || rows.cols != impl_->width || row0 < 0 || row0 + rows.rows > impl_->height) {
+    throw InputError(impl_->path + ": rows of another type or size than the GeoTIFF's");
+  }
+  const int bands = rows.channels();
   std::vector<cv::Mat> planes;
-  cv::split(pixels.isContinuous() ? pixels : pixels.clone(), planes);
+  cv::split(rows.isContinuous() ? rows : rows.clone(), planes);
   for (int b = 0; b < bands; ++b) {
     // OpenCV colour is BGR: band 1 is red.
     cv::Mat plane = planes[static_cast<std::size_t>(bands == 3 ? 2 - b : b)];
     if (!plane.isContinuous()) plane = plane.clone();
-    GDALRasterBand* band = ds->GetRasterBand(b + 1);
-    if (nodata) band->SetNoDataValue(*nodata);
-    if (band->RasterIO(GF_Write, 0, 0, pixels.cols, pixels.rows, plane.data, pixels.cols, pixels.rows, type, 0, 0) !=
-        CE_None) {
-      throw InputError(path + ": GDAL failed writing band " + std::to_string(b + 1));
+    GDALRasterBand* band = impl_->ds->GetRasterBand(b + 1);
+    if (band->RasterIO(GF_Write, 0, row0, rows.cols, rows.rows, plane.data, rows.cols, rows.rows, impl_->gdal_type, 0,
+                       0) != CE_None) {
+      throw InputError(impl_->path + ": GDAL failed writing band " + std::to_string(b + 1));
     }
   }
-  ds.reset();  // flush and close
+}
+
+void GeoTiffWriter::Close() { impl_->ds.reset(); }  // flush and close
+
+void WriteGeoTiff(const std::string& path, const cv::Mat& pixels, const std::array<double, 6>& geotransform,
+                  const std::string& crs_wkt, std::optional<double> nodata) {
+  if (pixels.empty()) throw InputError(path + ": GeoTIFF writer takes a non-empty 1-band or 8-bit 3-band image");
+  GeoTiffWriter writer(path, pixels.cols, pixels.rows, pixels.type(), geotransform, crs_wkt, nodata);
+  writer.WriteRows(0, pixels);
+  writer.Close();
 }
 
 std::array<double, 6> WriteSiteRasterGeoTiff(const std::string& path, const SiteRaster& raster, const SiteFrame& site,
@@ -84,10 +118,12 @@ std::array<double, 6> WriteSiteRasterGeoTiff(const std::string& path, const Site
   const int width = std::max(1, static_cast<int>(std::ceil((max_e - min_e) / c)));
   const int height = std::max(1, static_cast<int>(std::ceil((max_n - min_n) / c)));
   const std::array<double, 6> gt{min_e, c, 0, max_n, 0, -c};
+  const GeoTransform geo(gt);
   cv::Mat out(height, width, raster.values.type());
   for (int r = 0; r < height; ++r) {
     for (int col = 0; col < width; ++col) {
-      Geodetic g = crs.GeodeticFromProjected(gt[0] + (col + 0.5) * c, gt[3] - (r + 0.5) * c);
+      const Eigen::Vector2d centre = geo.ProjectedOfPixel(col, r);
+      Geodetic g = crs.GeodeticFromProjected(centre.x(), centre.y());
       g.height_m = site.origin().height_m;
       const Eigen::Vector3d p = site.FromGeodetic(g);
       const int sc = static_cast<int>(std::floor((p.x() - raster.min_x_m) / c));

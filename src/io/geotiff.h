@@ -1,8 +1,9 @@
 #pragma once
-// The one GeoTIFF writer (GDAL): rasters in a projected CRS, and site-frame rasters (x east,
-// y north, metres) resampled into the site's map CRS. Used by `rovernav export costmap` and
-// `rovernav export elevation`.
+// The one GeoTIFF writer (GDAL): rasters in a projected CRS, written whole or a block of rows at a
+// time, and site-frame rasters (x east, y north, metres) resampled into the site's map CRS. Used
+// by `rovernav export costmap`, `rovernav export elevation` and the simulator's orbital products.
 #include <array>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -17,6 +18,27 @@ namespace rovernav::io {
 // GDAL cannot create or write it, or the type is not one of these.
 void WriteGeoTiff(const std::string& path, const cv::Mat& pixels, const std::array<double, 6>& geotransform,
                   const std::string& crs_wkt, std::optional<double> nodata = std::nullopt);
+
+// A GeoTIFF of width x height pixels of `type` (as WriteGeoTiff takes), created with WriteGeoTiff's
+// options and georeferencing and written a block of rows at a time (rasters too large to hold
+// whole). InputError naming the path as WriteGeoTiff's. The file is complete once Close() (or the
+// destructor) has run.
+class GeoTiffWriter {
+ public:
+  GeoTiffWriter(const std::string& path, int width, int height, int type, const std::array<double, 6>& geotransform,
+                const std::string& crs_wkt, std::optional<double> nodata = std::nullopt);
+  ~GeoTiffWriter();
+  GeoTiffWriter(const GeoTiffWriter&) = delete;
+  GeoTiffWriter& operator=(const GeoTiffWriter&) = delete;
+
+  // rows: `type`, width columns, written from raster row row0 (BGR as RGB bands).
+  void WriteRows(int row0, const cv::Mat& rows);
+  void Close();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // A single-band raster on the site frame's axes: cell (row, col) covers
 // x in [min_x_m + col*c, min_x_m + (col+1)*c), y in [max_y_m - (row+1)*c, max_y_m - row*c).

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "geometry/geo_transform.h"
 #include "geometry/quiet_gdal.h"
 
 namespace rovernav::io {
@@ -51,10 +52,11 @@ struct Bounds {
 
 Bounds FootprintOf(const RasterInfo& r) {
   Bounds bounds{INFINITY, -INFINITY, INFINITY, -INFINITY};
+  const GeoTransform geo(r.geotransform);
   for (double col : {0.0, static_cast<double>(r.width)}) {
     for (double row : {0.0, static_cast<double>(r.height)}) {
-      const double x = r.geotransform[0] + col * r.geotransform[1] + row * r.geotransform[2];
-      const double y = r.geotransform[3] + col * r.geotransform[4] + row * r.geotransform[5];
+      const Eigen::Vector2d corner = geo.ProjectedOfCorner(col, row);
+      const double x = corner.x(), y = corner.y();
       bounds.min_x = std::min(bounds.min_x, x);
       bounds.max_x = std::max(bounds.max_x, x);
       bounds.min_y = std::min(bounds.min_y, y);

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/robust_stats.h"
 #include "core/stopwatch.h"
 #include "core/units.h"
 #include "localize/association.h"
@@ -279,10 +280,7 @@ LocalizationResult Localize(const LocalizationInput& input, const LocalizeOption
       if (input.rois[r].elevation_m) dz.push_back(*input.rois[r].elevation_m - state.p_site[l].z());
     }
     double tz = 0;
-    if (!dz.empty()) {
-      std::nth_element(dz.begin(), dz.begin() + static_cast<std::ptrdiff_t>(dz.size() / 2), dz.end());
-      tz = dz[dz.size() / 2];
-    }
+    if (!dz.empty()) tz = MedianInPlace(dz);
     state.alignment << a.yaw_rad, a.t_m.x(), a.t_m.y(), tz;
   }
 

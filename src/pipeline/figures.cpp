@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "io/orbital_image.h"
 #include "io/raster.h"
 #include "pipeline/roi_stage.h"
 
@@ -68,7 +69,7 @@ std::optional<plot::Raster> TileUnderlay(const GeoContext& geo, const store::Til
                                          int max_px, std::string* why) {
   cv::Mat image8;
   try {
-    image8 = OrbitalImage8(io::ReadRasterPixels(tile.path, tile.band_count >= 3));
+    image8 = io::OrbitalImage8(io::ReadRasterPixels(tile.path, tile.band_count >= 3));
   } catch (const Error& e) {
     if (why != nullptr) *why = std::string("no orthoimage behind it: ") + e.what();
     return std::nullopt;
@@ -81,9 +82,13 @@ std::optional<plot::Raster> TileUnderlay(const GeoContext& geo, const store::Til
   const int h = std::max(1, static_cast<int>(std::lround(long_side * dy / std::max(dx, dy))));
   const Eigen::Vector2d p0 = geo.MapToPixel({b[0], b[3], 0}), p1 = geo.MapToPixel({b[2], b[3], 0}),
                         p2 = geo.MapToPixel({b[0], b[1], 0});
-  // Output pixel (col, row) -> tile pixel, affine over a rectangle this small.
-  const cv::Mat to_tile = (cv::Mat_<double>(2, 3) << (p1.x() - p0.x()) / w, (p2.x() - p0.x()) / h, p0.x(),
-                           (p1.y() - p0.y()) / w, (p2.y() - p0.y()) / h, p0.y());
+  // Output pixel (col, row) -> tile pixel, affine over a rectangle this small. Both are indexed by
+  // their centres (cv::warpAffine's and GeoContext::MapToPixel's convention): output pixel (0, 0)
+  // is centred half an output pixel inside the corner p0.
+  const Eigen::Vector2d per_col = (p1 - p0) / w, per_row = (p2 - p0) / h;
+  const Eigen::Vector2d origin = p0 + 0.5 * (per_col + per_row);
+  const cv::Mat to_tile = (cv::Mat_<double>(2, 3) << per_col.x(), per_row.x(), origin.x(), per_col.y(), per_row.y(),
+                           origin.y());
   cv::Mat warped;
   cv::warpAffine(image8, warped, to_tile, cv::Size(w, h), cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT,
                  cv::Scalar::all(255));

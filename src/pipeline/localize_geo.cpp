@@ -12,11 +12,17 @@ SiteFrame SiteFrameOf(const store::SiteRecord& site) {
   return SiteFrame(ellipsoid, {site.origin_lat_deg, site.origin_lon_deg, site.origin_height_m});
 }
 
-GeoContext::GeoContext(const store::SiteRecord& site_record, const store::TileRecord& tile)
-    : site(SiteFrameOf(site_record)), crs(tile.crs_wkt), geotransform_(tile.geotransform), width_(tile.width),
-      height_(tile.height) {
-  if (geotransform_.size() != 6) throw InputError("orbital tile " + tile.path + ": geotransform does not have 6 values");
+namespace {
+
+GeoTransform GeoOf(const store::TileRecord& tile) {
+  if (tile.geotransform.size() != 6) throw InputError("orbital tile " + tile.path + ": geotransform does not have 6 values");
+  return GeoTransform::FromValues(tile.geotransform);
 }
+
+}  // namespace
+
+GeoContext::GeoContext(const store::SiteRecord& site_record, const store::TileRecord& tile)
+    : site(SiteFrameOf(site_record)), crs(tile.crs_wkt), geo_(GeoOf(tile)), width_(tile.width), height_(tile.height) {}
 
 store::GeoPosition GeoContext::ToGeo(const Eigen::Vector3d& p_map) const {
   const Geodetic g = site.ToGeodetic(p_map);
@@ -26,19 +32,15 @@ store::GeoPosition GeoContext::ToGeo(const Eigen::Vector3d& p_map) const {
 
 Eigen::Vector2d GeoContext::MapToPixel(const Eigen::Vector3d& p_map) const {
   const store::GeoPosition g = ToGeo(p_map);
-  const auto& t = geotransform_;
-  // Invert x = t0 + col t1 + row t2, y = t3 + col t4 + row t5.
-  const double det = t[1] * t[5] - t[2] * t[4];
-  const double dx = g.easting_m - t[0], dy = g.northing_m - t[3];
-  return {(t[5] * dx - t[2] * dy) / det, (-t[4] * dx + t[1] * dy) / det};
+  return geo_.PixelOfProjected(g.easting_m, g.northing_m);
 }
 
 Eigen::Vector4d GeoContext::TileBoundsMap() const {
   Eigen::Vector4d b(INFINITY, INFINITY, -INFINITY, -INFINITY);
-  const auto& t = geotransform_;
   for (double col : {0.0, static_cast<double>(width_)}) {
     for (double row : {0.0, static_cast<double>(height_)}) {
-      const Geodetic g = crs.GeodeticFromProjected(t[0] + col * t[1] + row * t[2], t[3] + col * t[4] + row * t[5]);
+      const Eigen::Vector2d corner = geo_.ProjectedOfCorner(col, row);
+      const Geodetic g = crs.GeodeticFromProjected(corner.x(), corner.y());
       const Eigen::Vector3d p = site.FromGeodetic({g.lat_deg, g.lon_deg, site.origin().height_m});
       b[0] = std::min(b[0], p.x());
       b[1] = std::min(b[1], p.y());

@@ -7,6 +7,7 @@
 
 #include "geometry/crs.h"
 #include "geometry/geodesy.h"
+#include "geometry/geo_transform.h"
 #include "store/localize_table.h"
 #include "store/records.h"
 
@@ -16,7 +17,7 @@ class GeoContext {
  public:
   GeoContext(const store::SiteRecord& site, const store::TileRecord& tile);
   store::GeoPosition ToGeo(const Eigen::Vector3d& p_map) const;
-  // (col, row) of the tile's pixel grid.
+  // (col, row) of the tile's pixel grid: pixel centres at integers (geometry/geo_transform.h).
   Eigen::Vector2d MapToPixel(const Eigen::Vector3d& p_map) const;
   // min east, min north, max east, max north of the tile's corners in the map frame.
   Eigen::Vector4d TileBoundsMap() const;
@@ -25,7 +26,7 @@ class GeoContext {
   CrsConverter crs;
 
  private:
-  std::vector<double> geotransform_;
+  GeoTransform geo_;
   int width_ = 0, height_ = 0;
 };
 

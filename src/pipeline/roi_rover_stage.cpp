@@ -12,8 +12,10 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/progress.h"
+#include "geometry/rectified_stereo.h"
 #include "io/image_decode.h"
 #include "pipeline/roi_stage.h"
+#include "roi/landmarks.h"
 #include "store/localize_table.h"
 #include "store/roi_table.h"
 #include "store/vo_table.h"
@@ -23,11 +25,7 @@ namespace fs = std::filesystem;
 namespace {
 
 void CheckRectified(const StereoRig& rig, const std::string& where) {
-  const bool rotation_free = (rig.T_right_left.linear() - Eigen::Matrix3d::Identity()).norm() < 1e-6;
-  bool distortion_free = true;
-  for (double k : rig.left.distortion) distortion_free &= k == 0;
-  for (double k : rig.right.distortion) distortion_free &= k == 0;
-  if (!rotation_free || !distortion_free || std::abs(rig.T_right_left.translation().x()) < 1e-6)
+  if (!IsRectified(rig))
     throw InputError(where + ": rig '" + rig.name + "' is not a rectified horizontal pair (rover ROIs need one)");
 }
 
@@ -100,24 +98,6 @@ TrainedModel TrainRoverFromSimulator(const RoverRoiRunOptions& o) {
   return trained;
 }
 
-struct Observation {
-  std::size_t roi_index;
-  Eigen::Vector3d p_site;
-  Eigen::Matrix3d covariance;
-  double size_m;
-};
-
-struct Landmark {
-  int roi_class = 0;
-  std::vector<Observation> obs;
-  store::FrameId first, last;
-  Eigen::Vector3d Mean() const {
-    Eigen::Vector3d m = Eigen::Vector3d::Zero();
-    for (const Observation& o : obs) m += o.p_site;
-    return m / static_cast<double>(obs.size());
-  }
-};
-
 // Whole rocks: the nearest cluster standing high enough whose footprint holds the fragment's
 // centroid; null when none does.
 const hazard::ObstacleCandidate* ClusterHolding(const std::vector<hazard::ObstacleCandidate>& clusters,
@@ -139,9 +119,7 @@ const hazard::ObstacleCandidate* ClusterHolding(const std::vector<hazard::Obstac
 std::optional<Eigen::Vector3d> PointOfDisparity(const cv::Mat& disparity, int x, int y, const StereoRig& rig) {
   const float disp = disparity.at<float>(y, x);
   if (!std::isfinite(disp) || disp <= 0) return std::nullopt;
-  const PinholeIntrinsics& c = rig.left;
-  const double z = c.fx * std::abs(rig.T_right_left.translation().x()) / disp;
-  return Eigen::Vector3d((x - c.cx) * z / c.fx, (y - c.cy) * z / c.fy, z);
+  return RectifiedStereo::Of(rig).PointOfDisparity(x, y, disp);
 }
 
 // 4.3.1: the frame's stereo points in the body frame, every step_px-th pixel, no farther than
@@ -170,7 +148,7 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   if (o.detector.num_disparities == 0) {
     // Disparity range from the rig: down to min_depth_m, in SGBM's multiples of 16, at most 256.
     if (!(o.min_depth_m > 0)) throw InputError("roi: min_depth_m must be > 0");
-    const double d_max = rig.rig.left.fx * std::abs(rig.rig.T_right_left.translation().x()) / o.min_depth_m;
+    const double d_max = RectifiedStereo::Of(rig.rig).DisparityOfDepth(o.min_depth_m);
     o.detector.num_disparities = std::clamp(16 * static_cast<int>(std::ceil(d_max / 16)), 16, 256);
   }
   if (const std::string p = o.detector.Validate(); !p.empty()) throw InputError("roi rover detector options: " + p);
@@ -223,11 +201,11 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   }
 
   const std::vector<store::FrameInfo> frames = store.ListFrames(traverse.id, rig.id);
-  const double fx = rig.rig.left.fx, fy = rig.rig.left.fy;
-  const double baseline_m = std::abs(rig.rig.T_right_left.translation().x());
+  const double fx = rig.rig.left.fx;
+  const RectifiedStereo stereo = RectifiedStereo::Of(rig.rig);
   std::vector<store::RoverRoiRecord> rois;
   std::vector<int> roi_landmark;  // index into landmarks, -1 none
-  std::vector<Landmark> landmarks;
+  std::vector<roi::LandmarkTrack> landmarks;
   std::optional<Progress> progress;
   if (o.show_progress) progress.emplace("roi " + o.rig, frames.size());
   std::string pose_source;
@@ -320,35 +298,12 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
         r.size_m = size_m;
         ++summary.rois_placed;
         if (p.label != roi::kGroundClass && p_cam.z() <= o.max_depth_m) {
-          // Stereo covariance of one observation (Eq. 2 differentiated), into the site frame.
-          const double z = p_cam.z();
-          const double sz = z * z / (fx * baseline_m) * o.disparity_sigma_px;
-          Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
-          J(0, 0) = z / fx;  // pixel noise 1 px laterally
-          J(1, 1) = z / fy;
-          Eigen::Matrix3d cov_cam = J * J.transpose();
-          cov_cam(2, 2) += sz * sz;
-          cov_cam(0, 0) += std::pow(p_cam.x() / z * sz, 2);
-          cov_cam(1, 1) += std::pow(p_cam.y() / z * sz, 2);
-          const Eigen::Matrix3d R = T_site_left.linear();
-          Observation ob{rois.size(), p_site, R * cov_cam * R.transpose(), *r.size_m};
+          // Stereo covariance of one observation (4.1.3 Eq. 2 differentiated), into the site frame;
           // 4.3: merged with the nearest landmark of the class within the gate, else a new one.
-          double best = 1e300;
-          for (std::size_t l = 0; l < landmarks.size(); ++l) {
-            if (landmarks[l].roi_class != p.label) continue;
-            const double dist = (landmarks[l].Mean() - p_site).norm();
-            const double gate = std::max(o.merge_radius_m, 0.5 * std::max(ob.size_m, landmarks[l].obs.front().size_m));
-            if (dist < gate && dist < best) {
-              best = dist;
-              landmark = static_cast<int>(l);
-            }
-          }
-          if (landmark < 0) {
-            landmarks.push_back({p.label, {}, info.id, info.id});
-            landmark = static_cast<int>(landmarks.size()) - 1;
-          }
-          landmarks[static_cast<std::size_t>(landmark)].obs.push_back(ob);
-          landmarks[static_cast<std::size_t>(landmark)].last = info.id;
+          const Eigen::Matrix3d cov_cam = roi::StereoPointCovariance(p_cam, stereo, o.disparity_sigma_px);
+          const Eigen::Matrix3d R = T_site_left.linear();
+          const roi::LandmarkObservation ob{rois.size(), info.id.value, p_site, R * cov_cam * R.transpose(), *r.size_m};
+          landmark = roi::MergeObservation(landmarks, p.label, ob, o.merge_radius_m);
         }
       }
       rois.push_back(std::move(r));
@@ -375,13 +330,9 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   summary.localization_runs_dropped = store::DeleteLocalizationRunsOfTraverse(store, traverse.id);
   store::DeleteRoverRois(store, traverse.id);
   std::vector<std::optional<std::int64_t>> landmark_ids;
-  for (const Landmark& l : landmarks) {
+  for (const roi::LandmarkTrack& l : landmarks) {
     // Frames, not observations: two ROIs of one frame merged into a landmark are one sighting.
-    std::vector<store::FrameId> seen_in;
-    for (const Observation& ob : l.obs) seen_in.push_back(rois[ob.roi_index].frame_id);
-    std::sort(seen_in.begin(), seen_in.end());
-    const auto frames_seen = std::unique(seen_in.begin(), seen_in.end()) - seen_in.begin();
-    if (frames_seen < summary.min_observations_used) {
+    if (l.FramesSeen() < summary.min_observations_used) {
       ++summary.landmarks_unconfirmed;
       landmark_ids.push_back(std::nullopt);
       continue;
@@ -389,27 +340,16 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
     store::LandmarkRecord rec;
     rec.traverse_id = traverse.id;
     rec.roi_class = roi::ClassName(l.roi_class);
-    const Eigen::Vector3d mean = l.Mean();
-    rec.x_m = mean.x();
-    rec.y_m = mean.y();
-    rec.z_m = mean.z();
-    // Covariance of the mean: observation covariances averaged and divided by n, plus the
-    // scatter of the observations about their mean divided by n.
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero(), scatter = Eigen::Matrix3d::Zero();
-    double size = 0;
-    for (const Observation& ob : l.obs) {
-      cov += ob.covariance;
-      scatter += (ob.p_site - mean) * (ob.p_site - mean).transpose();
-      size += ob.size_m;
-    }
-    const double n = static_cast<double>(l.obs.size());
-    cov = cov / (n * n) + (n > 1 ? Eigen::Matrix3d(scatter / (n * (n - 1))) : Eigen::Matrix3d::Zero());
+    const roi::LandmarkEstimate estimate = roi::EstimateLandmark(l);
+    rec.x_m = estimate.mean.x();
+    rec.y_m = estimate.mean.y();
+    rec.z_m = estimate.mean.z();
     for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) rec.covariance.push_back(cov(i, j));
-    rec.size_m = size / n;
-    rec.n_obs = static_cast<int>(l.obs.size());
-    rec.first_frame_id = l.first;
-    rec.last_frame_id = l.last;
+      for (int j = 0; j < 3; ++j) rec.covariance.push_back(estimate.covariance(i, j));
+    rec.size_m = estimate.size_m;
+    rec.n_obs = static_cast<int>(l.observations.size());
+    rec.first_frame_id = store::FrameId{l.observations.front().frame_id};
+    rec.last_frame_id = store::FrameId{l.observations.back().frame_id};
     rec.pose_source = pose_source;
     landmark_ids.push_back(store::InsertLandmark(store, rec));
   }

@@ -11,7 +11,10 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/robust_stats.h"
 #include "geometry/crs.h"
+#include "geometry/geo_transform.h"
+#include "io/orbital_image.h"
 #include "io/raster.h"
 #include "pipeline/roi_model.h"
 #include "eval/sim_truth.h"
@@ -21,40 +24,6 @@
 
 namespace rovernav::pipeline {
 namespace fs = std::filesystem;
-
-cv::Mat OrbitalImage8(const cv::Mat& pixels) {
-  if (pixels.depth() == CV_8U) return pixels;
-  cv::Mat grey;
-  if (pixels.channels() == 3) {
-    cv::Mat f;
-    pixels.convertTo(f, CV_32F);
-    cv::cvtColor(f, grey, cv::COLOR_BGR2GRAY);
-  } else {
-    pixels.convertTo(grey, CV_32F);
-  }
-  std::vector<float> valid;
-  valid.reserve(grey.total());
-  for (int y = 0; y < grey.rows; ++y)
-    for (int x = 0; x < grey.cols; ++x) {
-      const float v = grey.at<float>(y, x);
-      if (std::isfinite(v) && v > -1e30f) valid.push_back(v);  // ISIS special pixels are huge negatives
-    }
-  if (valid.empty()) return cv::Mat::zeros(grey.size(), CV_8U);
-  auto pct = [&](double p) {
-    std::vector<float> v = valid;
-    const std::size_t i = static_cast<std::size_t>(p * (v.size() - 1));
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(i), v.end());
-    return v[i];
-  };
-  const float lo = pct(0.01), hi = std::max(pct(0.99), lo + 1e-6f);
-  cv::Mat out(grey.size(), CV_8U);
-  for (int y = 0; y < grey.rows; ++y)
-    for (int x = 0; x < grey.cols; ++x) {
-      const float v = grey.at<float>(y, x);
-      out.at<std::uint8_t>(y, x) = std::isfinite(v) && v > -1e30f ? cv::saturate_cast<std::uint8_t>(255.0 * (v - lo) / (hi - lo)) : 0;
-    }
-  return out;
-}
 
 void WriteRoiOverlay(const cv::Mat& image8, const std::vector<std::vector<cv::Point>>& outlines,
                      const std::vector<cv::Rect>& boxes, const std::vector<int>& classes, const std::string& png_path,
@@ -167,7 +136,7 @@ SimulatorSamples SamplesFromSimulator(const fs::path& dir, const OrbitalRoiRunOp
   out.image = ortho.string();
   out.labels = labels_path.string();
   const io::RasterInfo info = io::ReadRasterInfo(ortho.string());
-  const cv::Mat image = OrbitalImage8(io::ReadRasterPixels(ortho.string(), info.band_count >= 3));
+  const cv::Mat image = io::OrbitalImage8(io::ReadRasterPixels(ortho.string(), info.band_count >= 3));
   const cv::Mat labels = io::ReadRasterPixels(labels_path.string());
   if (labels.size() != image.size() || labels.type() != CV_8U)
     throw InputError(labels_path.string() + ": not an 8-bit label raster of the orthoimage's size");
@@ -269,23 +238,6 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
   return trained;
 }
 
-double SampleDem(const cv::Mat& dem, const std::vector<double>& gt, double e, double n, bool* ok) {
-  double col = (e - gt[0]) / gt[1] - 0.5, row = (n - gt[3]) / gt[5] - 0.5;
-  *ok = false;
-  // Inside the DEM's footprint (half a post beyond the outer post centres is still inside).
-  if (!(col >= -0.5 && row >= -0.5 && col <= dem.cols - 0.5 && row <= dem.rows - 0.5)) return 0;
-  col = std::clamp(col, 0.0, dem.cols - 1.0);
-  row = std::clamp(row, 0.0, dem.rows - 1.0);
-  const int c0 = std::min(static_cast<int>(col), dem.cols - 2 < 0 ? 0 : dem.cols - 2);
-  const int r0 = std::min(static_cast<int>(row), dem.rows - 2 < 0 ? 0 : dem.rows - 2);
-  const int c1 = std::min(c0 + 1, dem.cols - 1), r1 = std::min(r0 + 1, dem.rows - 1);
-  const double fc = col - c0, fr = row - r0;
-  double z[4] = {dem.at<float>(r0, c0), dem.at<float>(r0, c1), dem.at<float>(r1, c0), dem.at<float>(r1, c1)};
-  for (double v : z)
-    if (!std::isfinite(v) || v < -1e4) return 0;  // no-data post
-  *ok = true;
-  return (1 - fr) * ((1 - fc) * z[0] + fc * z[1]) + fr * ((1 - fc) * z[2] + fc * z[3]);
-}
 
 }  // namespace
 
@@ -314,7 +266,7 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   summary.model = resolved.summary;
   auto read_tile_image = [&] {
     if (!fs::exists(tile.path)) throw InputError(tile.path + ": the tile's image is missing (moved since ingest-orbital?)");
-    return OrbitalImage8(io::ReadRasterPixels(tile.path, tile.band_count >= 3));
+    return io::OrbitalImage8(io::ReadRasterPixels(tile.path, tile.band_count >= 3));
   };
   const std::vector<store::OrbitalRoiRecord> existing = store::ListOrbitalRois(store, tile.id);
   if (!existing.empty() && !options.restart) {
@@ -414,11 +366,13 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   const CrsConverter crs(tile.crs_wkt);
   cv::Mat dem;
   std::vector<double> dem_gt;
+  std::optional<GeoTransform> dem_geo;
   if (tile.dem_tile_id) {
     const store::TileRecord dem_tile = store.GetTile(*tile.dem_tile_id);
     if (!fs::exists(dem_tile.path)) throw InputError(dem_tile.path + ": the tile's DEM is missing");
     io::ReadRasterPixels(dem_tile.path).convertTo(dem, CV_32F);
     dem_gt = dem_tile.geotransform;
+    dem_geo = GeoTransform::FromValues(dem_gt);
   }
   roi::FeatureImage feature_image = OrbitalFeatureImage(image, detection, sun_azimuth_deg);
   if (options.use_dem && !dem.empty() && dem_gt.size() == 6) {
@@ -429,11 +383,10 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   }
   summary.dem_relief = !feature_image.relief_m.empty();
   summary.shading_azimuth_deg = AzimuthDeg(feature_image.shading_dir);
-  const std::vector<double>& gt = tile.geotransform;
-  // GDAL's geotransform maps pixel corners: the centre of pixel (c, r) is at (c + 0.5, r + 0.5).
+  const GeoTransform geo = GeoTransform::FromValues(tile.geotransform);
   auto projected_of_pixel = [&](const cv::Point2d& px) {
-    const double c = px.x + 0.5, rr = px.y + 0.5;
-    return cv::Point2d(gt[0] + c * gt[1] + rr * gt[2], gt[3] + c * gt[4] + rr * gt[5]);
+    const Eigen::Vector2d p = geo.ProjectedOfPixel(px.x, px.y);
+    return cv::Point2d(p.x(), p.y());
   };
   std::vector<store::OrbitalRoiRecord> records;
   std::vector<std::vector<cv::Point>> outlines;
@@ -475,11 +428,7 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
       r.ground_lon_deg = ground.lon_deg;
       r.shadow_shift_m = cv::norm(ground_en - centroid_en);
     }
-    if (!dem.empty()) {
-      bool ok = false;
-      const double z = SampleDem(dem, dem_gt, ground_en.x, ground_en.y, &ok);
-      if (ok) r.elevation_m = z;
-    }
+    if (dem_geo && !dem.empty()) r.elevation_m = io::SampleDem(dem, *dem_geo, ground_en.x, ground_en.y);
     ++summary.per_class[p.label];
     records.push_back(std::move(r));
     outlines.push_back(std::move(outline));

@@ -66,9 +66,6 @@ struct OrbitalRoiRunSummary {
 
 OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptions& options);
 
-// An orbital image as 8 bits: 8-bit bands as they are, deeper ones stretched from the 1st to
-// the 99th percentile of their valid pixels (HiRISE ISIS3 cubes are 16-bit or float).
-cv::Mat OrbitalImage8(const cv::Mat& pixels);
 
 // ROIs over an image, as a titled figure (src/plot): outline per class (rock vermillion, outcrop
 // green, ground white), a legend of the classes drawn with their counts, pixel axes and, given the

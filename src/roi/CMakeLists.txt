@@ -2,6 +2,6 @@
 # (two-sigma filter, multiscale Hessian, local entropy), features, PCA + k-NN with leave-one-out
 # selection; rover detection (Hessian, entropy, graph-based saliency, V-disparity) and landmarks.
 rovernav_module(roi
-  SOURCES blob_detector.cpp roi_features.cpp knn_classifier.cpp saliency.cpp rover_detector.cpp rock_outline.cpp
-  PUBLIC_DEPS ${OpenCV_LIBS}
-  PRIVATE_DEPS rovernav_geometry rovernav_core nlohmann_json::nlohmann_json)
+  SOURCES blob_detector.cpp roi_features.cpp knn_classifier.cpp saliency.cpp rover_detector.cpp rock_outline.cpp landmarks.cpp
+  PUBLIC_DEPS rovernav_geometry ${OpenCV_LIBS}
+  PRIVATE_DEPS rovernav_core nlohmann_json::nlohmann_json)

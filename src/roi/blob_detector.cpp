@@ -5,6 +5,8 @@
 #include <map>
 #include <opencv2/imgproc.hpp>
 
+#include "core/robust_stats.h"
+
 namespace rovernav::roi {
 
 std::string BlobDetectorOptions::Validate() const {
@@ -133,13 +135,9 @@ void MeanStd(const cv::Mat& m, bool robust, double* mean, double* stddev) {
   const std::size_t stride = std::max<std::size_t>(1, v.size() / 200000);  // a subsample is enough
   std::vector<float> s;
   for (std::size_t i = 0; i < v.size(); i += stride) s.push_back(v[i]);
-  auto median = [](std::vector<float>& x) {
-    std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2), x.end());
-    return static_cast<double>(x[x.size() / 2]);
-  };
-  *mean = median(s);
-  for (float& x : s) x = static_cast<float>(std::abs(x - *mean));
-  *stddev = 1.4826 * median(s);
+  const MedianAndSpread spread = MedianAndMadInPlace(s);
+  *mean = spread.median;
+  *stddev = spread.mad_sigma;
 }
 
 }  // namespace
@@ -426,13 +424,9 @@ ShadowShift MeasureShadowShift(const cv::Mat& truth_labels8, const BlobDetection
   }
   ShadowShift out;
   out.rocks = static_cast<int>(along.size());
-  auto median = [](std::vector<double>& v) {
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-    return v[v.size() / 2];
-  };
   if (!along.empty()) {
-    out.along_per_diameter = median(along);
-    out.across_per_diameter = median(across);
+    out.along_per_diameter = MedianInPlace(along);
+    out.across_per_diameter = MedianInPlace(across);
   }
   return out;
 }

@@ -5,6 +5,9 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "core/robust_stats.h"
+#include "geometry/geo_transform.h"
+
 namespace rovernav::roi {
 namespace {
 
@@ -149,12 +152,9 @@ BlobPixels CollectBlob(const FeatureImage& im, const cv::Rect& box, int label, i
   b.centroid = {sx / b.blob.size(), sy / b.blob.size()};
   if (!b.ring_values.empty()) {
     std::vector<float> v = b.ring_values;
-    const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-    std::nth_element(v.begin(), mid, v.end());
-    b.ring_median = *mid;
-    for (float& x : v) x = static_cast<float>(std::abs(x - b.ring_median));
-    std::nth_element(v.begin(), mid, v.end());
-    b.ring_spread = 1.4826 * *mid;
+    const MedianAndSpread s = MedianAndMadInPlace(v);
+    b.ring_median = s.median;
+    b.ring_spread = s.mad_sigma;
   } else {
     b.ring_median = b.blob_values[0];
   }
@@ -247,7 +247,7 @@ std::vector<float> BlobDescriptors(const FeatureImage& im, const cv::Rect& box, 
 cv::Mat DemReliefOnImage(const cv::Mat& dem32, const std::array<double, 6>& dem_gt, const std::array<double, 6>& image_gt,
                          cv::Size image_size, int window_posts) {
   CV_Assert(dem32.type() == CV_32F && (window_posts == 3 || window_posts == 5));
-  CV_Assert(dem_gt[1] != 0 && dem_gt[5] != 0);
+  const GeoTransform dem_geo(dem_gt), image_geo(image_gt);
   cv::Mat valid = (dem32 > -1e4) & (dem32 == dem32);  // no-data posts and NaN out
   cv::Mat dem = dem32.clone();
   const double fill = cv::mean(dem32, valid)[0];
@@ -256,16 +256,16 @@ cv::Mat DemReliefOnImage(const cv::Mat& dem32, const std::array<double, 6>& dem_
   cv::medianBlur(dem, median, window_posts);  // float median: 3 or 5 only
   cv::Mat relief = dem - median;
   relief.setTo(0, ~valid);
-  // Image pixel centre (c + 0.5, r + 0.5) -> map -> DEM post index (pixel-centre convention).
+  // Image pixel centre -> map -> DEM post index (both by pixel centres, geometry/geo_transform.h).
   cv::Mat map_x(image_size, CV_32F), map_y(image_size, CV_32F);
   for (int r = 0; r < image_size.height; ++r) {
     float* mx = map_x.ptr<float>(r);
     float* my = map_y.ptr<float>(r);
-    const double n = image_gt[3] + (r + 0.5) * image_gt[5];
     for (int c = 0; c < image_size.width; ++c) {
-      const double e = image_gt[0] + (c + 0.5) * image_gt[1];
-      mx[c] = static_cast<float>((e - dem_gt[0]) / dem_gt[1] - 0.5);
-      my[c] = static_cast<float>((n - dem_gt[3]) / dem_gt[5] - 0.5);
+      const Eigen::Vector2d en = image_geo.ProjectedOfPixel(c, r);
+      const Eigen::Vector2d post = dem_geo.PixelOfProjected(en.x(), en.y());
+      mx[c] = static_cast<float>(post.x());
+      my[c] = static_cast<float>(post.y());
     }
   }
   cv::Mat out;

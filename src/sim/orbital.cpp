@@ -1,7 +1,5 @@
 #include "sim/orbital.h"
 
-#include <gdal_priv.h>
-
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -9,6 +7,8 @@
 #include <vector>
 
 #include "core/error.h"
+#include "io/geotiff.h"
+#include "geometry/geo_transform.h"
 #include "sim/noise.h"
 #include "sim/sensor.h"
 #include "sim/truth_layout.h"
@@ -22,28 +22,6 @@ std::string SiteCrsWkt(const SiteOptions& site) {
 }
 
 namespace {
-
-struct GdalCloser {
-  void operator()(GDALDataset* d) const { GDALClose(d); }
-};
-using DatasetPtr = std::unique_ptr<GDALDataset, GdalCloser>;
-
-DatasetPtr CreateGeoTiff(const std::filesystem::path& path, int width, int height, GDALDataType type,
-                         const std::array<double, 6>& geotransform, const std::string& wkt) {
-  GDALAllRegister();
-  GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GTiff");
-  if (driver == nullptr) throw Error("GDAL has no GTiff driver");
-  char** options = nullptr;
-  options = CSLSetNameValue(options, "COMPRESS", "DEFLATE");
-  options = CSLSetNameValue(options, "PREDICTOR", type == GDT_Float32 ? "3" : "2");
-  DatasetPtr ds(driver->Create(path.string().c_str(), width, height, 1, type, options));
-  CSLDestroy(options);
-  if (!ds) throw InputError(path.string() + ": GDAL cannot create the GeoTIFF");
-  std::array<double, 6> gt = geotransform;
-  ds->SetGeoTransform(gt.data());
-  ds->SetProjection(wkt.c_str());
-  return ds;
-}
 
 // Site-frame (x, y) of a map coordinate; the terrain is sampled there.
 struct MapToSite {
@@ -70,6 +48,7 @@ template <typename Sample, typename Write>
 void ForRowBlocks(Terrain& terrain, const MapToSite& to_site, const std::array<double, 6>& gt, int width, int height,
                   const std::array<double, 2>& misregistration_m, int threads, Sample&& sample, Write&& write) {
   const int block = BlockRows(terrain, gt);
+  const GeoTransform geo(gt);
   std::vector<std::array<std::int64_t, 2>> tiles;
   for (int row0 = 0; row0 < height; row0 += block) {
     const int row1 = std::min(height, row0 + block);
@@ -80,8 +59,9 @@ void ForRowBlocks(Terrain& terrain, const MapToSite& to_site, const std::array<d
       for (int r = row0; r < row1; ++r) {
         for (int c = c0; c < c1; ++c) {
           // The map shows the ground displaced by the misregistration: sample at (map - offset).
-          const double e = gt[0] + (c + 0.5) * gt[1] - misregistration_m[0];
-          const double n = gt[3] + (r + 0.5) * gt[5] - misregistration_m[1];
+          const Eigen::Vector2d centre = geo.ProjectedOfPixel(c, r);
+          const double e = centre.x() - misregistration_m[0];
+          const double n = centre.y() - misregistration_m[1];
           const Eigen::Vector2d p = to_site(e, n);
           chunk.emplace_back(static_cast<std::size_t>(r - row0) * width + c, p);
           const std::array<std::int64_t, 2> key{terrain.TileIndex(p.x()), terrain.TileIndex(p.y())};
@@ -139,10 +119,10 @@ OrbitalSummary WriteOrbitalProducts(Terrain& terrain, const SiteFrame& site, con
   const double reference = terrain.options().terrain.soil_albedo *
                            ((1 - o.sun.ambient) * terrain.SunDirection()[2] + o.sun.ambient);
   {
-    DatasetPtr ortho = CreateGeoTiff(orbital_dir / "ortho.tif", ortho_w, ortho_h, GDT_Byte,
-                                     summary.ortho_geotransform, summary.crs_wkt);
-    DatasetPtr labels = CreateGeoTiff(truth_dir / kOrthoLabelsTif, ortho_w, ortho_h, GDT_Byte,
-                                      summary.ortho_geotransform, summary.crs_wkt);
+    io::GeoTiffWriter ortho((orbital_dir / "ortho.tif").string(), ortho_w, ortho_h, CV_8UC1, summary.ortho_geotransform,
+                            summary.crs_wkt);
+    io::GeoTiffWriter labels((truth_dir / kOrthoLabelsTif).string(), ortho_w, ortho_h, CV_8UC1,
+                             summary.ortho_geotransform, summary.crs_wkt);
     const int level = level_for(ortho_res);
     const std::size_t block_px = static_cast<std::size_t>(ortho_w) * BlockRows(terrain, summary.ortho_geotransform);
     std::vector<double> radiance(block_px);
@@ -166,17 +146,13 @@ OrbitalSummary WriteOrbitalProducts(Terrain& terrain, const SiteFrame& site, con
             value += oo.noise_sigma_dn * normal(rng);
             dn[k] = cv::saturate_cast<std::uint8_t>(std::lround(value));
           }
-          if (ortho->GetRasterBand(1)->RasterIO(GF_Write, 0, row0, ortho_w, rows, dn.data(), ortho_w, rows, GDT_Byte, 0,
-                                                0) != CE_None ||
-              labels->GetRasterBand(1)->RasterIO(GF_Write, 0, row0, ortho_w, rows, lab.data(), ortho_w, rows, GDT_Byte,
-                                                 0, 0) != CE_None)
-            throw Error("GDAL failed writing the orthoimage");
+          ortho.WriteRows(row0, cv::Mat(rows, ortho_w, CV_8UC1, dn.data()));
+          labels.WriteRows(row0, cv::Mat(rows, ortho_w, CV_8UC1, lab.data()));
         });
   }
   {
-    DatasetPtr dem = CreateGeoTiff(orbital_dir / "dem.tif", dem_w, dem_h, GDT_Float32, summary.dem_geotransform,
-                                   summary.crs_wkt);
-    dem->GetRasterBand(1)->SetNoDataValue(-32768.0);
+    io::GeoTiffWriter dem((orbital_dir / "dem.tif").string(), dem_w, dem_h, CV_32FC1, summary.dem_geotransform,
+                          summary.crs_wkt, -32768.0);
     const int level = level_for(dem_res * 0.5);
     std::vector<float> h(static_cast<std::size_t>(dem_w) * BlockRows(terrain, summary.dem_geotransform));
     ForRowBlocks(
@@ -199,9 +175,7 @@ OrbitalSummary WriteOrbitalProducts(Terrain& terrain, const SiteFrame& site, con
         },
         [&](int row0, int row1) {
           const int rows = row1 - row0;
-          if (dem->GetRasterBand(1)->RasterIO(GF_Write, 0, row0, dem_w, rows, h.data(), dem_w, rows, GDT_Float32, 0,
-                                              0) != CE_None)
-            throw Error("GDAL failed writing the DEM");
+          dem.WriteRows(row0, cv::Mat(rows, dem_w, CV_32FC1, h.data()));
         });
   }
   return summary;

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/robust_stats.h"
 
 namespace rovernav::sim {
 
@@ -22,10 +23,7 @@ constexpr int kPdsSize = 1024;
 constexpr double kHarrisThreshold = 2e-4;
 
 double Percentile(std::vector<float> values, double p) {
-  if (values.empty()) return 0;
-  const auto k = static_cast<std::size_t>(std::clamp(p, 0.0, 1.0) * (values.size() - 1));
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
-  return values[k];
+  return values.empty() ? 0 : QuantileInPlace(values, std::clamp(p, 0.0, 1.0), QuantileRank::kFloor);
 }
 
 }  // namespace

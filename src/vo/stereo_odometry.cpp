@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/robust_stats.h"
 #include "features/keypoint_grid.h"
 #include "geometry/camera.h"
 #include "geometry/skew.h"
@@ -34,11 +35,7 @@ cv::Mat Grey(const cv::Mat& image) {
 
 Eigen::Vector2d ToEigen(const cv::Point2f& p) { return {p.x, p.y}; }
 
-double Median(std::vector<double> values) {
-  if (values.empty()) return 0;
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  return values[values.size() / 2];
-}
+double Median(std::vector<double> values) { return values.empty() ? 0 : MedianInPlace(values); }
 
 }  // namespace
 

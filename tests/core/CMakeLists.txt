@@ -1,1 +1,1 @@
-rovernav_test(core_test SOURCES core_test.cpp DEPS rovernav_core)
+rovernav_test(core_test SOURCES core_test.cpp robust_stats_test.cpp DEPS rovernav_core)

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "core/error.h"
+#include "geometry/rectified_stereo.h"
 #include "test_util.h"
 
 namespace rovernav {
@@ -28,6 +29,54 @@ StereoRig TestRig() {
       MakeRigid(Eigen::Vector3d(-0.12, 0.001, -0.002),
                 Eigen::Quaterniond(Eigen::AngleAxisd(0.01, Eigen::Vector3d(0.1, 1, 0.05).normalized())));
   return rig;
+}
+
+// A rectified pair whose principal points differ by 6 px (as cv::stereoRectify without
+// CALIB_ZERO_DISPARITY leaves them).
+StereoRig RectifiedTestRig() {
+  StereoRig rig;
+  rig.left.width = rig.right.width = 640;
+  rig.left.height = rig.right.height = 480;
+  rig.left.fx = rig.left.fy = 500;
+  rig.left.cx = 320;
+  rig.left.cy = 240;
+  rig.right = rig.left;
+  rig.right.cx = 314;
+  rig.T_right_left = MakeRigid(Eigen::Vector3d(-0.2, 0, 0), Eigen::Quaterniond::Identity());
+  return rig;
+}
+
+TEST(RectifiedStereo, IsRectifiedOnlyWhenRowAligned) {
+  StereoRig rig = RectifiedTestRig();
+  EXPECT_TRUE(IsRectified(rig)) << "principal points may differ in x";
+  EXPECT_FALSE(IsRectified(TestRig()));
+  rig.right.cy += 1;
+  EXPECT_FALSE(IsRectified(rig)) << "rows not aligned";
+  rig = RectifiedTestRig();
+  rig.left.distortion[0] = 0.01;
+  EXPECT_FALSE(IsRectified(rig)) << "distorted";
+  rig = RectifiedTestRig();
+  rig.T_right_left = MakeRigid(Eigen::Vector3d(0.2, 0, 0), Eigen::Quaterniond::Identity());
+  EXPECT_FALSE(IsRectified(rig)) << "right camera on the left";
+  rig.T_right_left = MakeRigid(Eigen::Vector3d(-0.2, 0.001, 0), Eigen::Quaterniond::Identity());
+  EXPECT_FALSE(IsRectified(rig)) << "vertical offset";
+}
+
+TEST(RectifiedStereo, PointOfDisparityTakesThePrincipalPointOffset) {
+  const StereoRig rig = RectifiedTestRig();
+  const RectifiedStereo stereo = RectifiedStereo::Of(rig);
+  const Eigen::Vector3d p(0.3, -0.1, 4.0);  // left camera frame
+  const PinholeCamera left(rig.left), right(rig.right);
+  const Eigen::Vector2d ul = *left.Project(p), ur = *right.Project(rig.T_right_left * p);
+  const double disparity = ul.x() - ur.x();
+  EXPECT_NEAR(disparity, stereo.DisparityOfDepth(4.0), 1e-9);
+  const std::optional<Eigen::Vector3d> back = stereo.PointOfDisparity(ul.x(), ul.y(), disparity);
+  ASSERT_TRUE(back);
+  EXPECT_NEAR((*back - p).norm(), 0, 1e-9);
+  // Ignoring the 6 px offset (Z = fx B / d, d = 31 px) would put the point at 3.23 m, not 4 m.
+  EXPECT_GT(std::abs(rig.left.fx * 0.2 / disparity - 4.0), 0.5);
+  EXPECT_FALSE(stereo.PointOfDisparity(ul.x(), ul.y(), 6.0)) << "at the offset: infinitely far";
+  EXPECT_FALSE(stereo.PointOfDisparity(ul.x(), ul.y(), 2.0));
 }
 
 TEST(StereoRig, ValidateCatchesBadRigs) {

@@ -1,5 +1,5 @@
 # Mission products (issue 27): label parsers and products; ingest through the pipeline and the binary.
-rovernav_test(io_test SOURCES pds_product_test.cpp DEPS rovernav_io rovernav_test_common)
+rovernav_test(io_test SOURCES pds_product_test.cpp orbital_image_test.cpp DEPS rovernav_io rovernav_geometry rovernav_test_common)
 if(TARGET rovernav_pipeline AND TARGET rovernav)
   rovernav_test(pds_ingest_test SOURCES pds_ingest_test.cpp
     DEPS rovernav_pipeline rovernav_test_common nlohmann_json::nlohmann_json)
