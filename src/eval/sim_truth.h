@@ -1,6 +1,7 @@
 #pragma once
-// The simulator's rock list (truth/rocks.csv, docs/simulator.md) as read by the ROI evaluation and
-// by training on a simulator folder.
+// The simulator's rock list (truth/rocks.csv, docs/simulator.md) as read by the ROI and hazard
+// evaluations and by training on a simulator folder; the check that a truth folder belongs to the
+// traverse being scored; the rule that pairs an orbital ROI with a truth rock.
 #include <filesystem>
 #include <initializer_list>
 #include <opencv2/core.hpp>
@@ -8,10 +9,12 @@
 #include <string>
 #include <vector>
 
-#include "geometry/crs.h"
-#include "store/store.h"
+#include <Eigen/Core>
 
-namespace rovernav::pipeline {
+#include "geometry/crs.h"
+#include "geometry/geo_transform.h"
+
+namespace rovernav::eval {
 
 struct TruthRock {
   long long id = 0;
@@ -30,17 +33,25 @@ inline constexpr std::initializer_list<const char*> kHazardRockColumns = {"id", 
 std::vector<TruthRock> ReadTruthRocks(const std::filesystem::path& path,
                                       std::initializer_list<const char*> required = kRoiRockColumns);
 
-// InputError naming truth_dir/truth.json when it is missing, not JSON, or not the truth of this
-// traverse: every stored frame with a truth pose must have a frame of the same rig and timestamp
-// in truth.json, at the same position (within kTruthPoseToleranceM). Evaluations call it before
-// scoring, so that another scene's truth folder is refused rather than scored against.
-inline constexpr double kTruthPoseToleranceM = 1e-3;
-void CheckTruthOfTraverse(store::Store& store, const store::TraverseRecord& traverse,
-                          const std::filesystem::path& truth_dir);
+// A stored frame's truth pose as CheckTruthOfTraverse compares it with truth.json.
+struct FrameTruthPosition {
+  std::string rig;
+  double timestamp_s = 0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // site frame
+};
 
-// Latitude/longitude to the pixel-centre indices (col, row) of a north-up raster in a projected
-// CRS (GDAL geotransform; its rotation terms are not used). InputError for a geotransform that
-// has not 6 values or a CRS that does not parse.
+// InputError naming truth_dir/truth.json when it is missing, not JSON, or not the truth of the
+// traverse named traverse_name: every frame given (the stored frames with a truth pose) must have
+// a frame of the same rig and timestamp in truth.json, at the same position (within
+// kTruthPoseToleranceM). Evaluations call it before scoring, so that another scene's truth folder
+// is refused rather than scored against.
+inline constexpr double kTruthPoseToleranceM = 1e-3;
+void CheckTruthOfTraverse(const std::filesystem::path& truth_dir, const std::string& traverse_name,
+                          const std::vector<FrameTruthPosition>& frames);
+
+// Latitude/longitude to the pixel-centre indices (col, row) of a raster in a projected CRS
+// (geometry/geo_transform.h). InputError for a geotransform that has not 6 values or a CRS that
+// does not parse.
 class GeodeticToPixel {
  public:
   GeodeticToPixel(const std::string& crs_wkt, std::span<const double> geotransform);
@@ -48,7 +59,7 @@ class GeodeticToPixel {
 
  private:
   CrsConverter crs_;
-  double gt_[6];
+  GeoTransform geo_;
 };
 
 // An 8-bit mask of the raster's size with 1 at the pixel holding the centre of every rock with a
@@ -84,4 +95,4 @@ class RockMatcher {
   double pixel_scale_m_;
 };
 
-}  // namespace rovernav::pipeline
+}  // namespace rovernav::eval

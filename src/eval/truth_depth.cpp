@@ -1,15 +1,16 @@
-#include "pipeline/truth_depth.h"
+#include "eval/truth_depth.h"
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "sim/truth_layout.h"
 
-namespace rovernav::pipeline {
+namespace rovernav::eval {
 
 TruthDepthMaps::TruthDepthMaps(const std::filesystem::path& truth_dir, const std::string& rig)
-    : truth_dir_(truth_dir), index_path_(truth_dir / "truth.json"), rig_(rig) {
+    : truth_dir_(truth_dir), index_path_(truth_dir / sim::kTruthIndex), rig_(rig) {
   nlohmann::json index;
   try {
     index = nlohmann::json::parse(ReadFileText(index_path_));
@@ -39,4 +40,4 @@ cv::Mat TruthDepthMaps::LoadAt(double timestamp_s) const {
   return depth_m;
 }
 
-}  // namespace rovernav::pipeline
+}  // namespace rovernav::eval

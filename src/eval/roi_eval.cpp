@@ -1,4 +1,4 @@
-#include "pipeline/roi_eval.h"
+#include "eval/roi_eval.h"
 
 #include <algorithm>
 #include <array>
@@ -11,50 +11,34 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/robust_stats.h"
 #include "io/raster.h"
-#include "pipeline/sim_truth.h"
+#include "eval/sim_truth.h"
 #include "roi/blob_detector.h"
 #include "roi/knn_classifier.h"
-#include "store/roi_table.h"
+#include "sim/truth_layout.h"
 
-namespace rovernav::pipeline {
+namespace rovernav::eval {
 namespace fs = std::filesystem;
 namespace {
 
 double Share(int num, int den) { return den > 0 ? static_cast<double>(num) / den : 0.0; }
 
-void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEvaluation* e) {
+void ScoreOrbital(const OrbitalRoiInput& input, const RoiEvalOptions& options, RoiEvaluation* e) {
   const fs::path truth = options.truth_dir;
-  store::TileRecord tile;
-  if (options.tile_id >= 0) {
-    try {
-      tile = store.GetTile(store::TileId{options.tile_id});
-    } catch (const NotFoundError&) {
-      throw InputError(store.db().path() + ": no orbital tile " + std::to_string(options.tile_id));
-    }
-  } else {
-    int with_rois = 0;
-    for (const store::TileRecord& t : store.ListTiles())
-      if (t.kind == "image" && !store::ListOrbitalRois(store, t.id).empty()) {
-        tile = t;
-        ++with_rois;
-      }
-    if (with_rois == 0) return;
-    if (with_rois > 1) throw InputError(store.db().path() + ": several tiles have ROIs; choose one with --tile");
-  }
-  const std::vector<store::OrbitalRoiRecord> rois = store::ListOrbitalRois(store, tile.id);
-  if (rois.empty()) throw InputError(store.db().path() + ": tile " + std::to_string(tile.id.value) + " has no ROIs; run rovernav roi --tile first");
+  const store::TileRecord& tile = input.tile;
+  const std::vector<store::OrbitalRoiRecord>& rois = input.rois;
   e->has_orbital = true;
   e->tile_id = tile.id.value;
   e->orbital_rois = static_cast<int>(rois.size());
-  const fs::path labels_path = truth / "ortho_labels.tif";
+  const fs::path labels_path = truth / sim::kOrthoLabelsTif;
   if (!fs::exists(labels_path)) throw InputError(labels_path.string() + ": missing");
   const cv::Mat labels = io::ReadRasterPixels(labels_path.string());
   if (labels.type() != CV_8U || labels.cols != tile.width || labels.rows != tile.height)
     throw InputError(labels_path.string() + ": not an 8-bit label raster of tile " + std::to_string(tile.id.value) + "'s size");
   const GeodeticToPixel to_pixel(tile.crs_wkt, tile.geotransform);
 
-  const std::vector<TruthRock> rocks = ReadTruthRocks(truth / "rocks.csv");
+  const std::vector<TruthRock> rocks = ReadTruthRocks(truth / sim::kRocksCsv);
   // Don't-care rocks: from a pixel (smaller ones make no blob of their own) to the size limit.
   const cv::Mat small_rock_centres =
       RockCentres(rocks, tile.pixel_scale_m, options.min_rock_diameter_m, to_pixel, labels.size());
@@ -134,7 +118,7 @@ void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEval
   e->orbital_rock_detected = Share(static_cast<int>(e->orbital_rock_detected), e->truth_rocks);
 
   // Outcrop recall.
-  const fs::path outcrops_path = truth / "outcrops.json";
+  const fs::path outcrops_path = truth / sim::kOutcropsJson;
   nlohmann::json outcrops;
   try {
     outcrops = nlohmann::json::parse(ReadFileText(outcrops_path));
@@ -163,37 +147,23 @@ void EvaluateOrbital(store::Store& store, const RoiEvalOptions& options, RoiEval
     }
   }
   e->orbital_outcrop_recall = Share(outcrops_found, e->truth_outcrops);
-  if (rois.front().model_id)
-    if (auto m = store::FindRoiModelById(store, *rois.front().model_id)) e->loo_accuracy_orbital = m->loo_accuracy;
+  e->loo_accuracy_orbital = input.loo_accuracy;
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return -1;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
+double Median(std::vector<double> v) { return v.empty() ? -1 : MedianInPlace(v); }
 
-void EvaluateRover(store::Store& store, const RoiEvalOptions& options, RoiEvaluation* e) {
+void ScoreRover(const RoverRoiInput& input, const RoiEvalOptions& options, RoiEvaluation* e) {
   const fs::path truth = options.truth_dir;
-  if (options.traverse.empty() && store.ListTraverses().size() != 1) return;
-  const store::TraverseRecord traverse = store.ResolveTraverse(options.traverse);
-  const std::vector<store::LandmarkRecord> landmarks = store::ListLandmarks(store, traverse.id);
-  const std::vector<store::FrameInfo> frames = store.ListFrames(traverse.id);
-  bool any_rois = false;
-  for (const store::FrameInfo& f : frames) any_rois |= !store::ListRoverRois(store, f.id).empty();
-  if (!any_rois) return;
+  const std::vector<store::LandmarkRecord>& landmarks = input.landmarks;
   e->has_rover = true;
   std::vector<Eigen::Vector2d> rover;
-  for (const store::FrameInfo& f : frames) {
-    if (!f.T_site_body_truth) throw InputError(store.db().path() + ": frame " + std::to_string(f.id.value) + " has no truth pose");
-    rover.push_back(f.T_site_body_truth->translation().head<2>());
-  }
+  for (const RoverRoiInput::Frame& f : input.frames) rover.push_back(f.rover_xy);
   auto in_range = [&](double x, double y) {
     for (const Eigen::Vector2d& p : rover)
       if ((p - Eigen::Vector2d(x, y)).norm() <= options.landmark_range_m) return true;
     return false;
   };
-  const std::vector<TruthRock> rocks = ReadTruthRocks(truth / "rocks.csv");
+  const std::vector<TruthRock> rocks = ReadTruthRocks(truth / sim::kRocksCsv);
   auto reference = [](const TruthRock& r) { return Eigen::Vector3d(r.x_m, r.y_m, r.z_top_m - 0.5 * r.height_m); };
   std::vector<const store::LandmarkRecord*> rock_landmarks;
   for (const auto& l : landmarks)
@@ -231,20 +201,17 @@ void EvaluateRover(store::Store& store, const RoiEvalOptions& options, RoiEvalua
   // Confusion of the per-frame ROIs against the truth label images (box under the label image).
   nlohmann::json index;
   try {
-    index = nlohmann::json::parse(ReadFileText(truth / "truth.json"));
+    index = nlohmann::json::parse(ReadFileText(truth / sim::kTruthIndex));
   } catch (const nlohmann::json::exception& ex) {
-    throw InputError((truth / "truth.json").string() + ": not valid JSON (" + ex.what() + ")");
+    throw InputError((truth / sim::kTruthIndex).string() + ": not valid JSON (" + ex.what() + ")");
   }
   std::map<std::pair<std::string, double>, std::string> label_of;
   for (const auto& f : index.value("frames", nlohmann::json::array()))
     if (f.contains("labels_left")) label_of[{f.value("rig", ""), f.at("timestamp_s").get<double>()}] = f.at("labels_left");
-  std::optional<std::int64_t> model_id;
-  for (const store::FrameInfo& f : frames) {
-    const std::vector<store::RoverRoiRecord> rois = store::ListRoverRois(store, f.id);
+  for (const RoverRoiInput::Frame& f : input.frames) {
+    const std::vector<store::RoverRoiRecord>& rois = f.rois;
     if (rois.empty()) continue;
-    if (!model_id) model_id = rois.front().model_id;
-    const std::string rig_name = store.GetRig(f.rig_id).rig.name;
-    const auto it = label_of.find({rig_name, f.timestamp_s});
+    const auto it = label_of.find({f.rig, f.timestamp_s});
     if (it == label_of.end()) continue;
     const cv::Mat labels = cv::imread((truth / it->second).string(), cv::IMREAD_GRAYSCALE);
     if (labels.empty()) throw InputError((truth / it->second).string() + ": cannot read the label image");
@@ -260,21 +227,23 @@ void EvaluateRover(store::Store& store, const RoiEvalOptions& options, RoiEvalua
       ++e->rover_confusion[static_cast<std::size_t>(t)][static_cast<std::size_t>(roi::ClassFromName(r.roi_class))];
     }
   }
-  if (model_id && *model_id > 0)
-    if (auto m = store::FindRoiModelById(store, *model_id)) e->loo_accuracy_rover = m->loo_accuracy;
+  e->loo_accuracy_rover = input.loo_accuracy;
 }
 
 }  // namespace
 
-RoiEvaluation EvaluateRoi(store::Store& store, const RoiEvalOptions& options) {
+void CheckRoiTruthFolder(const RoiEvalOptions& options) {
   if (options.truth_dir.empty() || !fs::is_directory(options.truth_dir))
     throw InputError(options.truth_dir + ": not a folder (--truth is the simulator's truth/ folder)");
+}
+
+RoiEvaluation ScoreRoi(const std::optional<OrbitalRoiInput>& orbital, const std::optional<RoverRoiInput>& rover,
+                       const RoiEvalOptions& options) {
+  CheckRoiTruthFolder(options);
   RoiEvaluation e;
-  EvaluateOrbital(store, options, &e);
-  EvaluateRover(store, options, &e);
-  if (!e.has_orbital && !e.has_rover)
-    throw InputError(store.db().path() + ": no orbital ROIs and no landmarks; run rovernav roi first");
+  if (orbital) ScoreOrbital(*orbital, options, &e);
+  if (rover) ScoreRover(*rover, options, &e);
   return e;
 }
 
-}  // namespace rovernav::pipeline
+}  // namespace rovernav::eval
