@@ -37,7 +37,80 @@ void CheckHazardEvalOptions(const HazardEvalOptions& options) {
   if (!(options.beta > 0) || !(options.match_tolerance_m >= 0) || !(options.near_range_m > 0)) {
     throw InputError("eval hazard: need beta > 0, match tolerance >= 0, near range > 0");
   }
+  if (!(options.dont_care_m >= 0) || !std::isfinite(options.dont_care_m))
+    throw InputError("--dont-care-m must be a finite margin >= 0 (metres)");
+  if (!(options.obstacle_range_m > 0) || !std::isfinite(options.obstacle_range_m))
+    throw InputError("the obstacle range must be > 0 metres");
 }
+
+namespace {
+
+double FBeta(double precision, double recall, double beta) {
+  const double b2 = beta * beta;
+  return precision + recall > 0 ? (1 + b2) * precision * recall / (b2 * precision + recall) : 0;
+}
+
+// 001 section 3.1: the obstacles of the traverse are the rocks at least threshold + margin tall
+// whose centre the propagated field of view (depth obstacle_range_m) covered; a detected object
+// is a true positive on the obstacles it hits, nothing on a don't-care rock (threshold to
+// threshold + margin), a false positive otherwise. Precision and recall count obstacles, as the
+// paper's "13 of 14 obstacles with 2 false positives".
+HazardObjectScore ScoreObjects(const HazardRun& run, const std::vector<HazardRock>& rocks,
+                               const std::vector<std::vector<Eigen::Vector2d>>& components, double threshold_m,
+                               const HazardEvalOptions& options) {
+  std::vector<std::vector<Eigen::Vector2d>> fovs;
+  for (const Rigid3d& T : run.T_site_body)
+    fovs.push_back(hazard::OccupancyGrid::FieldOfView(T, run.rig, options.obstacle_range_m));
+  enum class Kind { kBelow, kDontCare, kObstacle };
+  const double obstacle_m = threshold_m + options.dont_care_m;
+  std::vector<Kind> kind(rocks.size(), Kind::kBelow);
+  std::vector<double> closest(rocks.size(), std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < rocks.size(); ++i) {
+    for (const auto& fov : fovs)
+      if (InTriangle(fov, rocks[i].xy)) closest[i] = std::min(closest[i], (rocks[i].xy - fov[0]).norm());
+    if (rocks[i].height_m >= obstacle_m) {
+      kind[i] = Kind::kObstacle;
+    } else if (rocks[i].height_m >= threshold_m) {
+      kind[i] = Kind::kDontCare;
+    }
+  }
+  HazardObjectScore s;
+  std::vector<bool> detected(rocks.size(), false);
+  for (const auto& cells : components) {
+    bool obstacle = false, dont_care = false;
+    for (std::size_t i = 0; i < rocks.size(); ++i) {
+      bool hit = false;
+      for (const auto& p : cells) hit = hit || (p - rocks[i].xy).norm() <= rocks[i].radius_m + options.match_tolerance_m;
+      if (!hit) continue;
+      // A rock outside the field of view the evaluation covers is neither obstacle nor false
+      // positive: the detection on it counts as a don't-care.
+      if (kind[i] == Kind::kObstacle && std::isfinite(closest[i])) {
+        obstacle = true;
+        detected[i] = true;
+      } else if (kind[i] != Kind::kBelow) {
+        dont_care = true;
+      }
+    }
+    s.fp += !obstacle && !dont_care;
+  }
+  for (std::size_t i = 0; i < rocks.size(); ++i) {
+    if (!std::isfinite(closest[i])) continue;
+    if (kind[i] == Kind::kDontCare) ++s.dont_care;
+    if (kind[i] != Kind::kObstacle) continue;
+    if (detected[i]) {
+      ++s.tp;
+    } else {
+      ++s.fn;
+      s.missed_within_5m += closest[i] <= options.near_range_m;
+    }
+  }
+  s.precision = s.tp + s.fp > 0 ? static_cast<double>(s.tp) / (s.tp + s.fp) : 0;
+  s.recall = s.tp + s.fn > 0 ? static_cast<double>(s.tp) / (s.tp + s.fn) : 0;
+  s.f_beta = FBeta(s.precision, s.recall, options.beta);
+  return s;
+}
+
+}  // namespace
 
 HazardEvaluation ScoreHazard(const HazardRun& run, const std::vector<TruthRock>& truth_rocks,
                              const HazardEvalOptions& options) {
@@ -132,8 +205,11 @@ HazardEvaluation ScoreHazard(const HazardRun& run, const std::vector<TruthRock>&
   }
   e.precision = e.obstacles > 0 ? static_cast<double>(e.correct_obstacles) / e.obstacles : 0;
   e.recall = e.truth_rocks > 0 ? static_cast<double>(e.detected_rocks) / e.truth_rocks : 0;
-  const double b2 = options.beta * options.beta;
-  e.f_beta = e.precision + e.recall > 0 ? (1 + b2) * e.precision * e.recall / (b2 * e.precision + e.recall) : 0;
+  e.f_beta = FBeta(e.precision, e.recall, options.beta);
+  e.strict = {.tp = e.detected_rocks, .fp = e.false_positives, .fn = e.truth_rocks - e.detected_rocks, .dont_care = 0,
+              .precision = e.precision, .recall = e.recall, .f_beta = e.f_beta, .missed_within_5m = e.missed_within_5m};
+  e.dont_care_m = options.dont_care_m;
+  e.object = ScoreObjects(run, rocks, components, e.height_threshold_m, options);
 
   // Per-frame candidates: range of correct hazard detections, height error on truth rocks.
   std::vector<double> height_errors;

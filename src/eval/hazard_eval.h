@@ -22,9 +22,29 @@ struct HazardEvalOptions {
   double match_tolerance_m = 0.3;  // a detection within rock radius + this of a rock's centre hits it
   double near_range_m = 5;         // missed_within_5m: rocks that came this close inside the FOV
   double beta = 1.5;               // the paper's F-beta
+  // 001 section 3.1's object-wise score: obstacles are rocks at least threshold + dont_care_m
+  // tall inside the propagated field of view within obstacle_range_m; rocks in
+  // [threshold, threshold + dont_care_m) count neither way.
+  double dont_care_m = 0.05;
+  double obstacle_range_m = 10;
+};
+
+// One scoring rule's object counts and its F-beta. tp: obstacles (truth rocks) detected; fp:
+// detected objects that are false positives; fn: obstacles not detected; dont_care: rocks in
+// the don't-care band inside the field of view (0 under the strict rule).
+struct HazardObjectScore {
+  int tp = 0, fp = 0, fn = 0, dont_care = 0;
+  double precision = 0, recall = 0, f_beta = 0;
+  int missed_within_5m = 0;        // obstacles never detected that came within near_range_m in the FOV
 };
 
 struct HazardEvaluation {
+  // f1_5: obstacles at least threshold + dont_care_m tall, don't-cares below that (001 section 3.1).
+  HazardObjectScore object;
+  // f1_5_strict: every rock taller than the threshold is an obstacle, every detected object that
+  // hits none is a false positive; precision over detected objects. The fields below are its detail.
+  HazardObjectScore strict;
+  double dont_care_m = 0;          // as used
   int frames = 0;
   std::string depth_source;        // of the stored run: 'stereo', or 'truth' for a hazard --truth-depth run
   int truth_rocks = 0;             // taller than the threshold, centre inside the propagated FOV
@@ -64,7 +84,8 @@ struct HazardRun {
   const hazard::OccupancyGrid* final_grid = nullptr;    // every frame's cells replayed in order
 };
 
-// InputError unless beta > 0, the match tolerance >= 0 and the near range > 0.
+// InputError unless beta > 0, the match tolerance >= 0, the near range > 0, the don't-care margin
+// >= 0 and the obstacle range > 0.
 void CheckHazardEvalOptions(const HazardEvalOptions& options);
 
 // rocks: truth/rocks.csv read with kHazardRockColumns.

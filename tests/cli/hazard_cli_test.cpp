@@ -3,6 +3,7 @@
 #include <gdal_priv.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -105,6 +106,23 @@ TEST_F(HazardCliTest, HazardEvalAndExports) {
   EXPECT_GE(e["f1_5"].get<double>(), 0.0);
   EXPECT_LE(e["f1_5"].get<double>(), 1.0);
   EXPECT_EQ(e["depth_source"], "stereo");
+  // Both rules with their counts: the strict rule's obstacles are the truth rocks above H; the
+  // object-wise rule's (at least H + 5 cm) are a subset of them, and its don't-cares the rest.
+  const auto& object = e["f1_5_counts"];
+  const auto& strict = e["f1_5_strict_counts"];
+  for (const char* key : {"tp", "fp", "fn", "dont_care", "precision", "recall", "missed_within_5m"}) {
+    EXPECT_TRUE(object.contains(key)) << key;
+    EXPECT_TRUE(strict.contains(key)) << key;
+  }
+  EXPECT_EQ(strict["tp"].get<int>() + strict["fn"].get<int>(), e["truth_rocks"].get<int>());
+  EXPECT_EQ(object["tp"].get<int>() + object["fn"].get<int>() + object["dont_care"].get<int>(), e["truth_rocks"].get<int>());
+  EXPECT_LE(object["fp"].get<int>(), strict["fp"].get<int>()) << "a don't-care hit is no false positive";
+  EXPECT_EQ(e["recall"], object["recall"]);
+  EXPECT_DOUBLE_EQ(e["dont_care_m"].get<double>(), 0.05);
+  const auto bad_margin = Run("eval hazard --dont-care-m -1 --truth '" + (*scene_ / "truth").string() + "'");
+  EXPECT_EQ(bad_margin.exit_code, 1);
+  EXPECT_EQ(std::count(bad_margin.err.begin(), bad_margin.err.end(), '\n'), 1) << bad_margin.err;
+  EXPECT_NE(bad_margin.err.find("--dont-care-m"), std::string::npos) << bad_margin.err;
   EXPECT_EQ(Run("eval hazard --truth '" + (*dir_ / "nowhere").string() + "'").exit_code, 1);
 
   const fs::path cm = *dir_ / "cm";
