@@ -12,6 +12,7 @@ DEBIAN_PACKAGES=(
   lld  # faster links (CMakeLists.txt uses it when present)
   libcairo2-dev fonts-dejavu-core  # src/plot: figures as PNG and SVG
   chromium                         # tests/cli/report_test renders the report headless
+  jq                               # scripts/hazard-scores reads eval JSON
 )
 
 install_missing_packages() {
