@@ -55,7 +55,7 @@ void WriteRoiOverlay(const cv::Mat& image8, const std::vector<std::vector<cv::Po
     int roi_class;
     plot::Colour colour;
     const char* label;
-  } kinds[] = {{roi::kGroundClass, plot::kWhite, "ground"}, {1, plot::kVermillion, "rock"}, {2, plot::kGreen, "outcrop"}};
+  } kinds[] = {{roi::kGroundClass, plot::kSkyBlue, "ground"}, {1, plot::kVermillion, "rock"}, {2, plot::kGreen, "outcrop"}};
   int counts[3] = {0, 0, 0};
   for (int c : classes) ++counts[std::clamp(c, 0, 2)];
   for (const auto& kind : kinds) {
@@ -80,7 +80,7 @@ void WriteRoiOverlay(const cv::Mat& image8, const std::vector<std::vector<cv::Po
       y.push_back(NAN);
     }
     const std::string label = std::string(kind.label) + " (" + std::to_string(counts[kind.roi_class]) + ")";
-    ax.Line(x, y, {.colour = kind.colour, .width_px = 2, .halo = kind.roi_class != roi::kGroundClass}, label);
+    ax.Line(x, y, {.colour = kind.colour, .width_px = 2, .halo = true}, label);
   }
   if (metric) {
     char note[96];

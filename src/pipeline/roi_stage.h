@@ -68,10 +68,10 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
 
 
 // ROIs over an image, as a titled figure (src/plot): outline per class (rock vermillion, outcrop
-// green, ground white), a legend of the classes drawn with their counts; given the image's pixel
-// scale (an orbital tile), axes in metres from its north-west corner and a scale bar, else pixel
-// axes. A ROI without an outline (none given, or empty: stored rover ROIs keep only boxes) is drawn
-// by its box. InputError when the file cannot be written.
+// green, ground sky blue, each over a white halo), a legend of the classes drawn with their
+// counts; given the image's pixel scale (an orbital tile), axes in metres from its north-west
+// corner and a scale bar, else pixel axes. A ROI without an outline (none given, or empty: stored
+// rover ROIs keep only boxes) is drawn by its box. InputError when the file cannot be written.
 void WriteRoiOverlay(const cv::Mat& image8, const std::vector<std::vector<cv::Point>>& outlines,
                      const std::vector<cv::Rect>& boxes, const std::vector<int>& classes, const std::string& png_path,
                      const std::string& title = "Regions of interest", double metres_per_px = 0);
