@@ -87,6 +87,11 @@ void GeoTiffWriter::WriteRows(int row0, const cv::Mat& rows) {
   }
 }
 
+void GeoTiffWriter::SetMetadataItem(const std::string& key, const std::string& value) {
+  if (impl_->ds->SetMetadataItem(key.c_str(), value.c_str()) != CE_None)
+    throw InputError(impl_->path + ": GDAL cannot set the metadata item " + key);
+}
+
 void GeoTiffWriter::Close() { impl_->ds.reset(); }  // flush and close
 
 void WriteGeoTiff(const std::string& path, const cv::Mat& pixels, const std::array<double, 6>& geotransform,

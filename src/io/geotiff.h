@@ -33,6 +33,8 @@ class GeoTiffWriter {
 
   // rows: `type`, width columns, written from raster row row0 (BGR as RGB bands).
   void WriteRows(int row0, const cv::Mat& rows);
+  // A dataset metadata item (TIFF GDAL_METADATA tag), e.g. the illumination of an orthoimage.
+  void SetMetadataItem(const std::string& key, const std::string& value);
   void Close();
 
  private:

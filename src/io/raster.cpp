@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -97,6 +98,18 @@ RasterInfo ReadRasterInfo(const std::string& path) {
   } else {
     info.pixel_scale_m = step * srs->GetLinearUnits();
   }
+  const auto angle = [&](const char* key, double lo, double hi) -> std::optional<double> {
+    const char* text = dataset->GetMetadataItem(key);
+    if (text == nullptr) return std::nullopt;
+    char* end = nullptr;
+    const double value = std::strtod(text, &end);
+    if (end == text || *end != '\0' || !(value >= lo && value <= hi))
+      throw InputError(path + ": metadata item " + key + " '" + text + "' is not an angle in [" + std::to_string(lo) +
+                       ", " + std::to_string(hi) + "] degrees");
+    return value;
+  };
+  info.sun_azimuth_deg = angle("SUN_AZIMUTH", -360, 360);
+  info.sun_elevation_deg = angle("SUN_ELEVATION", -90, 90);
   return info;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // Orbital rasters through GDAL (GeoTIFF, ISIS3, PDS3, JP2): georeferencing and pixels.
 #include <array>
+#include <optional>
 #include <string>
 
 #include <opencv2/core.hpp>
@@ -14,6 +15,9 @@ struct RasterInfo {
   std::array<double, 6> geotransform{};  // GDAL order: x0, dx/dcol, dx/drow, y0, dy/dcol, dy/drow
   int width = 0, height = 0, band_count = 0;
   double pixel_scale_m = 0;  // ground size of one column step, metres
+  // The sun at the image's acquisition, from its metadata items SUN_AZIMUTH (degrees clockwise
+  // from north) and SUN_ELEVATION (degrees), as Landsat products and the simulator write them.
+  std::optional<double> sun_azimuth_deg, sun_elevation_deg;
 };
 
 // InputError naming the file when GDAL cannot open it or it has no CRS or no geotransform.

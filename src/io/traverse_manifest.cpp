@@ -181,7 +181,16 @@ TraverseManifest ReadTraverseManifest(const std::filesystem::path& directory) {
     rig.T_body_left = reader.Pose(reader.Field(rigs[i], "T_body_left", where), where + ".T_body_left");
     const std::string problem = rig.Validate();
     if (!problem.empty()) reader.Fail(where, problem);
+    if (rigs[i].contains("profile")) {
+      manifest.rig_profiles[rig.name] = reader.Text(rigs[i], "profile", where);
+    }
     manifest.rigs.push_back(rig);
+  }
+  manifest.primary_rig = manifest.rigs.front().name;
+  if (root.contains("primary_rig")) {
+    manifest.primary_rig = reader.Text(root, "primary_rig", "top level");
+    if (!manifest.FindRig(manifest.primary_rig))
+      reader.Fail("primary_rig", "names no rig of rigs ('" + manifest.primary_rig + "')");
   }
 
   const json& frames = reader.Field(root, "frames", "top level");
@@ -238,7 +247,11 @@ void WriteTraverseManifest(const TraverseManifest& manifest, const std::filesyst
                             {"right", IntrinsicsJson(rig.right)},
                             {"T_right_left", PoseJson(rig.T_right_left)},
                             {"T_body_left", PoseJson(rig.T_body_left)}});
+    if (auto profile = manifest.rig_profiles.find(rig.name); profile != manifest.rig_profiles.end())
+      root["rigs"].back()["profile"] = profile->second;
   }
+  if (!manifest.primary_rig.empty() && !manifest.rigs.empty() && manifest.primary_rig != manifest.rigs.front().name)
+    root["primary_rig"] = manifest.primary_rig;
   root["frames"] = json::array();
   for (const ManifestFrame& frame : manifest.frames) {
     json item = {{"rig", frame.rig},

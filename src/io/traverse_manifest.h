@@ -2,6 +2,7 @@
 // Parses and checks traverse.json (docs/formats.md). Every problem is an InputError that names
 // the manifest (or the image) and says what is wrong.
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -36,6 +37,9 @@ struct TraverseManifest {
   ManifestSite site;
   std::string rover_name;
   std::vector<StereoRig> rigs;
+  // rigs[i].profile: the sensor profile a rig carries (datasets/profiles/NAME.json), by rig name.
+  std::map<std::string, std::string> rig_profiles;
+  std::string primary_rig;  // the rig stages default to: top-level primary_rig, else rigs[0]
   std::vector<ManifestFrame> frames;
 
   const StereoRig* FindRig(const std::string& rig_name) const;

@@ -121,6 +121,9 @@ OrbitalSummary WriteOrbitalProducts(Terrain& terrain, const SiteFrame& site, con
   {
     io::GeoTiffWriter ortho((orbital_dir / "ortho.tif").string(), ortho_w, ortho_h, CV_8UC1, summary.ortho_geotransform,
                             summary.crs_wkt);
+    // The illumination, as an orthoimage's metadata gives it (io::RasterInfo reads it at ingest).
+    ortho.SetMetadataItem("SUN_AZIMUTH", std::to_string(o.sun.azimuth_deg));
+    ortho.SetMetadataItem("SUN_ELEVATION", std::to_string(o.sun.elevation_deg));
     io::GeoTiffWriter labels((truth_dir / kOrthoLabelsTif).string(), ortho_w, ortho_h, CV_8UC1,
                              summary.ortho_geotransform, summary.crs_wkt);
     const int level = level_for(ortho_res);

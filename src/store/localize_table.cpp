@@ -175,29 +175,35 @@ std::vector<LocalizationTieRecord> ListLocalizationTies(Store& store, std::int64
 
 namespace {
 
-int DeleteLocalizationRunsWhere(Store& store, const std::string& where, std::int64_t id) {
+int DeleteLocalizationRunsWhere(Store& store, const std::string& where, const std::vector<std::int64_t>& ids) {
+  const auto bind = [&ids](Statement& s) {
+    for (std::size_t i = 0; i < ids.size(); ++i) s.Bind(static_cast<int>(i) + 1, ids[i]);
+  };
   auto count = store.db().Cached("SELECT COUNT(*) FROM localization_runs WHERE " + where);
-  count->Bind(1, id);
+  bind(*count);
   const int runs = count->Step() ? static_cast<int>(count->Int(0)) : 0;
   if (runs == 0) return 0;
   for (const char* table : {"localized_poses", "landmark_positions", "localization_ties"}) {
     auto s = store.db().Cached(std::string("DELETE FROM ") + table +
                                " WHERE run_id IN (SELECT run_id FROM localization_runs WHERE " + where + ")");
-    s->Bind(1, id).Run();
+    bind(*s);
+    s->Run();
   }
   auto s = store.db().Cached("DELETE FROM localization_runs WHERE " + where);
-  s->Bind(1, id).Run();
+  bind(*s);
+  s->Run();
   return runs;
 }
 
 }  // namespace
 
-int DeleteLocalizationRunsOfTraverse(Store& store, TraverseId traverse) {
-  return DeleteLocalizationRunsWhere(store, "traverse_id = ?", traverse.value);
+int DeleteLocalizationRunsOfTraverse(Store& store, TraverseId traverse, std::optional<RigId> rig) {
+  if (rig) return DeleteLocalizationRunsWhere(store, "traverse_id = ? AND rig_id = ?", {traverse.value, rig->value});
+  return DeleteLocalizationRunsWhere(store, "traverse_id = ?", {traverse.value});
 }
 
 int DeleteLocalizationRunsOfTile(Store& store, TileId tile) {
-  return DeleteLocalizationRunsWhere(store, "tile_id = ?", tile.value);
+  return DeleteLocalizationRunsWhere(store, "tile_id = ?", {tile.value});
 }
 
 }  // namespace rovernav::store

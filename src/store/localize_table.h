@@ -63,7 +63,8 @@ std::vector<LocalizationTieRecord> ListLocalizationTies(Store& store, std::int64
 // Deletes the localization runs of a traverse (or of a tile) with their poses, landmark positions
 // and ties: they reference the landmarks (orbital ROIs) that `rovernav roi --restart` replaces.
 // Returns how many runs were deleted. Call inside the caller's transaction.
-int DeleteLocalizationRunsOfTraverse(Store& store, TraverseId traverse);
+// With `rig`, only the runs on that rig's landmarks and keyframes.
+int DeleteLocalizationRunsOfTraverse(Store& store, TraverseId traverse, std::optional<RigId> rig = std::nullopt);
 int DeleteLocalizationRunsOfTile(Store& store, TileId tile);
 
 }  // namespace rovernav::store

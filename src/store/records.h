@@ -43,6 +43,8 @@ struct RigRecord {
   RigId id;
   RoverId rover_id;
   StereoRig rig;  // name, intrinsics, T_right_left, T_body_left
+  std::string profile;       // sensor profile name (datasets/profiles/NAME.json); empty: none
+  std::string profile_json;  // that profile as ingested; empty: none
 };
 
 struct TraverseRecord {
@@ -53,6 +55,7 @@ struct TraverseRecord {
   std::string source_dir;
   std::string manifest_sha256;
   int frames_expected = 0;
+  std::string primary_rig;  // the rig stages default to; empty in stores made before schema 0017
 };
 
 struct FrameRecord {
@@ -93,6 +96,7 @@ struct TileRecord {
   int width = 0, height = 0, band_count = 0;
   double pixel_scale_m = 0;
   std::optional<TileId> dem_tile_id;
+  std::optional<double> sun_azimuth_deg, sun_elevation_deg;  // from the image's metadata (schema 0018)
 };
 
 }  // namespace rovernav::store

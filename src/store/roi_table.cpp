@@ -169,11 +169,22 @@ std::vector<RoverRoiRecord> ListRoverRois(Store& store, FrameId frame) {
   return out;
 }
 
-std::vector<RoverRoiRecord> ListLandmarkObservations(Store& store, TraverseId traverse) {
+// A landmark's rig is its first frame's (rover ROIs are per frame and frames per rig).
+constexpr const char* kLandmarksOfRig =
+    "(SELECT landmark_id FROM landmarks WHERE traverse_id = ?1 AND (?2 IS NULL OR first_frame_id IN "
+    "(SELECT frame_id FROM frames WHERE traverse_id = ?1 AND rig_id = ?2)))";
+
+void BindTraverseAndRig(Statement& s, TraverseId traverse, std::optional<RigId> rig) {
+  s.Bind(1, traverse.value);
+  if (rig) s.Bind(2, rig->value);
+  else s.BindNull(2);
+}
+
+std::vector<RoverRoiRecord> ListLandmarkObservations(Store& store, TraverseId traverse, std::optional<RigId> rig) {
   auto s = store.db().Cached(std::string(kRoverRoiColumns) +
-                             "WHERE x_cam_m IS NOT NULL AND y_cam_m IS NOT NULL AND z_cam_m IS NOT NULL AND landmark_id IN "
-                             "(SELECT landmark_id FROM landmarks WHERE traverse_id = ?) ORDER BY landmark_id, frame_id");
-  s->Bind(1, traverse.value);
+                             "WHERE x_cam_m IS NOT NULL AND y_cam_m IS NOT NULL AND z_cam_m IS NOT NULL AND landmark_id IN " +
+                             kLandmarksOfRig + " ORDER BY landmark_id, frame_id");
+  BindTraverseAndRig(*s, traverse, rig);
   std::vector<RoverRoiRecord> out;
   while (s->Step()) out.push_back(ReadRoverRoi(*s));
   return out;
@@ -190,11 +201,12 @@ std::int64_t InsertLandmark(Store& store, const LandmarkRecord& r) {
   return store.db().LastInsertRowId();
 }
 
-std::vector<LandmarkRecord> ListLandmarks(Store& store, TraverseId traverse) {
+std::vector<LandmarkRecord> ListLandmarks(Store& store, TraverseId traverse, std::optional<RigId> rig) {
   auto s = store.db().Cached(
-      "SELECT landmark_id, traverse_id, class, x_m, y_m, z_m, covariance, size_m, n_obs, first_frame_id, last_frame_id, "
-      "pose_source FROM landmarks WHERE traverse_id = ? ORDER BY landmark_id");
-  s->Bind(1, traverse.value);
+      std::string("SELECT landmark_id, traverse_id, class, x_m, y_m, z_m, covariance, size_m, n_obs, first_frame_id, "
+                  "last_frame_id, pose_source FROM landmarks WHERE landmark_id IN ") +
+      kLandmarksOfRig + " ORDER BY landmark_id");
+  BindTraverseAndRig(*s, traverse, rig);
   std::vector<LandmarkRecord> out;
   while (s->Step()) {
     LandmarkRecord r;
@@ -217,13 +229,16 @@ std::vector<LandmarkRecord> ListLandmarks(Store& store, TraverseId traverse) {
   return out;
 }
 
-void DeleteRoverRois(Store& store, TraverseId traverse) {
-  for (const char* sql : {"DELETE FROM rover_rois WHERE frame_id IN (SELECT frame_id FROM frames WHERE traverse_id = ?)",
-                          "DELETE FROM landmarks WHERE traverse_id = ?",
-                          "DELETE FROM workload_counters WHERE stage = 'roi' AND frame_id IN (SELECT frame_id FROM "
-                          "frames WHERE traverse_id = ?)"}) {
+void DeleteRoverRois(Store& store, TraverseId traverse, std::optional<RigId> rig) {
+  constexpr const char* kFramesOfRig = "(SELECT frame_id FROM frames WHERE traverse_id = ?1 AND (?2 IS NULL OR rig_id = ?2))";
+  // ROIs before the landmarks they reference; a landmark's rig is its first frame's, not its ROIs'.
+  for (const std::string& sql :
+       {std::string("DELETE FROM rover_rois WHERE frame_id IN ") + kFramesOfRig,
+        std::string("DELETE FROM landmarks WHERE landmark_id IN ") + kLandmarksOfRig,
+        std::string("DELETE FROM workload_counters WHERE stage = 'roi' AND frame_id IN ") + kFramesOfRig}) {
     auto s = store.db().Cached(sql);
-    s->Bind(1, traverse.value).Run();
+    BindTraverseAndRig(*s, traverse, rig);
+    s->Run();
   }
 }
 

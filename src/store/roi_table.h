@@ -78,10 +78,12 @@ void DeleteOrbitalRois(Store& store, TileId tile);
 std::int64_t InsertRoverRoi(Store& store, const RoverRoiRecord& record);
 std::vector<RoverRoiRecord> ListRoverRois(Store& store, FrameId frame);
 // Rover ROIs of the traverse's landmarks that have a stereo centroid, by landmark then frame.
-std::vector<RoverRoiRecord> ListLandmarkObservations(Store& store, TraverseId traverse);
+std::vector<RoverRoiRecord> ListLandmarkObservations(Store& store, TraverseId traverse,
+                                                     std::optional<RigId> rig = std::nullopt);
 std::int64_t InsertLandmark(Store& store, const LandmarkRecord& record);
-std::vector<LandmarkRecord> ListLandmarks(Store& store, TraverseId traverse);
-// Rover ROIs of the traverse's frames and its landmarks.
-void DeleteRoverRois(Store& store, TraverseId traverse);
+// The traverse's landmarks; with `rig`, those of that rig's frames (results of rigs live side by side).
+std::vector<LandmarkRecord> ListLandmarks(Store& store, TraverseId traverse, std::optional<RigId> rig = std::nullopt);
+// Rover ROIs and landmarks of the traverse's frames (with `rig`, of that rig's frames only).
+void DeleteRoverRois(Store& store, TraverseId traverse, std::optional<RigId> rig = std::nullopt);
 
 }  // namespace rovernav::store

@@ -69,7 +69,7 @@ SiteRecord ReadSite(const Statement& s) {
 constexpr const char* kRigColumns =
     "rig_id, rover_id, name, left_width, left_height, left_fx_px, left_fy_px, left_cx_px, left_cy_px, "
     "left_distortion, right_width, right_height, right_fx_px, right_fy_px, right_cx_px, right_cy_px, "
-    "right_distortion, T_right_left, T_body_left";
+    "right_distortion, T_right_left, T_body_left, profile, profile_json";
 
 PinholeIntrinsics ReadIntrinsics(const Statement& s, int first, const std::string& what) {
   PinholeIntrinsics k;
@@ -93,11 +93,13 @@ RigRecord ReadRig(const Statement& s) {
   record.rig.right = ReadIntrinsics(s, 10, what + " right_distortion");
   record.rig.T_right_left = DecodePose(s.Blob(17), what + " T_right_left");
   record.rig.T_body_left = DecodePose(s.Blob(18), what + " T_body_left");
+  if (!s.IsNull(19)) record.profile = s.Text(19);
+  if (!s.IsNull(20)) record.profile_json = s.Text(20);
   return record;
 }
 
 constexpr const char* kTraverseColumns =
-    "traverse_id, name, site_id, rover_id, source_dir, manifest_sha256, frames_expected";
+    "traverse_id, name, site_id, rover_id, source_dir, manifest_sha256, frames_expected, primary_rig";
 
 TraverseRecord ReadTraverse(const Statement& s) {
   TraverseRecord t;
@@ -108,12 +110,13 @@ TraverseRecord ReadTraverse(const Statement& s) {
   t.source_dir = s.Text(4);
   t.manifest_sha256 = s.Text(5);
   t.frames_expected = static_cast<int>(s.Int(6));
+  if (!s.IsNull(7)) t.primary_rig = s.Text(7);
   return t;
 }
 
 constexpr const char* kTileColumns =
     "tile_id, kind, path, sha256, driver, crs_wkt, geotransform, width, height, band_count, pixel_scale_m, "
-    "dem_tile_id";
+    "dem_tile_id, sun_azimuth_deg, sun_elevation_deg";
 
 TileRecord ReadTile(const Statement& s) {
   TileRecord t;
@@ -129,6 +132,8 @@ TileRecord ReadTile(const Statement& s) {
   t.band_count = static_cast<int>(s.Int(9));
   t.pixel_scale_m = s.Double(10);
   if (!s.IsNull(11)) t.dem_tile_id = TileId{s.Int(11)};
+  t.sun_azimuth_deg = s.OptionalDouble(12);
+  t.sun_elevation_deg = s.OptionalDouble(13);
   return t;
 }
 
@@ -206,12 +211,12 @@ std::optional<RoverRecord> Store::FindRover(const std::string& name) {
   return RoverRecord{RoverId{s->Int(0)}, s->Text(1)};
 }
 
-RigId Store::InsertRig(RoverId rover, const StereoRig& rig) {
+RigId Store::InsertRig(RoverId rover, const StereoRig& rig, const std::string& profile, const std::string& profile_json) {
   auto s = db_->Cached(
       "INSERT INTO camera_rigs (rover_id, name, left_width, left_height, left_fx_px, left_fy_px, left_cx_px, "
       "left_cy_px, left_distortion, right_width, right_height, right_fx_px, right_fy_px, right_cx_px, "
-      "right_cy_px, right_distortion, T_right_left, T_body_left, baseline_m) "
-      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "right_cy_px, right_distortion, T_right_left, T_body_left, baseline_m, profile, profile_json) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   s->Bind(1, rover.value).Bind(2, rig.name);
   int column = 3;
   for (const PinholeIntrinsics* k : {&rig.left, &rig.right}) {
@@ -221,6 +226,8 @@ RigId Store::InsertRig(RoverId rover, const StereoRig& rig) {
     column += 7;
   }
   s->Bind(17, EncodePose(rig.T_right_left)).Bind(18, EncodePose(rig.T_body_left)).Bind(19, rig.BaselineM());
+  if (profile.empty()) s->BindNull(20).BindNull(21);
+  else s->Bind(20, profile).Bind(21, profile_json);
   s->Run();
   return RigId{db_->LastInsertRowId()};
 }
@@ -249,10 +256,13 @@ std::vector<RigRecord> Store::ListRigs(RoverId rover) {
 
 TraverseId Store::InsertTraverse(const TraverseRecord& t) {
   auto s = db_->Cached(
-      "INSERT INTO traverses (name, site_id, rover_id, source_dir, manifest_sha256, frames_expected) "
-      "VALUES (?, ?, ?, ?, ?, ?)");
+      "INSERT INTO traverses (name, site_id, rover_id, source_dir, manifest_sha256, frames_expected, primary_rig) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?)");
   s->Bind(1, t.name).Bind(2, t.site_id.value).Bind(3, t.rover_id.value).Bind(4, t.source_dir);
-  s->Bind(5, t.manifest_sha256).Bind(6, t.frames_expected).Run();
+  s->Bind(5, t.manifest_sha256).Bind(6, t.frames_expected);
+  if (t.primary_rig.empty()) s->BindNull(7);
+  else s->Bind(7, t.primary_rig);
+  s->Run();
   return TraverseId{db_->LastInsertRowId()};
 }
 
@@ -291,9 +301,25 @@ TraverseRecord Store::ResolveTraverse(const std::string& name) {
 }
 
 RigRecord Store::ResolveRig(const TraverseRecord& traverse, const std::string& rig_name) {
+  if (rig_name.empty()) return PrimaryRig(traverse);
   auto rig = FindRig(traverse.rover_id, rig_name);
   if (!rig) throw InputError(db_->path() + ": traverse '" + traverse.name + "' has no rig named '" + rig_name + "'");
   return *rig;
+}
+
+RigRecord Store::PrimaryRig(const TraverseRecord& traverse) {
+  if (!traverse.primary_rig.empty()) {
+    auto rig = FindRig(traverse.rover_id, traverse.primary_rig);
+    if (!rig)
+      throw StoreError(db_->path() + ": traverse '" + traverse.name + "' names primary rig '" + traverse.primary_rig +
+                       "', which its rover does not have");
+    return *rig;
+  }
+  // Stores made before schema 0017 record none: the first rig (lowest id) with frames of the traverse.
+  auto s = db_->Cached("SELECT MIN(rig_id) FROM frames WHERE traverse_id = ?");
+  s->Bind(1, traverse.id.value);
+  if (!s->Step() || s->IsNull(0)) throw InputError(db_->path() + ": traverse '" + traverse.name + "' has no frames");
+  return GetRig(RigId{s->Int(0)});
 }
 
 FrameId Store::InsertFrame(const FrameRecord& f) {
@@ -378,7 +404,7 @@ int Store::CountFrames(TraverseId traverse) {
 TileId Store::InsertTile(const TileRecord& t) {
   auto s = db_->Cached(
       "INSERT INTO orbital_tiles (kind, path, sha256, driver, crs_wkt, geotransform, width, height, band_count, "
-      "pixel_scale_m, dem_tile_id) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "pixel_scale_m, dem_tile_id, sun_azimuth_deg, sun_elevation_deg) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   s->Bind(1, t.kind).Bind(2, t.path).Bind(3, t.sha256).Bind(4, t.driver).Bind(5, t.crs_wkt);
   s->Bind(6, EncodeArray<double>(t.geotransform, {static_cast<std::uint32_t>(t.geotransform.size())}));
   s->Bind(7, t.width).Bind(8, t.height).Bind(9, t.band_count).Bind(10, t.pixel_scale_m);
@@ -387,6 +413,7 @@ TileId Store::InsertTile(const TileRecord& t) {
   } else {
     s->BindNull(11);
   }
+  s->Bind(12, t.sun_azimuth_deg).Bind(13, t.sun_elevation_deg);
   s->Run();
   return TileId{db_->LastInsertRowId()};
 }

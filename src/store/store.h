@@ -29,7 +29,9 @@ class Store {
   // rovers and rigs
   RoverId InsertRover(const std::string& name);
   std::optional<RoverRecord> FindRover(const std::string& name);
-  RigId InsertRig(RoverId rover, const StereoRig& rig);
+  // `profile` names the rig's sensor profile and `profile_json` holds it; both empty: none.
+  RigId InsertRig(RoverId rover, const StereoRig& rig, const std::string& profile = "",
+                  const std::string& profile_json = "");
   std::optional<RigRecord> FindRig(RoverId rover, const std::string& name);
   RigRecord GetRig(RigId id);
   std::vector<RigRecord> ListRigs(RoverId rover);
@@ -42,7 +44,10 @@ class Store {
   // The traverse named, or the only one when name is empty; InputError otherwise.
   TraverseRecord ResolveTraverse(const std::string& name);
   // The traverse rover's rig of that name; InputError naming the store and traverse otherwise.
+  // An empty name is the traverse's primary rig (PrimaryRig): the rig every stage defaults to.
   RigRecord ResolveRig(const TraverseRecord& traverse, const std::string& rig_name);
+  // The rig the manifest named primary_rig, else its first rig (schema/0017_rig_profiles.sql).
+  RigRecord PrimaryRig(const TraverseRecord& traverse);
 
   // frames
   FrameId InsertFrame(const FrameRecord& frame);

@@ -4,6 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <tuple>
+
+#include "common/test_traverse.h"
+#include "core/error.h"
+#include "geometry/crs.h"
+#include "io/geotiff.h"
+#include "io/raster.h"
 
 namespace rovernav::io {
 namespace {
@@ -36,6 +44,40 @@ TEST(SampleDem, BilinearBetweenPostCentresAndNothingOutside) {
   EXPECT_FALSE(SampleDem(dem, geo, 101.7, 198.7)) << "next to a no-data post";
   dem.at<float>(1, 1) = -32768;
   EXPECT_FALSE(SampleDem(dem, geo, 101.7, 198.7));
+}
+
+// The sun of an orthoimage from its metadata items SUN_AZIMUTH and SUN_ELEVATION (the simulator
+// writes them); none without them; a value that is not an angle is refused naming file and item.
+TEST(RasterInfo, ReadsTheSunFromTheImagesMetadata) {
+  const std::filesystem::path dir = rovernav::testing::MakeScratchDir("raster-sun");
+  const std::string crs = MarsEquirectangularWkt(77.5, 18.4);
+  const cv::Mat pixels(4, 6, CV_8U, cv::Scalar(90));
+  const auto write = [&](const std::string& name, const char* azimuth, const char* elevation) {
+    const std::string path = (dir / name).string();
+    GeoTiffWriter writer(path, pixels.cols, pixels.rows, CV_8UC1, {0, 0.25, 0, 0, 0, -0.25}, crs);
+    writer.WriteRows(0, pixels);
+    if (azimuth) writer.SetMetadataItem("SUN_AZIMUTH", azimuth);
+    if (elevation) writer.SetMetadataItem("SUN_ELEVATION", elevation);
+    writer.Close();
+    return path;
+  };
+  const RasterInfo sun = ReadRasterInfo(write("sun.tif", "20.000000", "35"));
+  ASSERT_TRUE(sun.sun_azimuth_deg && sun.sun_elevation_deg);
+  EXPECT_DOUBLE_EQ(*sun.sun_azimuth_deg, 20.0);
+  EXPECT_DOUBLE_EQ(*sun.sun_elevation_deg, 35.0);
+  const RasterInfo none = ReadRasterInfo(write("none.tif", nullptr, nullptr));
+  EXPECT_FALSE(none.sun_azimuth_deg || none.sun_elevation_deg);
+  for (const auto& [azimuth, elevation, item] :
+       {std::tuple{"east", "35", "SUN_AZIMUTH"}, std::tuple{"20", "95", "SUN_ELEVATION"}, std::tuple{"20x", "35", "SUN_AZIMUTH"}}) {
+    const std::string path = write("bad.tif", azimuth, elevation);
+    try {
+      ReadRasterInfo(path);
+      ADD_FAILURE() << azimuth << " " << elevation;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(path + ": metadata item " + item), std::string::npos) << e.what();
+    }
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

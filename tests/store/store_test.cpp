@@ -215,8 +215,11 @@ void ExerciseStore(Store& store) {
   EXPECT_EQ(read.rig.left.distortion[3], 0.0002);
   EXPECT_LT((read.rig.T_right_left.matrix() - rig.T_right_left.matrix()).norm(), 1e-12);
   EXPECT_LT((read.rig.T_body_left.matrix() - rig.T_body_left.matrix()).norm(), 1e-12);
-  TraverseRecord traverse{{}, "t1", site_id, rover, "/data/t1", "abc", 1};
+  TraverseRecord traverse{{}, "t1", site_id, rover, "/data/t1", "abc", 1, rig.name};
   const TraverseId traverse_id = store.InsertTraverse(traverse);
+  EXPECT_EQ(store.GetTraverse(traverse_id).primary_rig, rig.name);
+  EXPECT_EQ(store.ResolveRig(store.GetTraverse(traverse_id), "").id, rig_id) << "no name: the primary rig";
+  EXPECT_TRUE(read.profile.empty() && read.profile_json.empty()) << "a rig ingested without a profile";
   EXPECT_EQ(store.ResolveTraverse("").id, traverse_id);
   EXPECT_THROW(store.ResolveTraverse("nope"), InputError);
   FrameRecord frame;
