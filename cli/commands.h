@@ -22,6 +22,7 @@ Command RegisterExportElevationCommand(CLI::App& root, const GlobalOptions& glob
 Command RegisterExportGpkgCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterExportMmgisCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterExportKmlCommand(CLI::App& root, const GlobalOptions& global);
+Command RegisterExportModelCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterLocalizeCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterEvalLocalizeCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global);
@@ -48,6 +49,7 @@ inline constexpr CommandFactory kCommandFactories[] = {
     RegisterExportGpkgCommand,
     RegisterExportMmgisCommand,
     RegisterExportKmlCommand,
+    RegisterExportModelCommand,
     RegisterLocalizeCommand,
     RegisterEvalLocalizeCommand,
     RegisterRoiCommand,

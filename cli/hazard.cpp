@@ -15,7 +15,7 @@ Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global) {
   CLI::App* app = root.add_subcommand(
       "hazard", "Stereo obstacle detection and Bayesian occupancy grid (001_e93c7ad28761889e.txt section 2)");
   app->add_option("--traverse", o->traverse, "Traverse name (default: the store's only traverse)");
-  app->add_option("--rig", o->rig, "Rig")->capture_default_str();
+  app->add_option("--rig", o->rig, "Rig (default: the traverse's primary rig)");
   app->add_option("--frames", o->frame_indices, "Positions in the rig's frame list, increasing (default: all)");
   app->add_flag("--restart", o->restart, "Drop stored hazard rows of these frames and recompute");
   app->add_option("--pose", *pose, "Pose placing the detections: auto (VO, else prior, else truth), vo, prior, truth")
@@ -25,14 +25,13 @@ Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global) {
                   "Diagnostics: the simulator's truth/ folder; its depth maps replace stereo (the detector's ceiling)");
   AddConfigFlags(app, *config);
   return {app, [o, config, pose, &global] {
-            ApplyConfigFile(*config, *o);
+            const auto store = ResolveStageConfig(global.store_path, *config, "hazard", o->traverse, o->rig, *o);
             if (config->dump) {
               PrintConfig(config::ToJson(*o));
               return 0;
             }
             o->pose_source = pipeline::ParsePoseSource(*pose);
-            store::Store store(global.store_path);
-            const pipeline::HazardRunSummary s = pipeline::RunHazardDetection(store, *o);
+            const pipeline::HazardRunSummary s = pipeline::RunHazardDetection(*store, *o);
             std::printf(
                 "hazard %s: %d frames processed (%d already stored) in %.1f s (%.3f s per frame), %d candidates, "
                 "%d obstacle cells, depths from %s\n",

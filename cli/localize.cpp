@@ -17,21 +17,20 @@ Command RegisterLocalizeCommand(CLI::App& root, const GlobalOptions& global) {
       "localize", "Localize the traverse on an orbital tile: landmarks (rovernav roi) matched to the tile's ROIs, Ceres refinement");
   auto* tile = app->add_option("--tile", o->tile_id, "Orbital orthoimage tile id (rovernav info lists them; required)");
   app->add_option("--traverse", o->traverse, "Traverse name (default: the store's only traverse)");
-  app->add_option("--rig", o->rig, "Rig of the VO keyframes and rover ROIs")->capture_default_str();
+  app->add_option("--rig", o->rig, "Rig of the VO keyframes and rover ROIs (default: the traverse's primary rig)");
   app->add_flag("--lost", *lost, "Ignore the prior: search the whole tile and every heading (the key 'lost')");
   AddConfigFlags(app, *config);
   app->callback([tile, config] {
     if (tile->count() == 0 && !config->dump) throw CLI::RequiredError("--tile");
   });
   return {app, [o, config, lost, &global] {
-            ApplyConfigFile(*config, *o);
+            const auto store = ResolveStageConfig(global.store_path, *config, "localize", o->traverse, o->rig, *o);
             if (*lost) o->localize.lost = true;
             if (config->dump) {
               PrintConfig(config::ToJson(*o));
               return 0;
             }
-            store::Store store(global.store_path);
-            const pipeline::LocalizeRunSummary s = pipeline::RunLocalization(store, *o);
+            const pipeline::LocalizeRunSummary s = pipeline::RunLocalization(*store, *o);
             std::printf("localize run %lld: %s\n", static_cast<long long>(s.run_id), s.decision.c_str());
             std::printf("  %s\n", s.reason.c_str());
             std::printf("  %d keyframes, %d landmarks (%d observations), %d orbital ROIs, %d ties; association %.2f s, "

@@ -14,7 +14,7 @@ Command RegisterMapCommand(CLI::App& root, const GlobalOptions& global) {
   auto pose = std::make_shared<std::string>("auto");
   CLI::App* app = root.add_subcommand("map", "Space-sweep dense stereo (000_a9c6031ef00979ae.txt 3.1): depth, points, elevation map");
   app->add_option("--traverse", o->traverse, "Traverse name (default: the store's only traverse)");
-  app->add_option("--rig", o->rig, "Rig")->capture_default_str();
+  app->add_option("--rig", o->rig, "Rig (default: the traverse's primary rig)");
   app->add_option("--frames", o->frame_indices, "Positions in the rig's frame list (default: all)");
   app->add_flag("--restart", o->restart, "Drop stored map rows of these frames and recompute");
   auto* budget = app->add_option("--budget-s", o->budget_s, "Time budget per frame: picks pyramid level and planes (anytime)");
@@ -24,15 +24,14 @@ Command RegisterMapCommand(CLI::App& root, const GlobalOptions& global) {
   AddConfigFlags(app, *config);
   return {app, [o, config, pose, budget, &global] {
             const double budget_s = o->budget_s;
-            ApplyConfigFile(*config, *o);
+            const auto store = ResolveStageConfig(global.store_path, *config, "map", o->traverse, o->rig, *o);
             if (budget->count() > 0) o->budget_s = budget_s;  // the flag over the file
             if (config->dump) {
               PrintConfig(config::ToJson(*o));
               return 0;
             }
             o->pose_source = pipeline::ParsePoseSource(*pose);
-            store::Store store(global.store_path);
-            const pipeline::MapRunSummary s = pipeline::RunMapping(store, *o);
+            const pipeline::MapRunSummary s = pipeline::RunMapping(*store, *o);
             std::printf("map %s: %d frames processed (%d already stored) in %.1f s, %.0f %% of pixels with depth\n",
                         o->rig.c_str(), s.frames_processed, s.frames_already_done, s.seconds, 100 * s.mean_valid_fraction);
             return 0;

@@ -13,7 +13,11 @@ namespace rovernav::cli {
 
 namespace {
 
-void PrintModel(const pipeline::RoiModelSummary& m) {
+void PrintModel(const pipeline::RoiModelSummary& m, const char* side) {
+  if (m.origin == "shipped")
+    std::printf("notice: the store has no %s model '%s': using the simulator-trained one rovernav ships "
+                "(datasets/models/%s.json); --train-from or --model-store give your own\n",
+                side, m.name.c_str(), side);
   std::printf("model '%s' (%s, id %lld): features %s, k = %d, leave-one-out accuracy %.3f over %d samples\n",
               m.name.c_str(), m.origin.c_str(), static_cast<long long>(m.model_id), m.feature_set.c_str(), m.k,
               m.loo_accuracy, m.training_samples);
@@ -29,7 +33,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
     std::vector<std::string> train_from;  // the first trains; more (orbital) join its training set
     bool restart = false;
     std::string overlay;
-    std::string rig = "navcam";
+    std::string rig;  // empty: the traverse's primary rig
     std::string pose = "auto";
     pipeline::RoiConfig config;
   };
@@ -49,7 +53,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_option("--model-store", o->model.model_store, "Another store to copy the --model from");
   app->add_flag("--restart", o->restart, "Drop stored ROIs of the tile/traverse and detect again");
   app->add_option("--overlay", o->overlay, "PNG of the ROIs over the tile (or the first frame's left image)");
-  app->add_option("--rig", o->rig, "Rig of the rover-side ROIs")->capture_default_str();
+  app->add_option("--rig", o->rig, "Rig of the rover-side ROIs (default: the traverse's primary rig)");
   app->add_option("--pose", o->pose, "Poses placing rover ROIs: auto (VO, else prior, else truth), vo, prior, truth")
       ->check(CLI::IsMember({"auto", "vo", "prior", "truth"}))
       ->capture_default_str();
@@ -59,13 +63,20 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
       throw CLI::RequiredError("roi: one of --tile, --traverse");
   });
   return {app, [o, config, &global, tile] {
-            ApplyConfigFile(*config, o->config);
+            // Orbital ROIs have no rig, so no sensor profile: defaults, then --config.
+            std::unique_ptr<store::Store> store_owner;
+            if (tile->count() > 0) {
+              ApplyConfigFile(*config, o->config);
+              if (!config->dump) store_owner = std::make_unique<store::Store>(global.store_path);
+            } else {
+              store_owner = ResolveStageConfig(global.store_path, *config, "roi", o->traverse, o->rig, o->config);
+            }
             if (config->dump) {
               PrintConfig(config::ToJson(o->config));
               return 0;
             }
             if (!o->train_from.empty()) o->model.train_from = o->train_from.front();
-            store::Store store(global.store_path);
+            store::Store& store = *store_owner;
             if (tile->count() > 0) {
               pipeline::OrbitalRoiRunOptions run = o->config.orbital;
               run.tile_id = o->tile_id;
@@ -74,7 +85,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
               run.overlay_png = o->overlay;
               if (o->train_from.size() > 1) run.train_also_from.assign(o->train_from.begin() + 1, o->train_from.end());
               const pipeline::OrbitalRoiRunSummary s = pipeline::RunOrbitalRoi(store, run);
-              PrintModel(s.model);
+              PrintModel(s.model, "orbital");
               for (const std::string& m : s.detector_mismatches)
                 std::fprintf(stderr, "rovernav roi: warning: detector setting %s; its blobs may not be what the model learnt\n",
                              m.c_str());
@@ -112,7 +123,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
             run.overlay_png = o->overlay;
             run.pose_source = pipeline::ParsePoseSource(o->pose);
             const pipeline::RoverRoiRunSummary s = pipeline::RunRoverRoi(store, run);
-            PrintModel(s.model);
+            PrintModel(s.model, "rover");
             std::printf("traverse %s, rig %s: %d frames (%d skipped by min_spacing_m), %d ROIs%s (%d rock, %d outcrop, %d ground; %d with depth), "
                         "%d landmarks (%d seen in fewer than %d frames not stored; poses: %s) in %.1f s\n",
                         o->traverse.c_str(), o->rig.c_str(), s.frames, s.frames_skipped, s.rois, s.already_done ? " already stored" : "",

@@ -2,11 +2,15 @@
 // --config FILE.json and --dump-config, shared by the stage commands (docs/config.md): the file's
 // keys are merged over the defaults; --dump-config prints the resolved configuration and exits 0.
 #include <cstdio>
+#include <filesystem>
+#include <memory>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "core/config_json.h"
+#include "pipeline/profiles.h"
+#include "store/store.h"
 
 namespace rovernav::cli {
 
@@ -27,5 +31,38 @@ void ApplyConfigFile(const ConfigFlags& flags, T& options) {
 }
 
 inline void PrintConfig(const nlohmann::json& resolved) { std::printf("%s\n", resolved.dump(2).c_str()); }
+
+// A stage's configuration, resolved in three layers: the built-in defaults, the `section` of the
+// rig's sensor profile (pipeline/profiles.h), then --config. `rig` (empty: the traverse's primary
+// rig, the one rig rule) becomes the resolved name. Returns the store; for --dump-config it is
+// opened read-only, and without a store file or traverse the profile layer is empty.
+template <typename T>
+std::unique_ptr<store::Store> ResolveStageConfig(const std::string& store_path, const ConfigFlags& flags,
+                                                 const std::string& section, const std::string& traverse,
+                                                 std::string& rig, T& options) {
+  // The file is checked first, so that its errors come before those of the store.
+  nlohmann::json file;
+  if (!flags.path.empty()) {
+    file = config::ReadJsonFile(flags.path);
+    T checked = options;
+    config::FromJson(file, flags.path, checked);
+  }
+  std::unique_ptr<store::Store> store;
+  if (!flags.dump) {
+    store = std::make_unique<store::Store>(store_path);
+  } else if (std::filesystem::exists(store_path)) {
+    store = std::make_unique<store::Store>(store_path, store::OpenMode::kReadOnly);
+  }
+  if (store && !(flags.dump && store->ListTraverses().empty())) {
+    const pipeline::StageRig resolved = pipeline::ResolveStageRig(*store, traverse, rig);
+    rig = resolved.rig;
+    pipeline::ApplyProfile(resolved, section, options);
+    if (!flags.dump && !resolved.profile.empty())
+      std::printf("rig %s: sensor profile '%s' (datasets/profiles/%s.json, as ingested) under the configuration\n",
+                  rig.c_str(), resolved.profile.c_str(), resolved.profile.c_str());
+  }
+  if (!flags.path.empty()) config::FromJson(file, flags.path, options);
+  return store;
+}
 
 }  // namespace rovernav::cli

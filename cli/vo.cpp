@@ -14,14 +14,14 @@ Command RegisterVoCommand(CLI::App& root, const GlobalOptions& global) {
   auto initial = std::make_shared<std::string>("prior");
   CLI::App* app = root.add_subcommand("vo", "Stereo visual odometry (000_a9c6031ef00979ae.txt 3.2) over the stored frames");
   app->add_option("--traverse", options->traverse, "Traverse name (default: the store's only traverse)");
-  app->add_option("--rig", options->rig, "Rig to run on")->capture_default_str();
+  app->add_option("--rig", options->rig, "Rig to run on (default: the traverse's primary rig)");
   app->add_flag("--restart", options->restart, "Drop stored VO results and recompute from the first frame");
   app->add_option("--initial-pose", *initial, "Pose of the first frame: prior, truth or identity")
       ->check(CLI::IsMember({"prior", "truth", "identity"}))
       ->capture_default_str();
   AddConfigFlags(app, *config);
   return {app, [options, config, initial, &global] {
-            ApplyConfigFile(*config, *options);
+            const auto store = ResolveStageConfig(global.store_path, *config, "vo", options->traverse, options->rig, *options);
             if (config->dump) {
               PrintConfig(config::ToJson(*options));
               return 0;
@@ -29,8 +29,7 @@ Command RegisterVoCommand(CLI::App& root, const GlobalOptions& global) {
             options->initial_pose = *initial == "truth"      ? pipeline::InitialPose::kTruth
                                     : *initial == "identity" ? pipeline::InitialPose::kIdentity
                                                              : pipeline::InitialPose::kPrior;
-            store::Store store(global.store_path);
-            const pipeline::VoRunSummary summary = pipeline::RunVisualOdometry(store, *options);
+            const pipeline::VoRunSummary summary = pipeline::RunVisualOdometry(*store, *options);
             if (summary.frames_processed == 0) {
               std::printf("vo %s: all %d frames already processed (use --restart to recompute)\n", options->rig.c_str(),
                           summary.frames_total);

@@ -16,7 +16,7 @@ namespace rovernav::eval {
 
 struct HazardEvalOptions {
   std::string traverse;
-  std::string rig = "locam";
+  std::string rig;  // empty: the traverse's primary rig
   std::string truth_dir;           // the simulator's truth/ folder (rocks.csv)
   double height_threshold_m = -1;  // truth rocks taller than this count; < 0: the run's threshold
   double match_tolerance_m = 0.3;  // a detection within rock radius + this of a rock's centre hits it

@@ -24,7 +24,7 @@ struct MapEvaluation {
 
 struct MapEvalOptions {
   std::string traverse;
-  std::string rig = "navcam";
+  std::string rig;  // empty: the traverse's primary rig
   std::string truth_dir;       // the simulator's truth/ folder
   double max_range_m = 4.0;
 };

@@ -28,7 +28,7 @@ struct VoEvaluation {
 // What to score; read by pipeline::EvaluateVisualOdometry.
 struct VoEvalOptions {
   std::string traverse;
-  std::string rig = "locam";
+  std::string rig;  // empty: the traverse's primary rig
   std::string plot_path;  // top-view PNG (truth, VO, wheel odometry); empty: none
 };
 

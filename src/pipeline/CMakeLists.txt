@@ -23,3 +23,20 @@ target_link_libraries(rovernav_pipeline PRIVATE GDAL::GDAL)
 # Typed configuration of the stage commands (issue 26): their keys (stage_config.h includes
 # core/config.h, vo_stage.h vo's options), provenance of their runs.
 target_sources(rovernav_pipeline PRIVATE stage_config.cpp provenance.cpp)
+# Sensor profiles and shipped ROI models (issue 26 items 2 and 6): datasets/profiles/*.json and
+# datasets/models/*.json embedded, so that the binary finds them without a path at run time.
+function(rovernav_embed_json dir function header output)
+  file(GLOB files CONFIGURE_DEPENDS ${dir}/*.json)
+  add_custom_command(
+    OUTPUT ${output}
+    COMMAND ${CMAKE_COMMAND} -DJSON_DIR=${dir} -DFUNCTION=${function} -DHEADER=${header} -DOUTPUT=${output}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_json.cmake
+    DEPENDS ${files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_json.cmake
+    COMMENT "Embedding ${dir}/*.json")
+endfunction()
+rovernav_embed_json(${CMAKE_SOURCE_DIR}/datasets/profiles ShippedProfileTexts pipeline/profiles.h
+                    ${CMAKE_CURRENT_BINARY_DIR}/embedded_profiles.cpp)
+rovernav_embed_json(${CMAKE_SOURCE_DIR}/datasets/models ShippedModelTexts pipeline/roi_model.h
+                    ${CMAKE_CURRENT_BINARY_DIR}/embedded_models.cpp)
+target_sources(rovernav_pipeline PRIVATE profiles.cpp ${CMAKE_CURRENT_BINARY_DIR}/embedded_profiles.cpp
+               ${CMAKE_CURRENT_BINARY_DIR}/embedded_models.cpp)

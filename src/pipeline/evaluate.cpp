@@ -142,7 +142,7 @@ eval::VoEvaluation EvaluateVisualOdometry(store::Store& store, const eval::VoEva
     if (frame.T_site_body_prior) wheel.push_back(*frame.T_site_body_prior);
   }
   if (truth.size() < 2) {
-    throw InputError(store.db().path() + ": fewer than 2 frames of rig '" + options.rig + "' have VO poses; run rovernav vo first");
+    throw InputError(store.db().path() + ": fewer than 2 frames of rig '" + rig.rig.name + "' have VO poses; run rovernav vo first");
   }
   if (wheel.size() != truth.size()) wheel.clear();
   const eval::VoEvaluation e = eval::ScoreVisualOdometry(truth, estimate, wheel);
@@ -151,9 +151,9 @@ eval::VoEvaluation EvaluateVisualOdometry(store::Store& store, const eval::VoEva
 }
 
 eval::MapEvaluation EvaluateMapping(store::Store& store, const eval::MapEvalOptions& options) {
-  const eval::TruthDepthMaps truth_depth(options.truth_dir, options.rig);
   const store::TraverseRecord traverse = store.ResolveTraverse(options.traverse);
   const store::RigRecord rig = store.ResolveRig(traverse, options.rig);
+  const eval::TruthDepthMaps truth_depth(options.truth_dir, rig.rig.name);
   eval::MapScorer scorer(options.max_range_m);
   for (const store::FrameInfo& info : store.ListFrames(traverse.id, rig.id)) {
     const auto map = store::FindMapFrame(store, info.id);
@@ -161,7 +161,7 @@ eval::MapEvaluation EvaluateMapping(store::Store& store, const eval::MapEvalOpti
     scorer.AddFrame(map->camera, map->depth_m, truth_depth.LoadAt(info.timestamp_s));
   }
   if (scorer.frames() == 0) {
-    throw InputError(store.db().path() + ": no frame of rig '" + options.rig + "' has a depth map; run rovernav map first");
+    throw InputError(store.db().path() + ": no frame of rig '" + rig.rig.name + "' has a depth map; run rovernav map first");
   }
   return scorer.Result();
 }

@@ -13,7 +13,7 @@ namespace rovernav::pipeline {
 
 struct CostmapExportOptions {
   std::string traverse;        // empty: the store's only traverse
-  std::string rig = "locam";
+  std::string rig;  // empty: the traverse's primary rig
   std::string out_dir;         // created when missing
   double free_threshold = 0.25;  // map.pgm: observed cells with p below this are free
 };

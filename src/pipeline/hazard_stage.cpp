@@ -101,9 +101,9 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
   if (const std::string e = options.Validate(); !e.empty()) throw InputError("hazard options: " + e);
   const store::TraverseRecord traverse = store.ResolveTraverse(options.traverse);
   const store::RigRecord rig = store.ResolveRig(traverse, options.rig);
-  const std::vector<store::FrameInfo> all = StereoFramesOnly(store, store.ListFrames(traverse.id, rig.id), "hazard", options.rig);
+  const std::vector<store::FrameInfo> all = StereoFramesOnly(store, store.ListFrames(traverse.id, rig.id), "hazard", rig.rig.name);
   if (all.empty()) {
-    throw InputError(store.db().path() + ": traverse '" + traverse.name + "' has no frames of rig '" + options.rig + "'");
+    throw InputError(store.db().path() + ": traverse '" + traverse.name + "' has no frames of rig '" + rig.rig.name + "'");
   }
   std::vector<int> positions = options.frame_indices;
   if (positions.empty()) {
@@ -125,9 +125,9 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
   std::optional<eval::TruthDepthMaps> truth_depth;
   if (!options.truth_depth_dir.empty()) {
     if (!detector.AcceptsDepthMaps()) {
-      throw InputError("--truth-depth needs the dense path on a rectified rig; rig '" + options.rig + "' is not");
+      throw InputError("--truth-depth needs the dense path on a rectified rig; rig '" + rig.rig.name + "' is not");
     }
-    truth_depth.emplace(options.truth_depth_dir, options.rig);
+    truth_depth.emplace(options.truth_depth_dir, rig.rig.name);
     for (int index : positions) {
       const std::filesystem::path path = truth_depth->PathAt(all[static_cast<std::size_t>(index)].timestamp_s);
       if (!std::filesystem::is_regular_file(path)) throw InputError(path.string() + ": no such depth map");
@@ -187,7 +187,7 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
   hazard::OccupancyGrid grid(grid_options);
 
   std::optional<Progress> progress;
-  if (options.show_progress) progress.emplace("hazard " + options.rig, positions.size());
+  if (options.show_progress) progress.emplace("hazard " + rig.rig.name, positions.size());
   double frame_seconds = 0;
   for (std::size_t k = 0; k < positions.size(); ++k) {
     if (progress) progress->Advance();

@@ -14,7 +14,7 @@ namespace rovernav::pipeline {
 
 struct HazardRunOptions {
   std::string traverse;              // empty: the store's only traverse
-  std::string rig = "locam";         // the paper's LocCam-like 512x384 rig
+  std::string rig;                   // empty: the traverse's primary rig
   std::vector<int> frame_indices;    // positions in the rig's frame list, increasing; empty = all
   bool restart = false;              // drop stored hazard rows of these frames and recompute
   PoseSource pose_source = PoseSource::kAuto;  // VO, else prior, else truth

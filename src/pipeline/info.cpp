@@ -1,5 +1,6 @@
 #include "pipeline/info.h"
 
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -19,7 +20,11 @@ StoreSummary SummarizeStore(store::Store& store) {
     t.site = store.GetSite(traverse.site_id).name;
     t.frames_expected = traverse.frames_expected;
     std::map<std::int64_t, std::string> rig_names;
-    for (const store::RigRecord& rig : store.ListRigs(traverse.rover_id)) rig_names[rig.id.value] = rig.rig.name;
+    std::map<std::string, std::string> rig_profiles;
+    for (const store::RigRecord& rig : store.ListRigs(traverse.rover_id)) {
+      rig_names[rig.id.value] = rig.rig.name;
+      rig_profiles[rig.rig.name] = rig.profile;
+    }
     auto rover_name = store.db().Cached("SELECT name FROM rovers WHERE rover_id = ?");
     rover_name->Bind(1, traverse.rover_id.value);
     if (rover_name->Step()) t.rover = rover_name->Text(0);
@@ -39,7 +44,8 @@ StoreSummary SummarizeStore(store::Store& store) {
       t.frames_per_camera.push_back({cameras->Text(0), cameras->Text(1), static_cast<int>(cameras->Int(2))});
     }
     t.sols.assign(sols.begin(), sols.end());
-    for (const auto& [rig, count] : per_rig) t.frames_per_rig.push_back({rig, count});
+    const std::string primary = frames.empty() ? "" : store.PrimaryRig(traverse).rig.name;
+    for (const auto& [rig, count] : per_rig) t.frames_per_rig.push_back({rig, count, rig == primary, rig_profiles[rig]});
     if (!frames.empty()) {
       t.first_timestamp_s = frames.front().timestamp_s;
       t.last_timestamp_s = frames.back().timestamp_s;
@@ -71,17 +77,24 @@ std::string FormatStoreSummary(const StoreSummary& summary) {
                   t.name.c_str(), t.site.c_str(), t.rover.c_str(), t.frames, t.frames_expected, sols.c_str(),
                   t.first_timestamp_s, t.last_timestamp_s);
     out << line;
-    for (const RigFrameCount& rig : t.frames_per_rig) out << "    rig " << rig.rig << ": " << rig.frames << " frames\n";
+    for (const RigFrameCount& rig : t.frames_per_rig) {
+      out << "    rig " << rig.rig << ": " << rig.frames << " frames" << (rig.primary ? ", primary (stages default to it)" : "")
+          << (rig.profile.empty() ? "" : ", sensor profile " + rig.profile) << "\n";
+    }
     for (const CameraFrameCount& camera : t.frames_per_camera) {
       out << "    camera " << camera.instrument << " (" << camera.model_type << "): " << camera.frames << " frames\n";
     }
   }
   out << "orbital tiles: " << summary.tiles.size() << "\n";
   for (const store::TileRecord& tile : summary.tiles) {
-    std::snprintf(line, sizeof line, "  tile %lld (%s, %s): %dx%d px, %d band(s), %.3f m/px%s, %s\n",
+    char sun[64] = "";
+    if (tile.sun_azimuth_deg)
+      std::snprintf(sun, sizeof sun, ", sun azimuth %.1f deg%s", *tile.sun_azimuth_deg,
+                    tile.sun_elevation_deg ? (" elevation " + std::to_string(std::lround(*tile.sun_elevation_deg)) + " deg").c_str() : "");
+    std::snprintf(line, sizeof line, "  tile %lld (%s, %s): %dx%d px, %d band(s), %.3f m/px%s%s, %s\n",
                   static_cast<long long>(tile.id.value), tile.kind.c_str(), tile.driver.c_str(), tile.width,
                   tile.height, tile.band_count, tile.pixel_scale_m,
-                  tile.dem_tile_id ? (", DEM tile " + std::to_string(tile.dem_tile_id->value)).c_str() : "",
+                  tile.dem_tile_id ? (", DEM tile " + std::to_string(tile.dem_tile_id->value)).c_str() : "", sun,
                   tile.path.c_str());
     out << line;
   }

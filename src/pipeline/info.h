@@ -10,6 +10,8 @@ namespace rovernav::pipeline {
 struct RigFrameCount {
   std::string rig;
   int frames = 0;
+  bool primary = false;  // the rig stages default to
+  std::string profile;   // its sensor profile; empty: none
 };
 
 // Frames whose exposures are of one instrument with one kind of camera model (frame_cameras).

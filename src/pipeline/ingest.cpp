@@ -10,6 +10,7 @@
 #include "io/image_decode.h"
 #include "io/raster.h"
 #include "io/traverse_manifest.h"
+#include "pipeline/profiles.h"
 
 namespace rovernav::pipeline {
 namespace {
@@ -100,6 +101,15 @@ IngestSummary IngestManifest(store::Store& store, const io::TraverseManifest& ma
   summary.traverse_name = manifest.name;
   summary.frames_in_manifest = static_cast<int>(manifest.frames.size());
 
+  // The sensor profiles the rigs name, as shipped (checked before anything is written).
+  std::map<std::string, std::string> profile_texts;  // by rig name
+  for (std::size_t i = 0; i < manifest.rigs.size(); ++i) {
+    const auto named = manifest.rig_profiles.find(manifest.rigs[i].name);
+    if (named == manifest.rig_profiles.end()) continue;
+    const std::string where = manifest.manifest_path.string() + ": rigs[" + std::to_string(i) + "].profile";
+    profile_texts[named->first] = ShippedProfile(named->second, where).dump();
+  }
+
   // Pass 1: every image readable, complete, left/right of the same size and of the calibrated size.
   std::vector<std::pair<std::string, std::string>> sha256s;  // left, right per frame
   {
@@ -135,14 +145,20 @@ IngestSummary IngestManifest(store::Store& store, const io::TraverseManifest& ma
       rover_id = store.InsertRover(manifest.rover_name);
     }
     for (const StereoRig& rig : manifest.rigs) {
+      const auto named = manifest.rig_profiles.find(rig.name);
+      const std::string profile = named == manifest.rig_profiles.end() ? "" : named->second;
       if (auto existing = store.FindRig(rover_id, rig.name)) {
         if (!SameRig(existing->rig, rig)) {
           throw InputError(manifest.manifest_path.string() + ": rig '" + rig.name + "' of rover '" + manifest.rover_name +
                            "' is already in the store with a different calibration");
         }
+        if (existing->profile != profile) {
+          throw InputError(manifest.manifest_path.string() + ": rig '" + rig.name + "' of rover '" + manifest.rover_name +
+                           "' is already in the store with profile '" + existing->profile + "', not '" + profile + "'");
+        }
         rig_ids[rig.name] = existing->id;
       } else {
-        rig_ids[rig.name] = store.InsertRig(rover_id, rig);
+        rig_ids[rig.name] = store.InsertRig(rover_id, rig, profile, profile.empty() ? "" : profile_texts.at(rig.name));
       }
     }
     if (auto existing = store.FindTraverse(manifest.name)) {
@@ -159,6 +175,7 @@ IngestSummary IngestManifest(store::Store& store, const io::TraverseManifest& ma
       record.source_dir = fs::absolute(traverse_dir).lexically_normal().string();
       record.manifest_sha256 = manifest.manifest_sha256;
       record.frames_expected = static_cast<int>(manifest.frames.size());
+      record.primary_rig = manifest.primary_rig.empty() ? manifest.rigs.front().name : manifest.primary_rig;
       summary.traverse_id = store.InsertTraverse(record);
       summary.traverse_was_new = true;
     }
@@ -249,6 +266,8 @@ OrbitalIngestSummary IngestOrbital(store::Store& store, const std::string& image
     record.height = info.height;
     record.band_count = info.band_count;
     record.pixel_scale_m = info.pixel_scale_m;
+    record.sun_azimuth_deg = info.sun_azimuth_deg;
+    record.sun_elevation_deg = info.sun_elevation_deg;
     return record;
   };
   OrbitalIngestSummary summary;

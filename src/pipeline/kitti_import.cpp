@@ -23,6 +23,7 @@ io::TraverseManifest KittiManifest(const std::filesystem::path& sequence_dir, in
   const double camera_height_m = 1.65;
   rig.T_body_left = MakeRigid({0, 0, camera_height_m}, Eigen::Quaterniond(R_body_camera));
   manifest.rigs.push_back(rig);
+  manifest.rig_profiles[rig.name] = "kitti";  // datasets/profiles/kitti.json: the VO settings of KITTI's rig
   const Rigid3d T_body_camera = rig.T_body_left;
   for (std::size_t i = 0; i < sequence.left_paths.size(); ++i) {
     io::ManifestFrame frame;

@@ -148,12 +148,13 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
   input.camera = {stereo.left.fx, stereo.left.fy, stereo.left.cx, stereo.left.cy, stereo.BaselineM(), stereo.T_body_left};
 
   // Landmarks with their stereo observations in keyframes; placed from the first one with VO.
-  const std::vector<store::LandmarkRecord> landmarks = store::ListLandmarks(store, traverse.id);
+  const std::vector<store::LandmarkRecord> landmarks = store::ListLandmarks(store, traverse.id, rig.id);
   if (landmarks.empty()) {
-    throw InputError(where + ": traverse '" + traverse.name + "' has no landmarks; run rovernav roi on the traverse first");
+    throw InputError(where + ": traverse '" + traverse.name + "' has no landmarks of rig '" + rig.rig.name +
+                     "'; run rovernav roi --traverse on it first");
   }
   std::map<std::int64_t, std::vector<store::RoverRoiRecord>> observations;
-  for (auto& r : store::ListLandmarkObservations(store, traverse.id)) observations[*r.landmark_id].push_back(r);
+  for (auto& r : store::ListLandmarkObservations(store, traverse.id, rig.id)) observations[*r.landmark_id].push_back(r);
   std::set<std::string> pose_sources;
   int skipped_observations = 0, skipped_landmarks = 0, observations_total = 0;
   std::vector<std::int64_t> landmark_ids;
@@ -305,7 +306,9 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
   run.tile_id = tile.id;
   run.decision = result.decision;
   run.reason = result.reason;
-  run.options_json = OptionsJson(options).dump();
+  LocalizeRunOptions resolved = options;
+  resolved.rig = rig.rig.name;
+  run.options_json = OptionsJson(resolved).dump();
   run.inputs_json = inputs.dump();
   run.evidence_json = evidence.dump();
   run.ceres_summary = result.ceres_summary;

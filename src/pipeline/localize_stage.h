@@ -15,9 +15,15 @@ namespace rovernav::pipeline {
 
 struct LocalizeRunOptions {
   std::string traverse;              // empty: the store's only traverse
-  std::string rig = "locam";         // the rig whose VO keyframes and rover ROIs are used
+  std::string rig;                   // whose VO keyframes and rover ROIs are used; empty: the primary rig
   std::int64_t tile_id = 0;          // the orthoimage tile (required)
-  localize::LocalizeOptions localize;
+  // A 0.7 m association gate, chosen on the tuning traverses (docs/experiments.md, "End to end on
+  // simulated traverses"): the 1.0 m of the library's default admits more wrong ties.
+  localize::LocalizeOptions localize = [] {
+    localize::LocalizeOptions l;
+    l.gate_m = 0.7;
+    return l;
+  }();
   double observation_sigma_px = 1.0; // of a rover ROI's stereo centroid, in u, v and disparity
   // Between keyframes VO did not chain (tracking lost): the motion from the absolute poses with
   // this (large) uncertainty per axis.
@@ -28,7 +34,7 @@ struct LocalizeRunOptions {
   double prior_offset_east_m = 0, prior_offset_north_m = 0, prior_offset_deg = 0;
   // Landmarks smaller than this are not used: the orbital detector keeps blobs of 0.5 m and more
   // (2 px at 0.25 m/px), so smaller rover rocks have no counterpart and only dilute the ties.
-  double min_landmark_size_m = 0;
+  double min_landmark_size_m = 0.5;
   // VO's relative-pose sigmas are multiplied by these, per axis (wx wy wz vx vy vz of the right
   // perturbation), before they weigh the VO factors: C' = D C D. VO's normal-equation covariance
   // takes its triangulated points as exact; on simulated traverses (rocky 200 m seed 1, rocky

@@ -40,7 +40,7 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   const store::TraverseRecord traverse = store.ResolveTraverse(options.traverse);
   const store::RigRecord rig = store.ResolveRig(traverse, options.rig);
-  const std::vector<store::FrameInfo> all = StereoFramesOnly(store, store.ListFrames(traverse.id, rig.id), "map", options.rig);
+  const std::vector<store::FrameInfo> all = StereoFramesOnly(store, store.ListFrames(traverse.id, rig.id), "map", rig.rig.name);
   std::vector<store::FrameInfo> frames;
   if (options.frame_indices.empty()) {
     frames = all;
@@ -99,7 +99,7 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
   if (const std::string problem = sweep.Validate(); !problem.empty()) throw InputError("map options: " + problem);
 
   std::optional<Progress> progress;
-  if (options.show_progress) progress.emplace("map " + options.rig, frames.size());
+  if (options.show_progress) progress.emplace("map " + rig.rig.name, frames.size());
   double valid_fraction_sum = 0;
   for (const store::FrameInfo& info : frames) {
     if (progress) progress->Advance();
@@ -114,6 +114,9 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
     stereo::SweepOptions frame_sweep = sweep;
     frame_sweep.ground.up_left = T_site_left.linear().transpose() * Eigen::Vector3d::UnitZ();
     frame_sweep.ground.camera_height_m = (pose.T_site_body.linear() * rig.rig.T_body_left.translation()).z();
+    // A plane through the camera centre images to a line: the highest plane stays below the camera
+    // (max_height_m suits a 1 m NavCam mast; a 0.5 m LocCam gets 0.45 m).
+    frame_sweep.max_height_m = std::min(sweep.max_height_m, 0.9 * frame_sweep.ground.camera_height_m);
 
     const store::FrameRecord frame = store.GetFrame(info.id);
     const std::string name = "frame " + std::to_string(info.id.value);

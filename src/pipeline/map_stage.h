@@ -11,7 +11,7 @@ namespace rovernav::pipeline {
 
 struct MapRunOptions {
   std::string traverse;          // empty: the store's only traverse
-  std::string rig = "navcam";
+  std::string rig;  // empty: the traverse's primary rig
   std::vector<int> frame_indices;  // positions in the rig's frame list; empty = all
   bool restart = false;
   bool ground_parallel = true;   // ground-parallel planes from the rover's attitude (the paper's gain)

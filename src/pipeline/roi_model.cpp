@@ -1,6 +1,7 @@
 #include "pipeline/roi_model.h"
 
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -53,6 +54,21 @@ ResolvedModel ResolveRoiModel(store::Store& store, const std::string& side, cons
       out.summary.origin = "copied";
       out.pending = record;
     }
+  } else if (!here && choice.name == RoiModelChoice{}.name && ShippedRoiModel(side)) {
+    // A fresh store: the model the project ships, stored under "default" so that later runs reuse it.
+    const store::RoiModelRecord shipped = *ShippedRoiModel(side);
+    out.model = roi::KnnModel::Deserialize(shipped.model, "datasets/models/" + side + ".json");
+    record = shipped;
+    record.name = choice.name;
+    nlohmann::json provenance = {{"shipped", "datasets/models/" + side + ".json"}};
+    try {
+      provenance["original"] = nlohmann::json::parse(shipped.provenance);
+    } catch (const nlohmann::json::exception&) {
+      provenance["original"] = shipped.provenance;
+    }
+    record.provenance = provenance.dump();
+    out.summary.origin = "shipped";
+    out.pending = record;
   } else {
     if (!here)
       throw InputError(what + " is not stored; train one with --train-from SIMDIR or copy one with --model-store");
@@ -68,6 +84,68 @@ ResolvedModel ResolveRoiModel(store::Store& store, const std::string& side, cons
   out.summary.training_samples = out.model.train.rows;
   out.summary.provenance = record.provenance;
   return out;
+}
+
+nlohmann::json RoiModelFileJson(const store::RoiModelRecord& record) {
+  nlohmann::json provenance;
+  try {
+    provenance = nlohmann::json::parse(record.provenance);
+  } catch (const nlohmann::json::exception&) {
+    provenance = record.provenance;
+  }
+  return {{"format", "rovernav-roi-model/1"}, {"side", record.side},         {"name", record.name},
+          {"feature_set", record.feature_set},   {"k", record.k},               {"loo_accuracy", record.loo_accuracy},
+          {"provenance", provenance},            {"model", nlohmann::json::from_cbor(record.model)}};
+}
+
+store::RoiModelRecord RoiModelFromFileJson(const nlohmann::json& file, const std::string& source) {
+  if (!file.is_object() || file.value("format", "") != "rovernav-roi-model/1")
+    throw InputError(source + ": not a rovernav ROI model file (format rovernav-roi-model/1)");
+  store::RoiModelRecord record;
+  try {
+    record.side = file.at("side").get<std::string>();
+    record.name = file.at("name").get<std::string>();
+    record.feature_set = file.at("feature_set").get<std::string>();
+    record.k = file.at("k").get<int>();
+    record.loo_accuracy = file.at("loo_accuracy").get<double>();
+    const nlohmann::json& provenance = file.at("provenance");
+    record.provenance = provenance.is_string() ? provenance.get<std::string>() : provenance.dump();
+    record.model = nlohmann::json::to_cbor(file.at("model"));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(source + ": " + e.what());
+  }
+  if (record.side != "orbital" && record.side != "rover") throw InputError(source + ": side must be orbital or rover");
+  const roi::KnnModel model = roi::KnnModel::Deserialize(record.model, source);  // checks the model
+  if (roi::FeatureSetName(model.feature_set) != record.feature_set || model.k != record.k)
+    throw InputError(source + ": feature_set or k differ from the model's");
+  return record;
+}
+
+nlohmann::json ExportRoiModel(store::Store& store, const std::string& side, const std::string& name) {
+  const std::optional<store::RoiModelRecord> record = store::FindRoiModel(store, side, name);
+  if (!record) throw InputError(store.db().path() + ": no " + side + " ROI model '" + name + "'");
+  return RoiModelFileJson(*record);
+}
+
+std::optional<store::RoiModelRecord> ShippedRoiModel(const std::string& side) {
+  // Parsed once per process: the files hold thousands of training vectors.
+  static std::map<std::string, std::optional<store::RoiModelRecord>> parsed;
+  if (const auto it = parsed.find(side); it != parsed.end()) return it->second;
+  std::optional<store::RoiModelRecord>& result = parsed[side];
+  for (const auto& [name, text] : ShippedModelTexts()) {
+    if (name != side) continue;
+    const std::string source = "datasets/models/" + name + ".json";
+    nlohmann::json file;
+    try {
+      file = nlohmann::json::parse(text);
+    } catch (const nlohmann::json::exception& e) {
+      throw StoreError(source + ": not valid JSON (" + e.what() + ")");
+    }
+    store::RoiModelRecord record = RoiModelFromFileJson(file, source);
+    if (record.side != side) throw StoreError(source + ": holds a " + record.side + " model");
+    result = std::move(record);
+  }
+  return result;
 }
 
 }  // namespace rovernav::pipeline

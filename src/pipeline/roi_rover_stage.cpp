@@ -147,6 +147,7 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   const store::TraverseRecord traverse = store.ResolveTraverse(options.traverse);
   const store::RigRecord rig = store.ResolveRig(traverse, options.rig);
   RoverRoiRunOptions o = options;
+  o.rig = rig.rig.name;
   if (o.detector.num_disparities == 0) {
     // Disparity range from the rig: down to min_depth_m, in SGBM's multiples of 16, at most 256.
     if (!(o.min_depth_m > 0)) throw InputError("roi: min_depth_m must be > 0");
@@ -168,10 +169,10 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   const nlohmann::json config = {{"rover", config::ToJson(options)}};
   const StageTarget target{"roi_rover", "roi of traverse '" + traverse.name + "', rig '" + rig.rig.name + "'",
                            traverse.id.value, rig.id.value, std::nullopt};
-  if (!o.restart) RefuseOtherConfiguration(store, target, config, !store::ListLandmarks(store, traverse.id).empty());
+  if (!o.restart) RefuseOtherConfiguration(store, target, config, !store::ListLandmarks(store, traverse.id, rig.id).empty());
   const ResolvedModel resolved = ResolveRoiModel(store, "rover", o.model, [&] { return TrainRoverFromSimulator(o); });
   summary.model = resolved.summary;
-  const std::vector<store::LandmarkRecord> stored_landmarks = store::ListLandmarks(store, traverse.id);
+  const std::vector<store::LandmarkRecord> stored_landmarks = store::ListLandmarks(store, traverse.id, rig.id);
   if (!stored_landmarks.empty() && !o.restart) {
     summary.already_done = true;
     summary.landmarks = static_cast<int>(stored_landmarks.size());
@@ -334,8 +335,9 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   store::Transaction transaction(store.db());
   std::optional<std::int64_t> model_id = resolved.summary.model_id;
   if (resolved.pending) model_id = summary.model.model_id = store::InsertRoiModel(store, *resolved.pending);
-  summary.localization_runs_dropped = store::DeleteLocalizationRunsOfTraverse(store, traverse.id);
-  store::DeleteRoverRois(store, traverse.id);
+  // Only this rig's results are replaced: another rig's landmarks and their localization runs stay.
+  summary.localization_runs_dropped = store::DeleteLocalizationRunsOfTraverse(store, traverse.id, rig.id);
+  store::DeleteRoverRois(store, traverse.id, rig.id);
   RecordStageRun(store, target, config, options.restart);
   std::vector<std::optional<std::int64_t>> landmark_ids;
   for (const roi::LandmarkTrack& l : landmarks) {

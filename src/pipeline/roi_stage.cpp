@@ -25,6 +25,14 @@
 #include "store/roi_table.h"
 
 namespace rovernav::pipeline {
+
+namespace {
+
+// The rock vote share a model records when its training is given none: 0.6, chosen on the atacama
+// and rocky tuning tiles (docs/experiments.md, "One matching rule for recall and precision").
+constexpr double kTrainedRockVoteShare = 0.6;
+
+}  // namespace
 namespace fs = std::filesystem;
 
 void WriteRoiOverlay(const cv::Mat& image8, const std::vector<std::vector<cv::Point>>& outlines,
@@ -243,7 +251,7 @@ TrainedModel TrainOrbitalFromSimulator(const OrbitalRoiRunOptions& options) {
                      {"split_core_sigma_px", options.detector.split_core_max_sigma_px},
                      {"hessian_n_sigma", options.detector.hessian_n_sigma},
                      {"min_blob_side_m", options.detector.min_blob_side_m},
-                     {"rock_vote_share", std::isnan(options.min_rock_vote_share) ? 0.0 : options.min_rock_vote_share},
+                     {"rock_vote_share", std::isnan(options.min_rock_vote_share) ? kTrainedRockVoteShare : options.min_rock_vote_share},
                      {"selection", selection}}
           .dump();
   return trained;
@@ -358,12 +366,18 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
   }
   double sun_azimuth_deg = options.sun_azimuth_deg;
   summary.sun_source = std::isfinite(sun_azimuth_deg) ? "given" : "";
+  if (!std::isfinite(sun_azimuth_deg) && tile.sun_azimuth_deg) {
+    sun_azimuth_deg = *tile.sun_azimuth_deg;  // the image's metadata, read at ingest-orbital
+    summary.sun_source = "tile metadata";
+  }
   if (!std::isfinite(sun_azimuth_deg) && std::isfinite(provenance_number("sun_azimuth_deg"))) {
-    // Not given: assume the sun of the model's training tile (the simulator's presets keep it per
-    // preset); a real tile needs --sun-azimuth-deg from its metadata.
+    // Neither given nor in the image's metadata: assume the sun of the model's training tile.
     sun_azimuth_deg = provenance_number("sun_azimuth_deg");
     summary.sun_source = "model's training tile";
   }
+  const double sun_elevation_deg = std::isfinite(options.sun_elevation_deg) ? options.sun_elevation_deg
+                                   : tile.sun_elevation_deg                 ? *tile.sun_elevation_deg
+                                                                            : std::nan("");
   if ((resolved.model.feature_set & roi::kBlob) && !std::isfinite(sun_azimuth_deg)) {
     throw InputError("model '" + resolved.summary.name + "' uses the blob shading features (" +
                      roi::FeatureSetName(resolved.model.feature_set) +
@@ -375,9 +389,9 @@ OrbitalRoiRunSummary RunOrbitalRoi(store::Store& store, const OrbitalRoiRunOptio
       provenance.contains("shadow_shift") && provenance["shadow_shift"].is_object()) {
     summary.shadow_shift_per_diameter = provenance["shadow_shift"].value("along_per_diameter", 0.0);
     const double training_elevation_deg = provenance_number("sun_elevation_deg");
-    if (std::isfinite(options.sun_elevation_deg) && std::isfinite(training_elevation_deg)) {
+    if (std::isfinite(sun_elevation_deg) && std::isfinite(training_elevation_deg)) {
       summary.shadow_shift_per_diameter *= std::tan(training_elevation_deg * CV_PI / 180.0) /
-                                           std::tan(options.sun_elevation_deg * CV_PI / 180.0);
+                                           std::tan(sun_elevation_deg * CV_PI / 180.0);
     }
   }
   const CrsConverter crs(tile.crs_wkt);

@@ -19,28 +19,40 @@ struct OrbitalRoiRunOptions {
   std::int64_t tile_id = 0;
   RoiModelChoice model;
   bool restart = false;              // drop the tile's stored ROIs and detect again
-  roi::BlobDetectorOptions detector;  // pixel_scale_m comes from the tile
+  // Large blobs split (split_blob_side_m 1.25 m) and 800 training samples per class: the settings
+  // of the orbital headline rows, chosen on the atacama and rocky tuning tiles (docs/experiments.md,
+  // "Splitting large blobs", "Training on several simulated tiles").
+  roi::BlobDetectorOptions detector = [] {
+    roi::BlobDetectorOptions d;
+    d.split_blob_side_m = 1.25;
+    return d;
+  }();
   roi::FeatureOptions features;
-  roi::TrainOptions train;
+  roi::TrainOptions train = [] {
+    roi::TrainOptions t;
+    t.max_per_class = 800;
+    return t;
+  }();
   std::string overlay_png;           // non-empty: the ROIs drawn over the tile (Figures 3-4)
   // Sun azimuth of the tile (clockwise from north, from the image's metadata) for the kBlob
   // shading features. NaN: training on a simulator folder takes its truth.json sun, and a run
-  // with a kBlob model takes the azimuth recorded with the model (its training tile's).
+  // takes the tile's (its image's SUN_AZIMUTH metadata), else the one recorded with the model.
   double sun_azimuth_deg = std::nan("");
   bool use_dem = true;               // kBlob: the DEM's relief under each blob (the tile's DEM / the simulator's dem.tif)
   // Training on a simulator folder: > 0 leaves out the ground blobs holding the centre of a rock
   // from a pixel up to this diameter (the don't-care ROIs of `eval roi`); 0 trains on every blob.
-  double train_skip_small_rocks_below_m = 0;
+  double train_skip_small_rocks_below_m = 0.5;
   // More simulator folders whose labelled blobs join model.train_from's training set (pooled
   // before the per-class subsample); needs model.train_from.
   std::vector<std::string> train_also_from;
   // > 0: a ROI is rock when at least this share of its k neighbours' votes is rock
   // (roi::KnnModel::Predict); 0: the paper's majority vote. NaN: the share recorded with the model
-  // when it was trained (its operating point travels with it), 0 for a model that has none.
+  // when it was trained (its operating point travels with it; a training given none records 0.6),
+  // 0 for a model that has none.
   double min_rock_vote_share = std::nan("");
   // Rock ROIs get a ground position: the centroid moved towards the sun by the shadow shift the
   // model measured on its training tile (roi::MeasureShadowShift), scaled to this tile's sun
-  // elevation when it is given (NaN: the training tile's).
+  // elevation (NaN: the image's SUN_ELEVATION metadata, else the training tile's).
   bool shadow_correction = true;
   double sun_elevation_deg = std::nan("");
 };
@@ -87,7 +99,7 @@ namespace rovernav::pipeline {
 
 struct RoverRoiRunOptions {
   std::string traverse;               // empty: the store's only traverse
-  std::string rig = "navcam";
+  std::string rig;                    // empty: the traverse's primary rig
   RoiModelChoice model;
   bool restart = false;               // drop the traverse's rover ROIs and landmarks and detect again
   PoseSource pose_source = PoseSource::kAuto;  // VO (same timestamp), else prior, else truth
@@ -108,14 +120,15 @@ struct RoverRoiRunOptions {
   double max_depth_m = 8.0;           // ROIs placed farther than this are not merged into landmarks
   // A frame is processed only once its pose is this far from the last processed one (0: every
   // frame); a long traverse's landmarks need a frame every metre or two, not every 0.5 m.
-  double min_spacing_m = 0.0;
+  double min_spacing_m = 2.0;
   // Whole rocks (not in the paper): the detector's blobs are often fragments of a large rock
   // (Hessian scales of 2-8 px), so its landmark would sit on a fragment with the fragment's size,
   // and orbital-visible rocks could not be told from pebbles. With this on, the frame's stereo
   // points above the local ground are clustered (hazard::ObstacleDetector's dense ground-relative
   // clusters) and a rock ROI inside a cluster's footprint takes the cluster's centroid and extent.
-  // Off by default (the paper's landmarks; the rover figures in docs/accuracy.md are without it).
-  bool whole_rocks = false;
+  // On by default: the localization figures of docs/accuracy.md are with it (false: the paper's
+  // landmarks, one per ROI).
+  bool whole_rocks = true;
   hazard::DetectorOptions whole_rock_detector = [] {
     hazard::DetectorOptions d;
     d.dense_max_depth_m = 10;

@@ -50,7 +50,7 @@ void Visit(config::Visitor& v, MapRunOptions& o) {
   v.Number("budget_s", o.budget_s, "s", AtLeast(0),
            "time budget per frame: picks pyramid level and planes (anytime; 0: off; also --budget-s)");
   v.Number("min_height_m", o.min_height_m, "m", config::Any(), "ground-parallel sweep: lowest plane above the ground");
-  v.Number("max_height_m", o.max_height_m, "m", config::Any(), "ground-parallel sweep: highest plane above the ground");
+  v.Number("max_height_m", o.max_height_m, "m", config::Any(), "ground-parallel sweep: highest plane above the ground (at most 0.9 of the camera's height)");
   v.Number("max_range_m", o.max_range_m, "m", Above(0), "mapped region ahead of the rover");
   v.Number("cell_size_m", o.cell_size_m, "m", Above(0), "elevation map cell size");
   v.Integer("point_stride", o.point_stride, "px", AtLeast(1), "stored points: every n-th pixel");
@@ -67,7 +67,7 @@ void Visit(config::Visitor& v, OrbitalRoiRunOptions& o) {
   v.Section("features", "002 section 3.2: ROI features", [&] { roi::Visit(v, o.features); });
   v.Section("train", "002 section 3.2.3: k-NN training (with --train-from)", [&] { roi::Visit(v, o.train); });
   v.Number("sun_azimuth_deg", o.sun_azimuth_deg, "deg", Between(-360, 360),
-           "the tile's sun azimuth, clockwise from north (null: the simulator's with --train-from, else the model's)", true);
+           "the tile's sun azimuth, clockwise from north (null: the simulator's with --train-from, else the tile's metadata, else the model's)", true);
   v.Flag("use_dem", o.use_dem, "the DEM's relief in the blob features (training and run alike)");
   v.Number("train_skip_small_rocks_below_m", o.train_skip_small_rocks_below_m, "m", AtLeast(0),
            "training: leave out ground blobs over a rock up to this diameter (0: every blob)");
@@ -75,7 +75,7 @@ void Visit(config::Visitor& v, OrbitalRoiRunOptions& o) {
            "a ROI is rock when this share of its k neighbours is rock (0: majority; null: the model's)", true);
   v.Flag("shadow_correction", o.shadow_correction, "rock ROIs moved from their centroid towards the sun by the shadow shift");
   v.Number("sun_elevation_deg", o.sun_elevation_deg, "deg", Between(0, 90),
-           "the tile's sun elevation, scaling the shadow correction (null: the training tile's)", true);
+           "the tile's sun elevation, scaling the shadow correction (null: the tile's metadata, else the training tile's)", true);
 }
 
 void Visit(config::Visitor& v, RoverRoiRunOptions& o) {

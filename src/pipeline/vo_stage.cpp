@@ -69,7 +69,7 @@ VoRunSummary RunVisualOdometry(store::Store& store, const VoRunOptions& options)
   const auto start = std::chrono::steady_clock::now();
   const store::TraverseRecord traverse = store.ResolveTraverse(options.traverse);
   const store::RigRecord rig = store.ResolveRig(traverse, options.rig);
-  const std::vector<store::FrameInfo> frames = StereoFramesOnly(store, store.ListFrames(traverse.id, rig.id), "vo", options.rig);
+  const std::vector<store::FrameInfo> frames = StereoFramesOnly(store, store.ListFrames(traverse.id, rig.id), "vo", rig.rig.name);
   VoRunSummary summary;
   summary.frames_total = static_cast<int>(frames.size());
   if (frames.empty()) return summary;
@@ -142,7 +142,7 @@ VoRunSummary RunVisualOdometry(store::Store& store, const VoRunOptions& options)
   }
 
   std::optional<Progress> progress;
-  if (options.show_progress) progress.emplace("vo " + options.rig, frames.size() - first_todo);
+  if (options.show_progress) progress.emplace("vo " + rig.rig.name, frames.size() - first_todo);
   std::size_t next = first_todo;
   while (next < frames.size()) {
     store::Transaction transaction(store.db());

@@ -12,9 +12,9 @@ enum class InitialPose { kPrior, kTruth, kIdentity };
 
 struct VoRunOptions {
   std::string traverse;           // empty: the store's only traverse
-  std::string rig = "locam";
+  std::string rig;                // empty: the traverse's primary rig
   bool restart = false;           // drop stored VO rows and recompute from the first frame
-  vo::StereoOdometryOptions odometry;  // the tracker (its keys: docs/config.md; KITTI's: datasets/profiles/kitti.json)
+  vo::StereoOdometryOptions odometry;  // the tracker (its keys: docs/config.md; KITTI's profile: datasets/profiles/kitti.json)
   bool odometry_prior = true;     // predict each step with the frames' wheel-odometry/IMU prior poses
   InitialPose initial_pose = InitialPose::kPrior;  // pose of the first frame (falls back to truth, identity)
   bool show_progress = true;

@@ -6,10 +6,12 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "common/test_traverse.h"
+#include "core/config_json.h"
 #include "rovernav_binary.h"
 
 namespace rovernav {
@@ -163,6 +165,85 @@ TEST(ConfigCliTest, AResumeUnderAnotherConfigurationIsRefusedAndInfoListsTheRuns
   EXPECT_EQ(one.size(), 64u + 4) << hashes.out;
   EXPECT_NE(one.substr(0, 64), two.substr(0, 64)) << "another configuration, another hash";
   EXPECT_NE(info.out.find(one.substr(0, 12)), std::string::npos) << info.out;
+  fs::remove_all(dir);
+}
+
+// Sensor profiles and the one rig rule (issue 26 items 2 and 5): a manifest names a rig's profile
+// and the primary rig; stages default to the primary rig and resolve defaults, then the rig's
+// profile, then --config. A profile or primary rig that does not exist is refused at ingest in one
+// line naming the manifest and the key, with the store unchanged.
+TEST(ConfigCliTest, TheRigsProfileAppliesUnderTheConfigurationAndStagesDefaultToThePrimaryRig) {
+  const fs::path dir = rovernav::testing::MakeScratchDir("cli-config-profile");
+  const std::string store = (dir / "store.sqlite").string();
+  auto run = [&](const std::string& args) { return RunCommand(kBinary + " --store '" + store + "' " + args); };
+  rovernav::testing::WriteTestTraverse(dir / "first", {.name = "first"});
+  ASSERT_EQ(run("ingest '" + (dir / "first").string() + "'").exit_code, 0);
+  const std::string before = rovernav::testing::StoreFingerprint(store);
+
+  rovernav::testing::WriteTestTraverse(dir / "t", {.name = "second", .two_rigs = true});
+  const fs::path manifest_path = dir / "t" / "traverse.json";
+  nlohmann::json manifest;
+  std::ifstream(manifest_path) >> manifest;
+  ASSERT_EQ(manifest["rigs"][1]["name"], "navcam");
+  auto write = [&](const nlohmann::json& m) { std::ofstream(manifest_path) << m.dump(1); };
+  struct Bad {
+    std::function<void(nlohmann::json&)> edit;
+    const char* message;
+  };
+  const Bad bad[] = {
+      {[](nlohmann::json& m) { m["rigs"][1]["profile"] = "no-such-sensor"; },
+       "rigs[1].profile: no sensor profile named 'no-such-sensor' (shipped: kitti)"},
+      {[](nlohmann::json& m) { m["rigs"][0]["profile"] = 3; }, "rigs[0].profile: expected a non-empty string"},
+      {[](nlohmann::json& m) { m["primary_rig"] = "hazcam"; }, "primary_rig: names no rig of rigs ('hazcam')"},
+  };
+  for (const Bad& b : bad) {
+    nlohmann::json edited = manifest;
+    b.edit(edited);
+    write(edited);
+    const auto r = run("ingest '" + (dir / "t").string() + "'");
+    EXPECT_EQ(r.exit_code, 1) << b.message;
+    EXPECT_NE(r.err.find(manifest_path.string() + ": "), std::string::npos) << "names the manifest: " << r.err;
+    EXPECT_NE(r.err.find(b.message), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+    EXPECT_EQ(rovernav::testing::StoreFingerprint(store), before) << b.message;
+  }
+
+  manifest["rigs"][1]["profile"] = "kitti";
+  manifest["primary_rig"] = "navcam";
+  write(manifest);
+  ASSERT_EQ(run("ingest '" + (dir / "t").string() + "'").exit_code, 0);
+  const auto info = run("info");
+  EXPECT_NE(info.out.find("rig navcam: 4 frames, primary (stages default to it), sensor profile kitti"), std::string::npos)
+      << info.out;
+  EXPECT_NE(info.out.find("rig locam: 4 frames\n"), std::string::npos) << info.out;
+
+  const nlohmann::json defaults = nlohmann::json::parse(RunCommand(kBinary + " vo --dump-config").out);
+  const nlohmann::json kitti = nlohmann::json::parse(run("vo --traverse second --dump-config").out);
+  const nlohmann::json locam = nlohmann::json::parse(run("vo --traverse second --rig locam --dump-config").out);
+  EXPECT_EQ(locam, defaults) << "a rig without a profile has the built-in defaults";
+  EXPECT_EQ(kitti["selection"]["max_corners"], 2000);
+  EXPECT_EQ(kitti["max_depth_m"], 35);
+  EXPECT_NE(defaults["selection"]["max_corners"], 2000);
+  EXPECT_EQ(config::FirstDifference(kitti, defaults).empty(), false);
+  // --config goes over the profile: its keys win, the profile's others stay.
+  std::ofstream(dir / "depth.json") << R"({"max_depth_m": 20})";
+  const nlohmann::json over = nlohmann::json::parse(
+      run("vo --traverse second --config '" + (dir / "depth.json").string() + "' --dump-config").out);
+  EXPECT_EQ(over["max_depth_m"], 20);
+  EXPECT_EQ(over["selection"]["max_corners"], 2000);
+
+  // No --rig: the primary rig, with its profile, and the stored run's configuration is the kitti one.
+  const auto vo = run("vo --traverse second");
+  ASSERT_EQ(vo.exit_code, 0) << vo.err;
+  EXPECT_NE(vo.out.find("rig navcam: sensor profile 'kitti'"), std::string::npos) << vo.out;
+  EXPECT_NE(vo.out.find("vo navcam: 4 frames processed"), std::string::npos) << vo.out;
+  const auto stored = run("sql --csv \"SELECT json_extract(r.config_json, '$.selection.max_corners') AS corners FROM "
+                          "stage_runs r JOIN camera_rigs c USING (rig_id) WHERE r.stage = 'vo' AND c.name = 'navcam'\"");
+  EXPECT_EQ(stored.out, "corners\n2000\n") << stored.err;
+  // The first traverse had no primary_rig key: its first rig.
+  const auto first = run("vo --traverse first");
+  EXPECT_NE(first.out.find("vo locam: 4 frames processed"), std::string::npos) << first.out;
+  EXPECT_EQ(first.out.find("sensor profile"), std::string::npos) << first.out;
   fs::remove_all(dir);
 }
 

@@ -82,6 +82,7 @@ class GisExportTest : public ::testing::Test {
     hazard.show_progress = false;
     RunHazardDetection(store, hazard);
     MapRunOptions map;
+    map.rig = "navcam";
     map.show_progress = false;
     map.frame_indices = {0};
     map.pyramid_level = 1;

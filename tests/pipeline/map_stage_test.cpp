@@ -27,6 +27,7 @@ class MapStageTest : public rovernav::testing::TinySceneTest {
  protected:
   void SetUp() override {
     TinySceneTest::SetUp();
+    options_.rig = "navcam";  // the tiny scene's primary rig is locam
     options_.show_progress = false;
     options_.pose_source = PoseSource::kTruth;
   }

@@ -69,6 +69,7 @@ class RockMaskEvalTest : public ::testing::Test {
     ingest.show_progress = false;
     IngestTraverse(store, *scene_ / "traverse", ingest);
     RoverRoiRunOptions o;
+    o.rig = "navcam";
     o.show_progress = false;
     o.pose_source = PoseSource::kTruth;
     o.model.name = "rover";

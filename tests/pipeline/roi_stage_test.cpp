@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "pipeline/ingest.h"
 #include "pipeline/evaluate.h"
+#include "pipeline/roi_model.h"
 #include "pipeline/roi_stage.h"
 #include "eval/sim_truth.h"
 #include "store/query.h"
@@ -81,7 +82,7 @@ TEST_F(RoiStageTest, TrainsDetectsStoresAndEvaluatesAnOrbitalTile) {
   const nlohmann::json provenance = nlohmann::json::parse(model->provenance);
   EXPECT_EQ(provenance["source"], "simulator");
   EXPECT_EQ(provenance["preset"], "tiny");
-  EXPECT_EQ(provenance["split_blobs_m"].get<double>(), 0.0);  // the paper's components, unsplit
+  EXPECT_EQ(provenance["split_blobs_m"].get<double>(), 1.25);  // the default: large blobs split
   EXPECT_GE(model->loo_accuracy, 0.0);
   EXPECT_LE(model->loo_accuracy, 1.0);
   // The shadow shift measured on the training tile moves rock ROIs towards the sun (south-east
@@ -327,6 +328,74 @@ TEST_F(RoiStageTest, ReusesAModelFromAnotherStore) {
   EXPECT_EQ(RunOrbitalRoi(*store_, orbital_).model.origin, "stored");
 }
 
+// Shipped models (issue 26 item 6): on a store without a model the run takes the model rovernav
+// ships for its side, stores it under "default" (later runs find it stored), and classifies with it.
+TEST_F(RoiStageTest, AFreshStoreUsesTheShippedModels) {
+  for (const char* side : {"orbital", "rover"}) {
+    const std::optional<store::RoiModelRecord> shipped = ShippedRoiModel(side);
+    ASSERT_TRUE(shipped) << "datasets/models/" << side << ".json (scripts/make-models)";
+    const nlohmann::json provenance = nlohmann::json::parse(shipped->provenance);
+    EXPECT_EQ(provenance["made_by"]["script"], "scripts/make-models") << side;
+    EXPECT_EQ(provenance["source"], "simulator") << side;
+    // The file form round-trips the record: the same model bytes.
+    const store::RoiModelRecord again = RoiModelFromFileJson(RoiModelFileJson(*shipped), "test");
+    EXPECT_EQ(again.model, shipped->model) << side;
+    EXPECT_EQ(again.provenance, shipped->provenance) << side;
+  }
+  const OrbitalRoiRunSummary s = RunOrbitalRoi(*store_, orbital_);
+  EXPECT_EQ(s.model.origin, "shipped");
+  EXPECT_GT(s.model.model_id, 0);
+  EXPECT_EQ(s.model.training_samples,
+            static_cast<int>(RoiModelFileJson(*ShippedRoiModel("orbital"))["model"]["labels"].size()));
+  EXPECT_GT(s.rois, 0);
+  EXPECT_GT(s.per_class[1], 0) << "the tiny tile's rocks";
+  EXPECT_EQ(s.per_class[0] + s.per_class[1] + s.per_class[2], s.rois);
+  EXPECT_TRUE(std::isfinite(s.shadow_shift_per_diameter)) << "the shipped model's shadow shift is read";
+  // The tile's sun from its image's metadata (the simulator writes it), not the training tiles'.
+  const store::TileRecord tile = store_->GetTile(store::TileId{tile_});
+  ASSERT_TRUE(tile.sun_azimuth_deg && tile.sun_elevation_deg);
+  EXPECT_DOUBLE_EQ(*tile.sun_azimuth_deg, 135.0);
+  EXPECT_DOUBLE_EQ(s.shading_azimuth_deg, 135.0);
+  EXPECT_EQ(s.sun_source, "tile metadata");
+  const auto stored = store::FindRoiModel(*store_, "orbital", "default");
+  ASSERT_TRUE(stored);
+  EXPECT_NE(stored->provenance.find("\"shipped\":\"datasets/models/orbital.json\""), std::string::npos) << stored->provenance;
+  orbital_.restart = true;
+  EXPECT_EQ(RunOrbitalRoi(*store_, orbital_).model.origin, "stored");
+
+  IngestOptions ingest;
+  ingest.show_progress = false;
+  IngestTraverse(*store_, *scene_ / "traverse", ingest);
+  RoverRoiRunOptions rover;
+  rover.show_progress = false;
+  rover.pose_source = PoseSource::kTruth;
+  const RoverRoiRunSummary r = RunRoverRoi(*store_, rover);
+  EXPECT_EQ(r.model.origin, "shipped");
+  EXPECT_GT(r.rois, 0);
+  // Another name is not the default: it must be trained or copied.
+  orbital_.model.name = "mine";
+  EXPECT_THROW(RunOrbitalRoi(*store_, orbital_), InputError);
+}
+
+TEST(RoiModelFileTest, AFileThatIsNotAModelIsRefusedNamingIt) {
+  const auto expect_error = [](const char* json, const std::string& message) {
+    try {
+      RoiModelFromFileJson(nlohmann::json::parse(json), "m.json");
+      ADD_FAILURE() << json;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  };
+  expect_error(R"({"format": "other"})", "m.json: not a rovernav ROI model file");
+  expect_error(R"({"format": "rovernav-roi-model/1", "side": "orbital"})", "m.json: ");
+  expect_error(R"({"format": "rovernav-roi-model/1", "side": "sky", "name": "n", "feature_set": "blob", "k": 3,
+                   "loo_accuracy": 1, "provenance": {}, "model": {}})",
+               "m.json: side must be orbital or rover");
+  expect_error(R"({"format": "rovernav-roi-model/1", "side": "rover", "name": "n", "feature_set": "blob", "k": 3,
+                   "loo_accuracy": 1, "provenance": {}, "model": {"format": "x"}})",
+               "m.json: not a rovernav ROI model");
+}
+
 // train_also_from (more --train-from folders): the extra folder's blobs join the training set (the same folder twice gives
 // twice the blobs of each class before the per-class subsample) and are named in the provenance.
 TEST_F(RoiStageTest, TrainingPoolsMoreSimulatorFolders) {
@@ -427,7 +496,7 @@ TEST_F(RoiStageTest, TheRockVoteShareTravelsWithTheModel) {
   const OrbitalRoiRunSummary majority = RunOrbitalRoi(*store_, orbital_);
   EXPECT_EQ(majority.rock_vote_share_source, "given");
   EXPECT_GE(majority.per_class[1], trained.per_class[1]);
-  // A model trained without a share records 0 and runs with the majority.
+  // A model trained without a share records the default operating point, 0.6, and runs with it.
   store::Store other(":memory:");
   const auto ingested = IngestOrbital(other, (*scene_ / "orbital" / "ortho.tif").string(),
                                       (*scene_ / "orbital" / "dem.tif").string());
@@ -435,9 +504,9 @@ TEST_F(RoiStageTest, TheRockVoteShareTravelsWithTheModel) {
   plain.tile_id = ingested.image_tile_id.value;
   plain.model.train_from = scene_->string();
   const OrbitalRoiRunSummary p = RunOrbitalRoi(other, plain);
-  EXPECT_EQ(p.rock_vote_share_source, "majority");
-  EXPECT_DOUBLE_EQ(p.rock_vote_share, 0.0);
-  EXPECT_EQ(p.per_class[1], majority.per_class[1]);
+  EXPECT_EQ(p.rock_vote_share_source, "model");
+  EXPECT_DOUBLE_EQ(p.rock_vote_share, 0.6);
+  EXPECT_LE(p.per_class[1], majority.per_class[1]);
 }
 
 TEST_F(RoiStageTest, PooledTrainingNeedsTrainFromAndSimulatorFolders) {
@@ -494,16 +563,79 @@ TEST_F(RoiStageTest, BadInputLeavesTheStoreUntouched) {
   EXPECT_THROW(EvaluateRoi(*store_, eval), InputError);
 }
 
+// The one rig rule (issue 26 item 5): with no rig named, the traverse's primary rig; results of
+// two rigs live side by side, so a re-run on one keeps the other's landmarks and localization runs.
+TEST_F(RoiStageTest, LandmarksOfTwoRigsLiveSideBySide) {
+  IngestOptions ingest;
+  ingest.show_progress = false;
+  IngestTraverse(*store_, *scene_ / "traverse", ingest);
+  const auto traverse = store_->ResolveTraverse("");
+  EXPECT_EQ(traverse.primary_rig, "locam") << "the manifest names none: its first rig";
+  EXPECT_EQ(store_->ResolveRig(traverse, "").rig.name, "locam");
+  const store::RigId navcam = store_->ResolveRig(traverse, "navcam").id;
+  const store::RigId locam = store_->ResolveRig(traverse, "locam").id;
+
+  RoverRoiRunOptions o;
+  o.rig = "navcam";
+  o.show_progress = false;
+  o.pose_source = PoseSource::kTruth;
+  o.model.train_from = scene_->string();
+  o.detector.saliency.grid_cols = 16;
+  o.min_depth_m = 3.0;
+  o.min_spacing_m = 0;
+  o.whole_rocks = false;
+  const RoverRoiRunSummary on_navcam = RunRoverRoi(*store_, o);
+  ASSERT_GT(on_navcam.landmarks, 0);
+  const auto navcam_landmarks = store::ListLandmarks(*store_, traverse.id, navcam);
+  EXPECT_EQ(static_cast<int>(navcam_landmarks.size()), on_navcam.landmarks);
+  {
+    store::LocalizationRunRecord run;
+    run.traverse_id = traverse.id;
+    run.rig_id = navcam;
+    run.tile_id = store::TileId{tile_};
+    run.decision = "not_localized";
+    run.reason = "test";
+    run.options_json = run.inputs_json = run.evidence_json = "{}";
+    store::LandmarkPositionRecord position;
+    position.landmark_id = navcam_landmarks.front().landmark_id;
+    store::InsertLandmarkPosition(*store_, store::InsertLocalizationRun(*store_, run), position);
+  }
+
+  o.rig.clear();  // the primary rig
+  o.model.train_from.clear();
+  o.restart = true;
+  const RoverRoiRunSummary on_locam = RunRoverRoi(*store_, o);
+  EXPECT_EQ(on_locam.localization_runs_dropped, 0) << "the navcam run used navcam landmarks";
+  EXPECT_EQ(Count("localization_runs"), 1);
+  EXPECT_EQ(static_cast<int>(store::ListLandmarks(*store_, traverse.id, navcam).size()), on_navcam.landmarks);
+  EXPECT_EQ(static_cast<int>(store::ListLandmarks(*store_, traverse.id, locam).size()), on_locam.landmarks);
+  EXPECT_EQ(static_cast<int>(store::ListLandmarks(*store_, traverse.id).size()), on_navcam.landmarks + on_locam.landmarks);
+
+  // A navcam re-run replaces the navcam landmarks and drops the run that used them, not locam's.
+  o.rig = "navcam";
+  const RoverRoiRunSummary again = RunRoverRoi(*store_, o);
+  EXPECT_EQ(again.localization_runs_dropped, 1);
+  EXPECT_EQ(static_cast<int>(store::ListLandmarks(*store_, traverse.id, locam).size()), on_locam.landmarks);
+  EXPECT_EQ(static_cast<int>(store::ListLandmarks(*store_, traverse.id, navcam).size()), again.landmarks);
+
+  // A store made before schema 0017 records no primary rig: the traverse's first rig with frames.
+  store_->db().Exec("UPDATE traverses SET primary_rig = NULL");
+  EXPECT_EQ(store_->ResolveRig(store_->ResolveTraverse(""), "").id, locam);
+}
+
 TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
   IngestOptions ingest;
   ingest.show_progress = false;
   IngestTraverse(*store_, *scene_ / "traverse", ingest);
   RoverRoiRunOptions o;
+  o.rig = "navcam";
   o.show_progress = false;
   o.pose_source = PoseSource::kTruth;
   o.model.train_from = scene_->string();
   o.detector.saliency.grid_cols = 16;
   o.min_depth_m = 3.0;  // 128 px images: SGBM loses the leftmost num_disparities columns
+  o.min_spacing_m = 0;  // every frame of the 2 m scene, and the paper's one landmark per ROI
+  o.whole_rocks = false;
   const RoverRoiRunSummary s = RunRoverRoi(*store_, o);
   EXPECT_GT(s.frames, 0);
   EXPECT_EQ(s.pose_source, "truth");

@@ -12,6 +12,7 @@
 #include "core/file_util.h"
 #include "pipeline/stage_config.h"
 #include "vo/kitti_check.h"
+#include "pipeline/profiles.h"
 #include "vo/options_json.h"
 
 namespace rovernav::pipeline {
@@ -173,12 +174,42 @@ TEST(StageConfigTest, UnknownKeysAndBadValuesAreRefusedNamingTheKey) {
   expect_error(R"({"gate_m": null})", "gate_m: expected a number, not null", LocalizeRunOptions{});
 }
 
-TEST(StageConfigTest, TheKittiConfigurationFileHoldsTheKittiOptions) {
+TEST(StageConfigTest, TheKittiProfileHoldsTheKittiOptions) {
   VoRunOptions o;
-  const std::string path = std::string(ROVERNAV_SOURCE_DIR) + "/datasets/configs/vo-kitti.json";
-  config::FromJson(config::ReadJsonFile(path), path, o);
+  StageRig rig{"kitti-06", "locam", "kitti", ShippedProfile("kitti", "test")};
+  ApplyProfile(rig, "vo", o);
   EXPECT_EQ(config::ToJson(o.odometry), config::ToJson(vo::KittiOptions()));
   EXPECT_NE(config::ToJson(VoRunOptions{}.odometry), config::ToJson(vo::KittiOptions()));
+  // The profile has no section for the other stages: they keep their defaults.
+  MapRunOptions map;
+  ApplyProfile(rig, "map", map);
+  EXPECT_EQ(config::ToJson(map), config::ToJson(MapRunOptions{}));
+}
+
+TEST(StageConfigTest, EveryShippedProfileIsValidAndABadOneIsRefusedNamingTheKey) {
+  ASSERT_FALSE(ShippedProfileNames().empty());
+  for (const std::string& name : ShippedProfileNames()) EXPECT_NO_THROW(ShippedProfile(name, "test")) << name;
+  const auto expect_error = [](const char* json, const std::string& message) {
+    try {
+      ValidateProfile(nlohmann::json::parse(json), "p.json");
+      ADD_FAILURE() << json;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  };
+  expect_error(R"({"stereo": {}})", "p.json: stereo: unknown section");
+  expect_error(R"({"vo": {"max_depth_m": -1}})", "p.json: vo: max_depth_m: -1 is outside > 0");
+  expect_error(R"({"roi": {"rover": {"no_key": 1}}})", "p.json: roi: rover.no_key: unknown key");
+  expect_error(R"({"description": 3})", "p.json: description: expected a string");
+  expect_error(R"([])", "p.json: a profile is a JSON object");
+  try {
+    ShippedProfile("no-such", "m.json: rigs[0].profile");
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("m.json: rigs[0].profile: no sensor profile named 'no-such' (shipped: "),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 // docs/config.md holds each stage's table as MarkdownTable writes it; the tables are also written
