@@ -69,6 +69,8 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
               ApplyConfigFile(*config, o->config);
               if (!config->dump) store_owner = std::make_unique<store::Store>(global.store_path);
             } else {
+              if (o->train_from.size() > 1)
+                throw InputError("--train-from: one folder for --traverse (several pool orbital training tiles, --tile)");
               store_owner = ResolveStageConfig(global.store_path, *config, "roi", o->traverse, o->rig, o->config);
             }
             if (config->dump) {
@@ -113,8 +115,6 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
                             s.sun_source.c_str());
               return 0;
             }
-            if (o->train_from.size() > 1)
-              throw InputError("--train-from: one folder for --traverse (several pool orbital training tiles, --tile)");
             pipeline::RoverRoiRunOptions run = o->config.rover;
             run.traverse = o->traverse;
             run.rig = o->rig;

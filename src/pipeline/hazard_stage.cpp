@@ -86,7 +86,6 @@ std::optional<store::HazardFrameRecord> FirstStoredFrame(store::Store& store, co
 }  // namespace
 
 std::string HazardRunOptions::Validate() const {
-  if (rig.empty()) return "rig must not be empty";
   if (const std::string e = detector.Validate(); !e.empty()) return "detector: " + e;
   if (const std::string e = grid.Validate(); !e.empty()) return "grid: " + e;
   if (!(grid_margin_m >= 0) || !std::isfinite(grid_margin_m)) return "grid_margin_m must be >= 0";

@@ -204,12 +204,17 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
     landmark_ids.push_back(l.landmark_id);
     input.landmarks.push_back(std::move(lm));
   }
+  // Every landmark too small for the tile to resolve: a decision (not_localized, saying why), not
+  // an error, since a short or pebbly traverse is what the data are, not a mistake of the user.
+  std::string no_landmarks_reason;
   if (input.landmarks.empty() && small_landmarks > 0) {
-    throw InputError(where + ": " + std::to_string(small_landmarks) + " of the " + std::to_string(landmarks.size()) +
-                     " landmarks of traverse '" + traverse.name + "' are smaller than min_landmark_size_m " +
-                     std::to_string(options.min_landmark_size_m) + " and none of the others has a stereo observation in a VO keyframe");
+    char size[32];
+    std::snprintf(size, sizeof size, "%g", options.min_landmark_size_m);
+    no_landmarks_reason = std::to_string(small_landmarks) + " of the " + std::to_string(landmarks.size()) +
+                          " landmarks are smaller than min_landmark_size_m " + size +
+                          " m and none of the others has a stereo observation in a VO keyframe: nothing to tie";
   }
-  if (input.landmarks.empty()) {
+  if (input.landmarks.empty() && no_landmarks_reason.empty()) {
     throw InputError(where + ": none of the " + std::to_string(landmarks.size()) + " landmarks of traverse '" +
                      traverse.name + "' has a stereo observation in a VO keyframe of rig '" + rig.rig.name + "'");
   }
@@ -236,7 +241,7 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
     roi_ids.push_back(r.roi_id);
     input.rois.push_back(roi);
   }
-  if (input.rois.empty()) {
+  if (input.rois.empty() && no_landmarks_reason.empty()) {
     throw InputError(where + ": tile " + std::to_string(tile.id.value) +
                      " has no rock or outcrop ROIs; run rovernav roi on the tile first");
   }
@@ -255,7 +260,13 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
     }
   }
 
-  const localize::LocalizationResult result = localize::Localize(input, options.localize);
+  localize::LocalizationResult result;
+  if (no_landmarks_reason.empty()) {
+    result = localize::Localize(input, options.localize);
+  } else {
+    result.decision = "not_localized";
+    result.reason = no_landmarks_reason;
+  }
 
   // The run record and, when localized, its poses, landmarks and ties: one transaction.
   nlohmann::json inputs = {{"keyframes", input.keyframes.size()},

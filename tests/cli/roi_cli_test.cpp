@@ -51,7 +51,7 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
     EXPECT_EQ(result.exit_code, 1) << args;
     EXPECT_NE(result.err.find(names), std::string::npos) << result.err;
   };
-  expect_error("roi --tile 2", "--train-from");
+  expect_error("roi --tile 2 --model mine", "--train-from");  // not stored, and only 'default' is shipped
   EXPECT_EQ(Run("roi --tile 77 --train-from '" + scene + "'").exit_code, 1);
   EXPECT_EQ(Run("roi --tile 2 --train-from '" + scene + "/nothing'").exit_code, 1);
   EXPECT_EQ(Run("roi").exit_code, 2) << "neither --tile nor --traverse: bad usage";
@@ -88,7 +88,7 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
   auto r = Run("roi --tile 2 --train-from '" + scene + "' --overlay '" + (*dir_ / "overlay.png").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(fs::exists(*dir_ / "overlay.png"));
-  EXPECT_NE(r.out.find("rock vote share: majority"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("rock vote share: 0.6 (recorded with the model)"), std::string::npos) << r.out;
   r = Run("eval roi --json --truth '" + scene + "/truth'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
@@ -103,10 +103,10 @@ TEST_F(RoiCliTest, OrbitalRunEvalJsonAndErrors) {
   EXPECT_DOUBLE_EQ(j["orbital.rock.recall_by_diameter_m"][3]["max"].get<double>(), 2.0);
   EXPECT_TRUE(j["orbital.rock.recall_by_diameter_m"][4]["max"].is_null()) << "the last bin is open";
   EXPECT_EQ(Run("eval roi --truth '" + scene + "/nothing'").exit_code, 1);
-  // The stored model (trained without a split) run with one: a warning, and the run goes on.
-  r = Run("roi --tile 2 --restart " + config("split125", R"({"orbital": {"detector": {"split_blob_side_m": 1.25}}})"));
+  // The stored model (trained with the default split) run without one: a warning, and the run goes on.
+  r = Run("roi --tile 2 --restart " + config("split0", R"({"orbital": {"detector": {"split_blob_side_m": 0}}})"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("warning: detector setting split_blobs_m 1.25 (the model was trained with 0)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("warning: detector setting split_blobs_m 0 (the model was trained with 1.25)"), std::string::npos) << r.err;
   r = Run("roi --tile 2 --restart " + config("side035", R"({"orbital": {"detector": {"min_blob_side_m": 0.35}}})"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("warning: detector setting min_blob_side_m 0.35 (the model was trained with 0.5)"), std::string::npos) << r.err;

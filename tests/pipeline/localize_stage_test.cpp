@@ -204,6 +204,10 @@ class LocalizeStageTest : public ::testing::Test {
     o.tile_id = tile_.value;
     o.observation_sigma_px = 0.3;  // the synthetic observations' noise
     o.vo_sigma_scale.fill(1.0);    // the synthetic VO steps are drawn from their covariances
+    // The synthetic traverse's landmarks and ROIs were laid out for every landmark size and the
+    // library's 1 m gate (the stage's defaults, 0.5 m and 0.7 m, suit the simulator's rocks).
+    o.min_landmark_size_m = 0;
+    o.localize.gate_m = 1.0;
     return o;
   }
 
@@ -329,13 +333,14 @@ TEST_F(LocalizeStageTest, ObservationsBehindTheirCameraAreDroppedAndSmallLandmar
   EXPECT_NE(run->inputs_json.find("\"landmarks_below_min_size\":0"), std::string::npos);
 
   LocalizeRunOptions o = Options();
-  o.min_landmark_size_m = 1e6;  // every landmark is smaller: an error naming the option
-  try {
-    RunLocalization(*store_, o);
-    ADD_FAILURE() << "no InputError";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("min_landmark_size_m"), std::string::npos) << e.what();
-  }
+  o.min_landmark_size_m = 1e6;  // every landmark is smaller: a not_localized run naming the option
+  const LocalizeRunSummary small = RunLocalization(*store_, o);
+  EXPECT_EQ(small.decision, "not_localized");
+  EXPECT_NE(small.reason.find("smaller than min_landmark_size_m 1e+06 m"), std::string::npos) << small.reason;
+  const auto small_run = store::FindLocalizationRun(*store_, traverse_);
+  ASSERT_TRUE(small_run);
+  EXPECT_EQ(small_run->run_id, small.run_id);
+  EXPECT_EQ(small_run->n_ties, 0);
   o.min_landmark_size_m = -1;
   EXPECT_THROW(RunLocalization(*store_, o), InputError);
   o.min_landmark_size_m = 0;
@@ -349,7 +354,8 @@ TEST_F(LocalizeStageTest, ObservationsBehindTheirCameraAreDroppedAndSmallLandmar
       EXPECT_NE(std::string(e.what()).find("vo_sigma_scale"), std::string::npos) << e.what();
     }
   }
-  EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM localization_runs"), 1);
+  // The first run and the not_localized one of too small landmarks; the refused ones stored nothing.
+  EXPECT_EQ(Count(*store_, "SELECT COUNT(*) FROM localization_runs"), 2);
 }
 
 // `rovernav roi --restart` replaces landmarks / orbital ROIs that localization rows reference:

@@ -89,6 +89,7 @@ TEST_F(MapStageTest, StoresDepthPointsElevationAndCounters) {
 TEST_F(MapStageTest, EvaluatesAgainstTheSimulatorDepth) {
   RunMapping(*store_, options_);
   rovernav::eval::MapEvalOptions eval;
+  eval.rig = "navcam";
   eval.truth_dir = truth_dir().string();
   const rovernav::eval::MapEvaluation e = EvaluateMapping(*store_, eval);
   EXPECT_EQ(e.frames, 5);

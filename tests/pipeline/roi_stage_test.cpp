@@ -528,7 +528,9 @@ TEST_F(RoiStageTest, PooledTrainingNeedsTrainFromAndSimulatorFolders) {
 TEST_F(RoiStageTest, BadInputLeavesTheStoreUntouched) {
   const int models = Count("roi_models"), rois = Count("orbital_rois");
   OrbitalRoiRunOptions o = orbital_;
-  EXPECT_THROW(RunOrbitalRoi(*store_, o), InputError);  // no model stored, none to train
+  o.model.name = "mine";
+  EXPECT_THROW(RunOrbitalRoi(*store_, o), InputError);  // no model of that name stored, none to train or ship
+  o = orbital_;
   o.tile_id = 999;
   o.model.train_from = scene_->string();
   EXPECT_THROW(RunOrbitalRoi(*store_, o), InputError);  // no such tile
