@@ -61,6 +61,19 @@ class RoiStageTest : public ::testing::Test {
       for (const auto& roi : store::ListOrbitalRois(*store_, store::TileId{tile_}))
         csv << "0,0,0," << roi.lat_deg << "," << roi.lon_deg << "," << at_every_roi_m << ",1\n";
   }
+  // Rover ROIs on the tiny scene's NavCam, trained on its labels, with the paper's landmarks.
+  RoverRoiRunOptions NavcamRoverOptions() const {
+    RoverRoiRunOptions o;
+    o.rig = "navcam";
+    o.show_progress = false;
+    o.pose_source = PoseSource::kTruth;
+    o.model.train_from = scene_->string();
+    o.detector.saliency.grid_cols = 16;
+    o.min_depth_m = 3.0;  // 128 px images: SGBM loses the leftmost num_disparities columns
+    o.min_spacing_m = 0;  // every frame of the 2 m scene, and one landmark per ROI (the paper's)
+    o.whole_rocks = false;
+    return o;
+  }
   static fs::path* dir_;    // this suite's scratch space
   static fs::path* scene_;  // read only: shared by test processes
   std::unique_ptr<store::Store> store_;
@@ -577,15 +590,7 @@ TEST_F(RoiStageTest, LandmarksOfTwoRigsLiveSideBySide) {
   const store::RigId navcam = store_->ResolveRig(traverse, "navcam").id;
   const store::RigId locam = store_->ResolveRig(traverse, "locam").id;
 
-  RoverRoiRunOptions o;
-  o.rig = "navcam";
-  o.show_progress = false;
-  o.pose_source = PoseSource::kTruth;
-  o.model.train_from = scene_->string();
-  o.detector.saliency.grid_cols = 16;
-  o.min_depth_m = 3.0;
-  o.min_spacing_m = 0;
-  o.whole_rocks = false;
+  RoverRoiRunOptions o = NavcamRoverOptions();
   const RoverRoiRunSummary on_navcam = RunRoverRoi(*store_, o);
   ASSERT_GT(on_navcam.landmarks, 0);
   const auto navcam_landmarks = store::ListLandmarks(*store_, traverse.id, navcam);
@@ -629,15 +634,7 @@ TEST_F(RoiStageTest, RoverRoisAndLandmarksAlongATraverse) {
   IngestOptions ingest;
   ingest.show_progress = false;
   IngestTraverse(*store_, *scene_ / "traverse", ingest);
-  RoverRoiRunOptions o;
-  o.rig = "navcam";
-  o.show_progress = false;
-  o.pose_source = PoseSource::kTruth;
-  o.model.train_from = scene_->string();
-  o.detector.saliency.grid_cols = 16;
-  o.min_depth_m = 3.0;  // 128 px images: SGBM loses the leftmost num_disparities columns
-  o.min_spacing_m = 0;  // every frame of the 2 m scene, and the paper's one landmark per ROI
-  o.whole_rocks = false;
+  RoverRoiRunOptions o = NavcamRoverOptions();
   const RoverRoiRunSummary s = RunRoverRoi(*store_, o);
   EXPECT_GT(s.frames, 0);
   EXPECT_EQ(s.pose_source, "truth");
