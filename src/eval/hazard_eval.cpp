@@ -26,12 +26,6 @@ std::vector<HazardRock> HazardRocks(const std::vector<TruthRock>& truth_rocks) {
   return rocks;
 }
 
-bool InTriangle(const std::vector<Eigen::Vector2d>& t, const Eigen::Vector2d& p) {
-  auto cross = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); };
-  const double d0 = cross(t[1] - t[0], p - t[0]), d1 = cross(t[2] - t[1], p - t[1]), d2 = cross(t[0] - t[2], p - t[2]);
-  return (d0 >= 0 && d1 >= 0 && d2 >= 0) || (d0 <= 0 && d1 <= 0 && d2 <= 0);
-}
-
 }  // namespace
 
 void CheckHazardEvalOptions(const HazardEvalOptions& options) {
@@ -68,7 +62,8 @@ HazardObjectScore ScoreObjects(const HazardRun& run, const std::vector<HazardRoc
   std::vector<double> closest(rocks.size(), std::numeric_limits<double>::infinity());
   for (std::size_t i = 0; i < rocks.size(); ++i) {
     for (const auto& fov : fovs)
-      if (InTriangle(fov, rocks[i].xy)) closest[i] = std::min(closest[i], (rocks[i].xy - fov[0]).norm());
+      if (hazard::OccupancyGrid::InFieldOfView(fov, rocks[i].xy))
+        closest[i] = std::min(closest[i], (rocks[i].xy - fov[0]).norm());
     if (rocks[i].height_m >= obstacle_m) {
       kind[i] = Kind::kObstacle;
     } else if (rocks[i].height_m >= threshold_m) {
@@ -133,7 +128,8 @@ HazardEvaluation ScoreHazard(const HazardRun& run, const std::vector<TruthRock>&
     if (!(rocks[i].height_m > e.height_threshold_m)) continue;
     double nearest = std::numeric_limits<double>::infinity();
     for (const auto& fov : fovs) {
-      if (InTriangle(fov, rocks[i].xy)) nearest = std::min(nearest, (rocks[i].xy - fov[0]).norm());
+      if (hazard::OccupancyGrid::InFieldOfView(fov, rocks[i].xy))
+        nearest = std::min(nearest, (rocks[i].xy - fov[0]).norm());
     }
     if (std::isfinite(nearest)) {
       truth.push_back(i);
@@ -229,7 +225,7 @@ HazardEvaluation ScoreHazard(const HazardRun& run, const std::vector<TruthRock>&
       if (best == nullptr) continue;
       height_errors.push_back(std::abs(c.height_m - best->height_m));
       // Only detections inside the frame's triangle reach the grid (section 2.3).
-      if (c.height_m > e.height_threshold_m && InTriangle(fovs[k], p)) {
+      if (c.height_m > e.height_threshold_m && hazard::OccupancyGrid::InFieldOfView(fovs[k], p)) {
         e.range_m = std::max(e.range_m, (p - camera).norm());
       }
     }

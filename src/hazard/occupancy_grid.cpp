@@ -13,14 +13,14 @@ constexpr double kMinProbability = 1e-6;  // keeps Eq. 8 finite for c = 1 or c_n
 
 double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-bool InTriangle(const std::vector<Eigen::Vector2d>& t, const Eigen::Vector2d& p) {
+}  // namespace
+
+bool OccupancyGrid::InFieldOfView(const std::vector<Eigen::Vector2d>& t, const Eigen::Vector2d& p) {
   const double d0 = Cross(t[1] - t[0], p - t[0]);
   const double d1 = Cross(t[2] - t[1], p - t[1]);
   const double d2 = Cross(t[0] - t[2], p - t[2]);
   return (d0 >= 0 && d1 >= 0 && d2 >= 0) || (d0 <= 0 && d1 <= 0 && d2 <= 0);
 }
-
-}  // namespace
 
 double LogOddsOf(double probability) {
   const double p = std::clamp(probability, kMinProbability, 1 - kMinProbability);
@@ -150,7 +150,7 @@ GridUpdate OccupancyGrid::Update(const FrameDetections& detections, const Rigid3
   cv::Mat kind(sensor.size(), CV_8U, cv::Scalar(0));  // 0 none, 1 Eq. 10, 2 Eq. 11, 3 Eq. 12
   for (int iy = iy0; iy <= iy1; ++iy) {
     for (int ix = ix0; ix <= ix1; ++ix) {
-      if (InTriangle(fov, CellCenter(ix, iy))) {
+      if (InFieldOfView(fov, CellCenter(ix, iy))) {
         sensor.at<double>(iy - iy0, ix - ix0) = options_.c_nd;  // Eq. 12
         kind.at<std::uint8_t>(iy - iy0, ix - ix0) = 3;
       }

@@ -73,6 +73,9 @@ class OccupancyGrid {
   // The field-of-view triangle (apex, far-left, far-right corners) in the site frame's (x, y).
   static std::vector<Eigen::Vector2d> FieldOfView(const Rigid3d& T_site_body, const StereoRig& rig,
                                                   double depth_m);
+  // Whether site (x, y) lies in a FieldOfView triangle, its edges included: the one test of the
+  // grid's update and of `eval hazard`'s obstacles in view.
+  static bool InFieldOfView(const std::vector<Eigen::Vector2d>& fov, const Eigen::Vector2d& p);
 
   // The cells of the field of view's bounding box (clamped to the grid; empty when outside): the
   // only cells Update can change for this pose.

@@ -143,7 +143,7 @@ TraverseManifest ReadTraverseManifest(const std::filesystem::path& directory) {
   json root;
   try {
     root = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number too large
     throw InputError(manifest.manifest_path.string() + ": not valid JSON (" + e.what() + ")");
   }
   if (!root.is_object()) reader.Fail("top level", "expected an object");

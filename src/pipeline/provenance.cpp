@@ -47,7 +47,7 @@ void RefuseOtherConfiguration(store::Store& store, const StageTarget& target, co
   nlohmann::json stored;
   try {
     stored = nlohmann::json::parse(last->config_json);
-  } catch (const nlohmann::json::parse_error&) {
+  } catch (const nlohmann::json::exception&) {
     throw StoreError(store.db().path() + ": stage run " + std::to_string(last->run_id) + " has a configuration that is not JSON");
   }
   const std::string key = config::FirstDifference(stored, config);

@@ -108,6 +108,7 @@ TEST(ConfigCliTest, BadConfigurationFilesExitOneNamingFileAndKeyStoreUntouched) 
       {"localize --tile 1", R"({"no_such_key": 1})", "no_such_key: unknown key"},
       {"localize --tile 1", R"([1, 2])", "expected a JSON object"},
       {"localize --tile 1", R"({"gate_m": )", "not JSON"},
+      {"localize --tile 1", R"({"gate_m": 1e99999})", "not JSON"},  // beyond a double: out_of_range, not parse_error
   };
   int index = 0;
   for (const Case& c : cases) {

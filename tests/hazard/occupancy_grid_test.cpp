@@ -177,6 +177,21 @@ TEST(OccupancyGrid, ObstacleGroupsSmallerThanTheMinimumAreSpeckle) {
   EXPECT_NE(options.Validate().find("min_obstacle_cells"), std::string::npos);
 }
 
+// The one in-view test of the grid and of eval hazard: edges and corners are in, either winding.
+TEST(OccupancyGrid, InFieldOfViewHoldsTheTriangleAndItsEdges) {
+  const std::vector<Eigen::Vector2d> fov = {{0, 0}, {4, 2}, {4, -2}};
+  const std::vector<Eigen::Vector2d> reversed = {{0, 0}, {4, -2}, {4, 2}};
+  for (const auto& t : {fov, reversed}) {
+    EXPECT_TRUE(OccupancyGrid::InFieldOfView(t, {2, 0}));
+    EXPECT_TRUE(OccupancyGrid::InFieldOfView(t, {0, 0})) << "the apex";
+    EXPECT_TRUE(OccupancyGrid::InFieldOfView(t, {4, 1})) << "the far edge";
+    EXPECT_TRUE(OccupancyGrid::InFieldOfView(t, {2, 1})) << "a side";
+    EXPECT_FALSE(OccupancyGrid::InFieldOfView(t, {4.01, 0})) << "beyond the far edge";
+    EXPECT_FALSE(OccupancyGrid::InFieldOfView(t, {2, 1.01})) << "beside a side";
+    EXPECT_FALSE(OccupancyGrid::InFieldOfView(t, {-0.01, 0})) << "behind the apex";
+  }
+}
+
 TEST(OccupancyGrid, CellsOutsideTheFieldOfViewNeverChange) {
   const StereoRig rig = testing::MastRig();
   const GridOptions options = SmallGrid();

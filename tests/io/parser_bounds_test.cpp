@@ -164,6 +164,22 @@ TEST_F(ParserBoundsTest, ManifestSizesAndSolsThatNoIntHoldsAreRefused) {
   }
 }
 
+// A number beyond a double ("298.2E7223563", found by fuzz_manifest) is nlohmann's out_of_range,
+// not a parse_error: refused like any malformed manifest, naming the file.
+TEST_F(ParserBoundsTest, ManifestNumbersBeyondADoubleAreRefusedNamingTheFile) {
+  testing::WriteTestTraverse(dir_ / "t");
+  const fs::path manifest = dir_ / "t" / "traverse.json";
+  std::string text = ReadFileText(manifest);
+  const std::size_t at = text.find("\"a_m\"");
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t value = text.find(':', at) + 1, end = text.find_first_of(",}", value);
+  text.replace(value, end - value, " 298.2E7223563");
+  std::ofstream(manifest, std::ios::trunc) << text;
+  std::string error;
+  EXPECT_NO_FATAL_FAILURE(error = RefusalOf([&] { ReadTraverseManifest(dir_ / "t"); }));
+  EXPECT_NE(error.find(manifest.string() + ": not valid JSON"), std::string::npos) << error;
+}
+
 class KittiBoundsTest : public ParserBoundsTest {
  protected:
   void SetUp() override {
