@@ -8,6 +8,19 @@
 
 namespace rovernav::pipeline {
 
+namespace {
+
+// A model's provenance as JSON (a stored text that is not JSON stays a string).
+nlohmann::json ProvenanceJson(const std::string& provenance) {
+  try {
+    return nlohmann::json::parse(provenance);
+  } catch (const nlohmann::json::exception&) {
+    return provenance;
+  }
+}
+
+}  // namespace
+
 ResolvedModel ResolveRoiModel(store::Store& store, const std::string& side, const RoiModelChoice& choice,
                               const std::function<TrainedModel()>& train) {
   if (choice.name.empty()) throw InputError("--model: empty model name");
@@ -43,13 +56,9 @@ ResolvedModel ResolveRoiModel(store::Store& store, const std::string& side, cons
       out.summary.model_id = here->model_id;
     } else {
       record = *there;
-      nlohmann::json provenance = {{"copied_from", std::filesystem::absolute(choice.model_store).string()},
-                                   {"original_model_id", there->model_id}};
-      try {
-        provenance["original"] = nlohmann::json::parse(there->provenance);
-      } catch (const nlohmann::json::exception&) {
-        provenance["original"] = there->provenance;
-      }
+      const nlohmann::json provenance = {{"copied_from", std::filesystem::absolute(choice.model_store).string()},
+                                         {"original_model_id", there->model_id},
+                                         {"original", ProvenanceJson(there->provenance)}};
       record.provenance = provenance.dump();
       out.summary.origin = "copied";
       out.pending = record;
@@ -60,12 +69,8 @@ ResolvedModel ResolveRoiModel(store::Store& store, const std::string& side, cons
     out.model = roi::KnnModel::Deserialize(shipped.model, "datasets/models/" + side + ".json");
     record = shipped;
     record.name = choice.name;
-    nlohmann::json provenance = {{"shipped", "datasets/models/" + side + ".json"}};
-    try {
-      provenance["original"] = nlohmann::json::parse(shipped.provenance);
-    } catch (const nlohmann::json::exception&) {
-      provenance["original"] = shipped.provenance;
-    }
+    const nlohmann::json provenance = {{"shipped", "datasets/models/" + side + ".json"},
+                                       {"original", ProvenanceJson(shipped.provenance)}};
     record.provenance = provenance.dump();
     out.summary.origin = "shipped";
     out.pending = record;
@@ -87,15 +92,9 @@ ResolvedModel ResolveRoiModel(store::Store& store, const std::string& side, cons
 }
 
 nlohmann::json RoiModelFileJson(const store::RoiModelRecord& record) {
-  nlohmann::json provenance;
-  try {
-    provenance = nlohmann::json::parse(record.provenance);
-  } catch (const nlohmann::json::exception&) {
-    provenance = record.provenance;
-  }
-  return {{"format", "rovernav-roi-model/1"}, {"side", record.side},         {"name", record.name},
-          {"feature_set", record.feature_set},   {"k", record.k},               {"loo_accuracy", record.loo_accuracy},
-          {"provenance", provenance},            {"model", nlohmann::json::from_cbor(record.model)}};
+  return {{"format", "rovernav-roi-model/1"},       {"side", record.side},         {"name", record.name},
+          {"feature_set", record.feature_set},         {"k", record.k},               {"loo_accuracy", record.loo_accuracy},
+          {"provenance", ProvenanceJson(record.provenance)}, {"model", nlohmann::json::from_cbor(record.model)}};
 }
 
 store::RoiModelRecord RoiModelFromFileJson(const nlohmann::json& file, const std::string& source) {

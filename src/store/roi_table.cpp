@@ -169,16 +169,21 @@ std::vector<RoverRoiRecord> ListRoverRois(Store& store, FrameId frame) {
   return out;
 }
 
-// A landmark's rig is its first frame's (rover ROIs are per frame and frames per rig).
-constexpr const char* kLandmarksOfRig =
-    "(SELECT landmark_id FROM landmarks WHERE traverse_id = ?1 AND (?2 IS NULL OR first_frame_id IN "
-    "(SELECT frame_id FROM frames WHERE traverse_id = ?1 AND rig_id = ?2)))";
+namespace {
+
+// The traverse's frames (?1) of one rig (?2; NULL: every rig), and its landmarks of that rig: a
+// landmark's rig is its first frame's (rover ROIs are per frame and frames per rig).
+constexpr const char* kFramesOfRig = "(SELECT frame_id FROM frames WHERE traverse_id = ?1 AND (?2 IS NULL OR rig_id = ?2))";
+const std::string kLandmarksOfRig =
+    std::string("(SELECT landmark_id FROM landmarks WHERE traverse_id = ?1 AND first_frame_id IN ") + kFramesOfRig + ")";
 
 void BindTraverseAndRig(Statement& s, TraverseId traverse, std::optional<RigId> rig) {
   s.Bind(1, traverse.value);
   if (rig) s.Bind(2, rig->value);
   else s.BindNull(2);
 }
+
+}  // namespace
 
 std::vector<RoverRoiRecord> ListLandmarkObservations(Store& store, TraverseId traverse, std::optional<RigId> rig) {
   auto s = store.db().Cached(std::string(kRoverRoiColumns) +
@@ -230,11 +235,10 @@ std::vector<LandmarkRecord> ListLandmarks(Store& store, TraverseId traverse, std
 }
 
 void DeleteRoverRois(Store& store, TraverseId traverse, std::optional<RigId> rig) {
-  constexpr const char* kFramesOfRig = "(SELECT frame_id FROM frames WHERE traverse_id = ?1 AND (?2 IS NULL OR rig_id = ?2))";
   // ROIs before the landmarks they reference; a landmark's rig is its first frame's, not its ROIs'.
   for (const std::string& sql :
        {std::string("DELETE FROM rover_rois WHERE frame_id IN ") + kFramesOfRig,
-        std::string("DELETE FROM landmarks WHERE landmark_id IN ") + kLandmarksOfRig,
+        "DELETE FROM landmarks WHERE landmark_id IN " + kLandmarksOfRig,
         std::string("DELETE FROM workload_counters WHERE stage = 'roi' AND frame_id IN ") + kFramesOfRig}) {
     auto s = store.db().Cached(sql);
     BindTraverseAndRig(*s, traverse, rig);
