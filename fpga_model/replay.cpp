@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/robust_stats.h"
 
 namespace rovernav::fpga {
 
@@ -61,9 +62,7 @@ ReplaySummary Summarize(const std::vector<StepPrediction>& steps) {
     for (int k = 0; k < kStageCount; ++k) s.stage_total_s[k] += step.prediction.stages.seconds[k];
   }
   s.mean_step_s = total / s.steps;
-  const size_t rank = static_cast<size_t>(std::ceil(0.95 * s.steps)) - 1;  // nearest rank
-  std::nth_element(times.begin(), times.begin() + rank, times.end());
-  s.p95_step_s = times[rank];
+  s.p95_step_s = QuantileInPlace(times, 0.95, QuantileRank::kCeilOfN);
   const auto dominant = std::max_element(s.stage_total_s.begin(), s.stage_total_s.end());
   s.dominant_stage = static_cast<Stage>(dominant - s.stage_total_s.begin());
   s.dominant_share = total > 0 ? *dominant / total : 0.0;

@@ -17,15 +17,28 @@ T MedianInPlace(std::vector<T>& values) {
   return *mid;
 }
 
-// How a quantile q picks its rank k in 0..n-1: the nearest rank round(q (n - 1)), or floor(q (n - 1)).
-enum class QuantileRank { kNearest, kFloor };
+// How a quantile q of n values picks its rank k in 0..n-1:
+//   kNearest: round(q (n - 1));  kFloor: floor(q (n - 1));
+//   kUpper: floor(q n), at most n - 1 (MedianInPlace's element n/2 at q = 0.5);
+//   kCeilOfN: ceil(q n) - 1, at least 0 (the textbook nearest-rank percentile).
+enum class QuantileRank { kNearest, kFloor, kUpper, kCeilOfN };
+
+inline std::size_t QuantileIndex(std::size_t n, double q, QuantileRank rank) {
+  const double last = static_cast<double>(n - 1);
+  switch (rank) {
+    case QuantileRank::kNearest: return static_cast<std::size_t>(std::lround(q * last));
+    case QuantileRank::kFloor: return static_cast<std::size_t>(q * last);
+    case QuantileRank::kUpper: return std::min(n - 1, static_cast<std::size_t>(q * static_cast<double>(n)));
+    case QuantileRank::kCeilOfN:
+      return static_cast<std::size_t>(std::max(0.0, std::ceil(q * static_cast<double>(n)) - 1));
+  }
+  return 0;
+}
 
 // The element of rank k (see QuantileRank) of the sorted values; values non-empty, q in [0, 1].
 template <class T>
 T QuantileInPlace(std::vector<T>& values, double q, QuantileRank rank = QuantileRank::kNearest) {
-  const double position = q * static_cast<double>(values.size() - 1);
-  const std::size_t k = static_cast<std::size_t>(rank == QuantileRank::kNearest ? std::lround(position) : position);
-  const auto kth = values.begin() + static_cast<std::ptrdiff_t>(k);
+  const auto kth = values.begin() + static_cast<std::ptrdiff_t>(QuantileIndex(values.size(), q, rank));
   std::nth_element(values.begin(), kth, values.end());
   return *kth;
 }

@@ -56,8 +56,7 @@ MapEvaluation MapScorer::Result() const {
     e.mean_error_m = sum / errors.size();
     e.pct_over_2cm = 100.0 * over / errors.size();
     e.mean_signed_error_m = signed_sum_m_ / errors.size();
-    std::nth_element(errors.begin(), errors.begin() + errors.size() * 9 / 10, errors.end());
-    e.p90_error_m = errors[errors.size() * 9 / 10];
+    e.p90_error_m = QuantileInPlace(errors, 0.9, QuantileRank::kUpper);
     e.median_error_m = MedianInPlace(errors);
   }
   for (int b = 0; b < bins_; ++b) e.bins_m.push_back(bin_count_[b] ? bin_sum_[b] / bin_count_[b] : std::nan(""));

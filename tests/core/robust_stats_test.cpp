@@ -22,6 +22,19 @@ TEST(RobustStats, QuantileRanks) {
   EXPECT_EQ(QuantileInPlace(v, 0.5), 5);                         // round(4.5) = 5
   EXPECT_EQ(QuantileInPlace(v, 0.5, QuantileRank::kFloor), 4);  // floor(4.5)
   EXPECT_EQ(QuantileInPlace(v, 0.9), 8);                         // round(8.1)
+  EXPECT_EQ(QuantileInPlace(v, 0.9, QuantileRank::kUpper), 9);     // floor(9.0)
+  EXPECT_EQ(QuantileInPlace(v, 0.85, QuantileRank::kUpper), 8);    // floor(8.5)
+  EXPECT_EQ(QuantileInPlace(v, 1.0, QuantileRank::kUpper), 9);     // floor(10), at most n - 1
+  EXPECT_EQ(QuantileInPlace(v, 0.95, QuantileRank::kCeilOfN), 9);  // ceil(9.5) - 1
+  EXPECT_EQ(QuantileInPlace(v, 0.9, QuantileRank::kCeilOfN), 8);   // ceil(9.0) - 1
+  EXPECT_EQ(QuantileInPlace(v, 0.0, QuantileRank::kCeilOfN), 0);   // at least 0
+  std::vector<int> one = {7};
+  for (QuantileRank r : {QuantileRank::kNearest, QuantileRank::kFloor, QuantileRank::kUpper, QuantileRank::kCeilOfN}) {
+    EXPECT_EQ(QuantileInPlace(one, 0.95, r), 7);
+  }
+  // kUpper at q = 0.5 is MedianInPlace's element n/2.
+  std::vector<double> even = {4, 1, 3, 2}, copy = even;
+  EXPECT_EQ(QuantileInPlace(even, 0.5, QuantileRank::kUpper), MedianInPlace(copy));
 }
 
 TEST(RobustStats, MadSpreadOfANormalSampleIsItsSigma) {
