@@ -16,75 +16,92 @@
 
 namespace rovernav::hazard {
 
+// The detector's settings, one struct per step of section 2.2 and of the two point back-ends.
 struct DetectorOptions {
-  SegmentationOptions segmentation;
+  SegmentationOptions segmentation;  // 2.1
+
   // 2.2.1 obstacle stereo matching (cv::matchTemplate, TM_CCOEFF_NORMED = Eq. 2).
-  double min_depth_m = 1.0;       // nearest obstacle searched: sets the disparity band width
-  int band_margin_px = 6;         // rows above/below and columns right of the box also searched
-  double min_ncc = 0.5;           // best R(u, v) below this: the box has no right counterpart
-  // 2.2.2 features.
-  int fast_threshold = 15;        // FAST intensity threshold
-  int max_corners_per_box = 600;  // strongest FAST corners kept per box and image (150 kept the
-                                  // bright pebbles only in gravel boxes, not the darker rock)
-  double descriptor_size_px = 9;  // keypoint size handed to the SIFT descriptor
-  double ratio = 0.8;             // Lowe's ratio test: best / second-best distance below this
-  bool subpixel_refine = true;    // refine the right point by a 9x9 NCC parabola fit (not in the paper)
-  double max_reprojection_px = 1.5;  // triangulated points with a larger mean error are dropped
-  // 2.2.3 height and confidences.
-  double outlier_sigmas = 2.0;    // n: points with |D - mean(D)| > n sigma(D) are removed
-  int min_points = 2;             // candidates with fewer surviving points are dropped (4 before
-                                  // the ground-relative clusters; rocks get few corners)
-  double full_confidence_depth_m = 2.0;  // c_md = 1 up to this median depth ...
-  double zero_confidence_depth_m = 20.0; // ... falling linearly to 0 here
-  double max_depth_std_m = 1.0;   // c_std = 1 - sigma_D / max_depth_std_m (clamped to [0, 1])
-  // Ground-relative clusters (not in the paper, which takes Eq. 4 over a whole box): on gravel-rich
-  // ground a segmented box holds a rock and much ground, so max Zw - min Zw over the box's points is
-  // the ground's relief. With this on, the frame's triangulated points are split into points above
-  // the local ground (the low percentile of the points around them) and ground points; the
-  // elevated points are clustered in the site frame and each cluster is a candidate whose Eq. 4
-  // height is max Zw - local ground; each box's ground points form one low (free) candidate.
-  bool ground_relative_clusters = true;
-  double ground_radius_m = 0.6;        // local ground: points within this horizontal radius ...
-  double ground_percentile = 0.1;      // ... their z at this quantile
-  int ground_min_points = 6;           // fewer neighbours: the frame's robust plane instead
-  double min_elevation_m = 0.05;       // points higher than this above the ground are obstacle points ...
-  double elevation_noise_px = 0.45;    // ... and than elevation_sigmas x the vertical error of a point
-  double elevation_sigmas = 2;         // for this disparity error (dense path; see ElevationThresholdM)
-  double cluster_link_m = 0.1;         // obstacle points closer than this (horizontally) link (0.15
-                                       // joined katwijk's speckle into large false obstacles) ...
-  double cluster_link_per_m2 = 0.004;  // ... plus this times depth^2 (stereo depth error grows as Z^2)
-                                       // along the camera's ray (dense path) ...
-  double cluster_link_across_px = 4;   // ... and across it cluster_link_m plus this many pixels' footprint
-  double same_box_link_m = 0.8;        // points of one segmented box link up to this distance
-  int min_cluster_points = 2;          // smaller clusters are dropped (mismatches); >= min_points
-  // Dense disparity inside the boxes (not in the paper, whose 2.2.2 triangulates FAST corners): on
-  // the gravel-textured rocks of the simulated scenes few corners triangulate and a rock's top is
+  struct Matching {
+    double min_depth_m = 1.0;  // nearest obstacle searched: sets the disparity band width
+    int band_margin_px = 6;    // rows above/below and columns right of the box also searched
+    double min_ncc = 0.5;      // best R(u, v) below this: the box has no right counterpart
+  } matching;
+
+  // 2.2.2 corner points: the paper's back-end, used when dense.enabled is off.
+  struct Corners {
+    int fast_threshold = 15;        // FAST intensity threshold
+    int max_corners_per_box = 600;  // strongest FAST corners kept per box and image (150 kept the
+                                    // bright pebbles only in gravel boxes, not the darker rock)
+    double descriptor_size_px = 9;  // keypoint size handed to the SIFT descriptor
+    double ratio = 0.8;             // Lowe's ratio test: best / second-best distance below this
+    bool subpixel_refine = true;    // refine the right point by a 9x9 NCC parabola fit (not in the paper)
+    double max_reprojection_px = 1.5;  // triangulated points with a larger mean error are dropped
+  } corners;
+
+  // Dense disparity (not in the paper, whose 2.2.2 triangulates FAST corners): on the
+  // gravel-textured rocks of the simulated scenes few corners triangulate and a rock's top is
   // rarely one, so Eq. 4's max Zw is underestimated. With this on, block matching (cv::StereoBM on
   // the rectified pair) gives a disparity for every pixel, a grid of them (every pixel, or the
   // boxes' only) is triangulated, and the ground-relative clusters are formed from those points
-  // on 5 cm cells; FAST + SIFT are skipped. With ground_relative_clusters off, the paper's per-box Eq. 4 runs on
-  // the dense points (quantiles for max / min Zw). Off: the corner path above.
-  bool dense_disparity = true;
-  double dense_min_depth_m = 0.5;      // nearest point searched by block matching (the ground at
-                                       // the image bottom is nearer than min_depth_m)
-  double dense_max_depth_m = 15;       // farther points dropped (the grid's triangle is 10 m deep;
-                                       // noise clusters at 19 m on flat ground otherwise)
-  int dense_block_px = 9;              // StereoBM SAD window (odd, 5..51)
-  int dense_uniqueness_percent = 25;   // StereoBM uniqueness ratio (15, 20, 35 scored lower on tenerife s1)
-  int dense_texture_threshold = 10;    // StereoBM: windows with less texture give no disparity
-  int dense_stride_px = 2;             // every n-th pixel of a box in both directions ...
-  int dense_max_points_per_box = 600;  // ... widened so that one box gives at most about this many
-  int dense_min_points = 20;           // min_points and min_cluster_points of the dense path (5, 8,
-                                       // 12 and 30 scored lower on tenerife s1) ...
-  double dense_min_points_range_m = 6; // ... up to this range; beyond it a cluster lying mostly
-  int dense_min_points_far = 6;        // inside the segmentation's boxes needs only
-                                       // dense_min_points (range_m / range)^2, at least this many:
-                                       // a rock's pixels fall as 1/range^2 (0: fixed minimum)
-  double dense_cell_m = 0.05;          // local ground and clusters on cells of this side
-  bool dense_whole_image = true;       // points from every pixel, not only the boxes' (obstacles
-                                       // the segmentation missed get a box of their own pixels;
-                                       // boxes only: f1_5 0.33 against 0.56 on tenerife s1)
-  double height_quantile = 0.97;       // dense Eq. 4: max Zw taken as this quantile (mismatches)
+  // on clusters.cell_m cells; FAST + SIFT are skipped. With clusters off, the paper's per-box
+  // Eq. 4 runs on the dense points (quantiles for max / min Zw).
+  struct Dense {
+    bool enabled = true;
+    double min_depth_m = 0.5;      // nearest point searched by block matching (the ground at the
+                                   // image bottom is nearer than matching.min_depth_m)
+    double max_depth_m = 15;       // farther points dropped (the grid's triangle is 10 m deep;
+                                   // noise clusters at 19 m on flat ground otherwise)
+    int block_px = 9;              // StereoBM SAD window (odd, 5..51)
+    int uniqueness_percent = 25;   // StereoBM uniqueness ratio (15, 20, 35 scored lower on tenerife s1)
+    int texture_threshold = 10;    // StereoBM: windows with less texture give no disparity
+    int stride_px = 2;             // every n-th pixel of a box in both directions ...
+    int max_points_per_box = 600;  // ... widened so that one box gives at most about this many
+    bool whole_image = true;       // points from every pixel, not only the boxes' (obstacles the
+                                   // segmentation missed get a box of their own pixels; boxes
+                                   // only: f1_5 0.33 against 0.56 on tenerife s1)
+    int min_points = 20;           // candidates.min_points and clusters.min_points of the dense
+                                   // path (5, 8, 12 and 30 scored lower on tenerife s1) ...
+    double min_points_range_m = 6; // ... up to this range; beyond it a cluster lying mostly inside
+    int min_points_far = 6;        // the segmentation's boxes needs only min_points
+                                   // (range_m / range)^2, at least this many: a rock's pixels fall
+                                   // as 1/range^2 (0 range: fixed minimum)
+    double height_quantile = 0.97; // Eq. 4 on dense points: max Zw taken as this quantile (mismatches)
+  } dense;
+
+  // Ground-relative clusters (not in the paper, which takes Eq. 4 over a whole box): on
+  // gravel-rich ground a segmented box holds a rock and much ground, so max Zw - min Zw over the
+  // box's points is the ground's relief. With this on, the frame's triangulated points are split
+  // into points above the local ground (the low percentile of the points around them) and ground
+  // points; the elevated points are clustered in the site frame and each cluster is a candidate
+  // whose Eq. 4 height is max Zw - local ground; each box's ground points form one low (free)
+  // candidate.
+  struct Clusters {
+    bool enabled = true;
+    double ground_radius_m = 0.6;    // local ground: points within this horizontal radius ...
+    double ground_percentile = 0.1;  // ... their z at this quantile
+    int ground_min_points = 6;       // fewer neighbours: the frame's robust plane instead (corners)
+    double min_elevation_m = 0.05;   // points higher than this above the ground are obstacle points ...
+    double elevation_noise_px = 0.45;  // ... and than elevation_sigmas x the vertical error of a point
+    double elevation_sigmas = 2;       // for this disparity error (dense; see ElevationThresholdM)
+    double link_m = 0.1;             // obstacle points closer than this (horizontally) link (0.15
+                                     // joined katwijk's speckle into large false obstacles) ...
+    double link_per_m2 = 0.004;      // ... plus this times depth^2 (stereo depth error grows as
+                                     // Z^2) along the camera's ray (dense) ...
+    double link_across_px = 4;       // ... and across it link_m plus this many pixels' footprint
+    double same_box_link_m = 0.8;    // points of one segmented box link up to this distance (corners)
+    int min_points = 2;              // smaller clusters are dropped (corners; >= candidates.min_points)
+    double cell_m = 0.05;            // dense: local ground and clusters on cells of this side
+  } clusters;
+
+  // 2.2.3 height and confidences.
+  struct Candidates {
+    double outlier_sigmas = 2.0;   // n: points with |D - mean(D)| > n sigma(D) are removed (Eq. 3)
+    int min_points = 2;            // candidates with fewer surviving points are dropped (4 before
+                                   // the ground-relative clusters; rocks get few corners)
+    double full_confidence_depth_m = 2.0;   // c_md = 1 up to this median depth ...
+    double zero_confidence_depth_m = 20.0;  // ... falling linearly to 0 here
+    double max_depth_std_m = 1.0;  // c_std = 1 - sigma_D / max_depth_std_m (clamped to [0, 1])
+  } candidates;
 
   std::string Validate() const;  // empty when valid
 };
@@ -170,7 +187,7 @@ struct RectifiedGroundPlane {
 // vertically. With a fixed 5 cm, the ground's noise beyond 8 m was "elevated", and it chained the
 // far rocks along the ray into clusters metres long. Their depth spread then gave c_std = 0.
 // Returns max(min_elevation_m, elevation_sigmas x that vertical error).
-double ElevationThresholdM(const DetectorOptions& options, double range_m, double camera_height_m,
+double ElevationThresholdM(const DetectorOptions::Clusters& options, double range_m, double camera_height_m,
                            double focal_times_baseline_px_m);
 
 // Eq. 5: the harmonic mean of the three confidences (0 when any of them is 0).

@@ -10,6 +10,11 @@ namespace rovernav::hazard {
 
 void Visit(config::Visitor& v, ChannelOptions& o);
 void Visit(config::Visitor& v, SegmentationOptions& o);
+void Visit(config::Visitor& v, DetectorOptions::Matching& o);
+void Visit(config::Visitor& v, DetectorOptions::Corners& o);
+void Visit(config::Visitor& v, DetectorOptions::Dense& o);
+void Visit(config::Visitor& v, DetectorOptions::Clusters& o);
+void Visit(config::Visitor& v, DetectorOptions::Candidates& o);
 void Visit(config::Visitor& v, DetectorOptions& o);
 // The grid's geometry (origin, size) is set from the traverse, so only its thresholds and model are keys.
 void Visit(config::Visitor& v, GridOptions& o);

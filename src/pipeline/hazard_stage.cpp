@@ -249,7 +249,7 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
                                    {"descriptors", w.descriptors},
                                    {"pairs_compared", w.pairs_compared},
                                    {"disparity_ops", w.disparity_ops},
-                                   {"disparity_window_px", options.detector.dense_block_px},
+                                   {"disparity_window_px", options.detector.dense.block_px},
                                    {"matches", w.matches},
                                    {"points_triangulated", w.points_triangulated},
                                    {"cells_in_fov", update.cells_in_fov},

@@ -131,10 +131,10 @@ struct RoverRoiRunOptions {
   bool whole_rocks = true;
   hazard::DetectorOptions whole_rock_detector = [] {
     hazard::DetectorOptions d;
-    d.dense_max_depth_m = 10;
-    d.cluster_link_m = 0.05;          // tighter than for hazards: dense small rocks must not merge
-    d.cluster_link_per_m2 = 0.002;
-    d.min_elevation_m = 0.08;
+    d.dense.max_depth_m = 10;
+    d.clusters.link_m = 0.05;          // tighter than for hazards: dense small rocks must not merge
+    d.clusters.link_per_m2 = 0.002;
+    d.clusters.min_elevation_m = 0.08;
     return d;
   }();
   double whole_rock_margin_m = 0.1;  // a ROI belongs to a cluster within its radius + this ...

@@ -62,12 +62,12 @@ TEST(ConfigCliTest, DumpConfigPrintsTheResolvedConfigurationAndMergesAPartialFil
   EXPECT_FALSE(fs::exists(dir / "never.sqlite")) << "--dump-config does not open the store";
 
   const nlohmann::json defaults = nlohmann::json::parse(RunCommand(kBinary + " hazard --dump-config").out);
-  std::ofstream(dir / "partial.json") << R"({"grid": {"height_threshold_m": 0.2}, "detector": {"min_ncc": 0.6}})";
+  std::ofstream(dir / "partial.json") << R"({"grid": {"height_threshold_m": 0.2}, "detector": {"matching": {"min_ncc": 0.6}}})";
   const auto merged = RunCommand(kBinary + " hazard --config '" + (dir / "partial.json").string() + "' --dump-config");
   ASSERT_EQ(merged.exit_code, 0) << merged.err;
   nlohmann::json expected = defaults;
   expected["grid"]["height_threshold_m"] = 0.2;
-  expected["detector"]["min_ncc"] = 0.6;
+  expected["detector"]["matching"]["min_ncc"] = 0.6;
   EXPECT_EQ(nlohmann::json::parse(merged.out), expected) << "the file's keys over the defaults, nothing else";
 
   // A flag kept on the command line wins over the file: localize --lost.

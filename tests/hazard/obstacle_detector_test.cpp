@@ -29,7 +29,7 @@ const ObstacleCandidate* Nearest(const FrameDetections& d, const Eigen::Vector2d
 
 DetectorOptions Options(bool dense) {
   DetectorOptions o;
-  o.dense_disparity = dense;
+  o.dense.enabled = dense;
   return o;
 }
 
@@ -130,12 +130,12 @@ TEST(ObstacleDetector, DenseClustersLinkAlongTheRayNotAcrossIt) {
   // The fixed 5 cm elevation threshold: with the range-grown one (0.17 m at 10 m for this 1 m high
   // camera) only the boxes' tops are elevated, too far apart to merge even isotropically.
   DetectorOptions ray_link;
-  ray_link.elevation_sigmas = 0;
+  ray_link.clusters.elevation_sigmas = 0;
   const FrameDetections split = ObstacleDetector(rig, ray_link).Detect(left, right, T_site_body);
   EXPECT_EQ(tall_near(split, a), 1) << describe(split) << " a " << a.transpose();
   EXPECT_EQ(tall_near(split, b), 1) << describe(split) << " b " << b.transpose();
   DetectorOptions isotropic = ray_link;
-  isotropic.cluster_link_across_px = 1e6;  // the across-ray link capped by the along-ray one
+  isotropic.clusters.link_across_px = 1e6;  // the across-ray link capped by the along-ray one
   const FrameDetections merged = ObstacleDetector(rig, isotropic).Detect(left, right, T_site_body);
   EXPECT_EQ(tall_near(merged, a) + tall_near(merged, b), 0);
   EXPECT_EQ(tall_near(merged, 0.5 * (a + b)), 1) << describe(merged);  // the merged centroid lies between
@@ -189,7 +189,7 @@ TEST(ObstacleDetector, GivenDepthMapReplacesBlockMatching) {
   depth_m.convertTo(depth_64f, CV_64F);
   EXPECT_THROW(detector.Detect(left, right, T_site_body, depth_64f), InputError);
   DetectorOptions sparse;
-  sparse.dense_disparity = false;
+  sparse.dense.enabled = false;
   const ObstacleDetector corners(rig, sparse);
   EXPECT_FALSE(corners.AcceptsDepthMaps());
   EXPECT_THROW(corners.Detect(left, right, T_site_body, depth_m), InputError);
@@ -201,7 +201,7 @@ TEST(ObstacleDetector, GivenDepthMapReplacesBlockMatching) {
 }
 
 // A narrow box at 9 m gives a cluster of about a dozen points at the 2 px stride, fewer than the
-// fixed dense minimum of 20. Beyond dense_min_points_range_m the minimum shrinks as 1 / range^2,
+// fixed dense minimum of 20. Beyond dense.min_points_range_m the minimum shrinks as 1 / range^2,
 // so the box is found, but only where the segmentation also has a box around it: the same depth
 // under images that do not show it (stereo speckle has no image cue) stays dropped.
 TEST(ObstacleDetector, FarSmallClusterNeedsFewerPointsInsideASegmentedBox) {
@@ -220,16 +220,16 @@ TEST(ObstacleDetector, FarSmallClusterNeedsFewerPointsInsideASegmentedBox) {
                                                                                                             : nullptr;
   };
   DetectorOptions scaled;
-  ASSERT_GT(scaled.dense_min_points_range_m, 0);
+  ASSERT_GT(scaled.dense.min_points_range_m, 0);
   const FrameDetections found = ObstacleDetector(rig, scaled).Detect(left, right, T_site_body, depth_m);
   const ObstacleCandidate* c = tall_near_box(found);
   ASSERT_NE(c, nullptr);
-  EXPECT_LT(c->n_points, scaled.dense_min_points);
-  EXPECT_GE(c->n_points, scaled.dense_min_points_far);
+  EXPECT_LT(c->n_points, scaled.dense.min_points);
+  EXPECT_GE(c->n_points, scaled.dense.min_points_far);
   EXPECT_NEAR(c->height_m, box.height_m, 0.05);
 
   DetectorOptions fixed;
-  fixed.dense_min_points_range_m = 0;
+  fixed.dense.min_points_range_m = 0;
   EXPECT_EQ(tall_near_box(ObstacleDetector(rig, fixed).Detect(left, right, T_site_body, depth_m)), nullptr);
   EXPECT_EQ(tall_near_box(ObstacleDetector(rig, scaled).Detect(left_empty, right_empty, T_site_body, depth_m)),
             nullptr);
@@ -269,17 +269,17 @@ TEST(RectifiedGroundPlane, GroundDisparityAndRightVisibilityByHand) {
 TEST(ObstacleDetector, ElevationThresholdGrowsWithTheGroundsVerticalError) {
   const DetectorOptions o;  // min 0.05 m, 0.45 px, 2 sigmas
   const double fb = 394.2 * 0.12;
-  EXPECT_DOUBLE_EQ(ElevationThresholdM(o, 2.0, 0.5, fb), 0.05);
-  EXPECT_DOUBLE_EQ(ElevationThresholdM(o, 5.0, 0.5, fb), 0.05);
-  EXPECT_NEAR(ElevationThresholdM(o, 12.0, 0.5, fb), 2 * 12.0 * 0.5 * 0.45 / fb, 1e-12);
-  EXPECT_NEAR(ElevationThresholdM(o, 12.0, 0.5, fb), 0.114, 0.001);
-  EXPECT_NEAR(ElevationThresholdM(o, 12.0, 1.0, fb), 0.228, 0.001);  // a higher camera sees the ground steeper
+  EXPECT_DOUBLE_EQ(ElevationThresholdM(o.clusters, 2.0, 0.5, fb), 0.05);
+  EXPECT_DOUBLE_EQ(ElevationThresholdM(o.clusters, 5.0, 0.5, fb), 0.05);
+  EXPECT_NEAR(ElevationThresholdM(o.clusters, 12.0, 0.5, fb), 2 * 12.0 * 0.5 * 0.45 / fb, 1e-12);
+  EXPECT_NEAR(ElevationThresholdM(o.clusters, 12.0, 0.5, fb), 0.114, 0.001);
+  EXPECT_NEAR(ElevationThresholdM(o.clusters, 12.0, 1.0, fb), 0.228, 0.001);  // a higher camera sees the ground steeper
   DetectorOptions fixed = o;
-  fixed.elevation_sigmas = 0;  // the fixed 5 cm
-  EXPECT_DOUBLE_EQ(ElevationThresholdM(fixed, 12.0, 0.5, fb), 0.05);
-  EXPECT_DOUBLE_EQ(ElevationThresholdM(o, 12.0, -0.2, fb), 0.05);  // a camera below the body origin: no growth
+  fixed.clusters.elevation_sigmas = 0;  // the fixed 5 cm
+  EXPECT_DOUBLE_EQ(ElevationThresholdM(fixed.clusters, 12.0, 0.5, fb), 0.05);
+  EXPECT_DOUBLE_EQ(ElevationThresholdM(o.clusters, 12.0, -0.2, fb), 0.05);  // a camera below the body origin: no growth
   DetectorOptions bad = o;
-  bad.elevation_noise_px = -1;
+  bad.clusters.elevation_noise_px = -1;
   EXPECT_FALSE(bad.Validate().empty());
 }
 
@@ -297,29 +297,36 @@ TEST(ObstacleDetector, ValidateAndInputErrors) {
     mutate(o);
     return !o.Validate().empty();
   };
-  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.ratio = 0; }));
-  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.ratio = 1.5; }));
-  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.min_points = 1; }));
-  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.min_depth_m = 0; }));
-  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.min_ncc = 2; }));
-  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.fast_threshold = 0; }));
-  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.outlier_sigmas = 0; }));
-  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.zero_confidence_depth_m = 1; }));
-  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.max_depth_std_m = 0; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.corners.ratio = 0; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.corners.ratio = 1.5; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.candidates.min_points = 1; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.matching.min_depth_m = 0; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.matching.min_ncc = 2; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.corners.fast_threshold = 0; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.candidates.outlier_sigmas = 0; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.candidates.zero_confidence_depth_m = 1; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.candidates.max_depth_std_m = 0; }));
   EXPECT_TRUE(invalid([](DetectorOptions& o) { o.segmentation.final_dilate_px = -1; }));
-  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_block_px = 8; }));
-  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_block_px = 3; }));
-  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_min_points = 1; }));
-  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_min_points_range_m = -1; }));
-  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_min_points_far = 1; }));
-  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_min_points_far = o.dense_min_points + 1; }));
-  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_stride_px = 0; }));
-  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.height_quantile = 0.4; }));
-  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense_cell_m = 0; }));
-  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.cluster_link_across_px = -1; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense.block_px = 8; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense.block_px = 3; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense.min_points = 1; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense.min_points_range_m = -1; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense.min_points_far = 1; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense.min_points_far = o.dense.min_points + 1; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense.stride_px = 0; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.dense.height_quantile = 0.4; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.clusters.cell_m = 0; }));
+  EXPECT_TRUE(invalid([](DetectorOptions& o) { o.clusters.link_across_px = -1; }));
+  // The error names the step's section as the configuration keys do.
+  DetectorOptions far;
+  far.dense.min_points_far = 1;
+  EXPECT_EQ(far.Validate(), "dense.min_points_far must be in [2, min_points]");
+  DetectorOptions clusters;
+  clusters.clusters.min_points = 1;
+  EXPECT_EQ(clusters.Validate(), "clusters.min_points must be >= candidates.min_points");
   const StereoRig rig = testing::MastRig();
   DetectorOptions bad;
-  bad.ratio = 0;
+  bad.corners.ratio = 0;
   EXPECT_THROW(ObstacleDetector(rig, bad), InputError);
   StereoRig bad_rig = rig;
   bad_rig.left.fx = 0;

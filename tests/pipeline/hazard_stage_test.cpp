@@ -111,7 +111,7 @@ TEST_F(HazardStageTest, StoresCandidatesGridCellsAndCounters) {
       EXPECT_GE(c.c_h, 0.0);
       EXPECT_LE(c.c_h, 1.0);
       EXPECT_GT(c.box_width_px, 0);
-      EXPECT_GE(c.n_points, options_.detector.min_points);
+      EXPECT_GE(c.n_points, options_.detector.candidates.min_points);
     }
     const auto counters = store::GetWorkloadCounters(*store_, frames[k].id, "hazard");
     EXPECT_GT(counters.at("pixels_filtered"), 0);
@@ -234,7 +234,7 @@ TEST_F(HazardStageTest, ErrorsLeaveTheStoreUntouched) {
   o.grid.c_nd = 0.9;
   ExpectRejected(o, "c_nd");
   o = options_;
-  o.detector.min_ncc = 2;
+  o.detector.matching.min_ncc = 2;
   ExpectRejected(o, "detector");
   o = options_;
   o.pose_source = PoseSource::kVo;
@@ -264,7 +264,7 @@ TEST_F(HazardStageTest, TruthDepthRunsAndBadFoldersAreRejected) {
   ASSERT_TRUE(fs::remove(second));
   o.truth_depth_dir = partial.string();
   ExpectRejected(o, second.filename().string());
-  o.detector.dense_disparity = false;  // the corner path cannot take depth maps
+  o.detector.dense.enabled = false;  // the corner path cannot take depth maps
   o.truth_depth_dir = truth.string();
   ExpectRejected(o, "dense path");
 

@@ -140,9 +140,9 @@ TEST(StageConfigTest, AReadConfigurationSetsTheStructs) {
   EXPECT_EQ(roi.orbital.train.feature_sets, (std::vector<unsigned>{roi::kGrey | roi::kGabor}));
 
   HazardRunOptions hazard;
-  config::FromJson(nlohmann::json::parse(R"({"detector": {"dense_disparity": false}, "grid": {"min_obstacle_cells": 1}})"),
+  config::FromJson(nlohmann::json::parse(R"({"detector": {"dense": {"enabled": false}}, "grid": {"min_obstacle_cells": 1}})"),
                    "h.json", hazard);
-  EXPECT_FALSE(hazard.detector.dense_disparity);
+  EXPECT_FALSE(hazard.detector.dense.enabled);
   EXPECT_EQ(hazard.grid.min_obstacle_cells, 1);
 }
 
@@ -160,7 +160,7 @@ TEST(StageConfigTest, UnknownKeysAndBadValuesAreRefusedNamingTheKey) {
   expect_error(R"({"odometry_prior": 1})", "odometry_prior: expected true or false, not 1", VoRunOptions{});
   expect_error(R"({"pyramid_level": 7})", "pyramid_level: 7 is outside [0, 6]", MapRunOptions{});
   expect_error(R"({"planes": "tilted"})", "planes: \"tilted\" is not one of ground, fronto", MapRunOptions{});
-  expect_error(R"({"detector": {"fast_threshold": 0}})", "detector.fast_threshold: 0 is outside [1, 255]", HazardRunOptions{});
+  expect_error(R"({"detector": {"corners": {"fast_threshold": 0}}})", "detector.corners.fast_threshold: 0 is outside [1, 255]", HazardRunOptions{});
   expect_error(R"({"grid": {"origin_xy_m": [0, 0]}})", "grid.origin_xy_m: unknown key", HazardRunOptions{});
   expect_error(R"({"orbital": {"detector": {"hessian_sigmas_px": []}}})",
                "orbital.detector.hessian_sigmas_px: expected at least 1 numbers", RoiConfig{});
