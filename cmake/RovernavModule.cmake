@@ -22,9 +22,10 @@ function(rovernav_module name)
   set_property(TARGET rovernav_${name} PROPERTY ROVERNAV_MODULE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 endfunction()
 
-# rovernav_test(NAME SOURCES ... DEPS ... [SCENES ...]): one GoogleTest executable, registered with
-# ctest. Tests find ../shared/data through ROVERNAV_SHARED_DATA and their scratch space in the build
-# tree; SCENES names the simulated scenes (tests/CMakeLists.txt) that ctest writes before its tests.
+# rovernav_test(NAME SOURCES ... DEPS ... [SCENES ...]): one GoogleTest executable,
+# registered with ctest a test per suite. Tests find ../shared/data through ROVERNAV_SHARED_DATA and
+# their scratch space in the build tree; SCENES names the simulated scenes (tests/CMakeLists.txt)
+# that ctest writes before its tests.
 function(rovernav_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;SCENES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
@@ -39,10 +40,23 @@ function(rovernav_test name)
   if(TARGET rovernav)
     target_compile_definitions(${name} PRIVATE ROVERNAV_BINARY="$<TARGET_FILE:rovernav>")
   endif()
-  set(properties TIMEOUT 600)
+  # One ctest test per GoogleTest suite, found after each build (tests/common/discover_suites.cmake):
+  # a suite's SetUpTestSuite then runs once per ctest run, not once per test.
+  set(fixtures "")
   if(ARG_SCENES)
     list(TRANSFORM ARG_SCENES PREPEND scene_ OUTPUT_VARIABLE fixtures)
-    list(APPEND properties FIXTURES_REQUIRED "${fixtures}")
+    list(JOIN fixtures "," fixtures)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES ${properties})
+  set(suites_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_suites.cmake)
+  add_custom_command(TARGET ${name} POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:${name}> -DOUT=${suites_file}
+            -DWORKING_DIRECTORY=${CMAKE_CURRENT_BINARY_DIR} -DTIMEOUT=1200 -DFIXTURES=${fixtures}
+            -P ${CMAKE_SOURCE_DIR}/tests/common/discover_suites.cmake
+    BYPRODUCTS ${suites_file}
+    VERBATIM)
+  set(include_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_include.cmake)
+  file(WRITE ${include_file}
+       "if(EXISTS \"${suites_file}\")\n  include(\"${suites_file}\")\nelse()\n  add_test(${name}_NOT_BUILT ${name}_NOT_BUILT)\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${include_file})
 endfunction()
+

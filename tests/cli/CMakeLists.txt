@@ -1,5 +1,5 @@
 rovernav_test(cli_test SOURCES cli_test.cpp DEPS rovernav_store rovernav_test_common nlohmann_json::nlohmann_json
-  SCENES tiny_no_orbital)
+  SCENES tiny_no_orbital tiny_seed3)
 target_sources(cli_test PRIVATE hazard_cli_test.cpp errors_cli_test.cpp eval_cli_test.cpp config_cli_test.cpp)
 target_link_libraries(cli_test PRIVATE rovernav_geometry GDAL::GDAL)
 rovernav_test(roi_cli_test SOURCES roi_cli_test.cpp DEPS rovernav_test_common nlohmann_json::nlohmann_json

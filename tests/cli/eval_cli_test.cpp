@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "rovernav_binary.h"
+#include "common/shared_scene.h"
 #include "common/test_traverse.h"
 
 namespace rovernav {
@@ -40,18 +41,23 @@ std::vector<std::string> MessageLines(const std::string& err) {
 
 class EvalCliTest : public ::testing::Test {
  protected:
-  // Scene "scene" (seed 1) ingested, with VO, hazard and two mapped frames; scene "other" (seed 3)
-  // rendered for its truth folder only.
+  // Scene "scene" (ctest's tiny_no_orbital, seed 1) ingested, with VO, hazard and two mapped
+  // frames; scene "other" (tiny_seed3) read for its truth folder only.
   static void SetUpTestSuite() {
     dir_ = new fs::path(rovernav::testing::MakeScratchDir("eval-cli"));
     store_ = new std::string((*dir_ / "store.sqlite").string());
-    for (const auto& [name, seed] : {std::pair<const char*, int>{"scene", 1}, {"other", 3}}) {
-      const auto sim = RunCommand(kBinary + " simulate --preset tiny --seed " + std::to_string(seed) +
-                                  " --no-orbital --out '" + (*dir_ / name).string() + "'");
-      ASSERT_EQ(sim.exit_code, 0) << sim.err;
-    }
+    auto simulate = [](int seed, const char* flags) {
+      return [seed, flags](const fs::path& out) {
+        const auto sim = RunCommand(kBinary + " simulate --preset tiny --seed " + std::to_string(seed) + flags +
+                                    " --out '" + out.string() + "'");
+        ASSERT_EQ(sim.exit_code, 0) << sim.err;
+      };
+    };
+    scene_ = new fs::path(rovernav::testing::SharedSceneOrSimulate("tiny_no_orbital", *dir_ / "scene",
+                                                                   simulate(1, " --no-orbital")));
+    other_ = new fs::path(rovernav::testing::SharedSceneOrSimulate("tiny_seed3", *dir_ / "other", simulate(3, "")));
     for (const std::string& step :
-         {"ingest '" + (*dir_ / "scene/traverse").string() + "'", std::string("vo"),
+         {"ingest '" + (*scene_ / "traverse").string() + "'", std::string("vo"),
           std::string("hazard --pose truth"), std::string("map --pose truth --frames 0 1")}) {
       const auto result = Run(step);
       ASSERT_EQ(result.exit_code, 0) << step << ": " << result.err;
@@ -61,15 +67,21 @@ class EvalCliTest : public ::testing::Test {
     fs::remove_all(*dir_);
     delete dir_;
     delete store_;
+    delete scene_;
+    delete other_;
   }
   static testing::CommandResult Run(const std::string& args) {
     return RunCommand(kBinary + " --store '" + *store_ + "' " + args);
   }
   static fs::path* dir_;
   static std::string* store_;
+  static fs::path* scene_;
+  static fs::path* other_;
 };
 fs::path* EvalCliTest::dir_ = nullptr;
 std::string* EvalCliTest::store_ = nullptr;
+fs::path* EvalCliTest::scene_ = nullptr;
+fs::path* EvalCliTest::other_ = nullptr;
 
 // On a 2 m traverse the 10/20/50 % segments are 0.2, 0.4 and 1 m: "%.0f" keyed them "0", "0", "1",
 // so two collided and the keys named the wrong lengths.
@@ -102,7 +114,7 @@ TEST_F(EvalCliTest, VoSegmentKeysAreTheDistinctLengths) {
 
 // eval hazard scored another scene's rocks and exited 0; like eval roi and eval map it refuses.
 TEST_F(EvalCliTest, HazardRefusesAnotherScenesTruth) {
-  const std::string other = (*dir_ / "other/truth").string();
+  const std::string other = (*other_ / "truth").string();
   const auto refused = Run("eval hazard --truth '" + other + "'");
   EXPECT_EQ(refused.exit_code, 1);
   const std::vector<std::string> lines = MessageLines(refused.err);
@@ -111,13 +123,13 @@ TEST_F(EvalCliTest, HazardRefusesAnotherScenesTruth) {
             0u)
       << lines[0];
   EXPECT_TRUE(refused.out.empty()) << refused.out;
-  const auto own = Run("eval hazard --json --truth '" + (*dir_ / "scene/truth").string() + "'");
+  const auto own = Run("eval hazard --json --truth '" + (*scene_ / "truth").string() + "'");
   EXPECT_EQ(own.exit_code, 0) << own.err;
 }
 
 // A recall bin without truth objects has no recall: "n/a (0 of 0)" and JSON null, not 0.
 TEST_F(EvalCliTest, EmptyRecallBinsHaveNoRecall) {
-  const std::string truth = (*dir_ / "scene/truth").string();
+  const std::string truth = (*scene_ / "truth").string();
   // No rock of the tiny scene is 5 m tall: every bin is empty.
   const auto json = Run("eval hazard --json --height-threshold-m 5 --truth '" + truth + "'");
   ASSERT_EQ(json.exit_code, 0) << json.err;

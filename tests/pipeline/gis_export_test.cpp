@@ -1,4 +1,4 @@
-// rovernav export gpkg / mmgis / kml over the simulator's tiny scene (seed 2): ingested, VO,
+// rovernav export gpkg / mmgis / kml over the simulator's tiny scene (seed 1): ingested, VO,
 // hazard, mapping of one frame and orbital ROIs run as stages; rover landmarks and a localized run
 // (the 2 m traverse does not localize) written through the store API from the VO keyframes and the
 // stored ROIs, so that every layer has rows. The files are re-read with GDAL/OGR and
@@ -31,6 +31,7 @@
 #include "sim/simulator.h"
 #include "store/localize_table.h"
 #include "store/roi_table.h"
+#include "tiny_scene_fixture.h"
 
 namespace rovernav::pipeline {
 namespace {
@@ -66,8 +67,8 @@ class GisExportTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new fs::path(rovernav::testing::MakeScratchDir("gis-export"));
-    const fs::path scene = *dir_ / "scene";
-    sim::Simulate(sim::Preset("tiny"), scene, 2, false);
+    const fs::path scene = rovernav::testing::TinyScene(*dir_);
+    scene_ = new fs::path(scene);
     store_path_ = new std::string((*dir_ / "store.sqlite").string());
     store::Store store(*store_path_);
     IngestOptions ingest;
@@ -96,6 +97,7 @@ class GisExportTest : public ::testing::Test {
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);
     delete dir_;
+    delete scene_;
     delete store_path_;
   }
 
@@ -190,6 +192,7 @@ class GisExportTest : public ::testing::Test {
   }
 
   static inline fs::path* dir_ = nullptr;
+  static inline fs::path* scene_ = nullptr;  // ctest's tiny scene, read only
   static inline std::string* store_path_ = nullptr;
   static inline std::int64_t tile_ = 0, run_id_ = 0;
   std::unique_ptr<store::Store> store_;
@@ -385,7 +388,7 @@ TEST_F(GisExportTest, GeoPackageWithoutATileIsInTheSitesCrsWithEmptyTileLayers) 
     store::Store bare(path.string());
     IngestOptions ingest;
     ingest.show_progress = false;
-    IngestTraverse(bare, *dir_ / "scene" / "traverse", ingest);
+    IngestTraverse(bare, *scene_ / "traverse", ingest);
   }
   store::Store bare(path.string(), store::OpenMode::kReadOnly);
   GpkgExportOptions o;

@@ -8,11 +8,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <thread>
 
+#include "common/shared_scene.h"
 #include "common/test_traverse.h"
 #include "core/error.h"
 #include "store/query.h"
@@ -228,9 +230,13 @@ TEST_F(StoreCliTest, InfoNamesAWriterAtWork) {
   EXPECT_NE(info.out.find("being written by pid " + std::to_string(getpid())), std::string::npos) << info.out;
 }
 
-// Two writers and four readers at once, 20 times: the writers take turns, no reader fails or sees
-// a frame without its workload counters, and the store ends as after the two runs one by one.
+// Two writers and four readers at once, ROVERNAV_CONCURRENT_ROUNDS times (5 in the suite; the
+// long-labelled store_concurrency_long runs 20): the writers take turns, no reader fails or sees a
+// frame without its workload counters, and the store ends as after the two runs one by one.
 TEST_F(StoreCliTest, TwoWritersAndFourReadersAtOnceEndAsASerialRun) {
+  const char* rounds_env = std::getenv("ROVERNAV_CONCURRENT_ROUNDS");
+  const int rounds = rounds_env ? std::atoi(rounds_env) : 5;
+  ASSERT_GT(rounds, 0) << "ROVERNAV_CONCURRENT_ROUNDS=" << rounds_env;
   const std::string serial = (work_ / "serial.sqlite").string();
   fs::copy_file(*ingested_, serial);
   ASSERT_EQ(RunCommand(Command("vo --rig locam", serial)).exit_code, 0);
@@ -243,7 +249,7 @@ TEST_F(StoreCliTest, TwoWritersAndFourReadersAtOnceEndAsASerialRun) {
       "sql --csv \"SELECT (SELECT count(*) FROM vo_frames), (SELECT count(*) FROM workload_counters WHERE stage = 'vo'), "
       "(SELECT count(*) FROM workload_counters w WHERE stage = 'vo' AND NOT EXISTS "
       "(SELECT 1 FROM vo_frames v WHERE v.frame_id = w.frame_id))\"";
-  for (int round = 0; round < 20; ++round) {
+  for (int round = 0; round < rounds; ++round) {
     const std::string store = (work_ / ("round" + std::to_string(round) + ".sqlite")).string();
     fs::copy_file(*ingested_, store);
     std::vector<std::unique_ptr<Child>> writers, readers;
@@ -302,8 +308,10 @@ class StageFailureTest : public ::testing::Test {
         {"roi-traverse", "roi --traverse TRAVERSE --rig locam --model rover-locam --train-from SCENE"},
         {"localize", "localize --tile 2"},
         {"replay", "replay --sol 1"}};
-    const auto sim = RunCommand(kBinary + " simulate --preset tiny --seed 1 --out " + Quoted((*dir_ / "scene").string()));
-    ASSERT_EQ(sim.exit_code, 0) << sim.err;
+    scene_ = new fs::path(rovernav::testing::SharedSceneOrSimulate("tiny", *dir_ / "scene", [](const fs::path& out) {
+      const auto sim = RunCommand(kBinary + " simulate --preset tiny --seed 1 --out " + Quoted(out.string()));
+      ASSERT_EQ(sim.exit_code, 0) << sim.err;
+    }));
     // The store before each stage: the stages before it run one by one.
     const std::string chain = (*dir_ / "chain.sqlite").string();
     { store::Store create(chain); }
@@ -320,6 +328,7 @@ class StageFailureTest : public ::testing::Test {
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);
     delete dir_;
+    delete scene_;
     delete stages_;
   }
   static std::string Args(const Stage& stage) {
@@ -327,7 +336,7 @@ class StageFailureTest : public ::testing::Test {
     auto replace = [&](const std::string& from, const std::string& to) {
       for (std::size_t at; (at = args.find(from)) != std::string::npos;) args.replace(at, from.size(), to);
     };
-    replace("SCENE", Quoted((*dir_ / "scene").string()));
+    replace("SCENE", Quoted(scene_->string()));
     replace("TRAVERSE", "tiny-s1");
     return args;
   }
@@ -360,6 +369,7 @@ class StageFailureTest : public ::testing::Test {
   }
 
   static inline fs::path* dir_ = nullptr;
+  static inline fs::path* scene_ = nullptr;  // ctest's tiny scene, read only
   static inline std::vector<Stage>* stages_ = nullptr;
   static inline bool can_mount_ = false;
   fs::path work_;
