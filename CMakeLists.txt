@@ -27,6 +27,13 @@ if(ROVERNAV_SANITIZE)
   # links of the ASan build shrink (docs/development.md has the build times). -g for a debugger.
   set(ROVERNAV_SANITIZE_DEBUG_INFO "-g1" CACHE STRING "Debug-info flag of the sanitizer build (e.g. -g1, -g)")
   add_compile_options(${ROVERNAV_SANITIZE_DEBUG_INFO})  # after CMAKE_CXX_FLAGS_<CONFIG>'s -g, so it wins
+  # -O1, AddressSanitizer's recommended level, over the build type's -O2: the suite's build is
+  # most of scripts/test (docs/development.md); sources with their own -O3 (the sweep kernels) keep it.
+  set(ROVERNAV_SANITIZE_OPTIMIZATION "-O1" CACHE STRING "Optimization flag of the sanitizer build (empty: the build type's)")
+  add_compile_options(${ROVERNAV_SANITIZE_OPTIMIZATION})
+  # The test suites' own sources (rovernav_test) compile at -O0 there: 42 % of the build's compile
+  # time, little of the suite's run time, which the modules' code spends (docs/development.md).
+  set(ROVERNAV_SANITIZE_TEST_OPTIMIZATION "-O0" CACHE STRING "Optimization flag of the test suites' sources in the sanitizer build")
 endif()
 if(ROVERNAV_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

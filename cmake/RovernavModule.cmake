@@ -22,16 +22,21 @@ function(rovernav_module name)
   set_property(TARGET rovernav_${name} PROPERTY ROVERNAV_MODULE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 endfunction()
 
-# rovernav_test(NAME SOURCES ... DEPS ... [SCENES ...]): one GoogleTest executable,
+# rovernav_test(NAME SOURCES ... DEPS ... [SCENES ...] [OPTIMIZED]): one GoogleTest executable,
 # registered with ctest a test per suite. Tests find ../shared/data through ROVERNAV_SHARED_DATA and
 # their scratch space in the build tree; SCENES names the simulated scenes (tests/CMakeLists.txt)
 # that ctest writes before its tests.
 function(rovernav_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;SCENES" ${ARGN})
+  cmake_parse_arguments(ARG "OPTIMIZED" "" "SOURCES;DEPS;SCENES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   # Every suite throws or expects core's errors: core is linked to each (the modules link it PRIVATE).
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} rovernav_core GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+  # OPTIMIZED: a suite whose own sources compute (Ceres cost functions, camera-model warps) keeps
+  # the modules' optimization; at -O0 those ran 2-3 times longer than they saved in compile time.
+  if(ROVERNAV_SANITIZE AND ROVERNAV_SANITIZE_TEST_OPTIMIZATION AND NOT ARG_OPTIMIZED)
+    target_compile_options(${name} PRIVATE ${ROVERNAV_SANITIZE_TEST_OPTIMIZATION})
+  endif()
   target_compile_definitions(${name} PRIVATE
     ROVERNAV_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data"
     ROVERNAV_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -60,3 +65,11 @@ function(rovernav_test name)
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${include_file})
 endfunction()
 
+# rovernav_test_uses_std_regex(TARGET): GCC 12 at the sanitizer build's -O1 warns inside
+# libstdc++'s <regex> (std::function members "may be used uninitialized", a false positive); the
+# suites that use std::regex turn that warning off, and only in that build.
+function(rovernav_test_uses_std_regex target)
+  if(ROVERNAV_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -Wno-maybe-uninitialized)
+  endif()
+endfunction()

@@ -3,6 +3,6 @@ rovernav_test(geometry_test
           ransac_test.cpp geodesy_test.cpp crs_test.cpp geo_transform_test.cpp
   DEPS rovernav_geometry opencv_core opencv_calib3d GDAL::GDAL)
 # The mission camera models (CAHV, CAHVOR, CAHVORE), their linearization and the mission site frames.
-rovernav_test(cahv_test
+rovernav_test(cahv_test OPTIMIZED
   SOURCES cahv_test.cpp cahv_rectify_test.cpp site_frames_test.cpp
   DEPS rovernav_geometry opencv_core opencv_imgproc)

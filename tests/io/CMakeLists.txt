@@ -4,4 +4,5 @@ rovernav_test(io_test SOURCES pds_product_test.cpp parser_bounds_test.cpp orbita
 if(TARGET rovernav_pipeline AND TARGET rovernav)
   rovernav_test(pds_ingest_test SOURCES pds_ingest_test.cpp
     DEPS rovernav_pipeline rovernav_test_common nlohmann_json::nlohmann_json)
+  rovernav_test_uses_std_regex(pds_ingest_test)
 endif()

@@ -2,7 +2,7 @@ add_library(rovernav_localize_synthetic STATIC synthetic_traverse.cpp)
 target_link_libraries(rovernav_localize_synthetic PUBLIC rovernav_localize)
 target_include_directories(rovernav_localize_synthetic PUBLIC ${CMAKE_SOURCE_DIR}/tests)
 
-rovernav_test(localize_test
+rovernav_test(localize_test OPTIMIZED
   SOURCES cost_functions_test.cpp localizer_test.cpp
   DEPS rovernav_localize rovernav_localize_synthetic)
 
