@@ -31,7 +31,7 @@ if(ROVERNAV_SANITIZE)
   # most of scripts/test (docs/development.md); sources with their own -O3 (the sweep kernels) keep it.
   set(ROVERNAV_SANITIZE_OPTIMIZATION "-O1" CACHE STRING "Optimization flag of the sanitizer build (empty: the build type's)")
   add_compile_options(${ROVERNAV_SANITIZE_OPTIMIZATION})
-  # The test suites' own sources (rovernav_test) compile at -O0 there: 42 % of the build's compile
+  # The test suites' own sources (rovernav_test) compile at -O0 there: about 40 % of the build's compile
   # time, little of the suite's run time, which the modules' code spends (docs/development.md).
   set(ROVERNAV_SANITIZE_TEST_OPTIMIZATION "-O0" CACHE STRING "Optimization flag of the test suites' sources in the sanitizer build")
 endif()
