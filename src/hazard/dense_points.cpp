@@ -1,5 +1,5 @@
 // The dense point back-end of the obstacle detector (not in 001_e93c7ad28761889e.txt, whose 2.2.2
-// triangulates FAST corners): cv::StereoBM on the rectified pair, a grid of its disparities
+// triangulates FAST corners): cv::StereoBM or cv::StereoSGBM on the rectified pair, a grid of its disparities
 // triangulated through the one disparity-to-point conversion (geometry/rectified_stereo.h).
 #include <algorithm>
 #include <cmath>
@@ -57,8 +57,8 @@ void RectifyByOpenCv(const StereoRig& rig, DenseStereo& s) {
             -P2.at<double>(0, 3) / P2.at<double>(0, 0)};
 }
 
-// StereoBM's disparities (CV_16S, x16, < 0 invalid) of rows [y0, y1), the pair padded on the left
-// by `pad` columns so that boxes at the left border get disparities too (StereoBM leaves that many
+// The matcher's disparities (CV_16S, x16, < 0 invalid) of rows [y0, y1), the pair padded on the left
+// by `pad` columns so that boxes at the left border get disparities too (the matchers leave that many
 // columns invalid); or the given depth map in the same encoding.
 cv::Mat BandDisparity(const DenseStereo& s, const cv::Mat& left_rect, const cv::Mat& right_rect,
                       const cv::Mat& depth_left_m, int y0, int y1, int pad, Workload& work) {
@@ -67,7 +67,7 @@ cv::Mat BandDisparity(const DenseStereo& s, const cv::Mat& left_rect, const cv::
     cv::Mat left_band, right_band;
     cv::copyMakeBorder(left_rect.rowRange(y0, y1), left_band, 0, 0, pad, 0, cv::BORDER_REPLICATE);
     cv::copyMakeBorder(right_rect.rowRange(y0, y1), right_band, 0, 0, pad, 0, cv::BORDER_REPLICATE);
-    s.block_matcher->compute(left_band, right_band, disparity);
+    s.matcher->compute(left_band, right_band, disparity);
     work.disparity_ops += static_cast<std::int64_t>(left_band.total()) * s.disparities;
     return disparity;
   }
@@ -103,11 +103,19 @@ DenseStereo SetUpDenseStereo(const StereoRig& rig, const DetectorOptions::Dense&
                     s.rect.baseline_m};
   const double max_disparity = s.rect.DisparityOfDepth(o.min_depth_m);
   s.disparities = std::max(16, static_cast<int>(std::ceil(max_disparity / 16.0)) * 16);
-  s.block_matcher = cv::StereoBM::create(s.disparities, o.block_px);
-  s.block_matcher->setUniquenessRatio(o.uniqueness_percent);
-  s.block_matcher->setTextureThreshold(o.texture_threshold);
-  s.block_matcher->setSpeckleWindowSize(40);  // disparity blobs smaller than this (px) are mismatches
-  s.block_matcher->setSpeckleRange(32);       // ... within 2 px of each other (fixed point x16)
+  if (o.matcher == DetectorOptions::Dense::Matcher::kSemiGlobal) {
+    // OpenCV's recommended smoothness penalties for a grey image: P1 = 8 w^2, P2 = 32 w^2.
+    const int w = o.sgbm_block_px;
+    s.matcher = cv::StereoSGBM::create(0, s.disparities, w, 8 * w * w, 32 * w * w, 1, 63, o.uniqueness_percent, 40, 2,
+                                       cv::StereoSGBM::MODE_SGBM);
+    return s;
+  }
+  cv::Ptr<cv::StereoBM> bm = cv::StereoBM::create(s.disparities, o.block_px);
+  bm->setUniquenessRatio(o.uniqueness_percent);
+  bm->setTextureThreshold(o.texture_threshold);
+  bm->setSpeckleWindowSize(40);  // disparity blobs smaller than this (px) are mismatches
+  bm->setSpeckleRange(32);       // ... within 2 px of each other (fixed point x16)
+  s.matcher = bm;
   return s;
 }
 

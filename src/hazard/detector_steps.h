@@ -68,7 +68,7 @@ struct DenseStereo {
   RectifiedStereo rect;
   RectifiedGroundPlane ground_plane;  // the left-border visibility check, ElevationThresholdM's height
   int disparities = 0;                // multiple of 16
-  cv::Ptr<cv::StereoBM> block_matcher;
+  cv::Ptr<cv::StereoMatcher> matcher;  // StereoBM or StereoSGBM (options.dense.matcher)
 };
 // InputError when rectification leaves the right camera left of the left one.
 DenseStereo SetUpDenseStereo(const StereoRig& rig, const DetectorOptions::Dense& o);

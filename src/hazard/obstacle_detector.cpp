@@ -38,6 +38,8 @@ std::string ValidateDense(const DetectorOptions::Dense& o) {
   if (!(o.min_depth_m > 0)) return "min_depth_m must be > 0";
   if (!(o.max_depth_m > o.min_depth_m)) return "max_depth_m must be > min_depth_m";
   if (o.block_px < 5 || o.block_px > 51 || o.block_px % 2 == 0) return "block_px must be odd and in [5, 51]";
+  if (o.sgbm_block_px < 1 || o.sgbm_block_px > 11 || o.sgbm_block_px % 2 == 0)
+    return "sgbm_block_px must be odd and in [1, 11]";
   if (o.uniqueness_percent < 0 || o.uniqueness_percent > 100) return "uniqueness_percent must be in [0, 100]";
   if (o.texture_threshold < 0) return "texture_threshold must be >= 0";
   if (o.stride_px < 1) return "stride_px must be >= 1";

@@ -47,6 +47,11 @@ struct DetectorOptions {
   // Eq. 4 runs on the dense points (quantiles for max / min Zw).
   struct Dense {
     bool enabled = true;
+    // The disparity: cv::StereoBM (SAD block matching) or cv::StereoSGBM (semi-global matching,
+    // Hirschmueller's 5-path variant with a block_px window; issue 28).
+    enum class Matcher { kBlockMatching, kSemiGlobal };
+    Matcher matcher = Matcher::kBlockMatching;
+    int sgbm_block_px = 5;         // StereoSGBM window (odd, 1..11)
     double min_depth_m = 0.5;      // nearest point searched by block matching (the ground at the
                                    // image bottom is nearer than matching.min_depth_m)
     double max_depth_m = 15;       // farther points dropped (the grid's triangle is 10 m deep;

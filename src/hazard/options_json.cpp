@@ -48,10 +48,14 @@ void Visit(config::Visitor& v, DetectorOptions::Corners& o) {
 
 void Visit(config::Visitor& v, DetectorOptions::Dense& o) {
   v.Flag("enabled", o.enabled, "dense block matching (false: the paper's FAST + SIFT corners, 2.2.2)");
+  v.Choice("matcher", o.matcher,
+           {{DetectorOptions::Dense::Matcher::kBlockMatching, "bm"}, {DetectorOptions::Dense::Matcher::kSemiGlobal, "sgbm"}},
+           "the disparity: cv::StereoBM or cv::StereoSGBM");
+  v.Integer("sgbm_block_px", o.sgbm_block_px, "px", Between(1, 11), "StereoSGBM window (odd)");
   v.Number("min_depth_m", o.min_depth_m, "m", Above(0), "nearest point searched");
   v.Number("max_depth_m", o.max_depth_m, "m", Above(0), "farther points are dropped");
   v.Integer("block_px", o.block_px, "px", Between(5, 51), "StereoBM window (odd)");
-  v.Integer("uniqueness_percent", o.uniqueness_percent, "%", Between(0, 100), "StereoBM uniqueness ratio");
+  v.Integer("uniqueness_percent", o.uniqueness_percent, "%", Between(0, 100), "the matcher's uniqueness ratio");
   v.Integer("texture_threshold", o.texture_threshold, "", AtLeast(0), "windows with less texture get no disparity");
   v.Integer("stride_px", o.stride_px, "px", AtLeast(1), "sample every n-th box pixel ...");
   v.Integer("max_points_per_box", o.max_points_per_box, "", AtLeast(1),

@@ -1,8 +1,8 @@
 // Throughput of the stereo obstacle detector (001_e93c7ad28761889e.txt section 2; issue 6 target:
 // >= 10 frames/s at 512x384 on one core for segmentation, matching, height and the grid update).
 // Frames: a ray-cast 512x384 pair of textured ground with eight textured boxes 2-9 m ahead (the
-// hazard tests' renderer). Ours twice: the default (dense disparity in the boxes) and the paper's
-// FAST + SIFT corners. Peer, in the same run: OpenCV SIFT detect+compute over both full images
+// hazard tests' renderer). Ours three times: the default (dense block matching), dense semi-global
+// matching (detector.dense.matcher sgbm) and the paper's FAST + SIFT corners. Peer, in the same run: OpenCV SIFT detect+compute over both full images
 // plus a brute-force ratio-test match, i.e. the whole-image feature matching that the paper's box
 // matching (2.2.1) avoids. Single-threaded (cv::setNumThreads(1)); medians.
 #include <benchmark/benchmark.h>
@@ -38,11 +38,14 @@ const Scene& GetScene() {
   return scene;
 }
 
-void DetectAndGridUpdate(benchmark::State& state, bool dense) {
+void DetectAndGridUpdate(benchmark::State& state, bool dense,
+                         hazard::DetectorOptions::Dense::Matcher matcher =
+                             hazard::DetectorOptions::Dense::Matcher::kBlockMatching) {
   cv::setNumThreads(1);
   const Scene& scene = GetScene();
   hazard::DetectorOptions options;
-  options.dense_disparity = dense;
+  options.dense.enabled = dense;
+  options.dense.matcher = matcher;
   const hazard::ObstacleDetector detector(scene.rig, options);
   hazard::GridOptions grid_options;
   grid_options.origin_xy_m = {-20, -20};
@@ -64,10 +67,15 @@ void DetectAndGridUpdate(benchmark::State& state, bool dense) {
   state.counters["points"] = workload.points_triangulated;
   state.counters["frames_per_s"] = benchmark::Counter(1, benchmark::Counter::kIsIterationInvariantRate);
 }
-// The default detector: dense block matching inside the boxes.
+// The default detector: dense block matching.
 void BM_DetectAndGridUpdate(benchmark::State& state) { DetectAndGridUpdate(state, true); }
 BENCHMARK(BM_DetectAndGridUpdate)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
-// The paper's FAST + SIFT corners (2.2.2), `rovernav hazard` with detector.dense_disparity false.
+// Dense semi-global matching, `rovernav hazard` with detector.dense.matcher sgbm.
+void BM_DetectAndGridUpdateSgbm(benchmark::State& state) {
+  DetectAndGridUpdate(state, true, hazard::DetectorOptions::Dense::Matcher::kSemiGlobal);
+}
+BENCHMARK(BM_DetectAndGridUpdateSgbm)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
+// The paper's FAST + SIFT corners (2.2.2), `rovernav hazard` with detector.dense.enabled false.
 void BM_DetectAndGridUpdateCorners(benchmark::State& state) { DetectAndGridUpdate(state, false); }
 BENCHMARK(BM_DetectAndGridUpdateCorners)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
 
@@ -106,6 +114,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
       const double wall_s = run.GetAdjustedRealTime() / 1e3;
       if (run.run_name.function_name == "BM_DetectAndGridUpdate") ours_s_ = seconds, ours_wall_s_ = wall_s;
       if (run.run_name.function_name == "BM_DetectAndGridUpdateCorners") corners_s_ = seconds;
+      if (run.run_name.function_name == "BM_DetectAndGridUpdateSgbm") sgbm_s_ = seconds;
       if (run.run_name.function_name == "BM_OpenCvSiftWholeImage") peer_s_ = seconds;
     }
   }
@@ -117,14 +126,18 @@ class RatioReporter : public benchmark::ConsoleReporter {
       std::printf("OpenCV SIFT whole-image stereo matching: %.1f frames/s; ratio ours/peer = %.2fx\n",
                   1 / peer_s_, peer_s_ / ours_s_);
     }
+    if (sgbm_s_ > 0 && peer_s_ > 0) {
+      std::printf("hazard Detect+grid, semi-global matching (dense.matcher sgbm): %.1f frames/s; ratio to peer = %.2fx\n",
+                  1 / sgbm_s_, peer_s_ / sgbm_s_);
+    }
     if (corners_s_ > 0 && peer_s_ > 0) {
-      std::printf("hazard Detect+grid, FAST + SIFT corners (dense_disparity false): %.1f frames/s; ratio to peer = %.2fx\n",
+      std::printf("hazard Detect+grid, FAST + SIFT corners (dense.enabled false): %.1f frames/s; ratio to peer = %.2fx\n",
                   1 / corners_s_, peer_s_ / corners_s_);
     }
   }
 
  private:
-  double ours_s_ = 0, ours_wall_s_ = 0, corners_s_ = 0, peer_s_ = 0;
+  double ours_s_ = 0, ours_wall_s_ = 0, corners_s_ = 0, sgbm_s_ = 0, peer_s_ = 0;
 };
 
 }  // namespace

@@ -78,6 +78,36 @@ TEST_P(BoxAt3m, KnownHeightWithin2cm) {
   }
 }
 
+// The semi-global matcher (dense.matcher sgbm, issue 28) in place of block matching: the same box
+// heights, and flat ground stays low.
+TEST(ObstacleDetector, SemiGlobalMatcherGivesTheBoxHeightsAndALowGround) {
+  const StereoRig rig = testing::MastRig();
+  const Rigid3d T_site_body = RoverPose();
+  DetectorOptions o;
+  o.dense.matcher = DetectorOptions::Dense::Matcher::kSemiGlobal;
+  const ObstacleDetector detector(rig, o);
+  const Eigen::Vector3d ahead = T_site_body * Eigen::Vector3d(3.0, 0.0, 0.0);
+  for (double height_m : {0.2, 0.35}) {
+    const SyntheticBox box{ahead.head<2>(), Eigen::Vector2d(0.4, 0.4), height_m};
+    cv::Mat left, right;
+    testing::RenderBoxPair(rig, T_site_body, {box}, &left, &right);
+    const FrameDetections detections = detector.Detect(left, right, T_site_body);
+    const ObstacleCandidate* c = Nearest(detections, box.center_xy_m);
+    ASSERT_NE(c, nullptr);
+    EXPECT_NEAR(c->height_m, height_m, 0.03) << "n_points " << c->n_points;
+    EXPECT_LT((c->position_site.head<2>() - box.center_xy_m).norm(), 0.35);
+    EXPECT_GT(detections.workload.disparity_ops, 0);
+  }
+  cv::Mat left, right;
+  testing::RenderBoxPair(rig, T_site_body, {}, &left, &right);
+  for (const ObstacleCandidate& c : detector.Detect(left, right, T_site_body).candidates) {
+    EXPECT_LT(c.height_m, 0.1) << "at depth " << c.median_depth_m << " m";
+  }
+  DetectorOptions even = o;
+  even.dense.sgbm_block_px = 4;
+  EXPECT_EQ(even.Validate(), "dense.sgbm_block_px must be odd and in [1, 11]");
+}
+
 TEST_P(BoxAt3m, FlatGroundHasNoTallCandidates) {
   const StereoRig rig = testing::MastRig();
   cv::Mat left, right;
