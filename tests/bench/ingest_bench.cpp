@@ -11,10 +11,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <unistd.h>
 
+#include "io/synthetic_pds.h"
 #include "pipeline/ingest.h"
 #include "pipeline/pds_ingest.h"
 #include "store/store.h"
-#include "tests/io/synthetic_pds.h"
 
 namespace {
 
