@@ -2,6 +2,7 @@
 // matched boxes, SIFT descriptors, a brute-force matcher with Lowe's ratio test, triangulation.
 #include <algorithm>
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 
 #include "hazard/detector_steps.h"
 

@@ -2,6 +2,7 @@
 // Eq. 4 over a whole segmented box): the local ground under every point, single-linkage clusters
 // of the points above it, and the 2.2.3 candidates of the clusters and of each box's ground. One
 // clusterer per point back-end: on points (corners, few) and on cells (dense, many).
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <limits>
