@@ -6,6 +6,9 @@
 # per test. A FIXTURES_CLEANUP test (scene_<name>_unchanged) fails if a test wrote into it.
 set(ROVERNAV_TEST_SCENES ${CMAKE_CURRENT_BINARY_DIR}/scenes)
 function(rovernav_scene name)
+  list(JOIN ARGN " " command)
+  # The command, for a suite binary run by hand to simulate its own copy (shared_scene.h).
+  set_property(GLOBAL APPEND PROPERTY ROVERNAV_TEST_SCENE_COMMANDS "${name}=${command}")
   if(NOT TARGET rovernav)
     return()  # ROVERNAV_ONLY builds: the suites simulate their scene themselves (shared_scene.h)
   endif()

@@ -87,6 +87,9 @@ cv::Mat BandDisparity(const DenseStereo& s, const cv::Mat& left_rect, const cv::
 
 }  // namespace
 
+// Either matcher drops disparity blobs smaller than this (px) as mismatches.
+constexpr int kSpeckleWindowPx = 40;
+
 DenseStereo SetUpDenseStereo(const StereoRig& rig, const DetectorOptions::Dense& o) {
   DenseStereo s;
   if (IsRectified(rig)) {
@@ -107,15 +110,15 @@ DenseStereo SetUpDenseStereo(const StereoRig& rig, const DetectorOptions::Dense&
   if (o.matcher == DetectorOptions::Dense::Matcher::kSemiGlobal) {
     // OpenCV's recommended smoothness penalties for a grey image: P1 = 8 w^2, P2 = 32 w^2.
     const int w = o.sgbm_block_px;
-    s.matcher = cv::StereoSGBM::create(0, s.disparities, w, 8 * w * w, 32 * w * w, 1, 63, o.uniqueness_percent, 40, 2,
-                                       cv::StereoSGBM::MODE_SGBM);
+    s.matcher = cv::StereoSGBM::create(0, s.disparities, w, 8 * w * w, 32 * w * w, 1, 63, o.uniqueness_percent,
+                                       kSpeckleWindowPx, 2, cv::StereoSGBM::MODE_SGBM);
     return s;
   }
   cv::Ptr<cv::StereoBM> bm = cv::StereoBM::create(s.disparities, o.block_px);
   bm->setUniquenessRatio(o.uniqueness_percent);
   bm->setTextureThreshold(o.texture_threshold);
-  bm->setSpeckleWindowSize(40);  // disparity blobs smaller than this (px) are mismatches
-  bm->setSpeckleRange(32);       // ... within 2 px of each other (fixed point x16)
+  bm->setSpeckleWindowSize(kSpeckleWindowPx);
+  bm->setSpeckleRange(32);  // a blob: disparities within 2 px of each other (fixed point x16)
   s.matcher = bm;
   return s;
 }

@@ -77,12 +77,12 @@ ByX SortByX(const std::vector<StereoPoint>& points) {
 
 // Local ground under every point: the ground_percentile of the z of the points within
 // ground_radius_m (widened by the depth error like the links), else the plane's z.
-std::vector<double> LocalGroundOfPoints(const std::vector<StereoPoint>& points, const Eigen::Vector3d& plane,
-                                        const ByX& x, const DetectorOptions::Clusters& o) {
+std::vector<double> LocalGroundOfPoints(const std::vector<StereoPoint>& points, const std::vector<double>& link_m,
+                                        const Eigen::Vector3d& plane, const ByX& x, const DetectorOptions::Clusters& o) {
   const int n = static_cast<int>(points.size());
   std::vector<double> ground(n), zs;
   for (int i = 0; i < n; ++i) {
-    const double radius = o.ground_radius_m + LinkM(o, points[i].p_left.norm()) - o.link_m;
+    const double radius = o.ground_radius_m + link_m[i] - o.link_m;
     const Eigen::Vector2d xy = points[i].p_site.head<2>();
     zs.clear();
     for (int r = x.rank[i]; r >= 0 && points[x.order[r]].p_site.x() >= xy.x() - radius; --r) {
@@ -102,23 +102,22 @@ std::vector<double> LocalGroundOfPoints(const std::vector<StereoPoint>& points, 
   return ground;
 }
 
-// Single-linkage clusters of the elevated points over horizontal distance; clusters[root] holds
-// the members of the set rooted at `root` (most are empty).
-std::vector<std::vector<int>> LinkElevatedPoints(const std::vector<StereoPoint>& points,
+// Single-linkage clusters of the elevated points over horizontal distance (point i links within
+// link_m[i]); clusters[root] holds the members of the set rooted at `root` (most are empty).
+std::vector<std::vector<int>> LinkElevatedPoints(const std::vector<StereoPoint>& points, const std::vector<double>& link_m,
                                                  const std::vector<char>& elevated, const ByX& x,
                                                  const DetectorOptions::Clusters& o) {
   const int n = static_cast<int>(points.size());
   UnionFind sets(n);
-  double max_link = 0;
-  for (int i = 0; i < n; ++i) max_link = std::max(max_link, LinkM(o, points[i].p_left.norm()));
-  max_link = std::max(max_link, o.same_box_link_m);
+  const double max_link =
+      std::max(n > 0 ? *std::max_element(link_m.begin(), link_m.end()) : 0.0, o.same_box_link_m);
   for (int r = 0; r < n; ++r) {
     const int i = x.order[r];
     if (!elevated[i]) continue;
     for (int s = r + 1; s < n && points[x.order[s]].p_site.x() - points[i].p_site.x() <= max_link; ++s) {
       const int j = x.order[s];
       if (!elevated[j]) continue;
-      double limit = std::max(LinkM(o, points[i].p_left.norm()), LinkM(o, points[j].p_left.norm()));
+      double limit = std::max(link_m[i], link_m[j]);
       if (points[i].box == points[j].box) limit = std::max(limit, o.same_box_link_m);
       if ((points[i].p_site.head<2>() - points[j].p_site.head<2>()).norm() <= limit) sets.Union(i, j);
     }
@@ -356,11 +355,13 @@ void CornerClusters(const StereoRig& rig, const std::vector<BoxMatch>& matches, 
   const int n = static_cast<int>(points.size());
   if (n == 0) return;
   const ByX x = SortByX(points);
-  const std::vector<double> ground = LocalGroundOfPoints(points, RobustGroundPlane(points), x, o.clusters);
+  std::vector<double> link_m(n);
+  for (int i = 0; i < n; ++i) link_m[i] = LinkM(o.clusters, points[i].p_left.norm());
+  const std::vector<double> ground = LocalGroundOfPoints(points, link_m, RobustGroundPlane(points), x, o.clusters);
   std::vector<char> elevated(n);
   for (int i = 0; i < n; ++i) elevated[i] = points[i].p_site.z() - ground[i] > o.clusters.min_elevation_m;
   const std::vector<char> has_cluster = CornerClusterCandidates(
-      rig, matches, points, ground, LinkElevatedPoints(points, elevated, x, o.clusters), o, out);
+      rig, matches, points, ground, LinkElevatedPoints(points, link_m, elevated, x, o.clusters), o, out);
   // The ground points of each box without a cluster: one low candidate (Eq. 11 frees its cells),
   // height = its highest point above the local ground. Boxes with clusters give only those, one
   // candidate per obstacle as the paper's one per box.

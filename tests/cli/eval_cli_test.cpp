@@ -46,16 +46,12 @@ class EvalCliTest : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new fs::path(rovernav::testing::MakeScratchDir("eval-cli"));
     store_ = new std::string((*dir_ / "store.sqlite").string());
-    auto simulate = [](int seed, const char* flags) {
-      return [seed, flags](const fs::path& out) {
-        const auto sim = RunCommand(kBinary + " simulate --preset tiny --seed " + std::to_string(seed) + flags +
-                                    " --out '" + out.string() + "'");
-        ASSERT_EQ(sim.exit_code, 0) << sim.err;
-      };
-    };
-    scene_ = new fs::path(rovernav::testing::SharedSceneOrSimulate("tiny_no_orbital", *dir_ / "scene",
-                                                                   simulate(1, " --no-orbital")));
-    other_ = new fs::path(rovernav::testing::SharedSceneOrSimulate("tiny_seed3", *dir_ / "other", simulate(3, "")));
+    const auto scene = rovernav::testing::SharedSceneOrSimulateWith(kBinary, "tiny_no_orbital", *dir_ / "scene");
+    ASSERT_EQ(scene.simulation.exit_code, 0) << scene.simulation.err;
+    const auto other = rovernav::testing::SharedSceneOrSimulateWith(kBinary, "tiny_seed3", *dir_ / "other");
+    ASSERT_EQ(other.simulation.exit_code, 0) << other.simulation.err;
+    scene_ = new fs::path(scene.dir);
+    other_ = new fs::path(other.dir);
     for (const std::string& step :
          {"ingest '" + (*scene_ / "traverse").string() + "'", std::string("vo"),
           std::string("hazard --pose truth"), std::string("map --pose truth --frames 0 1")}) {

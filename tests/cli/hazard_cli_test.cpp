@@ -30,14 +30,9 @@ class HazardCliTest : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new fs::path(rovernav::testing::MakeScratchDir("hazard-cli"));
     // ctest's shared scene (tests/CMakeLists.txt), or the same command into scratch by hand.
-    int sim_exit_code = 0;
-    std::string sim_err;
-    scene_ = new fs::path(rovernav::testing::SharedSceneOrSimulate("tiny_no_orbital", *dir_ / "scene", [&](const fs::path& out) {
-      const auto sim = RunCommand(kBinary + " simulate --preset tiny --seed 1 --no-orbital --out '" + out.string() + "'");
-      sim_exit_code = sim.exit_code;
-      sim_err = sim.err;
-    }));
-    ASSERT_EQ(sim_exit_code, 0) << sim_err;
+    const auto scene = rovernav::testing::SharedSceneOrSimulateWith(kBinary, "tiny_no_orbital", *dir_ / "scene");
+    scene_ = new fs::path(scene.dir);
+    ASSERT_EQ(scene.simulation.exit_code, 0) << scene.simulation.err;
     store_ = new std::string((*dir_ / "store.sqlite").string());
     ASSERT_EQ(Run("ingest '" + (*scene_ / "traverse").string() + "'").exit_code, 0);
   }

@@ -21,11 +21,9 @@ class RoiCliTest : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new fs::path(rovernav::testing::MakeScratchDir("roi-cli"));
     // ctest's shared scene (tests/CMakeLists.txt), or the same command into scratch by hand.
-    int sim_exit_code = 0;
-    scene_ = new fs::path(rovernav::testing::SharedSceneOrSimulate("tiny_seed3", *dir_ / "scene", [&](const fs::path& out) {
-      sim_exit_code = RunCommand(kBinary + " simulate --preset tiny --seed 3 --out '" + out.string() + "'").exit_code;
-    }));
-    ASSERT_EQ(sim_exit_code, 0);
+    const auto scene = rovernav::testing::SharedSceneOrSimulateWith(kBinary, "tiny_seed3", *dir_ / "scene");
+    scene_ = new fs::path(scene.dir);
+    ASSERT_EQ(scene.simulation.exit_code, 0);
   }
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);

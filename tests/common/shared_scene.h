@@ -6,6 +6,8 @@
 #include <optional>
 #include <string>
 
+#include "common/test_traverse.h"
+
 namespace rovernav::testing {
 
 // The folder of scene `name` when ctest's setup test has completed it (its .sha256 record is written
@@ -25,5 +27,15 @@ std::filesystem::path SharedSceneOrSimulate(const std::string& name, const std::
   simulate(scratch_scene);
   return scratch_scene;
 }
+
+// The shared scene `name`, or else its setup test's command (tests/CMakeLists.txt) run by `binary`
+// into scratch_scene, with the note: the suite simulates its own copy as the setup test would.
+// `simulation` is the command's result (exit code 0 and nothing run when the scene is shared).
+struct SceneOrSimulation {
+  std::filesystem::path dir;
+  CommandResult simulation;
+};
+SceneOrSimulation SharedSceneOrSimulateWith(const std::string& binary, const std::string& name,
+                                            const std::filesystem::path& scratch_scene);
 
 }  // namespace rovernav::testing

@@ -261,10 +261,9 @@ class KillHarnessTest : public ::testing::TestWithParam<std::string> {
  protected:
   static void SetUpTestSuite() {
     dir_ = new fs::path(rovernav::testing::MakeScratchDir("kill-harness"));
-    scene_ = new fs::path(rovernav::testing::SharedSceneOrSimulate("tiny", *dir_ / "scene", [](const fs::path& out) {
-      const auto sim = rovernav::testing::RunCommand(kBinary + " simulate --preset tiny --seed 1 --out '" + out.string() + "'");
-      ASSERT_EQ(sim.exit_code, 0) << sim.err;
-    }));
+    const auto scene = rovernav::testing::SharedSceneOrSimulateWith(kBinary, "tiny", *dir_ / "scene");
+    ASSERT_EQ(scene.simulation.exit_code, 0) << scene.simulation.err;
+    scene_ = new fs::path(scene.dir);
     records_ = new std::map<std::string, StageRecord>;
     // The uninterrupted chain: each stage's store before and after it, and its wall time.
     const std::string chain = (*dir_ / "chain.sqlite").string();

@@ -308,10 +308,9 @@ class StageFailureTest : public ::testing::Test {
         {"roi-traverse", "roi --traverse TRAVERSE --rig locam --model rover-locam --train-from SCENE"},
         {"localize", "localize --tile 2"},
         {"replay", "replay --sol 1"}};
-    scene_ = new fs::path(rovernav::testing::SharedSceneOrSimulate("tiny", *dir_ / "scene", [](const fs::path& out) {
-      const auto sim = RunCommand(kBinary + " simulate --preset tiny --seed 1 --out " + Quoted(out.string()));
-      ASSERT_EQ(sim.exit_code, 0) << sim.err;
-    }));
+    const auto scene = rovernav::testing::SharedSceneOrSimulateWith(kBinary, "tiny", *dir_ / "scene");
+    ASSERT_EQ(scene.simulation.exit_code, 0) << scene.simulation.err;
+    scene_ = new fs::path(scene.dir);
     // The store before each stage: the stages before it run one by one.
     const std::string chain = (*dir_ / "chain.sqlite").string();
     { store::Store create(chain); }
