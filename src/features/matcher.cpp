@@ -3,7 +3,10 @@
 #include <cmath>
 #include <limits>
 
-#include <flann/flann.hpp>
+// The one index type used, not flann.hpp: its flann::Index instantiates every index type FLANN has.
+#include <flann/algorithms/dist.h>
+#include <flann/algorithms/kdtree_index.h>
+#include <flann/util/random.h>
 #include <opencv2/core/hal/intrin.hpp>
 
 #include "features/upright_sift.h"
@@ -78,7 +81,7 @@ std::vector<Match> Flann(const cv::Mat& query, const cv::Mat& train, const Match
   cv::Mat query_c = query.isContinuous() ? query : query.clone();
   flann::seed_random(options.flann_seed);
   flann::Matrix<float> dataset(train_c.ptr<float>(), train_c.rows, kSiftDescriptorSize);
-  flann::Index<flann::ChiSquareDistance<float>> index(dataset, flann::KDTreeIndexParams(options.flann_trees));
+  flann::KDTreeIndex<flann::ChiSquareDistance<float>> index(dataset, flann::KDTreeIndexParams(options.flann_trees));
   index.buildIndex();
   flann::Matrix<float> queries(query_c.ptr<float>(), query_c.rows, kSiftDescriptorSize);
   std::vector<int> indices_data(static_cast<std::size_t>(query.rows) * 2);

@@ -3,7 +3,9 @@
 #include <cmath>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <flann/flann.hpp>
+// The one index type used, not flann.hpp: its flann::Index instantiates every index type FLANN has.
+#include <flann/algorithms/dist.h>
+#include <flann/algorithms/kdtree_single_index.h>
 
 #include "geometry/absolute_orientation.h"
 
@@ -28,7 +30,7 @@ using Vector6d = Eigen::Matrix<double, 6, 1>;
 // they lie on one line (one image row of a far, sparsely sampled ground), whose smallest direction
 // is arbitrary across the line.
 std::vector<Eigen::Vector3d> PlaneNormals(const std::vector<Eigen::Vector3d>& target, const flann::Matrix<double>& dataset,
-                                          flann::Index<flann::L2<double>>& index, const IcpOptions& options) {
+                                          flann::KDTreeSingleIndex<flann::L2<double>>& index, const IcpOptions& options) {
   const int k = std::min<int>(options.normal_neighbours, static_cast<int>(target.size()));
   std::vector<int> neighbours(target.size() * static_cast<std::size_t>(k));
   std::vector<double> neighbour_dist(neighbours.size());
@@ -93,7 +95,7 @@ std::optional<IcpResult> Icp(const std::vector<Eigen::Vector3d>& source, const s
   target_xyz.reserve(3 * target.size());
   for (const Eigen::Vector3d& p : target) target_xyz.insert(target_xyz.end(), {p.x(), p.y(), p.z()});
   const flann::Matrix<double> dataset(target_xyz.data(), target.size(), 3);
-  flann::Index<flann::L2<double>> index(dataset, flann::KDTreeSingleIndexParams(10));
+  flann::KDTreeSingleIndex<flann::L2<double>> index(dataset, flann::KDTreeSingleIndexParams(10));
   index.buildIndex();
   const double gate_sq = options.max_correspondence_m * options.max_correspondence_m;
   const std::vector<Eigen::Vector3d> normals =
