@@ -13,6 +13,7 @@ option(ROVERNAV_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(ROVERNAV_BENCHMARKS "Build the Google Benchmark programs in tests/bench" OFF)
 option(ROVERNAV_TESTS "Build the GoogleTest suites" ON)
 option(ROVERNAV_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; scripts/fuzz)" OFF)
+option(ROVERNAV_PCH "Share precompiled headers between the modules and between the suites (cmake/RovernavModule.cmake)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
@@ -23,6 +24,10 @@ endif()
 if(ROVERNAV_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Position-dependent executables: a PIE of this build carries 1.8 million relative relocations
+  # (the sanitizers' metadata), which the loader applied at every start of the binary, a third of
+  # the 0.45 s that each of the suites' several hundred runs of `rovernav` took before its work.
+  add_link_options(-no-pie)
   # Line tables only (-g1): sanitizer reports keep function and file:line frames, while objects and
   # links of the ASan build shrink (docs/development.md has the build times). -g for a debugger.
   set(ROVERNAV_SANITIZE_DEBUG_INFO "-g1" CACHE STRING "Debug-info flag of the sanitizer build (e.g. -g1, -g)")

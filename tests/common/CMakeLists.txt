@@ -4,6 +4,7 @@ add_library(rovernav_test_common STATIC test_traverse.cpp rock_masks.cpp shared_
 target_include_directories(rovernav_test_common PUBLIC ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(rovernav_test_common PUBLIC rovernav_io rovernav_store ${OpenCV_LIBS})
 target_link_libraries(rovernav_test_common PRIVATE rovernav_core nlohmann_json::nlohmann_json)
+rovernav_use_pch(rovernav_test_common module rovernav_io)
 get_property(scene_commands GLOBAL PROPERTY ROVERNAV_TEST_SCENE_COMMANDS)
 list(JOIN scene_commands "|" scene_commands)
 target_compile_definitions(rovernav_test_common PRIVATE ROVERNAV_TEST_SCENES="${ROVERNAV_TEST_SCENES}"
@@ -14,4 +15,5 @@ if(TARGET rovernav_geometry)
   add_library(rovernav_test_stereo STATIC synthetic_stereo.cpp)
   target_include_directories(rovernav_test_stereo PUBLIC ${CMAKE_SOURCE_DIR}/tests)
   target_link_libraries(rovernav_test_stereo PUBLIC rovernav_geometry opencv_core opencv_imgproc)
+  rovernav_use_pch(rovernav_test_stereo module rovernav_geometry)
 endif()

@@ -1,6 +1,6 @@
 # Writes OUT: one ctest test per GoogleTest suite of BINARY (its --gtest_list_tests), run as
 # `BINARY --gtest_filter=Suite.*` in WORKING_DIRECTORY with TIMEOUT and the FIXTURES (comma
-# separated) required. Run after each build of a suite (cmake/RovernavModule.cmake's
+# separated) required; COSTS (comma separated Suite=SECONDS) sets those suites' ctest COST. Run after each build of a suite (cmake/RovernavModule.cmake's
 # rovernav_test); ctest reads OUT through the directory's TEST_INCLUDE_FILES.
 #
 # A suite is one process, as when the binary is run by hand: its SetUpTestSuite (a simulated
@@ -14,6 +14,7 @@ endif()
 string(REPLACE "\n" ";" lines "${listing}")
 set(content "")
 string(REPLACE "," ";" fixtures "${FIXTURES}")
+string(REPLACE "," ";" costs "${COSTS}")
 foreach(line IN LISTS lines)
   # Suite lines start in column 0 and end in '.', before an optional "  # TypeParam = ..." comment.
   if(line MATCHES "^([^ #][^ ]*)\\.( .*)?$")
@@ -24,6 +25,11 @@ foreach(line IN LISTS lines)
     if(fixtures)
       string(APPEND content " FIXTURES_REQUIRED [=[${fixtures}]=]")
     endif()
+    foreach(cost IN LISTS costs)
+      if(cost MATCHES "^${suite}=([0-9.]+)$")
+        string(APPEND content " COST ${CMAKE_MATCH_1}")
+      endif()
+    endforeach()
     string(APPEND content ")\n")
   endif()
 endforeach()

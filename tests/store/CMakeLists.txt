@@ -1,6 +1,7 @@
 rovernav_test(store_test SOURCES store_test.cpp DEPS rovernav_store rovernav_test_common)
 # Through the binary: one-line store errors, sql's refusals, concurrent runs, full and read-only disks.
-rovernav_test(store_cli_test SOURCES store_cli_test.cpp DEPS rovernav_store rovernav_test_common SCENES tiny)
+rovernav_test(store_cli_test SOURCES store_cli_test.cpp DEPS rovernav_store rovernav_test_common SCENES tiny
+  COSTS StageFailureTest=55 StoreCliTest=45)
 # The concurrency test at 20 rounds (5 in the suite's run): `ctest -L long`, outside CI's 10 minutes.
 if(TARGET rovernav)
   add_test(NAME store_concurrency_long
