@@ -1,6 +1,7 @@
 // A kill at any moment of any long stage (issue 31 item 4). Each stage of the tiny simulated scene
-// (ingest, ingest-orbital, vo, map, hazard, roi on a tile and on a traverse, localize) runs on a
-// copy of the store the stages before it made, and is sent SIGKILL after a seeded random delay
+// (ingest, ingest-orbital, vo, map of two frames, hazard, roi on a tile, training its model, and on
+// a traverse with the shipped model, localize) runs on a copy of the store the stages before it
+// made, and is sent SIGKILL after a seeded random delay
 // drawn uniformly, in turn, from [0, T), from [0, T/10) after the stage's first progress line of
 // work done, and from [T/2, T), T its uninterrupted wall time measured in the same run; then
 // PRAGMA integrity_check must say ok, the same command is run again, and the store's rows must
@@ -244,10 +245,11 @@ std::vector<Stage> Stages() {
   return {{"ingest", {"ingest", "SCENE/traverse"}},
           {"ingest-orbital", {"ingest-orbital", "SCENE/orbital/ortho.tif", "--dem", "SCENE/orbital/dem.tif"}},
           {"vo", {"vo"}},
-          {"map", {"map"}},
+          {"map", {"map", "--frames", "0", "1"}},
           {"hazard", {"hazard"}},
           {"roi-tile", {"roi", "--tile", "TILE", "--train-from", "SCENE"}},
-          {"roi-traverse", {"roi", "--traverse", "tiny-s1", "--rig", "locam", "--model", "rover-locam", "--train-from", "SCENE"}},
+          // The shipped rover model: roi-tile's --train-from covers a killed training and its model write.
+          {"roi-traverse", {"roi", "--traverse", "tiny-s1", "--rig", "locam"}},
           {"localize", {"localize", "--tile", "TILE"}}};
 }
 

@@ -203,7 +203,7 @@ TEST(ShadowShift, MeasuredOnLabelledRocksAndUndoneByTheCorrection) {
   EXPECT_NEAR(shift.across_per_diameter, 0.0, 0.02);
   for (const auto& [c, r] : rocks) {
     const Blob& blob = *std::find_if(detection.blobs.begin(), detection.blobs.end(),
-                                     [&](const Blob& b) { return b.box.contains(c); });
+                                     [&c = c](const Blob& b) { return b.box.contains(c); });
     EXPECT_GT(cv::norm(blob.centroid_px - cv::Point2d(c)), 0.1 * r);  // the shadow pulls the centroid
     EXPECT_LT(cv::norm(ShadowCorrectedCentroid(blob, sun, shift.along_per_diameter) - cv::Point2d(c)), 0.1 * r + 0.5)
         << "rock at " << c;

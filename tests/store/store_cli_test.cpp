@@ -283,8 +283,8 @@ TEST_F(StoreCliTest, TwoWritersAndFourReadersAtOnceEndAsASerialRun) {
   }
 }
 
-// Each writing stage of a tiny simulated scene (the rover-side ROIs with the locam rig, whose
-// labelled frames hold rocks of two classes), run on a full file system (a tmpfs with a few
+// Each writing stage of a tiny simulated scene (the rover-side ROIs with the locam rig and the
+// shipped model; the orbital ROIs train theirs and write it), run on a full file system (a tmpfs with a few
 // kilobytes free, and RLIMIT_FSIZE with SIGXFSZ ignored) and on a read-only one (a read-only bind
 // mount): exit 1, one line naming the store, and the store exactly as before the run. The mounts
 // are made in a private user and mount namespace (unshare -rm), so the test needs no privilege;
@@ -305,7 +305,7 @@ class StageFailureTest : public ::testing::Test {
         {"hazard", "hazard --pose truth --frames 0 1"},
         {"ingest-orbital", "ingest-orbital SCENE/orbital/ortho.tif --dem SCENE/orbital/dem.tif"},
         {"roi-tile", "roi --tile 2 --train-from SCENE"},
-        {"roi-traverse", "roi --traverse TRAVERSE --rig locam --model rover-locam --train-from SCENE"},
+        {"roi-traverse", "roi --traverse TRAVERSE --rig locam"},
         {"localize", "localize --tile 2"},
         {"replay", "replay --sol 1"}};
     const auto scene = rovernav::testing::SharedSceneOrSimulateWith(kBinary, "tiny", *dir_ / "scene");
