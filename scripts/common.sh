@@ -7,6 +7,8 @@ JOBS=2  # the machine and CI have 2 cores
 
 DEBIAN_PACKAGES=(
   build-essential cmake pkg-config
+  ninja-build  # the generator when present: it overlaps the modules' compiles, which make serialises
+  clang        # scripts/test's compiler (its sanitizer build compiles in 0.6 of GCC's time) and libFuzzer
   libopencv-dev libeigen3-dev libceres-dev libsqlite3-dev libgeographiclib-dev libflann-dev
   libcli11-dev libgtest-dev libgmock-dev libgdal-dev libbenchmark-dev nlohmann-json3-dev
   lld  # faster links (CMakeLists.txt uses it when present)
@@ -41,7 +43,12 @@ configure_and_build() {
   if command -v ccache >/dev/null 2>&1; then
     launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
   fi
-  cmake -S "$ROOT" -B "$build_dir" -DCMAKE_BUILD_TYPE="$build_type" "${launcher[@]}" "$@" >"$build_dir.configure.log" 2>&1 ||
+  # Ninja when installed, except in a build folder that another generator configured already.
+  local generator=()
+  if [ ! -f "$build_dir/CMakeCache.txt" ] && command -v ninja >/dev/null 2>&1; then
+    generator=(-G Ninja)
+  fi
+  cmake -S "$ROOT" -B "$build_dir" "${generator[@]}" -DCMAKE_BUILD_TYPE="$build_type" "${launcher[@]}" "$@" >"$build_dir.configure.log" 2>&1 ||
     { cat "$build_dir.configure.log"; return 1; }
   cmake --build "$build_dir" -j"$JOBS"
 }
