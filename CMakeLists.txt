@@ -32,9 +32,17 @@ if(ROVERNAV_SANITIZE)
   # links of the ASan build shrink (docs/development.md has the build times). -g for a debugger.
   set(ROVERNAV_SANITIZE_DEBUG_INFO "-g1" CACHE STRING "Debug-info flag of the sanitizer build (e.g. -g1, -g)")
   add_compile_options(${ROVERNAV_SANITIZE_DEBUG_INFO})  # after CMAKE_CXX_FLAGS_<CONFIG>'s -g, so it wins
-  # -O1, AddressSanitizer's recommended level, over the build type's -O2: the suite's build is
-  # most of scripts/test (docs/development.md); sources with their own -O3 (the sweep kernels) keep it.
-  set(ROVERNAV_SANITIZE_OPTIMIZATION "-O1" CACHE STRING "Optimization flag of the sanitizer build (empty: the build type's)")
+  # GCC: -O1, AddressSanitizer's recommended level, over the build type's -O2, for the build is
+  # most of scripts/test (docs/development.md). clang (scripts/test's compiler) compiles -O2 in the
+  # same time as -O1, and its -O1 leaves Eigen's small accessors as calls: -O2 runs the suite in
+  # 220 s instead of 255 s. Sources with their own -O3 (the sweep kernels) keep it.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    set(default_optimization "-O2")
+  else()
+    set(default_optimization "-O1")
+  endif()
+  set(ROVERNAV_SANITIZE_OPTIMIZATION "${default_optimization}" CACHE STRING
+      "Optimization flag of the sanitizer build (empty: the build type's)")
   add_compile_options(${ROVERNAV_SANITIZE_OPTIMIZATION})
   # The test suites' own sources (rovernav_test) compile at -O0 there: about 40 % of the build's compile
   # time, little of the suite's run time, which the modules' code spends (docs/development.md).
