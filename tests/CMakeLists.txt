@@ -25,6 +25,7 @@ endfunction()
 rovernav_scene(tiny simulate --preset tiny --seed 1)
 rovernav_scene(tiny_no_orbital simulate --preset tiny --seed 1 --no-orbital)
 rovernav_scene(tiny_seed3 simulate --preset tiny --seed 3)
+rovernav_scene(tiny_no_navcam simulate --preset tiny --seed 1 --no-navcam)
 
 add_subdirectory(common)
 foreach(dir core plot geometry store io features stereo vo hazard roi localize sim eval pipeline fpga_model cli)

@@ -9,4 +9,4 @@ rovernav_test(report_test SOURCES report_test.cpp DEPS rovernav_test_common nloh
   COSTS ReportCliTest=24)
 rovernav_test_uses_std_regex(report_test)
 rovernav_test(export_gis_cli_test SOURCES export_gis_cli_test.cpp
-  DEPS rovernav_core rovernav_test_common nlohmann_json::nlohmann_json GDAL::GDAL)
+  DEPS rovernav_core rovernav_test_common nlohmann_json::nlohmann_json GDAL::GDAL SCENES tiny_no_navcam)

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "common/shared_scene.h"
 #include "common/test_traverse.h"
 #include "core/file_util.h"
 
@@ -22,8 +23,9 @@ class ExportGisCliTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new fs::path(rovernav::testing::MakeScratchDir("export-gis-cli"));
-    const std::string scene = (*dir_ / "scene").string();
-    ASSERT_EQ(RunCommand(kBinary + " simulate --preset tiny --seed 1 --no-navcam --out '" + scene + "'").exit_code, 0);
+    const auto shared = rovernav::testing::SharedSceneOrSimulateWith(kBinary, "tiny_no_navcam", *dir_ / "scene");
+    ASSERT_EQ(shared.simulation.exit_code, 0) << shared.simulation.err;
+    const std::string scene = shared.dir.string();
     ASSERT_EQ(Run("ingest '" + scene + "/traverse'").exit_code, 0);
     ASSERT_EQ(Run("ingest-orbital '" + scene + "/orbital/ortho.tif' --dem '" + scene + "/orbital/dem.tif'").exit_code, 0);
   }
