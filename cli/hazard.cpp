@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "commands.h"
+#include "papers.h"
 #include "pipeline/hazard_stage.h"
 #include "pipeline/stage_config.h"
 #include "stage_config.h"
@@ -13,7 +14,7 @@ Command RegisterHazardCommand(CLI::App& root, const GlobalOptions& global) {
   auto config = std::make_shared<ConfigFlags>();
   auto pose = std::make_shared<std::string>("auto");
   CLI::App* app = root.add_subcommand(
-      "hazard", "Stereo obstacle detection and Bayesian occupancy grid (001_e93c7ad28761889e.txt section 2)");
+      "hazard", "Stereo obstacle detection and Bayesian occupancy grid (" + kObstaclePaper + ", section 2)");
   app->add_option("--traverse", o->traverse, "Traverse name (default: the store's only traverse)");
   app->add_option("--rig", o->rig, "Rig (default: the traverse's primary rig)");
   app->add_option("--frames", o->frame_indices, "Positions in the rig's frame list, increasing (default: all)");

@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "commands.h"
+#include "papers.h"
 #include "pipeline/map_stage.h"
 #include "pipeline/stage_config.h"
 #include "stage_config.h"
@@ -12,7 +13,7 @@ Command RegisterMapCommand(CLI::App& root, const GlobalOptions& global) {
   auto o = std::make_shared<pipeline::MapRunOptions>();
   auto config = std::make_shared<ConfigFlags>();
   auto pose = std::make_shared<std::string>("auto");
-  CLI::App* app = root.add_subcommand("map", "Space-sweep dense stereo (000_a9c6031ef00979ae.txt 3.1): depth, points, elevation map");
+  CLI::App* app = root.add_subcommand("map", "Space-sweep dense stereo: depth, points, elevation map (" + kSpartanPaper + ", section 3.1)");
   app->add_option("--traverse", o->traverse, "Traverse name (default: the store's only traverse)");
   app->add_option("--rig", o->rig, "Rig (default: the traverse's primary rig)");
   app->add_option("--frames", o->frame_indices, "Positions in the rig's frame list (default: all)");

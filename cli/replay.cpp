@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "fpga_model/predict.h"
 #include "fpga_model/replay.h"
+#include "papers.h"
 #include "pipeline/replay_stage.h"
 
 namespace rovernav::cli {
@@ -152,7 +153,7 @@ int RunSol(const ReplayOptions& o, const GlobalOptions& global) {
 
 Command RegisterReplayCommand(CLI::App& root, const GlobalOptions& global) {
   auto o = std::make_shared<ReplayOptions>();
-  CLI::App* app = root.add_subcommand("replay", "Predict onboard LEON3 + FPGA timing (000_a9c6031ef00979ae.txt 4-5)");
+  CLI::App* app = root.add_subcommand("replay", "Predict onboard LEON3 + FPGA timing (" + kSpartanPaper + ", sections 4-5)");
   auto* workload = app->add_option("--workload", o->workload, "Replay a built-in workload: paper")
                        ->check(CLI::IsMember({"paper"}));
   auto* workloads = app->add_option("--workloads", o->workloads_path, "Replay a JSON array of workload objects")

@@ -5,6 +5,7 @@
 
 #include "commands.h"
 #include "core/error.h"
+#include "papers.h"
 #include "pipeline/roi_stage.h"
 #include "pipeline/stage_config.h"
 #include "stage_config.h"
@@ -39,7 +40,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global) {
   };
   auto o = std::make_shared<Options>();
   auto config = std::make_shared<ConfigFlags>();
-  CLI::App* app = root.add_subcommand("roi", "Regions of interest (002_cc4ba08b552528cf.txt): orbital tile or traverse");
+  CLI::App* app = root.add_subcommand("roi", "Regions of interest on an orbital tile or a traverse (" + kRoiPaper + ")");
   // At most one of --tile and --traverse, checked by the parser; without either (and without
   // --dump-config) bad usage, exit 2, as with both.
   CLI::Option_group* target = app->add_option_group("target", "What to detect on: one of --tile, --traverse");

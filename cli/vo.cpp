@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "commands.h"
+#include "papers.h"
 #include "pipeline/stage_config.h"
 #include "pipeline/vo_stage.h"
 #include "stage_config.h"
@@ -12,7 +13,7 @@ Command RegisterVoCommand(CLI::App& root, const GlobalOptions& global) {
   auto options = std::make_shared<pipeline::VoRunOptions>();
   auto config = std::make_shared<ConfigFlags>();
   auto initial = std::make_shared<std::string>("prior");
-  CLI::App* app = root.add_subcommand("vo", "Stereo visual odometry (000_a9c6031ef00979ae.txt 3.2) over the stored frames");
+  CLI::App* app = root.add_subcommand("vo", "Stereo visual odometry over the stored frames (" + kSpartanPaper + ", section 3.2)");
   app->add_option("--traverse", options->traverse, "Traverse name (default: the store's only traverse)");
   app->add_option("--rig", options->rig, "Rig to run on (default: the traverse's primary rig)");
   app->add_flag("--restart", options->restart, "Drop stored VO results and recompute from the first frame");

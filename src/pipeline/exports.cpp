@@ -232,7 +232,8 @@ CostmapExport ExportCostmap(store::Store& store, const CostmapExportOptions& opt
   const std::string depths = DescribeDepthSource(run.depth_source);
   char yaml[2048];
   std::snprintf(yaml, sizeof yaml,
-                "# rovernav export costmap: traverse '%s', rig '%s', %d frames (001_e93c7ad28761889e.txt 2.3)\n"
+                "# rovernav export costmap: traverse '%s', rig '%s', %d frames\n"
+                "# (Vision-based obstacle detection for planetary rovers, section 2.3)\n"
                 "# depths: %s\n"
                 "# frame: site ENU (x east, y north) of site '%s', origin lat %.9f lon %.9f height %.3f m (%s)\n"
                 "image: map.pgm\nmode: trinary\nresolution: %.6f\norigin: [%.6f, %.6f, 0.0]\nnegate: 0\n"
