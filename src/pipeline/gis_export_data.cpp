@@ -175,8 +175,13 @@ StagedFiles::~StagedFiles() {
 
 std::string StagedFiles::Stage(const fs::path& final_path) {
   fs::path temporary = final_path;
-  temporary.replace_filename("." + final_path.stem().string() + ".partial-" + std::to_string(::getpid()) +
-                             final_path.extension().string());
+  // Appended, not "." + stem: GCC 12 at -O3 takes operator+(const char*, string&&) for an
+  // overlapping copy (a false -Wrestrict, GCC bug 105651).
+  std::string name = ".";
+  name += final_path.stem().string();
+  name += ".partial-" + std::to_string(::getpid());
+  name += final_path.extension().string();
+  temporary.replace_filename(name);
   std::error_code ec;
   fs::remove(temporary, ec);
   files_.emplace_back(temporary, final_path);
