@@ -38,10 +38,11 @@ configure_and_build() {
   local build_dir="$1" build_type="$2"
   shift 2
   # ccache, when installed, makes rebuilds of unchanged sources (another branch, a fresh build dir)
-  # near free; CCACHE_DISABLE=1 measures a cold build.
+  # near free; CCACHE_DISABLE=1 measures a cold build. pch_defines,time_macros: without them ccache
+  # leaves every compile that uses scripts/test's precompiled headers uncached.
   local launcher=()
   if command -v ccache >/dev/null 2>&1; then
-    launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+    launcher=("-DCMAKE_CXX_COMPILER_LAUNCHER=env;CCACHE_SLOPPINESS=pch_defines,time_macros;ccache")
   fi
   # Ninja when installed, except in a build folder that another generator configured already.
   local generator=()
