@@ -23,7 +23,7 @@ target_link_libraries(rovernav PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json
 target_link_libraries(rovernav PRIVATE rovernav_sim)
 target_link_libraries(rovernav PRIVATE rovernav_fpga_model)
 target_link_libraries(rovernav PRIVATE rovernav_stereo)
-rovernav_use_pch(rovernav module rovernav_pipeline)
+rovernav_use_pch(rovernav module)
 target_sources(rovernav PRIVATE hazard.cpp eval_hazard.cpp export_costmap.cpp export_elevation.cpp)
 target_sources(rovernav PRIVATE report.cpp)
 target_sources(rovernav PRIVATE export_gpkg.cpp export_mmgis.cpp export_kml.cpp export_model.cpp)

@@ -18,7 +18,7 @@ function(rovernav_module name)
   rovernav_include_root(${name} ${CMAKE_CURRENT_SOURCE_DIR})
   target_include_directories(rovernav_${name} PUBLIC ${ROVERNAV_INCLUDE_ROOT})
   target_link_libraries(rovernav_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
-  rovernav_use_pch(rovernav_${name} module ${ARG_PUBLIC_DEPS} ${ARG_PRIVATE_DEPS})
+  rovernav_use_pch(rovernav_${name} module)
   set_property(GLOBAL APPEND PROPERTY ROVERNAV_MODULE_TARGETS rovernav_${name})
   set_property(TARGET rovernav_${name} PROPERTY ROVERNAV_MODULE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 endfunction()
@@ -39,16 +39,17 @@ function(rovernav_suite_compile_options target)
   endif()
 endfunction()
 
-# rovernav_use_pch(TARGET KIND DEPS...): TARGET reuses the precompiled header of KIND, "module"
-# or "suite" (GCC takes a precompiled header only under the flags that made it, and the suites'
-# differ). Only targets that see OpenCV and Eigen use one: those that link OpenCV or a module
-# from geometry up (DEPS, the target's direct links).
+# rovernav_use_pch(TARGET KIND): TARGET reuses the precompiled header of KIND, "module" or
+# "suite" (GCC takes a precompiled header only under the flags that made it, and the suites'
+# differ). Only targets that see OpenCV and Eigen use one: those whose direct links, as linked so
+# far, include OpenCV or a module from geometry up. Call it after the target's links.
 function(rovernav_use_pch target kind)
   if(NOT ROVERNAV_PCH)
     return()
   endif()
+  get_target_property(links ${target} LINK_LIBRARIES)
   set(sees_opencv FALSE)
-  foreach(dep IN LISTS ARGN)
+  foreach(dep IN LISTS links)
     if(dep MATCHES "^opencv_" OR (dep MATCHES "^rovernav_" AND NOT dep MATCHES "^rovernav_(core|plot|fpga_model)$"))
       set(sees_opencv TRUE)
     endif()
@@ -88,10 +89,10 @@ function(rovernav_test name)
   # OPTIMIZED: a suite whose own sources compute (Ceres cost functions, camera-model warps) keeps
   # the modules' optimization; at -O0 those ran 2-3 times longer than they saved in compile time.
   if(ARG_OPTIMIZED)
-    rovernav_use_pch(${name} module ${ARG_DEPS})
+    rovernav_use_pch(${name} module)
   else()
     rovernav_suite_compile_options(${name})
-    rovernav_use_pch(${name} suite ${ARG_DEPS})
+    rovernav_use_pch(${name} suite)
   endif()
   target_compile_definitions(${name} PRIVATE
     ROVERNAV_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data"

@@ -7,7 +7,7 @@ JOBS=2  # the machine and CI have 2 cores
 
 DEBIAN_PACKAGES=(
   build-essential cmake pkg-config
-  ninja-build  # the generator when present: it overlaps the modules' compiles, which make serialises
+  ninja-build  # the generator when present: a module compiles while the ones below it link
   clang        # scripts/test's compiler (its sanitizer build compiles in 0.6 of GCC's time) and libFuzzer
   libopencv-dev libeigen3-dev libceres-dev libsqlite3-dev libgeographiclib-dev libflann-dev
   libcli11-dev libgtest-dev libgmock-dev libgdal-dev libbenchmark-dev nlohmann-json3-dev

@@ -1,6 +1,7 @@
 // The dense point back-end of the obstacle detector (not in 001_e93c7ad28761889e.txt, whose 2.2.2
-// triangulates FAST corners): cv::StereoBM or cv::StereoSGBM on the rectified pair, a grid of its disparities
-// triangulated through the one disparity-to-point conversion (geometry/rectified_stereo.h).
+// triangulates FAST corners): cv::StereoBM or cv::StereoSGBM on the rectified pair, a grid of its
+// disparities triangulated through the one disparity-to-point conversion
+// (geometry/rectified_stereo.h).
 #include <algorithm>
 #include <cmath>
 #include <limits>

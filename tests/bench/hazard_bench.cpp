@@ -2,9 +2,10 @@
 // >= 10 frames/s at 512x384 on one core for segmentation, matching, height and the grid update).
 // Frames: a ray-cast 512x384 pair of textured ground with eight textured boxes 2-9 m ahead (the
 // hazard tests' renderer). Ours three times: the default (dense block matching), dense semi-global
-// matching (detector.dense.matcher sgbm) and the paper's FAST + SIFT corners. Peer, in the same run: OpenCV SIFT detect+compute over both full images
-// plus a brute-force ratio-test match, i.e. the whole-image feature matching that the paper's box
-// matching (2.2.1) avoids. Single-threaded (cv::setNumThreads(1)); medians.
+// matching (detector.dense.matcher sgbm) and the paper's FAST + SIFT corners. Peer, in the same
+// run: OpenCV SIFT detect+compute over both full images plus a brute-force ratio-test match, i.e.
+// the whole-image feature matching that the paper's box matching (2.2.1) avoids. Single-threaded
+// (cv::setNumThreads(1)); medians.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>

@@ -1,7 +1,8 @@
 # Writes OUT: one ctest test per GoogleTest suite of BINARY (its --gtest_list_tests), run as
 # `BINARY --gtest_filter=Suite.*` in WORKING_DIRECTORY with TIMEOUT and the FIXTURES (comma
-# separated) required; COSTS (comma separated Suite=SECONDS) sets those suites' ctest COST. Run after each build of a suite (cmake/RovernavModule.cmake's
-# rovernav_test); ctest reads OUT through the directory's TEST_INCLUDE_FILES.
+# separated) required; COSTS (comma separated Suite=SECONDS) sets those suites' ctest COST. Run
+# after each build of a suite (cmake/RovernavModule.cmake's rovernav_test); ctest reads OUT
+# through the directory's TEST_INCLUDE_FILES.
 #
 # A suite is one process, as when the binary is run by hand: its SetUpTestSuite (a simulated
 # scene, an ingested store) runs once instead of once per test, and each test no longer pays a

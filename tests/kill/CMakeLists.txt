@@ -8,7 +8,7 @@ endif()
 add_executable(kill_harness_test kill_harness_test.cpp)
 target_link_libraries(kill_harness_test PRIVATE rovernav_store rovernav_test_common GTest::gtest GTest::gtest_main)
 target_include_directories(kill_harness_test PRIVATE ${CMAKE_SOURCE_DIR}/tests)
-rovernav_use_pch(kill_harness_test module rovernav_store)
+rovernav_use_pch(kill_harness_test module)
 target_compile_definitions(kill_harness_test PRIVATE ROVERNAV_BINARY="$<TARGET_FILE:rovernav>")
 add_test(NAME kill_harness COMMAND kill_harness_test)
 # COST: the longest test of the suite, started first (tests/CMakeLists.txt, rovernav_test COSTS).

@@ -1,9 +1,9 @@
 // A kill at any moment of any long stage (issue 31 item 4). Each stage of the tiny simulated scene
 // (ingest, ingest-orbital, vo, map of two frames, hazard, roi on a tile, training its model, and on
 // a traverse with the shipped model, localize) runs on a copy of the store the stages before it
-// made, and is sent SIGKILL after a seeded random delay
-// drawn uniformly, in turn, from [0, T), from [0, T/10) after the stage's first progress line of
-// work done, and from [T/2, T), T its uninterrupted wall time measured in the same run; then
+// made, and is sent SIGKILL after a seeded random delay drawn uniformly, in turn, from [0, T), from
+// [0, T/10) after the stage's first progress line of work done, and from [T/2, T), T its
+// uninterrupted wall time measured in the same run; then
 // PRAGMA integrity_check must say ok, the same command is run again, and the store's rows must
 // equal those of the uninterrupted run.
 //
