@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
@@ -449,6 +450,58 @@ CahvModel MakeCahvModel(const std::string& type, const std::map<std::string, std
   const std::string problem = model.Validate();
   if (!problem.empty()) throw InputError(what + problem);
   return model;
+}
+
+std::map<std::string, std::vector<double>> CahvModelVectors(const CahvModel& model) {
+  auto v = [](const Eigen::Vector3d& x) { return std::vector<double>{x.x(), x.y(), x.z()}; };
+  std::map<std::string, std::vector<double>> vectors{{"C", v(model.C)}, {"A", v(model.A)}, {"H", v(model.H)},
+                                                     {"V", v(model.V)}};
+  if (model.type == CahvModelType::kCahv) return vectors;
+  vectors["O"] = v(model.O);
+  vectors["R"] = v(model.R);
+  if (model.type == CahvModelType::kCahvor) return vectors;
+  vectors["E"] = v(model.E);
+  vectors["T"] = {static_cast<double>(static_cast<int>(model.cahvore_type))};
+  if (model.cahvore_type == CahvoreType::kGeneral) vectors["P"] = {model.linearity};
+  return vectors;
+}
+
+nlohmann::json CahvModelToJson(const CahvModel& model) {
+  nlohmann::json j = {{"model", ToString(model.type)}, {"width", model.width}, {"height", model.height}};
+  for (const auto& [name, values] : CahvModelVectors(model)) {
+    if (values.size() == 1) {
+      j[name] = values[0];
+    } else {
+      j[name] = values;
+    }
+  }
+  return j;
+}
+
+CahvModel CahvModelFromJson(const nlohmann::json& object) {
+  if (!object.is_object()) throw InputError("camera model: expected an object");
+  auto whole = [&](const char* key) {
+    const auto it = object.find(key);
+    if (it == object.end()) throw InputError(std::string("camera model: missing field '") + key + "'");
+    if (!it->is_number_integer() || it->get<long long>() <= 0 || it->get<long long>() > 1 << 20) {
+      throw InputError(std::string("camera model: ") + key + " must be a positive whole number of pixels");
+    }
+    return static_cast<int>(it->get<long long>());
+  };
+  const auto type = object.find("model");
+  if (type == object.end() || !type->is_string()) throw InputError("camera model: field 'model' must name the type");
+  std::map<std::string, std::vector<double>> vectors;
+  for (const auto& [key, item] : object.items()) {
+    if (key == "model" || key == "width" || key == "height") continue;
+    std::vector<double>& values = vectors[key];
+    for (const nlohmann::json& number : item.is_array() ? item : nlohmann::json::array({item})) {
+      if (!number.is_number() || !std::isfinite(number.get<double>())) {
+        throw InputError("camera model: " + key + " must hold finite numbers");
+      }
+      values.push_back(number.get<double>());
+    }
+  }
+  return MakeCahvModel(type->get<std::string>(), vectors, whole("width"), whole("height"));
 }
 
 std::unique_ptr<CameraModel> MakeCahvCamera(const std::string& type,

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <map>
 #include <memory>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -93,6 +94,15 @@ class CahvCamera final : public CameraModel {
 // wrong number of components, is not expected for the type, or is degenerate.
 CahvModel MakeCahvModel(const std::string& type, const std::map<std::string, std::vector<double>>& vectors,
                         int width, int height);
+// The model as MakeCahvModel's vectors by name ({"C": [x, y, z], ..., "T": [3], "P": [0.37]}), and
+// back: MakeCahvModel(ToString(m.type), CahvModelVectors(m), m.width, m.height) gives m again.
+std::map<std::string, std::vector<double>> CahvModelVectors(const CahvModel& model);
+// {"model": "CAHVORE", "width": W, "height": H, "C": [x, y, z], ..., "T": 3, "P": 0.3}: the vectors
+// by name, T and P as numbers (a traverse manifest's CAHV-family camera, camera_rigs' model_json).
+nlohmann::json CahvModelToJson(const CahvModel& model);
+// Throws InputError naming the key that is missing, malformed or unexpected.
+CahvModel CahvModelFromJson(const nlohmann::json& object);
+
 std::unique_ptr<CameraModel> MakeCahvCamera(const std::string& type,
                                             const std::map<std::string, std::vector<double>>& vectors, int width,
                                             int height);

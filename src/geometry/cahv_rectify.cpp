@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
 
@@ -140,6 +141,30 @@ StereoRig ToPinholeStereoRig(const RectifiedCahvPair& pair, const std::string& n
   rig.T_right_left.translation() = Eigen::Vector3d(-(pair.right.C - pair.left.C).norm(), 0, 0);
   rig.T_body_left = T_body_reference * CameraFrameOf(pair.left);
   return rig;
+}
+
+StereoRig CahvStereoRig(const std::string& name, const CahvModel& left_body, const CahvModel& right_body) {
+  if (left_body.width != right_body.width || left_body.height != right_body.height) {
+    throw InputError("the left and right camera models are of different image sizes");
+  }
+  StereoRig rig = ToPinholeStereoRig(LinearizeStereoPair(left_body, right_body), name, Rigid3d::Identity());
+  rig.left_model = left_body;
+  rig.right_model = right_body;
+  return rig;
+}
+
+StereoRectifier::StereoRectifier(const StereoRig& rig) {
+  if (!rig.left_model || !rig.right_model) return;
+  const RectifiedCahvPair pair = LinearizeStereoPair(*rig.left_model, *rig.right_model);
+  left_ = BuildRemapMaps(*rig.left_model, pair.left, pair.range_m);
+  right_ = BuildRemapMaps(*rig.right_model, pair.right, pair.range_m);
+}
+
+cv::Mat StereoRectifier::Warp(const cv::Mat& image, const RemapMaps& maps) {
+  if (maps.map_x.empty()) return image;
+  cv::Mat warped;
+  cv::remap(image, warped, maps.map_x, maps.map_y, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+  return warped;
 }
 
 }  // namespace rovernav

@@ -59,4 +59,24 @@ RemapMaps BuildRemapMaps(const CahvModel& original, const CahvModel& rectified, 
 StereoRig ToPinholeStereoRig(const RectifiedCahvPair& pair, const std::string& name,
                              const Rigid3d& T_body_reference);
 
+// The rig of two CAHV-family cameras labelled in the body frame: their linearized pair (default
+// options) as the pinhole StereoRig the stages run on, the models kept in left_model and
+// right_model. Throws InputError as LinearizeStereoPair does, or when the sizes differ.
+StereoRig CahvStereoRig(const std::string& name, const CahvModel& left_body, const CahvModel& right_body);
+
+// Warps a rig's images into the pair its pinhole intrinsics describe: a pinhole rig's images as
+// they are, a CAHV-family rig's through the linearization's remap (bilinear; 0 where the
+// original camera does not see). Built once per stage run: the maps are the expensive part.
+class StereoRectifier {
+ public:
+  explicit StereoRectifier(const StereoRig& rig);
+  bool warps() const { return !left_.map_x.empty(); }
+  cv::Mat Left(const cv::Mat& image) const { return Warp(image, left_); }
+  cv::Mat Right(const cv::Mat& image) const { return Warp(image, right_); }
+
+ private:
+  static cv::Mat Warp(const cv::Mat& image, const RemapMaps& maps);
+  RemapMaps left_, right_;
+};
+
 }  // namespace rovernav

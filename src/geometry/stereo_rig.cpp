@@ -26,6 +26,11 @@ std::string StereoRig::Validate() const {
   if (std::string problem = CheckRigid(T_right_left, "T_right_left"); !problem.empty()) return problem;
   if (std::string problem = CheckRigid(T_body_left, "T_body_left"); !problem.empty()) return problem;
   if (!(BaselineM() > 0)) return "stereo baseline must be positive";
+  if (left_model.has_value() != right_model.has_value()) return "only one eye has a CAHV-family model";
+  if (left_model) {
+    if (std::string problem = left_model->Validate(); !problem.empty()) return "left camera model: " + problem;
+    if (std::string problem = right_model->Validate(); !problem.empty()) return "right camera model: " + problem;
+  }
   return {};
 }
 

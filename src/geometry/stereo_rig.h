@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 
+#include "geometry/cahv.h"
 #include "geometry/camera.h"
 #include "geometry/transform.h"
 
@@ -15,6 +16,10 @@ struct StereoRig {
   PinholeIntrinsics right;
   Rigid3d T_right_left = Rigid3d::Identity();  // p_right = T_right_left * p_left
   Rigid3d T_body_left = Rigid3d::Identity();   // left camera mounted on the rover body
+  // A rig of CAHV-family cameras (cahv_rectify.h's CahvStereoRig) keeps the eyes' models as
+  // labelled, in the body frame; left, right and the transforms are then their linearized,
+  // rectified pinhole pair, which a stage sees once StereoRectifier has warped the images.
+  std::optional<CahvModel> left_model, right_model;
 
   double BaselineM() const { return T_right_left.translation().norm(); }
   std::string Validate() const;  // empty when valid

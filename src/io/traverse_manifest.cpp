@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/sha256.h"
+#include "geometry/cahv_rectify.h"
 
 namespace rovernav::io {
 namespace {
@@ -90,6 +91,14 @@ class ManifestReader {
     const std::string problem = k.Validate();
     if (!problem.empty()) Fail(where, problem);
     return k;
+  }
+
+  CahvModel CameraModelOf(const json& value, const std::string& where) const {
+    try {
+      return CahvModelFromJson(value);
+    } catch (const InputError& e) {
+      Fail(where, e.what());
+    }
   }
 
  private:
@@ -175,10 +184,27 @@ TraverseManifest ReadTraverseManifest(const std::filesystem::path& directory) {
     StereoRig rig;
     rig.name = reader.Text(rigs[i], "name", where);
     if (manifest.FindRig(rig.name)) reader.Fail(where, "duplicate rig name '" + rig.name + "'");
-    rig.left = reader.Intrinsics(reader.Field(rigs[i], "left", where), where + ".left");
-    rig.right = reader.Intrinsics(reader.Field(rigs[i], "right", where), where + ".right");
-    rig.T_right_left = reader.Pose(reader.Field(rigs[i], "T_right_left", where), where + ".T_right_left");
-    rig.T_body_left = reader.Pose(reader.Field(rigs[i], "T_body_left", where), where + ".T_body_left");
+    const json& left = reader.Field(rigs[i], "left", where);
+    if (left.is_object() && left.contains("model")) {
+      // CAHV-family eyes carry their own poses (in the body frame); the pinhole pair is derived.
+      for (const char* key : {"T_right_left", "T_body_left"}) {
+        if (rigs[i].contains(key)) {
+          reader.Fail(where + "." + key, "not allowed for CAHV-family cameras (their vectors are in the body frame)");
+        }
+      }
+      const CahvModel left_model = reader.CameraModelOf(left, where + ".left");
+      const CahvModel right_model = reader.CameraModelOf(reader.Field(rigs[i], "right", where), where + ".right");
+      try {
+        rig = CahvStereoRig(rig.name, left_model, right_model);
+      } catch (const InputError& e) {
+        reader.Fail(where, e.what());
+      }
+    } else {
+      rig.left = reader.Intrinsics(left, where + ".left");
+      rig.right = reader.Intrinsics(reader.Field(rigs[i], "right", where), where + ".right");
+      rig.T_right_left = reader.Pose(reader.Field(rigs[i], "T_right_left", where), where + ".T_right_left");
+      rig.T_body_left = reader.Pose(reader.Field(rigs[i], "T_body_left", where), where + ".T_body_left");
+    }
     const std::string problem = rig.Validate();
     if (!problem.empty()) reader.Fail(where, problem);
     if (rigs[i].contains("profile")) {
@@ -242,11 +268,16 @@ void WriteTraverseManifest(const TraverseManifest& manifest, const std::filesyst
   root["rover"] = {{"name", manifest.rover_name}};
   root["rigs"] = json::array();
   for (const StereoRig& rig : manifest.rigs) {
-    root["rigs"].push_back({{"name", rig.name},
-                            {"left", IntrinsicsJson(rig.left)},
-                            {"right", IntrinsicsJson(rig.right)},
-                            {"T_right_left", PoseJson(rig.T_right_left)},
-                            {"T_body_left", PoseJson(rig.T_body_left)}});
+    if (rig.left_model && rig.right_model) {
+      root["rigs"].push_back(
+          {{"name", rig.name}, {"left", CahvModelToJson(*rig.left_model)}, {"right", CahvModelToJson(*rig.right_model)}});
+    } else {
+      root["rigs"].push_back({{"name", rig.name},
+                              {"left", IntrinsicsJson(rig.left)},
+                              {"right", IntrinsicsJson(rig.right)},
+                              {"T_right_left", PoseJson(rig.T_right_left)},
+                              {"T_body_left", PoseJson(rig.T_body_left)}});
+    }
     if (auto profile = manifest.rig_profiles.find(rig.name); profile != manifest.rig_profiles.end())
       root["rigs"].back()["profile"] = profile->second;
   }

@@ -13,6 +13,7 @@
 
 #include "core/error.h"
 #include "core/progress.h"
+#include "geometry/cahv_rectify.h"
 #include "io/image_decode.h"
 #include "eval/truth_depth.h"
 #include "store/hazard_table.h"
@@ -120,9 +121,13 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
   for (int index : positions) poses.push_back(PoseOf(store, all[static_cast<std::size_t>(index)], options.pose_source));
 
   const hazard::ObstacleDetector detector(rig.rig, options.detector);
+  const StereoRectifier rectifier(rig.rig);  // CAHV-family rigs: the linearized pair
   // Truth depth maps: every selected frame's must exist before anything is written.
   std::optional<eval::TruthDepthMaps> truth_depth;
   if (!options.truth_depth_dir.empty()) {
+    if (rectifier.warps()) {  // the truth is of the original camera's pixels, not the rectified ones
+      throw InputError("--truth-depth needs a pinhole rig; rig '" + rig.rig.name + "' has CAHV-family cameras");
+    }
     if (!detector.AcceptsDepthMaps()) {
       throw InputError("--truth-depth needs the dense path on a rectified rig; rig '" + rig.rig.name + "' is not");
     }
@@ -198,8 +203,8 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
     }
     const store::FrameRecord frame = store.GetFrame(info.id);
     const std::string name = store.db().path() + ": frame " + std::to_string(info.id.value);
-    const cv::Mat left = DetectorImage(io::DecodeImage(frame.left_image, name + " left image").pixels);
-    const cv::Mat right = DetectorImage(io::DecodeImage(frame.right_image, name + " right image").pixels);
+    const cv::Mat left = rectifier.Left(DetectorImage(io::DecodeImage(frame.left_image, name + " left image").pixels));
+    const cv::Mat right = rectifier.Right(DetectorImage(io::DecodeImage(frame.right_image, name + " right image").pixels));
     const Rigid3d& T_site_body = poses[k].T_site_body;
     const cv::Mat depth_left_m = truth_depth ? truth_depth->LoadAt(info.timestamp_s) : cv::Mat();
     const auto frame_start = std::chrono::steady_clock::now();

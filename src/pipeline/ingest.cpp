@@ -1,5 +1,7 @@
 #include "pipeline/ingest.h"
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <map>
 
@@ -54,9 +56,15 @@ bool SamePose(const Rigid3d& a, const Rigid3d& b) {
   return (a.matrix() - b.matrix()).cwiseAbs().maxCoeff() < 1e-9;
 }
 
+bool SameModel(const std::optional<CahvModel>& a, const std::optional<CahvModel>& b) {
+  if (!a || !b) return !a && !b;
+  return CahvModelToJson(*a) == CahvModelToJson(*b);  // doubles as written: 17 digits round-trip
+}
+
 bool SameRig(const StereoRig& a, const StereoRig& b) {
   return SameIntrinsics(a.left, b.left) && SameIntrinsics(a.right, b.right) && SamePose(a.T_right_left, b.T_right_left) &&
-         SamePose(a.T_body_left, b.T_body_left);
+         SamePose(a.T_body_left, b.T_body_left) && SameModel(a.left_model, b.left_model) &&
+         SameModel(a.right_model, b.right_model);
 }
 
 // The stored site, or a new one; InputError when a site of that name differs.

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/progress.h"
+#include "geometry/cahv_rectify.h"
 #include "io/image_decode.h"
 #include "pipeline/pose_source.h"
 #include "store/map_table.h"
@@ -97,6 +98,7 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
   // The speckle size is in full-resolution pixels: a region covers 4x fewer per pyramid level.
   if (sweep.speckle_max_px > 0) sweep.speckle_max_px = std::max(1, sweep.speckle_max_px >> (2 * sweep.pyramid_level));
   if (const std::string problem = sweep.Validate(); !problem.empty()) throw InputError("map options: " + problem);
+  const StereoRectifier rectifier(rig.rig);  // CAHV-family rigs: the linearized pair
 
   std::optional<Progress> progress;
   if (options.show_progress) progress.emplace("map " + rig.rig.name, frames.size());
@@ -120,8 +122,8 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
 
     const store::FrameRecord frame = store.GetFrame(info.id);
     const std::string name = "frame " + std::to_string(info.id.value);
-    const cv::Mat left = io::ToGray8(io::DecodeImage(frame.left_image, name + " left image").pixels);
-    const cv::Mat right = io::ToGray8(io::DecodeImage(frame.right_image, name + " right image").pixels);
+    const cv::Mat left = rectifier.Left(io::ToGray8(io::DecodeImage(frame.left_image, name + " left image").pixels));
+    const cv::Mat right = rectifier.Right(io::ToGray8(io::DecodeImage(frame.right_image, name + " right image").pixels));
     const auto sweep_start = std::chrono::steady_clock::now();
     const stereo::DepthResult depth = stereo::SpaceSweep(frame_sweep).Run(left, right, rig.rig);
     const double sweep_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - sweep_start).count();

@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/progress.h"
+#include "geometry/cahv_rectify.h"
 #include "geometry/rectified_stereo.h"
 #include "io/image_decode.h"
 #include "pipeline/provenance.h"
@@ -211,6 +212,7 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
   const std::vector<store::FrameInfo> frames = store.ListFrames(traverse.id, rig.id);
   const double fx = rig.rig.left.fx;
   const RectifiedStereo stereo = RectifiedStereo::Of(rig.rig);
+  const StereoRectifier rectifier(rig.rig);  // CAHV-family rigs: the linearized pair
   std::vector<store::RoverRoiRecord> rois;
   std::vector<int> roi_landmark;  // index into landmarks, -1 none
   std::vector<roi::LandmarkTrack> landmarks;
@@ -234,8 +236,8 @@ RoverRoiRunSummary RunRoverRoi(store::Store& store, const RoverRoiRunOptions& op
     if (pose.source != pose_source) pose_source = "mixed:" + pose_source;  // recorded as the first source
     const store::FrameRecord frame = store.GetFrame(info.id);
     const std::string name = "frame " + std::to_string(info.id.value);
-    const cv::Mat left = io::ToGray8(io::DecodeImage(frame.left_image, name + " left image").pixels);
-    const cv::Mat right = io::ToGray8(io::DecodeImage(frame.right_image, name + " right image").pixels);
+    const cv::Mat left = rectifier.Left(io::ToGray8(io::DecodeImage(frame.left_image, name + " left image").pixels));
+    const cv::Mat right = rectifier.Right(io::ToGray8(io::DecodeImage(frame.right_image, name + " right image").pixels));
     const roi::RoverDetection d = roi::DetectRoverRois(left, right, o.detector);
     const roi::FeatureImage fi = roi::MakeFeatureImage(left, d.blobs.entropy);
     Rigid3d T_site_body = pose.T_site_body;

@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/progress.h"
+#include "geometry/cahv_rectify.h"
 #include "io/image_decode.h"
 #include "store/vo_table.h"
 #include "vo/stereo_odometry.h"
@@ -49,11 +50,11 @@ struct GrayPair {
   cv::Mat left, right;
 };
 
-GrayPair LoadPair(store::Store& store, store::FrameId id) {
+GrayPair LoadPair(store::Store& store, store::FrameId id, const StereoRectifier& rectifier) {
   const store::FrameRecord frame = store.GetFrame(id);
   const std::string name = "frame " + std::to_string(id.value);
-  return {io::ToGray8(io::DecodeImage(frame.left_image, name + " left image (" + frame.left_path + ")").pixels),
-          io::ToGray8(io::DecodeImage(frame.right_image, name + " right image (" + frame.right_path + ")").pixels)};
+  return {rectifier.Left(io::ToGray8(io::DecodeImage(frame.left_image, name + " left image (" + frame.left_path + ")").pixels)),
+          rectifier.Right(io::ToGray8(io::DecodeImage(frame.right_image, name + " right image (" + frame.right_path + ")").pixels))};
 }
 
 Rigid3d InitialPoseOf(const store::FrameInfo& first, InitialPose choice) {
@@ -126,9 +127,10 @@ VoRunSummary RunVisualOdometry(store::Store& store, const VoRunOptions& options)
     covariance_start = key.covariance_site_body;
   }
   vo::StereoOdometry odometry(rig.rig, vo_options, T_site_body_start);
+  const StereoRectifier rectifier(rig.rig);  // CAHV-family rigs: the linearized pair (000 section 4 wants rows aligned)
   Rigid3d T_stored_instance = Rigid3d::Identity();  // stored pose of the last primed frame / re-estimate
   for (std::size_t i = index_offset; i < first_todo; ++i) {
-    const GrayPair pair = LoadPair(store, frames[i].id);
+    const GrayPair pair = LoadPair(store, frames[i].id, rectifier);
     const vo::FrameResult result =
         odometry.ProcessFrame(pair.left, pair.right, frames[i].timestamp_s, odometry_step(i));
     if (i + 1 == first_todo) {
@@ -149,7 +151,7 @@ VoRunSummary RunVisualOdometry(store::Store& store, const VoRunOptions& options)
     if (next == first_todo) RecordStageRun(store, target, config, options.restart);
     const std::size_t end = std::min(frames.size(), next + static_cast<std::size_t>(options.batch_frames));
     for (; next < end; ++next) {
-      const GrayPair pair = LoadPair(store, frames[next].id);
+      const GrayPair pair = LoadPair(store, frames[next].id, rectifier);
       const vo::FrameResult result =
           odometry.ProcessFrame(pair.left, pair.right, frames[next].timestamp_s, odometry_step(next));
       store::VoFrameRecord record;

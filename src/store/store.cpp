@@ -1,5 +1,7 @@
 #include "store/store.h"
 
+#include <nlohmann/json.hpp>
+
 #include "core/error.h"
 #include "store/blob.h"
 #include "store/migrations.h"
@@ -69,7 +71,7 @@ SiteRecord ReadSite(const Statement& s) {
 constexpr const char* kRigColumns =
     "rig_id, rover_id, name, left_width, left_height, left_fx_px, left_fy_px, left_cx_px, left_cy_px, "
     "left_distortion, right_width, right_height, right_fx_px, right_fy_px, right_cx_px, right_cy_px, "
-    "right_distortion, T_right_left, T_body_left, profile, profile_json";
+    "right_distortion, T_right_left, T_body_left, profile, profile_json, left_model_json, right_model_json";
 
 PinholeIntrinsics ReadIntrinsics(const Statement& s, int first, const std::string& what) {
   PinholeIntrinsics k;
@@ -95,6 +97,14 @@ RigRecord ReadRig(const Statement& s) {
   record.rig.T_body_left = DecodePose(s.Blob(18), what + " T_body_left");
   if (!s.IsNull(19)) record.profile = s.Text(19);
   if (!s.IsNull(20)) record.profile_json = s.Text(20);
+  if (!s.IsNull(21) && !s.IsNull(22)) {
+    try {
+      record.rig.left_model = CahvModelFromJson(nlohmann::json::parse(s.Text(21)));
+      record.rig.right_model = CahvModelFromJson(nlohmann::json::parse(s.Text(22)));
+    } catch (const std::exception& e) {  // a parse error or InputError
+      throw StoreError(what + " camera models: " + e.what());
+    }
+  }
   return record;
 }
 
@@ -215,8 +225,8 @@ RigId Store::InsertRig(RoverId rover, const StereoRig& rig, const std::string& p
   auto s = db_->Cached(
       "INSERT INTO camera_rigs (rover_id, name, left_width, left_height, left_fx_px, left_fy_px, left_cx_px, "
       "left_cy_px, left_distortion, right_width, right_height, right_fx_px, right_fy_px, right_cx_px, "
-      "right_cy_px, right_distortion, T_right_left, T_body_left, baseline_m, profile, profile_json) "
-      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "right_cy_px, right_distortion, T_right_left, T_body_left, baseline_m, profile, profile_json, left_model_json, "
+      "right_model_json) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   s->Bind(1, rover.value).Bind(2, rig.name);
   int column = 3;
   for (const PinholeIntrinsics* k : {&rig.left, &rig.right}) {
@@ -228,6 +238,11 @@ RigId Store::InsertRig(RoverId rover, const StereoRig& rig, const std::string& p
   s->Bind(17, EncodePose(rig.T_right_left)).Bind(18, EncodePose(rig.T_body_left)).Bind(19, rig.BaselineM());
   if (profile.empty()) s->BindNull(20).BindNull(21);
   else s->Bind(20, profile).Bind(21, profile_json);
+  if (rig.left_model && rig.right_model) {
+    s->Bind(22, CahvModelToJson(*rig.left_model).dump()).Bind(23, CahvModelToJson(*rig.right_model).dump());
+  } else {
+    s->BindNull(22).BindNull(23);
+  }
   s->Run();
   return RigId{db_->LastInsertRowId()};
 }
