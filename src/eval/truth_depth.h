@@ -7,6 +7,8 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "geometry/stereo_rig.h"
+
 namespace rovernav::eval {
 
 class TruthDepthMaps {
@@ -25,5 +27,13 @@ class TruthDepthMaps {
   std::string rig_;
   std::map<double, std::string> depth_by_time_;
 };
+
+// A CAHV-family rig's truth (per original left pixel, the coordinate along the model's A; the
+// same z for the pinhole models the simulator renders through) on the rectified left camera's
+// pixels, z along its axis: the grid the stages' depth maps are made on. Each rectified pixel takes
+// the truth where its remapped ray meets the original image, bilinear where the four neighbours
+// agree within 2 % (nearest across an edge); 0 where the original does not see. A pinhole rig's
+// truth is returned as it is.
+cv::Mat RectifiedTruthDepth(const cv::Mat& truth_depth_m, const StereoRig& rig);
 
 }  // namespace rovernav::eval

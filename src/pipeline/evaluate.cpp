@@ -158,7 +158,7 @@ eval::MapEvaluation EvaluateMapping(store::Store& store, const eval::MapEvalOpti
   for (const store::FrameInfo& info : store.ListFrames(traverse.id, rig.id)) {
     const auto map = store::FindMapFrame(store, info.id);
     if (!map) continue;
-    scorer.AddFrame(map->camera, map->depth_m, truth_depth.LoadAt(info.timestamp_s));
+    scorer.AddFrame(map->camera, map->depth_m, eval::RectifiedTruthDepth(truth_depth.LoadAt(info.timestamp_s), rig.rig));
   }
   if (scorer.frames() == 0) {
     throw InputError(store.db().path() + ": no frame of rig '" + rig.rig.name + "' has a depth map; run rovernav map first");

@@ -71,7 +71,7 @@ SiteRecord ReadSite(const Statement& s) {
 constexpr const char* kRigColumns =
     "rig_id, rover_id, name, left_width, left_height, left_fx_px, left_fy_px, left_cx_px, left_cy_px, "
     "left_distortion, right_width, right_height, right_fx_px, right_fy_px, right_cx_px, right_cy_px, "
-    "right_distortion, T_right_left, T_body_left, profile, profile_json, left_model_json, right_model_json";
+    "right_distortion, T_right_left, T_body_left, profile, profile_json, left_model_type, left_model_json, right_model_type, right_model_json";
 
 PinholeIntrinsics ReadIntrinsics(const Statement& s, int first, const std::string& what) {
   PinholeIntrinsics k;
@@ -97,10 +97,18 @@ RigRecord ReadRig(const Statement& s) {
   record.rig.T_body_left = DecodePose(s.Blob(18), what + " T_body_left");
   if (!s.IsNull(19)) record.profile = s.Text(19);
   if (!s.IsNull(20)) record.profile_json = s.Text(20);
-  if (!s.IsNull(21) && !s.IsNull(22)) {
+  if (!s.IsNull(21) && s.Text(21) != "pinhole") {
+    // The models are of the rectified pair's image size (schema/0020_rig_camera_models.sql).
+    auto model = [&](int type_column, const PinholeIntrinsics& size) {
+      nlohmann::json j = nlohmann::json::parse(s.Text(type_column + 1));
+      j["model"] = s.Text(type_column);
+      j["width"] = size.width;
+      j["height"] = size.height;
+      return CahvModelFromJson(j);
+    };
     try {
-      record.rig.left_model = CahvModelFromJson(nlohmann::json::parse(s.Text(21)));
-      record.rig.right_model = CahvModelFromJson(nlohmann::json::parse(s.Text(22)));
+      record.rig.left_model = model(21, record.rig.left);
+      record.rig.right_model = model(23, record.rig.right);
     } catch (const std::exception& e) {  // a parse error or InputError
       throw StoreError(what + " camera models: " + e.what());
     }
@@ -225,8 +233,9 @@ RigId Store::InsertRig(RoverId rover, const StereoRig& rig, const std::string& p
   auto s = db_->Cached(
       "INSERT INTO camera_rigs (rover_id, name, left_width, left_height, left_fx_px, left_fy_px, left_cx_px, "
       "left_cy_px, left_distortion, right_width, right_height, right_fx_px, right_fy_px, right_cx_px, "
-      "right_cy_px, right_distortion, T_right_left, T_body_left, baseline_m, profile, profile_json, left_model_json, "
-      "right_model_json) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "right_cy_px, right_distortion, T_right_left, T_body_left, baseline_m, profile, profile_json, left_model_type, "
+      "left_model_json, right_model_type, right_model_json) "
+      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   s->Bind(1, rover.value).Bind(2, rig.name);
   int column = 3;
   for (const PinholeIntrinsics* k : {&rig.left, &rig.right}) {
@@ -239,9 +248,24 @@ RigId Store::InsertRig(RoverId rover, const StereoRig& rig, const std::string& p
   if (profile.empty()) s->BindNull(20).BindNull(21);
   else s->Bind(20, profile).Bind(21, profile_json);
   if (rig.left_model && rig.right_model) {
-    s->Bind(22, CahvModelToJson(*rig.left_model).dump()).Bind(23, CahvModelToJson(*rig.right_model).dump());
+    int model_column = 22;
+    for (const CahvModel* model : {&*rig.left_model, &*rig.right_model}) {
+      if (model->width != rig.left.width || model->height != rig.left.height) {
+        throw InputError("rig '" + rig.name + "': camera models of another size than the rectified pair");
+      }
+      nlohmann::json vectors = CahvModelToJson(*model);
+      for (const char* key : {"model", "width", "height"}) vectors.erase(key);
+      s->Bind(model_column, ToString(model->type)).Bind(model_column + 1, vectors.dump());
+      model_column += 2;
+    }
   } else {
-    s->BindNull(22).BindNull(23);
+    int model_column = 22;
+    for (const PinholeIntrinsics* k : {&rig.left, &rig.right}) {
+      const nlohmann::json intrinsics = {{"width", k->width}, {"height", k->height}, {"fx", k->fx},
+                                         {"fy", k->fy},       {"cx", k->cx},         {"cy", k->cy}};
+      s->Bind(model_column, std::string("pinhole")).Bind(model_column + 1, intrinsics.dump());
+      model_column += 2;
+    }
   }
   s->Run();
   return RigId{db_->LastInsertRowId()};

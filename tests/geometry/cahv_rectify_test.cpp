@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 #include <opencv2/imgproc.hpp>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "cahv_test_models.h"
@@ -340,6 +341,106 @@ TEST(LinearizeStereoPair, BadInputIsAnInputError) {
   CahvModel broken = right;
   broken.A = Eigen::Vector3d::Zero();
   EXPECT_THROW(LinearizeStereoPair(left, broken), InputError);
+}
+
+TEST(CahvModelJson, RoundTripsEveryModelType) {
+  for (const LabelledModel* labelled : {&kMerNavcam, &kMslNavcamLeft, &kMslHazcam}) {
+    const CahvModel model = ModelOf(*labelled);
+    const nlohmann::json j = CahvModelToJson(model);
+    EXPECT_EQ(j.at("model"), labelled->type);
+    EXPECT_EQ(j.at("width"), labelled->width);
+    // Through text, as the manifest and camera_rigs hold it: every component exactly.
+    const CahvModel back = CahvModelFromJson(nlohmann::json::parse(j.dump()));
+    EXPECT_EQ(CahvModelToJson(back), j) << labelled->product_id;
+    EXPECT_EQ(back.C, model.C);
+    EXPECT_EQ(back.E, model.E);
+    EXPECT_EQ(back.linearity, model.linearity);
+    EXPECT_EQ(back.cahvore_type, model.cahvore_type);
+  }
+}
+
+TEST(CahvModelJson, RefusesMalformedModelsNamingTheKey) {
+  const nlohmann::json good = CahvModelToJson(ModelOf(kMslNavcamLeft));
+  auto message_of = [](const nlohmann::json& j) -> std::string {
+    try {
+      CahvModelFromJson(j);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  };
+  nlohmann::json missing = good;
+  missing.erase("A");
+  EXPECT_NE(message_of(missing).find("vector A is missing"), std::string::npos) << message_of(missing);
+  nlohmann::json short_r = good;
+  short_r["R"] = {0.0, 0.1};
+  EXPECT_NE(message_of(short_r).find("R has 2 components"), std::string::npos) << message_of(short_r);
+  nlohmann::json unknown = good;
+  unknown["Q"] = {1, 2, 3};
+  EXPECT_NE(message_of(unknown).find("unexpected vector Q"), std::string::npos) << message_of(unknown);
+  nlohmann::json text = good;
+  text["H"] = {"a", 0, 0};
+  EXPECT_NE(message_of(text).find("H must hold finite numbers"), std::string::npos) << message_of(text);
+  nlohmann::json no_size = good;
+  no_size.erase("width");
+  EXPECT_NE(message_of(no_size).find("'width'"), std::string::npos) << message_of(no_size);
+  nlohmann::json type = good;
+  type["model"] = "CAHVX";
+  EXPECT_NE(message_of(type).find("unknown camera model type"), std::string::npos) << message_of(type);
+}
+
+// A body-frame CAHVOR pair (MSL's Navcam left model, its right eye 42.4 cm along H' with a toe-in):
+// the rig the stages run on is the rectified pinhole pair, and a bright dot at a point's pixel in
+// each original image lands, after StereoRectifier, where that pinhole pair images the point.
+TEST(CahvStereoRig, RectifierWarpsAPointToWhereThePinholePairImagesIt) {
+  const CahvModel left = ModelOf(kMslNavcamLeft);
+  const CahvModel right = RightEyeOf(left, 0.424, 0.8, 0.3);
+  const StereoRig rig = CahvStereoRig("navcam", left, right);
+  ASSERT_TRUE(rig.Validate().empty()) << rig.Validate();
+  ASSERT_TRUE(rig.left_model && rig.right_model);
+  EXPECT_NEAR(rig.BaselineM(), 0.424, 1e-5);  // the labelled H' is unit to about 1e-5
+  const StereoRectifier rectifier(rig);
+  ASSERT_TRUE(rectifier.warps());
+  // A point 3 m along the left axis, off centre.
+  const CahvInternals in = InternalsOf(left);
+  const Eigen::Vector3d p_body = left.C + 3.0 * left.A + 0.4 * in.H_prime - 0.3 * in.V_prime;
+  const PinholeCamera pinhole_left(rig.left), pinhole_right(rig.right);
+  const Eigen::Vector3d p_left = rig.T_body_left.inverse() * p_body;
+  const Eigen::Vector2d expected_left = *pinhole_left.Project(p_left);
+  const Eigen::Vector2d expected_right = *pinhole_right.Project(rig.T_right_left * p_left);
+  EXPECT_NEAR(expected_left.y(), expected_right.y(), 1e-6) << "rectified rows";
+  auto dot_at = [](const CahvModel& model, const Eigen::Vector3d& p) {
+    const Eigen::Vector2d pixel = *CahvCamera(model).Project(p);
+    cv::Mat image(model.height, model.width, CV_8UC1, cv::Scalar(0));
+    cv::circle(image, cv::Point(cvRound(pixel.x() * 16), cvRound(pixel.y() * 16)), 3 * 16, cv::Scalar(255), cv::FILLED,
+               cv::LINE_AA, 4);
+    cv::GaussianBlur(image, image, cv::Size(0, 0), 1.5);
+    return image;
+  };
+  auto centroid = [](const cv::Mat& image) {
+    const cv::Moments m = cv::moments(image);
+    return Eigen::Vector2d(m.m10 / m.m00, m.m01 / m.m00);
+  };
+  const Eigen::Vector2d got_left = centroid(rectifier.Left(dot_at(left, p_body)));
+  const Eigen::Vector2d got_right = centroid(rectifier.Right(dot_at(right, p_body)));
+  // The dot is a few pixels wide and the warp bends it slightly: 0.1 px holds its centroid.
+  EXPECT_LT((got_left - expected_left).norm(), 0.1) << got_left.transpose() << " vs " << expected_left.transpose();
+  EXPECT_LT((got_right - expected_right).norm(), 0.1) << got_right.transpose() << " vs " << expected_right.transpose();
+}
+
+TEST(CahvStereoRig, PinholeRigsPassThroughAndMismatchedSizesAreRefused) {
+  StereoRig pinhole;
+  pinhole.left = pinhole.right = PinholeIntrinsics{64, 48, 50, 50, 31.5, 23.5, {}};
+  pinhole.T_right_left.translation() = Eigen::Vector3d(-0.1, 0, 0);
+  const StereoRectifier rectifier(pinhole);
+  EXPECT_FALSE(rectifier.warps());
+  const cv::Mat image(48, 64, CV_8UC1, cv::Scalar(7));
+  EXPECT_EQ(rectifier.Left(image).data, image.data) << "a pinhole rig's images are not copied";
+
+  const CahvModel left = ModelOf(kMslNavcamLeft);
+  CahvModel right = RightEyeOf(left, 0.424, 0, 0);
+  right.width = 512;
+  EXPECT_THROW(CahvStereoRig("navcam", left, right), InputError);
 }
 
 }  // namespace

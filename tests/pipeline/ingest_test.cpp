@@ -10,9 +10,11 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "common/cahvor_traverse.h"
 #include "common/test_traverse.h"
 #include "core/error.h"
 #include "core/file_util.h"
+#include "io/traverse_manifest.h"
 #include "pipeline/info.h"
 #include "pipeline/ingest.h"
 
@@ -227,6 +229,55 @@ TEST_F(IngestTest, RejectsARigWhoseCalibrationChanged) {
     json manifest = Manifest();
     manifest["rigs"][0]["left"]["cx"] = 30.0;
     WriteManifest(manifest);
+  }, {"rig 'locam'", "different calibration"}, false);
+}
+
+// A rig of CAHVOR eyes in the body frame (the test images stand for distorted ones).
+TEST_F(IngestTest, IngestsACahvorRigAndRefusesItsBadModels) {
+  const StereoRig pinhole = *io::ReadTraverseManifest(traverse_dir_).FindRig("locam");
+  const rovernav::testing::CahvorEyes eyes = rovernav::testing::CahvorEyesOf(pinhole, Eigen::Vector3d(0, -0.05, 0));
+  json manifest = Manifest();
+  manifest["rigs"][0] = {{"name", "locam"}, {"left", CahvModelToJson(eyes.left)}, {"right", CahvModelToJson(eyes.right)}};
+  const json good = manifest;
+  { store::Store created(store_path_); }  // an empty store, which every refusal below leaves empty
+
+  // A CAHV-family rig's pose is in its vectors: a T_body_left beside them is refused.
+  ExpectRejected([&] {
+    json bad = good;
+    bad["rigs"][0]["T_body_left"] = {{"position", {0, 0, 0}}, {"quaternion_wxyz", {1, 0, 0, 0}}};
+    WriteManifest(bad);
+  }, {"traverse.json", "rigs[0].T_body_left", "not allowed for CAHV-family cameras"}, false);
+  ExpectRejected([&] {
+    json bad = good;
+    bad["rigs"][0]["left"]["R"] = {0.0, -0.05};
+    WriteManifest(bad);
+  }, {"traverse.json", "rigs[0].left", "vector R has 2 components, expected 3"}, false);
+  ExpectRejected([&] {
+    json bad = good;
+    bad["rigs"][0]["right"].erase("V");
+    WriteManifest(bad);
+  }, {"traverse.json", "rigs[0].right", "vector V is missing"}, false);
+  ExpectRejected([&] {
+    json bad = good;
+    bad["rigs"][0]["right"]["width"] = 32;
+    WriteManifest(bad);
+  }, {"traverse.json", "rigs[0]", "different image sizes"}, false);
+
+  WriteManifest(good);
+  const IngestSummary summary = Ingest();
+  EXPECT_EQ(summary.frames_added, 4);
+  store::Store store(store_path_, store::OpenMode::kReadOnly);
+  const store::RigRecord rig = store.PrimaryRig(store.ResolveTraverse(""));
+  ASSERT_TRUE(rig.rig.left_model);
+  EXPECT_EQ(CahvModelToJson(*rig.rig.left_model), CahvModelToJson(eyes.left)) << "stored as given";
+  EXPECT_EQ(rig.rig.left.width, 64);
+  EXPECT_EQ(Ingest().frames_already_stored, 4) << "the same CAHVOR rig again";
+  // The same rig with other radial terms is another calibration.
+  ExpectRejected([&] {
+    json changed = good;
+    changed["rigs"][0]["left"]["R"] = {0.0, -0.06, 0.0};
+    changed["rigs"][0]["right"]["R"] = {0.0, -0.06, 0.0};
+    WriteManifest(changed);
   }, {"rig 'locam'", "different calibration"}, false);
 }
 
