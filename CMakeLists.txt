@@ -81,6 +81,7 @@ endif()
 find_package(GDAL REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(LibXml2 REQUIRED)  # PDS4 labels (src/io/pds4_label.cpp); pkg-config's libxml-2.0
 find_package(flann REQUIRED)
 find_package(Threads REQUIRED)
 

@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <string_view>
 
@@ -13,6 +14,7 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "io/image_decode.h"
+#include "io/pds4_label.h"
 #include "io/pds_label.h"
 #include "io/vicar_label.h"
 
@@ -71,7 +73,10 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
   throw InputError(file.string() + ": " + problem);
 }
 
-void SetInstrument(MissionProduct& product, const std::string& instrument, const std::string& frame_id) {
+// `frame_keyword` and `instrument_keyword` name the two in messages (PDS4 names them otherwise).
+void SetInstrument(MissionProduct& product, const std::string& instrument, const std::string& frame_id,
+                   const std::string& frame_keyword = "FRAME_ID",
+                   const std::string& instrument_keyword = "INSTRUMENT_ID") {
   product.instrument = instrument;
   const auto known = std::find_if(kInstruments.begin(), kInstruments.end(),
                                   [&](const KnownInstrument& k) { return instrument == k.id; });
@@ -81,15 +86,16 @@ void SetInstrument(MissionProduct& product, const std::string& instrument, const
   // FRAME_ID names the eye too; a label whose two disagree cannot be paired.
   const std::string frame = Upper(frame_id);
   if ((frame == "LEFT" || frame == "RIGHT") && Upper(product.eye) != frame) {
-    Fail(product.label_path, "FRAME_ID " + frame + " contradicts INSTRUMENT_ID " + instrument);
+    Fail(product.label_path, frame_keyword + " " + frame + " contradicts " + instrument_keyword + " " + instrument);
   }
 }
 
-double ParseSclk(const std::string& text, const fs::path& file) {
+double ParseSclk(const std::string& text, const fs::path& file,
+                 const std::string& keyword = "SPACECRAFT_CLOCK_START_COUNT") {
   char* end = nullptr;
   const double value = std::strtod(text.c_str(), &end);
   if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value)) {
-    Fail(file, "SPACECRAFT_CLOCK_START_COUNT '" + text + "' is not a clock count");
+    Fail(file, keyword + " '" + text + "' is not a clock count");
   }
   return value;
 }
@@ -184,6 +190,7 @@ void ReadLabelMetadata(const OdlBlock& root, MissionProduct& product) {
   product.product_id = root.Find("PRODUCT_ID") ? root.Find("PRODUCT_ID")->text : product.image_path.stem().string();
   product.sclk = required("SPACECRAFT_CLOCK_START_COUNT")->text;
   product.sclk_s = ParseSclk(product.sclk, file);
+  product.start_time = TextOf(root, "START_TIME");
   product.sol = WholeNumber(required("PLANET_DAY_NUMBER")->Number(file.string() + ": PLANET_DAY_NUMBER"), file,
                             "PLANET_DAY_NUMBER");
   if (const OdlValue* counter = root.Find("ROVER_MOTION_COUNTER")) {
@@ -524,6 +531,7 @@ MissionProduct ReadRawJson(const fs::path& path) {
     }
     SetInstrument(product, Upper(field("instrument").get<std::string>()), "");
     product.product_id = meta.value("imageid", path.stem().string());
+    product.start_time = meta.value("date_taken_utc", std::string());
     const nlohmann::json& sclk = field("sclk");
     product.sclk_s = sclk.get<double>();
     product.sclk = sclk.dump();
@@ -573,6 +581,236 @@ MissionProduct ReadRawJson(const fs::path& path) {
   return product;
 }
 
+// The missions whose PDS4 labels are read, by their instrument host's context LID
+// (urn:nasa:pds:context:instrument_host:spacecraft.mars2020): the mission names the PDS3 and
+// VICAR labels of the same rovers use (INSTRUMENT_HOST_ID), so both kinds join one traverse.
+struct KnownHost {
+  const char* lid_suffix;
+  const char* mission;
+};
+constexpr std::array<KnownHost, 2> kHosts{{{"spacecraft.mars2020", "M2020"}, {"spacecraft.msl", "MSL"}}};
+
+// Of a PDS4 model's components, by element name, in label order (C, A, H, V, O, R, E, T, P).
+constexpr std::array<const char*, 9> kPds4Components = {
+    "geom:Vector_Center",   "geom:Vector_Axis",         "geom:Vector_Horizontal",
+    "geom:Vector_Vertical", "geom:Vector_Optical",      "geom:Radial_Terms",
+    "geom:Entrance_Terms",  "geom:cahvore_model_type",  "geom:cahvore_model_parameter"};
+
+std::optional<double> IndexValue(const Pds4Indices& indices, const std::string& id) {
+  for (const auto& [name, value] : indices) {
+    if (Upper(name) == id) return value;
+  }
+  return std::nullopt;
+}
+
+// "(30,1344,4)": the indices as REFERENCE_COORD_SYSTEM_INDEX prints them.
+std::string PrintIndices(const Pds4Indices& indices, const fs::path& file) {
+  if (indices.empty()) return "";
+  std::string out = "(";
+  for (std::size_t i = 0; i < indices.size(); ++i) {
+    if (i > 0) out += ',';
+    out += std::to_string(WholeNumber(indices[i].second, file, "geom:index_value_number of " + indices[i].first));
+  }
+  return out + ")";
+}
+
+void SetPds4Model(const Pds4CameraModel& labelled, MissionProduct& product) {
+  const fs::path& file = product.label_path;
+  LabelledCameraModel& model = product.model;
+  model.type = Upper(labelled.type);
+  const std::size_t expected = model.type == "CAHV" ? 4 : model.type == "CAHVOR" ? 6 : model.type == "CAHVORE" ? 9 : 0;
+  if (expected == 0) Fail(file, "camera model type '" + model.type + "' is not CAHV, CAHVOR or CAHVORE");
+  // Each component is an element of its own: name the ones missing or out of place.
+  std::string wrong;
+  for (std::size_t i = 0; i < kPds4Components.size(); ++i) {
+    const bool present = std::any_of(labelled.components.begin(), labelled.components.end(),
+                                     [&](const auto& c) { return c.first == kPds4Components[i]; });
+    if (present != (i < expected)) {
+      wrong += std::string(wrong.empty() ? "" : ", ") + kPds4Components[i] + (present ? " is extra" : " is missing");
+    }
+  }
+  if (!wrong.empty()) {
+    Fail(file, model.type + " camera model has " + std::to_string(labelled.components.size()) +
+                   " components, expected " + std::to_string(expected) + " (" + wrong + ")");
+  }
+  std::vector<std::vector<double>> components;
+  for (const auto& component : labelled.components) components.push_back(component.second);
+  SetModelComponents(model, components, file);
+  model.reference_frame = labelled.reference_frame;
+  model.reference_index = PrintIndices(labelled.reference_indices, file);
+}
+
+// The rover frame's pose in its site frame: the Coordinate_Space_Definition of ROVER_NAV_FRAME
+// (or ROVER_FRAME) whose reference is a SITE_FRAME, named in place or by its local_identifier.
+std::optional<LabelledRoverPose> Pds4RoverPose(const Pds4Label& label, MissionProduct& product) {
+  const fs::path& file = product.label_path;
+  for (const Pds4CoordinateSpace& space : label.coordinate_spaces) {
+    const std::string frame = Upper(space.frame_type);
+    if (frame != "ROVER_NAV_FRAME" && frame != "ROVER_FRAME") continue;
+    std::optional<double> site;
+    bool references_site = Upper(space.reference_frame_type) == "SITE_FRAME";
+    if (references_site) site = IndexValue(space.reference_indices, "SITE");
+    if (!references_site && !space.reference_local_identifier.empty()) {
+      for (const Pds4CoordinateSpace& other : label.coordinate_spaces) {
+        const auto& ids = other.local_identifiers;
+        if (std::find(ids.begin(), ids.end(), space.reference_local_identifier) == ids.end()) continue;
+        references_site = Upper(other.frame_type) == "SITE_FRAME";
+        if (references_site) site = IndexValue(other.indices, "SITE");
+        break;
+      }
+    }
+    if (!references_site) continue;
+    LabelledRoverPose pose;
+    pose.frame = frame;
+    pose.reference_frame = "SITE_FRAME";
+    if (site) pose.reference_index = WholeNumber(*site, file, "the SITE index of the rover frame's site");
+    if (!space.origin_offset_m) Fail(file, "the " + frame + " Coordinate_Space_Definition has no geom:Vector_Origin_Offset");
+    pose.origin_offset_m = Vector3(*space.origin_offset_m, file, frame + " geom:Vector_Origin_Offset");
+    if (space.quaternion) {
+      const std::vector<double>& q = *space.quaternion;
+      if (q.size() != 4) {
+        Fail(file, frame + " geom:Quaternion_Plus_Direction has " + std::to_string(q.size()) +
+                       " values, expected 4 (qcos, qsin1, qsin2, qsin3)");
+      }
+      const Eigen::Quaterniond rotation(q[0], q[1], q[2], q[3]);
+      if (std::abs(rotation.norm() - 1.0) > 1e-3) Fail(file, frame + " geom:Quaternion_Plus_Direction is not a unit quaternion");
+      // Forward (present to reference) rotates rover-frame vectors into the site frame, as the
+      // ORIGIN_ROTATION_QUATERNION of the same frame in the rovers' PDS3 and VICAR labels.
+      const std::string& direction = space.rotation_direction;
+      if (direction.empty() || direction == "Forward" || direction == "Present to Reference") {
+        pose.rotation = rotation.normalized();
+      } else if (direction == "Reverse" || direction == "Reference to Present") {
+        pose.rotation = rotation.normalized().conjugate();
+      } else {
+        product.notices.push_back(file.string() + ": " + frame + " rotation_direction '" + direction +
+                                  "' is not read; the frame has no prior attitude");
+      }
+    }
+    return pose;
+  }
+  return std::nullopt;
+}
+
+// Where the first band of a PDS4 Array_2D_Image / Array_3D_Image lies in its data file.
+ImageLayout Pds4Layout(const Pds4Array& array, MissionProduct& product) {
+  const fs::path& file = product.label_path;
+  ImageLayout layout;
+  if (array.axis_index_order != "Last Index Fastest") {
+    Fail(file, array.element + " axis_index_order '" + array.axis_index_order + "' is not Last Index Fastest");
+  }
+  const std::string& type = array.data_type;
+  if (type == "UnsignedByte") {
+    layout.sample_bits = 8;
+  } else if (type == "UnsignedMSB2" || type == "UnsignedLSB2" || type == "SignedMSB2" || type == "SignedLSB2") {
+    layout.sample_bits = 16;  // 12-bit data is stored in 16-bit words
+    layout.msb_first = type.find("MSB") != std::string::npos;
+    layout.is_signed = type.rfind("Signed", 0) == 0;
+  } else {
+    Fail(file, "data_type '" + type + "' is not supported (UnsignedByte, UnsignedMSB2, UnsignedLSB2, SignedMSB2, SignedLSB2)");
+  }
+  const std::size_t expected_axes = array.element == "Array_3D_Image" ? 3 : 2;
+  if (array.axes.size() != expected_axes) {
+    Fail(file, array.element + " has " + std::to_string(array.axes.size()) + " Axis_Array, expected " +
+                   std::to_string(expected_axes));
+  }
+  // Strides from the axis order: the last axis is the fastest.
+  const std::uint64_t bytes = layout.sample_bits / 8;
+  std::vector<std::uint64_t> strides(array.axes.size());
+  std::vector<int> sizes(array.axes.size());
+  bool has_line = false, has_sample = false, has_band = false;
+  for (std::size_t i = 0; i < array.axes.size(); ++i) {
+    const auto& [name, elements] = array.axes[i];
+    sizes[i] = WholeNumber(elements, file, array.element + " " + name + " elements");
+    if (sizes[i] < 1) Fail(file, array.element + " " + name + " has " + std::to_string(sizes[i]) + " elements");
+    if (name == "Line") {
+      layout.lines = sizes[i];
+      has_line = true;
+    } else if (name == "Sample") {
+      layout.samples = sizes[i];
+      has_sample = true;
+    } else if (name == "Band" && expected_axes == 3) {
+      layout.bands = sizes[i];
+      has_band = true;
+    } else {
+      Fail(file, array.element + " axis '" + name + "' is not Line, Sample" + (expected_axes == 3 ? " or Band" : ""));
+    }
+  }
+  if (!has_line || !has_sample || (expected_axes == 3 && !has_band)) {
+    Fail(file, array.element + " axes are not Line, Sample" + std::string(expected_axes == 3 ? " and Band" : "") +
+                   " (each once)");
+  }
+  CheckImageSize(layout, file);  // before the strides, which it bounds
+  std::uint64_t stride = bytes;
+  for (std::size_t i = array.axes.size(); i-- > 0;) {
+    strides[i] = stride;
+    stride *= static_cast<std::uint64_t>(sizes[i]);
+  }
+  for (std::size_t i = 0; i < array.axes.size(); ++i) {
+    if (array.axes[i].first == "Line") layout.line_stride_bytes = strides[i];
+    if (array.axes[i].first == "Sample") layout.sample_stride_bytes = strides[i];
+  }
+  constexpr double kMaxOffsetBytes = 9007199254740992.0;  // 2^53: past any file's end; keeps the cast defined
+  if (array.offset_bytes < 0 || array.offset_bytes != std::floor(array.offset_bytes) ||
+      !(array.offset_bytes < kMaxOffsetBytes)) {
+    Fail(file, array.element + " offset " + std::to_string(array.offset_bytes) + " is not a byte offset in a file");
+  }
+  layout.offset_bytes = static_cast<std::uint64_t>(array.offset_bytes);
+  if ((array.scaling_factor && *array.scaling_factor != 1) || (array.value_offset && *array.value_offset != 0)) {
+    product.notices.push_back(file.string() + ": Element_Array scaling_factor and value_offset are not applied; "
+                              "the pixels are the stored integers");
+  }
+  return layout;
+}
+
+MissionProduct ReadPds4(const fs::path& path) {
+  MissionProduct product;
+  product.kind = ProductKind::kPds4;
+  product.label_path = path;
+  const Pds4Label label = ParsePds4Label(ReadFileText(path), path.string());
+
+  const std::string host = label.host_lid.substr(label.host_lid.rfind(':') + 1);
+  const auto known = std::find_if(kHosts.begin(), kHosts.end(), [&](const KnownHost& h) { return host == h.lid_suffix; });
+  if (known == kHosts.end()) {
+    Fail(path, "instrument host '" + (label.host_lid.empty() ? label.host_name : label.host_lid) +
+                   "' is not Mars 2020 or MSL (Observing_System_Component of type Host)");
+  }
+  product.mission = known->mission;
+  if (label.instrument.empty()) Fail(path, "label has no img_surface:ops_instrument_key");
+  SetInstrument(product, Upper(label.instrument), label.frame_id, "img:frame_id", "img_surface:ops_instrument_key");
+  product.product_id = label.product_id;
+  if (product.product_id.empty()) product.product_id = label.logical_identifier.substr(label.logical_identifier.rfind(':') + 1);
+  if (product.product_id.empty()) product.product_id = path.stem().string();
+  if (label.sclk.empty()) Fail(path, "label has no msn:spacecraft_clock_start");
+  product.sclk = label.sclk;
+  product.sclk_s = ParseSclk(product.sclk, path, "msn:spacecraft_clock_start");
+  product.start_time = label.start_date_time;
+  if (!label.sol) Fail(path, "label has no msn:start_sol_number");
+  product.sol = WholeNumber(*label.sol, path, "msn:start_sol_number");
+  if (const auto site = IndexValue(label.motion_counter, "SITE")) {
+    product.site_index = WholeNumber(*site, path, "geom:Motion_Counter SITE");
+  }
+  if (const auto drive = IndexValue(label.motion_counter, "DRIVE")) {
+    product.drive_index = WholeNumber(*drive, path, "geom:Motion_Counter DRIVE");
+  }
+  if (!label.model) Fail(path, "label has no geom:Camera_Model_Parameters");
+  SetPds4Model(*label.model, product);
+  product.rover = Pds4RoverPose(label, product);
+
+  if (label.file_areas == 0) Fail(path, "label has no File_Area_Observational");
+  if (label.file_name.empty()) Fail(path, "File_Area_Observational has no File file_name");
+  if (label.arrays.empty()) Fail(path, "File_Area_Observational has no Array_2D_Image or Array_3D_Image");
+  if (label.file_areas > 1 || label.arrays.size() > 1) {
+    product.notices.push_back(path.string() + ": " + std::to_string(label.arrays.size()) + " image arrays in " +
+                              std::to_string(label.file_areas) +
+                              " File_Area_Observational, the first array of the first is read");
+  }
+  product.layout = Pds4Layout(label.arrays.front(), product);
+  product.width = product.layout->samples;
+  product.height = product.layout->lines;
+  product.image_path = ResolveDataFile(path, label.file_name);
+  return product;
+}
+
 }  // namespace
 
 std::string LabelledCameraModel::ToJson() const {
@@ -601,11 +839,21 @@ const char* ProductKindName(ProductKind kind) {
     case ProductKind::kPds3: return "pds3";
     case ProductKind::kVicar: return "vicar";
     case ProductKind::kRawJson: return "raw_json";
+    case ProductKind::kPds4: return "pds4";
   }
   return "?";
 }
 
 bool HasAttachedLabel(std::span<const std::uint8_t> bytes) { return HasOdlLabel(bytes) || LooksLikeVicar(bytes); }
+
+bool IsPds4Label(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::vector<std::uint8_t> head(64u << 10);
+  in.read(reinterpret_cast<char*>(head.data()), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  return LooksLikePds4Label(head);
+}
 
 MissionProduct ReadMissionProduct(const fs::path& path, std::vector<std::uint8_t>* image_bytes) {
   if (!fs::is_regular_file(path)) Fail(path, "no such file");
@@ -619,7 +867,10 @@ MissionProduct ReadMissionProduct(const fs::path& path, std::vector<std::uint8_t
   MissionProduct product;
   product.label_path = path;
   const std::string extension = Upper(path.extension().string());
-  if (extension == ".LBL") {
+  if (extension == ".XML") {
+    product = ReadPds4(path);
+    if (image_bytes) *image_bytes = ReadFileBytes(product.image_path);
+  } else if (extension == ".LBL") {
     const std::string text = ReadFileText(path);
     const OdlLabel label = ParseOdl(text, path.string());
     ReadLabelMetadata(label.root, product);
@@ -640,7 +891,7 @@ MissionProduct ReadMissionProduct(const fs::path& path, std::vector<std::uint8_t
       ReadLabelMetadata(label.root, product);
       ReadPds3Layout(label.root, product, true);
     } else {
-      Fail(path, "not a PDS3, VICAR or raw-image product (no label)");
+      Fail(path, "not a PDS3, PDS4, VICAR or raw-image product (no label)");
     }
     if (image_bytes && product.image_path == path) *image_bytes = std::move(bytes);
     if (image_bytes && product.image_path != path) *image_bytes = ReadFileBytes(product.image_path);

@@ -1,6 +1,7 @@
 #pragma once
 // One mission image product: a PDS3 label (attached to its image or detached beside it), a VICAR
-// file, or a raw PNG/JPEG with the public raw-image site's `-metadata.json`. What is read from each
+// file, a PDS4 XML label beside its data file (io/pds4_label.h), or a raw PNG/JPEG with the public
+// raw-image site's `-metadata.json`. What is read from each
 // is in docs/formats.md. Values are kept as labelled (mission frames: x north, y east, z down);
 // converting them to rovernav's frames is the caller's business. Every problem is an InputError
 // that names the file and the problem in one line.
@@ -54,8 +55,8 @@ struct ImageLayout {
   std::uint64_t RequiredBytes() const;    // from offset_bytes to the first band's last sample, inclusive
 };
 
-enum class ProductKind { kPds3, kVicar, kRawJson };
-const char* ProductKindName(ProductKind kind);  // "pds3", "vicar", "raw_json"
+enum class ProductKind { kPds3, kVicar, kRawJson, kPds4 };
+const char* ProductKindName(ProductKind kind);  // "pds3", "vicar", "raw_json", "pds4"
 
 struct MissionProduct {
   ProductKind kind = ProductKind::kPds3;
@@ -68,6 +69,7 @@ struct MissionProduct {
   std::string product_id;
   std::string sclk;        // SPACECRAFT_CLOCK_START_COUNT as labelled
   double sclk_s = 0;
+  std::string start_time;  // START_TIME (PDS4 start_date_time, JSON date_taken_utc) as labelled, UTC
   int sol = 0;             // PLANET_DAY_NUMBER
   std::optional<int> site_index, drive_index;  // ROVER_MOTION_COUNTER (or the raw JSON's site, drive)
   LabelledCameraModel model;
@@ -80,8 +82,13 @@ struct MissionProduct {
 // True when the bytes start with a PDS3/ODL attached label or a VICAR label.
 bool HasAttachedLabel(std::span<const std::uint8_t> bytes);
 
-// Reads the product that `path` describes: a detached label (.LBL, .lbl), an image with an
-// attached label (.IMG, .img, VICAR) or a raw-image `-metadata.json`. Checks the image is complete.
+// True when `path` is an XML file whose root element is a PDS4 Product_Observational (its first
+// 64 KiB are read). False for any other file, readable or not.
+bool IsPds4Label(const std::filesystem::path& path);
+
+// Reads the product that `path` describes: a detached label (.LBL, .lbl), a PDS4 label (.xml), an
+// image with an attached label (.IMG, .img, VICAR) or a raw-image `-metadata.json`. Checks the
+// image is complete.
 // With `image_bytes`, the image file's bytes come back too (read once for both).
 MissionProduct ReadMissionProduct(const std::filesystem::path& path, std::vector<std::uint8_t>* image_bytes = nullptr);
 

@@ -1,10 +1,13 @@
 #pragma once
 // Small mission products written by the tests and the ingest benchmark: PDS3 (attached or detached
-// label) and VICAR files with a known pattern of samples and a known camera model.
+// label), VICAR files and PDS4 XML labels with their data files, with a known pattern of samples
+// and a known camera model.
+#include <cctype>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace rovernav::testing {
@@ -24,6 +27,8 @@ struct SyntheticProduct {
   std::string model_type = "CAHVOR";
   int model_components = -1;  // -1: the right number for model_type
   unsigned seed = 1;
+  int bands = 1;                // PDS4: more than 1 makes an Array_3D_Image, Band axis first
+  bool signed_samples = false;  // PDS4: SignedMSB2 / SignedLSB2 instead of Unsigned...
 };
 
 // The sample at (x, y): 12 bits in a 16-bit word, or 8 bits.
@@ -114,8 +119,9 @@ inline std::string SyntheticPds3Label(const SyntheticProduct& p, const std::stri
   return s;
 }
 
-// An image file with an attached PDS3 label at `path`.
-inline void WriteSyntheticPds3(const std::filesystem::path& path, const SyntheticProduct& p) {
+// An image file with an attached PDS3 label at `path`; returns the label's size in bytes (where
+// the image starts).
+inline std::size_t WriteSyntheticPds3(const std::filesystem::path& path, const SyntheticProduct& p) {
   int records = 1;
   std::string label;
   while (true) {  // the label states its own length in records
@@ -129,6 +135,7 @@ inline void WriteSyntheticPds3(const std::filesystem::path& path, const Syntheti
   std::ofstream out(path, std::ios::binary);
   out.write(label.data(), static_cast<std::streamsize>(label.size()));
   out.write(reinterpret_cast<const char*>(samples.data()), static_cast<std::streamsize>(samples.size()));
+  return label.size();
 }
 
 // A detached label `label_path` and its raw image `image_path` (no label inside).
@@ -175,6 +182,197 @@ inline void WriteSyntheticVicar(const std::filesystem::path& path, const Synthet
   }
   std::ofstream out(path, std::ios::binary);
   out << label << data;
+}
+
+// The numbers of SyntheticComponent(p, n): "(1.5,-2,3)" -> {"1.5", "-2", "3"}, "3.0" -> {"3.0"}.
+inline std::vector<std::string> SyntheticComponentValues(const SyntheticProduct& p, int n) {
+  std::string text = SyntheticComponent(p, n);
+  if (text.front() == '(') text = text.substr(1, text.size() - 2);
+  std::vector<std::string> values;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    std::size_t comma = text.find(',', start);
+    if (comma == std::string::npos) comma = text.size();
+    values.push_back(text.substr(start, comma - start));
+    start = comma + 1;
+  }
+  return values;
+}
+
+inline std::string Pds4Indexed(const std::string& frame, const std::vector<std::pair<std::string, int>>& indices) {
+  std::string s = "<geom:Coordinate_Space_Indexed>\n<geom:coordinate_space_frame_type>" + frame +
+                  "</geom:coordinate_space_frame_type>\n";
+  for (const auto& [id, value] : indices) {
+    s += "<geom:Coordinate_Space_Index><geom:index_id>" + id + "</geom:index_id><geom:index_value_number>" +
+         std::to_string(value) + "</geom:index_value_number></geom:Coordinate_Space_Index>\n";
+  }
+  return s + "</geom:Coordinate_Space_Indexed>\n";
+}
+
+// A PDS4 Product_Observational label in the shape of a Mars 2020 Navcam EDR's (the element names
+// of the real label quoted in github.com/pds-data-dictionaries/ldd-img,
+// docs/source/user/user-guide.md): its data file `data_file` holds the image at `offset_bytes`.
+// The rover pose is ROVER_NAV_FRAME (1.5, -2.25, 0.125) in SITE_FRAME_<site>, rotated 90 degrees
+// about z; an RSM_HEAD_FRAME before it and a second, "Initial" geometry after it (drive - 1) are
+// there to be passed over.
+inline std::string SyntheticPds4Label(const SyntheticProduct& p, const std::string& data_file,
+                                      std::uint64_t offset_bytes) {
+  const std::string host = p.mission == "M2020" ? "mars2020" : p.mission == "MSL" ? "msl" : "x" + p.mission;
+  std::string frame_id = p.frame_id;
+  for (std::size_t i = 1; i < frame_id.size(); ++i) frame_id[i] = static_cast<char>(std::tolower(static_cast<unsigned char>(frame_id[i])));
+  const std::string type = p.sample_bits == 8 ? "UnsignedByte"
+                                              : std::string(p.signed_samples ? "Signed" : "Unsigned") +
+                                                    (p.msb ? "MSB2" : "LSB2");
+  const std::string site = std::to_string(p.site), drive = std::to_string(p.drive);
+  std::string s = R"(<?xml version="1.0" encoding="UTF-8" standalone="no"?>
+<?xml-model href="https://pds.nasa.gov/pds4/pds/v1/PDS4_PDS_1G00.sch" schematypens="http://purl.oclc.org/dsdl/schematron"?>
+<Product_Observational xmlns="http://pds.nasa.gov/pds4/pds/v1"
+    xmlns:geom="http://pds.nasa.gov/pds4/geom/v1" xmlns:img="http://pds.nasa.gov/pds4/img/v1"
+    xmlns:img_surface="http://pds.nasa.gov/pds4/img_surface/v1" xmlns:msn="http://pds.nasa.gov/pds4/msn/v1"
+    xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance">
+  <Identification_Area>
+    <logical_identifier>urn:nasa:pds:mars2020_navcam_ops_raw:data:syn_)" + p.sclk + R"(</logical_identifier>
+    <version_id>1.0</version_id>
+    <product_class>Product_Observational</product_class>
+    <Alias_List><Alias><alternate_id>SYN_)" + p.instrument + "_" + p.sclk + R"(</alternate_id><comment>VICAR PRODUCT_ID</comment></Alias></Alias_List>
+  </Identification_Area>
+  <Observation_Area>
+    <Time_Coordinates>
+      <start_date_time>2022-11-27T01:08:36.002Z</start_date_time>
+      <stop_date_time>2022-11-27T01:08:37.102Z</stop_date_time>
+    </Time_Coordinates>
+    <Investigation_Area><name>Mars2020</name><type>Mission</type></Investigation_Area>
+    <Observing_System>
+      <Observing_System_Component>
+        <name>Rover</name>
+        <type>Host</type>
+        <Internal_Reference>
+          <lid_reference>urn:nasa:pds:context:instrument_host:spacecraft.)" + host + R"(</lid_reference>
+          <reference_type>is_instrument_host</reference_type>
+        </Internal_Reference>
+      </Observing_System_Component>
+      <Observing_System_Component><name>Camera</name><type>Instrument</type></Observing_System_Component>
+    </Observing_System>
+    <Discipline_Area>
+      <geom:Geometry>
+        <geom:Geometry_Lander>
+          <geom:geometry_state>Telemetry</geom:geometry_state>
+          <local_identifier>geom_telemetry_state</local_identifier>
+          <geom:Camera_Model_Parameters>
+            <geom:model_type>)" + p.model_type + R"(</geom:model_type>
+            <geom:)" + p.model_type + "_Model>\n";
+  static const char* kElements[9] = {"Vector_Center",  "Vector_Axis",   "Vector_Horizontal",
+                                     "Vector_Vertical", "Vector_Optical", "Radial_Terms",
+                                     "Entrance_Terms",  "cahvore_model_type", "cahvore_model_parameter"};
+  static const char* kCoordinates[7][3] = {{"x_position", "y_position", "z_position"}, {"x_unit", "y_unit", "z_unit"},
+                                           {"x_pixel", "y_pixel", "z_pixel"},          {"x_pixel", "y_pixel", "z_pixel"},
+                                           {"x_unit", "y_unit", "z_unit"},             {"c0", "c1", "c2"},
+                                           {"c0", "c1", "c2"}};
+  for (int n = 1; n <= ComponentCount(p); ++n) {
+    const std::vector<std::string> values = SyntheticComponentValues(p, n);
+    const std::string element = std::string("geom:") + kElements[(n - 1) % 9];
+    if (n > 7) {
+      s += "<" + element + ">" + values[0] + "</" + element + ">\n";
+      continue;
+    }
+    s += "<" + element + ">";
+    for (std::size_t i = 0; i < values.size() && i < 3; ++i) {
+      const std::string c = std::string("geom:") + kCoordinates[n - 1][i];
+      s += "<" + c + (n == 1 ? " unit=\"m\"" : "") + ">" + values[i] + "</" + c + ">";
+    }
+    s += "</" + element + ">\n";
+  }
+  s += "</geom:" + p.model_type + "_Model>\n<geom:Coordinate_Space_Reference>\n" +
+       Pds4Indexed("ROVER_NAV_FRAME", {{"SITE", p.site}, {"DRIVE", p.drive}, {"POSE", 1}}) +
+       "</geom:Coordinate_Space_Reference>\n</geom:Camera_Model_Parameters>\n";
+  const std::string rover_id = "ROVER_NAV_FRAME_" + site + "_" + drive + "_1";
+  s += "<geom:Coordinate_Space_Definition>\n<local_identifier>RSM_HEAD_FRAME_" + site +
+       "</local_identifier>\n<geom:Coordinate_Space_Present>\n" +
+       Pds4Indexed("RSM_HEAD_FRAME", {{"SITE", p.site}, {"DRIVE", p.drive}}) +
+       "</geom:Coordinate_Space_Present>\n<geom:Vector_Origin_Offset><geom:x_position unit=\"m\">0.8</geom:x_position>"
+       "<geom:y_position unit=\"m\">0.5</geom:y_position><geom:z_position unit=\"m\">-1.9</geom:z_position>"
+       "</geom:Vector_Origin_Offset>\n<geom:Coordinate_Space_Reference><Local_Internal_Reference>"
+       "<local_identifier_reference>" + rover_id + "</local_identifier_reference></Local_Internal_Reference>"
+       "</geom:Coordinate_Space_Reference>\n</geom:Coordinate_Space_Definition>\n";
+  s += "<geom:Coordinate_Space_Definition>\n<local_identifier>" + rover_id + "</local_identifier>\n<local_identifier>" +
+       rover_id + "_TELEMETRY</local_identifier>\n<geom:Coordinate_Space_Present>\n" +
+       Pds4Indexed("ROVER_NAV_FRAME", {{"SITE", p.site}, {"DRIVE", p.drive}, {"POSE", 1}}) +
+       "</geom:Coordinate_Space_Present>\n<geom:Vector_Origin_Offset><geom:x_position unit=\"m\">1.5</geom:x_position>"
+       "<geom:y_position unit=\"m\">-2.25</geom:y_position><geom:z_position unit=\"m\">0.125</geom:z_position>"
+       "</geom:Vector_Origin_Offset>\n<geom:Quaternion_Plus_Direction><geom:qcos>0.7071067811865476</geom:qcos>"
+       "<geom:qsin1>0.0</geom:qsin1><geom:qsin2>0.0</geom:qsin2><geom:qsin3>0.7071067811865476</geom:qsin3>"
+       "<geom:rotation_direction>Forward</geom:rotation_direction></geom:Quaternion_Plus_Direction>\n"
+       "<geom:Coordinate_Space_Reference><Local_Internal_Reference><local_identifier_reference>SITE_FRAME_" + site +
+       "</local_identifier_reference><local_reference_type>to_reference_coordinate_space</local_reference_type>"
+       "</Local_Internal_Reference></geom:Coordinate_Space_Reference>\n</geom:Coordinate_Space_Definition>\n";
+  s += "<geom:Coordinate_Space_Definition>\n<local_identifier>SITE_FRAME_" + site +
+       "</local_identifier>\n<geom:Coordinate_Space_Present>\n" + Pds4Indexed("SITE_FRAME", {{"SITE", p.site}}) +
+       "</geom:Coordinate_Space_Present>\n<geom:Vector_Origin_Offset><geom:x_position unit=\"m\">36.5</geom:x_position>"
+       "<geom:y_position unit=\"m\">-10.6</geom:y_position><geom:z_position unit=\"m\">-1.1</geom:z_position>"
+       "</geom:Vector_Origin_Offset>\n<geom:Coordinate_Space_Reference>\n" +
+       Pds4Indexed("SITE_FRAME", {{"SITE", p.site - 1}}) +
+       "</geom:Coordinate_Space_Reference>\n</geom:Coordinate_Space_Definition>\n";
+  auto motion_counter = [&](int drive_index) {
+    return "<geom:Motion_Counter><geom:name>RMC</geom:name><geom:Motion_Counter_Index><geom:index_id>SITE</geom:index_id>"
+           "<geom:index_value_number>" + site + "</geom:index_value_number></geom:Motion_Counter_Index>"
+           "<geom:Motion_Counter_Index><geom:index_id>DRIVE</geom:index_id><geom:index_value_number>" +
+           std::to_string(drive_index) + "</geom:index_value_number></geom:Motion_Counter_Index></geom:Motion_Counter>\n";
+  };
+  s += motion_counter(p.drive) + "</geom:Geometry_Lander>\n<geom:Geometry_Lander>\n"
+       "<geom:geometry_state>Initial</geom:geometry_state>\n" + motion_counter(p.drive - 1) +
+       "</geom:Geometry_Lander>\n</geom:Geometry>\n";
+  s += "<img:Imaging>\n<Local_Internal_Reference><local_identifier_reference>image</local_identifier_reference>"
+       "<local_reference_type>imaging_parameters_to_image_object</local_reference_type></Local_Internal_Reference>\n"
+       "<img:Frame><img:frame_id>" + frame_id + "</img:frame_id><img:frame_type_name>Stereo</img:frame_type_name>"
+       "</img:Frame>\n<img:Sampling><img:sample_bits>" + std::string(p.sample_bits == 8 ? "8" : "12") +
+       "</img:sample_bits></img:Sampling>\n</img:Imaging>\n";
+  s += "<img_surface:Surface_Imaging><img_surface:Instrument_Information><img_surface:ops_instrument_key>" + p.instrument +
+       "</img_surface:ops_instrument_key></img_surface:Instrument_Information></img_surface:Surface_Imaging>\n";
+  s += "<msn:Mission_Information>\n<msn:product_type_name>ECM</msn:product_type_name>\n<msn:spacecraft_clock_start>" +
+       p.sclk + "</msn:spacecraft_clock_start>\n<msn:Surface_Mission><msn:start_sol_number>" + std::to_string(p.sol) +
+       "</msn:start_sol_number></msn:Surface_Mission>\n</msn:Mission_Information>\n";
+  s += "</Discipline_Area>\n</Observation_Area>\n<File_Area_Observational>\n<File><file_name>" + data_file +
+       "</file_name></File>\n";
+  const bool three_d = p.bands > 1;
+  const std::string array = three_d ? "Array_3D_Image" : "Array_2D_Image";
+  s += "<" + array + ">\n<local_identifier>image</local_identifier>\n<offset unit=\"byte\">" +
+       std::to_string(offset_bytes) + "</offset>\n<axes>" + (three_d ? "3" : "2") +
+       "</axes>\n<axis_index_order>Last Index Fastest</axis_index_order>\n<Element_Array><data_type>" + type +
+       "</data_type><unit>DN</unit></Element_Array>\n";
+  int sequence = 1;
+  auto axis = [&](const std::string& name, int elements) {
+    s += "<Axis_Array><axis_name>" + name + "</axis_name><elements>" + std::to_string(elements) +
+         "</elements><sequence_number>" + std::to_string(sequence++) + "</sequence_number></Axis_Array>\n";
+  };
+  if (three_d) axis("Band", p.bands);
+  axis("Line", p.height);
+  axis("Sample", p.width);
+  s += "</" + array + ">\n</File_Area_Observational>\n</Product_Observational>\n";
+  return s;
+}
+
+// A PDS4 label `label_path` and its data file `data_path`: `header_bytes` bytes of 0xEE, then the
+// bands one after another (band b with seed + b, so the first is SyntheticSamples(p)).
+inline void WriteSyntheticPds4(const std::filesystem::path& label_path, const std::filesystem::path& data_path,
+                               const SyntheticProduct& p, std::size_t header_bytes = 0) {
+  std::ofstream(label_path, std::ios::binary) << SyntheticPds4Label(p, data_path.filename().string(), header_bytes);
+  std::ofstream out(data_path, std::ios::binary);
+  const std::string header(header_bytes, '\xee');
+  out.write(header.data(), static_cast<std::streamsize>(header.size()));
+  for (int b = 0; b < p.bands; ++b) {
+    SyntheticProduct band = p;
+    band.seed = p.seed + static_cast<unsigned>(b);
+    const std::vector<std::uint8_t> samples = SyntheticSamples(band);
+    out.write(reinterpret_cast<const char*>(samples.data()), static_cast<std::streamsize>(samples.size()));
+  }
+}
+
+// As Mars 2020 ships them: the data file `data_path` is an image with an attached PDS3 label
+// (its own ODL header) and the PDS4 label points past that header.
+inline void WriteSyntheticPds4WithOdlHeader(const std::filesystem::path& label_path,
+                                            const std::filesystem::path& data_path, const SyntheticProduct& p) {
+  const std::size_t header_bytes = WriteSyntheticPds3(data_path, p);
+  std::ofstream(label_path, std::ios::binary) << SyntheticPds4Label(p, data_path.filename().string(), header_bytes);
 }
 
 }  // namespace rovernav::testing
