@@ -60,7 +60,7 @@ Command RegisterIngestCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_option("--batch-frames", options->ingest.batch_frames, "Frames committed per transaction")
       ->capture_default_str();
   app->add_option("--format", options->format,
-                  "traverse (traverse.json), kitti (a KITTI odometry sequence) or pds (PDS3, VICAR, raw-image JSON)")
+                  "traverse (traverse.json), kitti (a KITTI odometry sequence) or pds (PDS3, PDS4, VICAR, raw-image JSON)")
       ->check(CLI::IsMember({"traverse", "kitti", "pds"}))
       ->capture_default_str();
   app->add_option("--max-frames", options->max_frames, "With --format kitti: import only the first N frames");

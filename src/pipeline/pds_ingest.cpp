@@ -41,13 +41,19 @@ bool EndsWith(const std::string& s, const std::string& suffix) {
 
 bool IsLabelFile(const fs::path& path) { return Upper(path.extension().string()) == ".LBL"; }
 
+bool IsXmlFile(const fs::path& path) { return Upper(path.extension().string()) == ".XML"; }
+
 bool IsMetadataFile(const fs::path& path) { return EndsWith(path.filename().string(), "-metadata.json"); }
 
-// A data file whose detached label lies beside it is read through that label.
+// A data file whose detached label lies beside it is read through that label: a PDS3 `.LBL`, or
+// a PDS4 `.xml` (Mars 2020's `.IMG` data files start with an ODL header of their own).
 bool HasDetachedLabel(const fs::path& path) {
   for (const std::string& name : {path.filename().string() + ".lbl", path.filename().string() + ".LBL",
                                   path.stem().string() + ".LBL", path.stem().string() + ".lbl"}) {
     if (fs::is_regular_file(path.parent_path() / name)) return true;
+  }
+  for (const std::string& name : {path.stem().string() + ".xml", path.stem().string() + ".XML"}) {
+    if (io::IsPds4Label(path.parent_path() / name)) return true;
   }
   return false;
 }
@@ -95,8 +101,8 @@ void InsertExposure(store::Store& store, store::FrameId frame_id, const std::str
       "image_path, label_bytes, sclk, sclk_s, sol, site_index, drive_index, model_type, model_json, "
       "model_reference_frame, model_reference_index, rover_frame, rover_x_m, rover_y_m, rover_z_m, rover_qw, "
       "rover_qx, rover_qy, rover_qz, rover_reference_frame, rover_reference_index, width, height, "
-      "image_offset_bytes, sample_bits) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
-      "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+      "image_offset_bytes, sample_bits, start_time) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, "
+      "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
   s->Bind(1, frame_id.value).Bind(2, eye).Bind(3, p.mission).Bind(4, p.instrument).Bind(5, p.camera);
   s->Bind(6, p.product_id).Bind(7, io::ProductKindName(p.kind));
   s->Bind(8, fs::absolute(p.label_path).lexically_normal().string());
@@ -146,6 +152,7 @@ void InsertExposure(store::Store& store, store::FrameId frame_id, const std::str
   } else {
     s->BindNull(32).BindNull(33);
   }
+  bind_text_or_null(34, p.start_time);
   s->Run();
 }
 
@@ -196,6 +203,13 @@ std::vector<fs::path> FindMissionProducts(const std::vector<fs::path>& paths, st
     for (const fs::path& file : files) {
       if (IsLabelFile(file) || IsMetadataFile(file)) {
         products.push_back(file);
+      } else if (IsXmlFile(file)) {
+        // Bundle and collection labels, and XML that is no label, sit beside PDS4 products.
+        if (io::IsPds4Label(file)) {
+          products.push_back(file);
+        } else if (notices) {
+          notices->push_back(file.string() + ": skipped, not a PDS4 Product_Observational label");
+        }
       } else if (HasDetachedLabel(file) || HasMetadataBeside(file)) {
         continue;  // read through its label
       } else if (StartsWithAttachedLabel(file)) {
@@ -213,7 +227,7 @@ MissionIngestPlan PlanMissionIngest(const std::vector<fs::path>& paths, const Pd
   plan.paths = paths;
   plan.options = options;
   const std::vector<fs::path> files = FindMissionProducts(paths, &plan.notices);
-  if (files.empty()) throw InputError("no PDS3, VICAR or raw-image products in the paths given");
+  if (files.empty()) throw InputError("no PDS3, PDS4, VICAR or raw-image products in the paths given");
 
   // Pass 1: every label parsed, every image complete, every exposure placed in one frame.
   std::vector<MissionExposure>& exposures = plan.exposures;

@@ -1,5 +1,5 @@
 #pragma once
-// `rovernav ingest --format pds`: mission products (PDS3, VICAR, raw-image JSON) into the store.
+// `rovernav ingest --format pds`: mission products (PDS3, PDS4, VICAR, raw-image JSON) into the store.
 // Every product is read and checked before anything is written, and everything is written in one
 // transaction, so bad input leaves the store as it was. Left and right exposures of one
 // instrument and SCLK second become one stereo frame; a single exposure becomes a mono frame

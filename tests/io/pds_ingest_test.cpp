@@ -1,6 +1,7 @@
 // rovernav ingest --format pds: the real products of ../shared/data/mars-rover, the stored models
-// against the label text, stereo pairing, the prior pose's frames, frame_cameras, and bad input
-// through the binary (exit 1, one line naming the file, store unchanged).
+// against the label text, stereo pairing (PDS3 and PDS4), the prior pose's frames, frame_cameras,
+// migration 0019, and bad input through the binary (exit 1, one line naming the file, store
+// unchanged). No real PDS4 product is at hand (../shared/data/README.md): PDS4 is synthetic here.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -18,6 +19,8 @@
 #include "pipeline/info.h"
 #include "pipeline/ingest.h"
 #include "pipeline/pds_ingest.h"
+#include "store/database.h"
+#include "store/migrations.h"
 #include "store/store.h"
 
 namespace rovernav::pipeline {
@@ -148,6 +151,10 @@ TEST(RealMissionProducts, EveryProductIngestsWithItsModelAsLabelled) {
     ++decoded;
   }
   EXPECT_EQ(decoded, 12);  // every real product is a single eye: 12 mono frames
+  // Each labels its start time (START_TIME; the raw JSON's date_taken_utc).
+  auto times = store.db().Cached("SELECT count(*) FROM frame_products WHERE start_time GLOB '20[0-9][0-9]-[01][0-9]-*T*'");
+  ASSERT_TRUE(times->Step());
+  EXPECT_EQ(times->Int(0), 12);
 }
 
 TEST(RealMissionProducts, ThePriorPoseIsTheLabelledRoverPoseInTheProjectSiteFrame) {
@@ -163,13 +170,14 @@ TEST(RealMissionProducts, ThePriorPoseIsTheLabelledRoverPoseInTheProjectSiteFram
   EXPECT_TRUE(frames[0].T_site_body_prior->translation().isApprox(Eigen::Vector3d(-9.24059, 9.57832, 0.301764)));
   EXPECT_EQ(frames[0].sol, 1343);
   EXPECT_DOUBLE_EQ(frames[0].timestamp_s, 516721703.665);
-  auto row = store.db().Cached("SELECT instrument, eye, sclk, site_index, drive_index FROM frame_products");
+  auto row = store.db().Cached("SELECT instrument, eye, sclk, site_index, drive_index, start_time FROM frame_products");
   ASSERT_TRUE(row->Step());
   EXPECT_EQ(row->Text(0), "NAV_LEFT_B");
   EXPECT_EQ(row->Text(1), "left");
   EXPECT_EQ(row->Text(2), "516721703.665");
   EXPECT_EQ(row->Int(3), 54);
   EXPECT_EQ(row->Int(4), 992);
+  EXPECT_EQ(row->Text(5), "2016-05-17T02:09:14.164");
 }
 
 TEST(MissionPose, SiteBodyFromMissionRoverPoseTurnsNorthEastDownIntoEastNorthUp) {
@@ -184,6 +192,55 @@ TEST(MissionPose, SiteBodyFromMissionRoverPoseTurnsNorthEastDownIntoEastNorthUp)
   EXPECT_TRUE((T_site_body.linear() * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d::UnitZ()));  // up: up
   pose.rotation.reset();
   EXPECT_FALSE(SiteBodyFromMissionRoverPose(pose));
+}
+
+// Migration 0019 rebuilds frame_products to take 'pds4' and start_time; the rows stay.
+TEST(MissionProductsMigration, RebuildingFrameProductsKeepsItsRowsAndTakesPds4) {
+  store::Database db(":memory:", store::OpenMode::kReadWrite);
+  std::vector<store::Migration> before;
+  for (const store::Migration& m : store::BuiltinMigrations()) {
+    if (m.version < 19) before.push_back(m);
+  }
+  store::Migrate(db, before);
+  db.Exec("PRAGMA foreign_keys = OFF");  // a product row without its frame: the rebuild copies what is there
+  const std::string insert =
+      "INSERT INTO frame_products (frame_id, eye, mission, instrument, camera, product_id, product_kind, label_path, "
+      "image_path, label_bytes, sclk, sclk_s, sol, site_index, model_type, model_json, rover_qw, width, height) "
+      "VALUES (7, '%s', 'MSL', 'NAV_LEFT_B', 'NAV_B', 'P', '%s', '/l', '/i', x'0102', '1.5', 1.5, 12, 54, 'CAHV', "
+      "'{\"C\":[1,2,3]}', 0.5, 4, 3)";
+  auto sql = [&](const char* eye, const char* kind) {
+    char buffer[512];
+    std::snprintf(buffer, sizeof buffer, insert.c_str(), eye, kind);
+    return std::string(buffer);
+  };
+  db.Exec(sql("left", "pds3"));
+  EXPECT_THROW(db.Exec(sql("right", "pds4")), StoreError);  // 0015's CHECK
+  store::Migrate(db);
+  EXPECT_GE(store::SchemaVersion(db), 19);
+  auto row = db.Cached(
+      "SELECT frame_id, eye, product_kind, label_bytes, sclk, site_index, model_json, rover_qw, width, start_time IS NULL "
+      "FROM frame_products");
+  ASSERT_TRUE(row->Step());
+  EXPECT_EQ(row->Int(0), 7);
+  EXPECT_EQ(row->Text(1), "left");
+  EXPECT_EQ(row->Text(2), "pds3");
+  EXPECT_EQ(row->Blob(3), (std::vector<std::uint8_t>{1, 2}));
+  EXPECT_EQ(row->Text(4), "1.5");
+  EXPECT_EQ(row->Int(5), 54);
+  EXPECT_EQ(row->Text(6), "{\"C\":[1,2,3]}");
+  EXPECT_EQ(row->Double(7), 0.5);
+  EXPECT_EQ(row->Int(8), 4);
+  EXPECT_EQ(row->Int(9), 1);
+  EXPECT_FALSE(row->Step());
+  row->Reset();
+  db.Exec(sql("right", "pds4"));
+  EXPECT_THROW(db.Exec(sql("mono", "pds5")), StoreError);
+  auto cameras = db.Cached("SELECT count(*) FROM frame_cameras WHERE frame_id = 7");
+  ASSERT_TRUE(cameras->Step());
+  EXPECT_EQ(cameras->Int(0), 2);  // the view reads the new table
+  auto index = db.Cached("SELECT count(*) FROM sqlite_master WHERE type = 'index' AND name = 'frame_products_by_sclk'");
+  ASSERT_TRUE(index->Step());
+  EXPECT_EQ(index->Int(0), 1);
 }
 
 class PdsIngestTest : public ::testing::Test {
@@ -254,6 +311,86 @@ TEST_F(PdsIngestTest, PairsLeftAndRightOfOneSclkAndKeepsASingleEyeMono) {
   const PdsIngestSummary again = IngestMissionProducts(store, {products}, Quiet());
   EXPECT_EQ(again.frames_already_stored, 2);
   EXPECT_EQ(again.stereo_frames_added + again.mono_frames_added, 0);
+  EXPECT_EQ(testing::StoreFingerprint(store_), before);
+}
+
+// PDS4 products as Mars 2020 ships them (a .xml beside an .IMG with its own ODL header), plus a
+// lone left exposure whose data file has no header of its own, and XML that is no product label.
+TEST_F(PdsIngestTest, APds4PairOfOneSclkIsOneStereoFrameAndASingleEyeAMonoFrame) {
+  const fs::path products = dir_ / "m2020";
+  fs::create_directories(products);
+  SyntheticProduct left;
+  left.mission = "M2020";
+  left.instrument = "NAVCAM_LEFT";
+  left.sclk = "722782785.631";
+  left.sol = 629;
+  left.site = 30;
+  left.drive = 1344;
+  left.width = 40;
+  left.height = 24;
+  testing::WriteSyntheticPds4WithOdlHeader(products / "NLF_0722782785.xml", products / "NLF_0722782785.IMG", left);
+  SyntheticProduct right = left;
+  right.instrument = "NAVCAM_RIGHT";
+  right.frame_id = "RIGHT";
+  right.sclk = "722782785.902";
+  right.seed = 2;
+  testing::WriteSyntheticPds4WithOdlHeader(products / "NRF_0722782785.xml", products / "NRF_0722782785.IMG", right);
+  SyntheticProduct lone = left;
+  lone.sclk = "722782900.000";
+  lone.seed = 3;
+  testing::WriteSyntheticPds4(products / "NLF_0722782900.xml", products / "NLF_0722782900.VIC", lone, 128);
+  std::ofstream(products / "bundle.xml") << "<?xml version=\"1.0\"?>\n<Product_Bundle xmlns=\"http://pds.nasa.gov/pds4/pds/v1\"/>\n";
+  std::ofstream(products / "notes.xml") << "<notes>not a label</notes>\n";
+
+  EXPECT_EQ(FindMissionProducts({products / "NLF_0722782900.xml"}, nullptr),
+            std::vector<fs::path>{products / "NLF_0722782900.xml"});  // named explicitly
+  store::Store store(store_);
+  const PdsIngestSummary summary = IngestMissionProducts(store, {products}, Quiet());
+  EXPECT_EQ(summary.products, 3);  // the .IMG files are read through their labels, not again
+  EXPECT_EQ(summary.stereo_frames_added, 1);
+  EXPECT_EQ(summary.mono_frames_added, 1);
+  ASSERT_EQ(summary.notices.size(), 2u) << ::testing::PrintToString(summary.notices);
+  EXPECT_NE(summary.notices[0].find("bundle.xml: skipped, not a PDS4 Product_Observational label"), std::string::npos);
+  EXPECT_NE(summary.notices[1].find("notes.xml: skipped"), std::string::npos);
+
+  const std::vector<store::FrameInfo> frames = store.ListFrames(store.ResolveTraverse("pds-m2020").id);
+  ASSERT_EQ(frames.size(), 2u);
+  const store::FrameRecord stereo = store.GetFrame(frames[0].id);
+  EXPECT_EQ(stereo.left_image, ReadFileBytes(products / "NLF_0722782785.IMG"));  // as it came
+  EXPECT_EQ(stereo.right_image, ReadFileBytes(products / "NRF_0722782785.IMG"));
+  EXPECT_DOUBLE_EQ(stereo.timestamp_s, 722782785.631);
+  EXPECT_EQ(stereo.sol, 629);
+  EXPECT_EQ(io::DecodeImage(stereo.left_image, "left").width, 40);  // through the data file's own header
+  ASSERT_TRUE(stereo.T_site_body_prior);
+  // Vector_Origin_Offset (1.5, -2.25, 0.125) north, east, down: east, north, up.
+  EXPECT_TRUE(stereo.T_site_body_prior->translation().isApprox(Eigen::Vector3d(-2.25, 1.5, -0.125)));
+  const store::FrameRecord mono = store.GetFrame(frames[1].id);
+  EXPECT_TRUE(mono.right_image.empty());
+  EXPECT_EQ(mono.left_image, ReadFileBytes(products / "NLF_0722782900.VIC"));
+
+  auto rows = store.db().Cached(
+      "SELECT eye, product_kind, label_path, label_bytes, model_json, start_time, site_index, drive_index, "
+      "image_offset_bytes, rover_reference_index, model_reference_index FROM frame_products ORDER BY frame_id, eye");
+  const std::string expected_model = io::ReadMissionProduct(products / "NLF_0722782785.IMG").model.ToJson();
+  std::vector<std::string> eyes;
+  while (rows->Step()) {
+    SCOPED_TRACE(rows->Text(2));
+    eyes.push_back(rows->Text(0));
+    EXPECT_EQ(rows->Text(1), "pds4");
+    EXPECT_EQ(fs::path(rows->Text(2)).extension(), ".xml");
+    const std::vector<std::uint8_t> label = rows->Blob(3);
+    EXPECT_EQ(std::string(label.begin(), label.end()), ReadFileText(rows->Text(2)));  // kept as it came
+    EXPECT_EQ(rows->Text(4), expected_model);  // as labelled, as the PDS3 header of the same file has it
+    EXPECT_EQ(rows->Text(5), "2022-11-27T01:08:36.002Z");
+    EXPECT_EQ(rows->Int(6), 30);
+    EXPECT_EQ(rows->Int(7), 1344);
+    EXPECT_EQ(rows->Int(9), 30);
+    EXPECT_EQ(rows->Text(10), "(30,1344,1)");
+  }
+  EXPECT_EQ(eyes, (std::vector<std::string>{"left", "right", "left"}));
+
+  const std::string before = testing::StoreFingerprint(store_);
+  EXPECT_EQ(IngestMissionProducts(store, {products}, Quiet()).frames_already_stored, 2);
   EXPECT_EQ(testing::StoreFingerprint(store_), before);
 }
 
@@ -358,6 +495,55 @@ TEST_F(PdsBadInputTest, AnUnknownInstrument) {
   p.instrument = "SUPERCAM_RMI";
   testing::WriteSyntheticPds3(dir_ / "rmi.IMG", p);
   ExpectRefused(dir_ / "rmi.IMG", "unknown instrument 'SUPERCAM_RMI'");
+}
+
+// PDS4 labels through the binary: the same one-line refusals.
+SyntheticProduct M2020Left() {
+  SyntheticProduct p;
+  p.mission = "M2020";
+  p.instrument = "NAVCAM_LEFT";
+  p.sclk = "722782785.631";
+  return p;
+}
+
+TEST_F(PdsBadInputTest, APds4LabelThatDoesNotParse) {
+  const fs::path bad = dir_ / "bad.xml";
+  std::ofstream(bad) << "<?xml version=\"1.0\"?>\n<Product_Observational xmlns=\"http://pds.nasa.gov/pds4/pds/v1\">\n"
+                        "<Identification_Area>\n</Product_Observational>\n";
+  ExpectRefused(bad, "XML label does not parse");
+}
+
+TEST_F(PdsBadInputTest, APds4ArrayPastTheEndOfItsDataFile) {
+  testing::WriteSyntheticPds4(dir_ / "past.xml", dir_ / "past.IMG", M2020Left(), 512);
+  fs::resize_file(dir_ / "past.IMG", 100);
+  ExpectRefused(dir_ / "past.xml", "image pointer is past the end of the file", dir_ / "past.IMG");
+}
+
+TEST_F(PdsBadInputTest, ATruncatedPds4Image) {
+  testing::WriteSyntheticPds4(dir_ / "cut.xml", dir_ / "cut.IMG", M2020Left(), 512);
+  fs::resize_file(dir_ / "cut.IMG", fs::file_size(dir_ / "cut.IMG") - 2);
+  ExpectRefused(dir_ / "cut.xml", "image is truncated", dir_ / "cut.IMG");
+}
+
+TEST_F(PdsBadInputTest, APds4ModelWithTheWrongNumberOfComponents) {
+  SyntheticProduct p = M2020Left();
+  p.model_type = "CAHVORE";
+  p.model_components = 7;
+  testing::WriteSyntheticPds4(dir_ / "cahvore7.xml", dir_ / "cahvore7.IMG", p);
+  ExpectRefused(dir_ / "cahvore7.xml", "CAHVORE camera model has 7 components, expected 9");
+}
+
+TEST_F(PdsBadInputTest, APds4UnknownInstrument) {
+  SyntheticProduct p = M2020Left();
+  p.instrument = "SUPERCAM_RMI";
+  testing::WriteSyntheticPds4(dir_ / "rmi.xml", dir_ / "rmi.IMG", p);
+  ExpectRefused(dir_ / "rmi.xml", "unknown instrument 'SUPERCAM_RMI'");
+}
+
+TEST_F(PdsBadInputTest, APds4LabelWithoutItsDataFile) {
+  testing::WriteSyntheticPds4(dir_ / "lost.xml", dir_ / "lost.IMG", M2020Left());
+  fs::remove(dir_ / "lost.IMG");
+  ExpectRefused(dir_ / "lost.xml", "the image file lost.IMG is missing");
 }
 
 }  // namespace
