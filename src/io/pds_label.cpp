@@ -124,11 +124,16 @@ class OdlParser {
     return std::string(text_.substr(start, pos_ - start));
   }
 
-  OdlValue ReadValue() {
+  // Labels nest sequences two deep ((a, b), (c, d)); the bound keeps a malformed label from
+  // overflowing the stack (libFuzzer found 9,598 nested brackets) instead of being refused.
+  static constexpr int kMaxSequenceDepth = 32;
+
+  OdlValue ReadValue(int depth = 0) {
     SkipBlank();
     OdlValue value;
     const char c = Peek();
     if (c == '(' || c == '{') {
+      if (depth >= kMaxSequenceDepth) Fail("sequences nested deeper than " + std::to_string(kMaxSequenceDepth));
       const char close = c == '(' ? ')' : '}';
       ++pos_;
       value.is_sequence = true;
@@ -138,7 +143,7 @@ class OdlParser {
         return value;
       }
       while (true) {
-        value.items.push_back(ReadValue());
+        value.items.push_back(ReadValue(depth + 1));
         SkipBlank();
         if (Peek() == ',') {
           ++pos_;

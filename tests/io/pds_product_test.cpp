@@ -78,12 +78,14 @@ TEST(OdlLabel, ReadsGroupsSequencesUnitsQuotesAndComments) {
 }
 
 TEST(OdlLabel, MalformedLabelsNameTheFileAndLine) {
-  const char* bad[] = {"A = 1\r\nB = (1, 2\r\nEND\r\n", "A = 1\r\nGROUP = G\r\nEND\r\n", "A = \"open\r\nEND\r\n",
-                       "A = 1\r\n= 2\r\nEND\r\n", "A = 1\r\n"};
-  for (const char* text : bad) {
+  // The last: brackets nested far deeper than any label's, refused rather than overflowing the stack.
+  const std::string deep = "A = " + std::string(100000, '(') + "1" + std::string(100000, ')') + "\r\nEND\r\n";
+  const std::string bad[] = {"A = 1\r\nB = (1, 2\r\nEND\r\n", "A = 1\r\nGROUP = G\r\nEND\r\n", "A = \"open\r\nEND\r\n",
+                             "A = 1\r\n= 2\r\nEND\r\n", "A = 1\r\n", deep};
+  for (const std::string& text : bad) {
     try {
       ParseOdl(text, "bad.lbl");
-      ADD_FAILURE() << "parsed: " << text;
+      ADD_FAILURE() << "parsed: " << text.substr(0, 80);
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find("bad.lbl: label does not parse: line "), std::string::npos) << e.what();
     }
