@@ -1,5 +1,5 @@
-// Writes the seed corpus tests/fuzz/corpus/<target>/ from the suite's fixtures: the synthetic PDS3
-// and VICAR products of tests/io/synthetic_pds.h (shrunk to 8 x 6 pixels), blobs through the
+// Writes the seed corpus tests/fuzz/corpus/<target>/ from the suite's fixtures: the synthetic PDS3,
+// VICAR and PDS4 products of tests/io/synthetic_pds.h (shrunk to 8 x 6 pixels), blobs through the
 // store's encoder, a PFM through WritePfm, and small manifests, calibrations and KITTI files in the
 // formats docs/formats.md describes. Each seed starts with the selector byte its target reads.
 // Usage: make_corpus CORPUS_DIR (scripts/fuzz --make-corpus).
@@ -141,6 +141,12 @@ int main(int argc, char** argv) {
   testing::WriteSyntheticVicar(scratch / "v.vic", product, 1, 4);
   const std::string vicar = Slurp(scratch / "v.vic");
   Seed("fuzz_label", "vicar", 1, vicar.substr(0, vicar.find("USER='test'") + 11));
+  testing::SyntheticProduct m2020 = product;
+  m2020.mission = "M2020";
+  m2020.instrument = "NAVCAM_RIGHT";
+  m2020.frame_id = "RIGHT";
+  m2020.model_type = "CAHVORE";
+  Seed("fuzz_label", "pds4-cahvore", 2, testing::SyntheticPds4Label(m2020, "FUZZ.IMG", 0));
 
   testing::WriteSyntheticPds3(scratch / "p16.img", product);
   Seed("fuzz_product", "pds3-msb16", 0, Slurp(scratch / "p16.img"));
@@ -157,6 +163,13 @@ int main(int argc, char** argv) {
   low.sample_bits = 16;
   testing::WriteSyntheticVicar(scratch / "v8.vic", low, 0, 0);
   Seed("fuzz_product", "vicar-low", 0, Slurp(scratch / "v8.vic"));
+  // PDS4 labels of the target's FUZZ.IMG (64 KiB): 16-bit MSB at byte 100, 8-bit in 3 bands.
+  Seed("fuzz_product", "pds4-msb16", 2, testing::SyntheticPds4Label(m2020, "FUZZ.IMG", 100));
+  testing::SyntheticProduct bands = m2020;
+  bands.sample_bits = 8;
+  bands.bands = 3;
+  bands.model_type = "CAHVOR";
+  Seed("fuzz_product", "pds4-8bit-3bands", 2, testing::SyntheticPds4Label(bands, "FUZZ.IMG", 0));
   // A raw-image site's metadata for a 4 x 3 image (the fuzz target writes FUZZ.png beside it).
   Seed("fuzz_product", "raw-json", 1,
        R"json({"imageid": "NLB_0123", "sol": 1234, "site": 79, "drive": 1442, "sclk": 712345678.123,
