@@ -100,8 +100,8 @@ HazardRunSummary RunHazardDetection(store::Store& store, const HazardRunOptions&
   const auto start = std::chrono::steady_clock::now();
   if (const std::string e = options.Validate(); !e.empty()) throw InputError("hazard options: " + e);
   const store::TraverseRecord traverse = store.ResolveTraverse(options.traverse);
-  const store::RigRecord rig = store.ResolveRig(traverse, options.rig);
-  const std::vector<store::FrameInfo> all = StereoFramesOnly(store, store.ListFrames(traverse.id, rig.id), "hazard", rig.rig.name);
+  store::RigRecord rig = store.ResolveRig(traverse, options.rig);  // StereoFramesOnly may linearize it
+  const std::vector<store::FrameInfo> all = StereoFramesOnly(store, store.ListFrames(traverse.id, rig.id), "hazard", &rig.rig);
   if (all.empty()) {
     throw InputError(store.db().path() + ": traverse '" + traverse.name + "' has no frames of rig '" + rig.rig.name + "'");
   }

@@ -40,8 +40,8 @@ std::vector<float> Flatten(const std::vector<stereo::DepthPoint>& points) {
 MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   const store::TraverseRecord traverse = store.ResolveTraverse(options.traverse);
-  const store::RigRecord rig = store.ResolveRig(traverse, options.rig);
-  const std::vector<store::FrameInfo> all = StereoFramesOnly(store, store.ListFrames(traverse.id, rig.id), "map", rig.rig.name);
+  store::RigRecord rig = store.ResolveRig(traverse, options.rig);  // StereoFramesOnly may linearize it
+  const std::vector<store::FrameInfo> all = StereoFramesOnly(store, store.ListFrames(traverse.id, rig.id), "map", &rig.rig);
   std::vector<store::FrameInfo> frames;
   if (options.frame_indices.empty()) {
     frames = all;

@@ -1,11 +1,13 @@
 #include "pipeline/pds_ingest.h"
 
+#include "geometry/cahv_rectify.h"
 #include "geometry/site_frames.h"
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 
@@ -13,6 +15,7 @@
 #include "core/file_util.h"
 #include "core/progress.h"
 #include "core/sha256.h"
+#include "geometry/cahv_rectify.h"
 #include "geometry/site_frames.h"
 
 namespace rovernav::pipeline {
@@ -77,7 +80,8 @@ const io::MissionProduct& ProductOf(const std::vector<MissionExposure>& exposure
 
 // Nominal pinhole intrinsics for the rig row camera_rigs requires: the linear part of the labelled
 // model (hc = A.H, vc = A.V, hs = |A x H|, vs = |A x V|), no distortion. Stages do not run on these
-// (StereoFramesOnly drops labelled frames); the labelled model in frame_products is the camera.
+// (StereoFramesOnly replaces them by the labelled models' linearized pair, or drops the frames);
+// the labelled model in frame_products is the camera.
 PinholeIntrinsics NominalPinhole(const io::MissionProduct& product) {
   const io::LabelledCameraModel& m = product.model;
   PinholeIntrinsics k;
@@ -431,29 +435,81 @@ PdsIngestSummary IngestMissionProducts(store::Store& store, const MissionIngestP
 }
 
 std::vector<store::FrameInfo> StereoFramesOnly(store::Store& store, std::vector<store::FrameInfo> frames,
-                                               const std::string& stage, const std::string& rig) {
-  auto labelled = store.db().Cached("SELECT 1 FROM frame_products WHERE frame_id = ? LIMIT 1");
-  int mono = 0, cahv = 0;
-  std::vector<store::FrameInfo> stereo;
-  stereo.reserve(frames.size());
+                                               const std::string& stage, StereoRig* rig) {
+  auto models = store.db().Cached(
+      "SELECT eye, model_type, model_json, coalesce(model_reference_frame, ''), width, height FROM frame_products "
+      "WHERE frame_id = ? ORDER BY eye");
+  int mono = 0;
+  std::vector<store::FrameInfo> stereo, products;
+  // The one (left, right) pair of labelled models all product frames share, if they do.
+  std::optional<std::pair<nlohmann::json, nlohmann::json>> shared;
+  std::string shared_frame;
+  bool one_pair = true;
   for (store::FrameInfo& frame : frames) {
     if (frame.right_sha256.empty()) {
       ++mono;
       continue;
     }
-    labelled->Bind(1, frame.id.value);
-    const bool has_product = labelled->Step();
-    labelled->Reset();
-    if (has_product) {
-      ++cahv;
+    models->Bind(1, frame.id.value);
+    std::map<std::string, nlohmann::json> by_eye;
+    std::string reference_frame;
+    while (models->Step()) {
+      nlohmann::json j = nlohmann::json::parse(models->Text(2));
+      j["model"] = models->Text(1);
+      j["width"] = models->Int(4);
+      j["height"] = models->Int(5);
+      by_eye[models->Text(0)] = std::move(j);
+      reference_frame = models->Text(3);
+    }
+    models->Reset();
+    if (by_eye.empty()) {
+      stereo.push_back(std::move(frame));
       continue;
     }
-    stereo.push_back(std::move(frame));
+    if (!by_eye.count("left") || !by_eye.count("right")) {
+      one_pair = false;
+    } else if (!shared) {
+      shared.emplace(by_eye["left"], by_eye["right"]);
+      shared_frame = reference_frame;
+    } else if (shared->first != by_eye["left"] || shared->second != by_eye["right"] ||
+               shared_frame != reference_frame) {
+      one_pair = false;
+    }
+    products.push_back(std::move(frame));
   }
-  if (mono > 0 || cahv > 0) {
-    std::fprintf(stderr, "%s: rig %s: skipped %d mono frame(s) and %d frame(s) with CAHV-family camera models; "
-                         "%zu stereo frame(s) left\n",
-                 stage.c_str(), rig.c_str(), mono, cahv, stereo.size());
+  std::string why_products_dropped;
+  if (!products.empty()) {
+    if (!one_pair) {
+      why_products_dropped = "their camera models differ between frames";
+    } else if (shared_frame.rfind("ROVER", 0) != 0) {
+      why_products_dropped = "their models are labelled in " + (shared_frame.empty() ? "no frame" : shared_frame) +
+                             ", not a rover frame";
+    } else {
+      try {
+        // Labelled in the mission's rover frame (x forward, y right, z down): into the body frame.
+        const CahvModel left = TransformCahvModel(CahvModelFromJson(shared->first), T_body_rover());
+        const CahvModel right = TransformCahvModel(CahvModelFromJson(shared->second), T_body_rover());
+        *rig = CahvStereoRig(rig->name, left, right);
+      } catch (const InputError& e) {
+        why_products_dropped = std::string("their camera models do not linearize (") + e.what() + ")";
+      }
+    }
+    if (why_products_dropped.empty()) {
+      // Product frames of one rig are the only frames it has (a rig per instrument pair).
+      stereo.insert(stereo.end(), std::make_move_iterator(products.begin()), std::make_move_iterator(products.end()));
+      std::sort(stereo.begin(), stereo.end(),
+                [](const store::FrameInfo& a, const store::FrameInfo& b) { return a.timestamp_s < b.timestamp_s; });
+    }
+  }
+  if (mono > 0 || !why_products_dropped.empty()) {
+    std::string notice = stage + ": rig " + rig->name + ": skipped " + std::to_string(mono) + " mono frame(s)";
+    if (!why_products_dropped.empty()) {
+      notice += " and " + std::to_string(products.size()) + " stereo product frame(s): " + why_products_dropped;
+    }
+    std::fprintf(stderr, "%s; %zu stereo frame(s) left\n", notice.c_str(), stereo.size());
+  } else if (!products.empty()) {
+    std::fprintf(stderr, "%s: rig %s: %zu product frame(s) on their %s pair, linearized and rectified\n",
+                 stage.c_str(), rig->name.c_str(), products.size(), ToString(rig->left_model->type).c_str());
   }
   return stereo;
 }

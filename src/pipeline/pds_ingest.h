@@ -74,10 +74,13 @@ PdsIngestSummary IngestMissionProducts(store::Store& store, const std::vector<st
 // place this conversion is made for ingest; nullopt without a labelled rotation.
 std::optional<Rigid3d> SiteBodyFromMissionRoverPose(const io::LabelledRoverPose& pose);
 
-// The frames a stereo stage can run on: frames with both eyes whose cameras are pinhole rigs.
-// Mono frames and frames with labelled CAHV-family models are dropped with one notice line on
-// stderr naming the stage, the rig and the counts.
+// The frames a stereo stage runs on, and the rig it runs them with. Mono frames are dropped.
+// Product frames run when the rig's stereo ones all carry one left and one right model, labelled
+// in a rover frame (a body-fixed Hazcam, or a mast held still over a drive): *rig becomes their
+// CahvStereoRig in the body frame (cahv_rectify.h), whose StereoRectifier the stage warps each
+// pair with. Otherwise, or when the pair does not linearize, they are dropped. What is dropped is
+// said in one notice line on stderr naming the stage and the rig.
 std::vector<store::FrameInfo> StereoFramesOnly(store::Store& store, std::vector<store::FrameInfo> frames,
-                                               const std::string& stage, const std::string& rig);
+                                               const std::string& stage, StereoRig* rig);
 
 }  // namespace rovernav::pipeline

@@ -69,8 +69,8 @@ Rigid3d InitialPoseOf(const store::FrameInfo& first, InitialPose choice) {
 VoRunSummary RunVisualOdometry(store::Store& store, const VoRunOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   const store::TraverseRecord traverse = store.ResolveTraverse(options.traverse);
-  const store::RigRecord rig = store.ResolveRig(traverse, options.rig);
-  const std::vector<store::FrameInfo> frames = StereoFramesOnly(store, store.ListFrames(traverse.id, rig.id), "vo", rig.rig.name);
+  store::RigRecord rig = store.ResolveRig(traverse, options.rig);  // StereoFramesOnly may linearize it
+  const std::vector<store::FrameInfo> frames = StereoFramesOnly(store, store.ListFrames(traverse.id, rig.id), "vo", &rig.rig);
   VoRunSummary summary;
   summary.frames_total = static_cast<int>(frames.size());
   if (frames.empty()) return summary;

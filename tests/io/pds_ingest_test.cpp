@@ -432,6 +432,56 @@ TEST_F(PdsIngestTest, StereoStagesSkipMonoFramesWithOneNotice) {
   }
 }
 
+// Product pairs that share one left and one right model run on their linearized pair: the right
+// eye's C is the left's moved 0.424 m along the left model's H' (about -x of the rover frame).
+// When the models differ between frames, or both eyes share one centre, the frames are skipped.
+TEST_F(PdsIngestTest, StereoStagesRunProductPairsOfOneModelPairAndSkipTheOthers) {
+  auto write_pair = [&](const fs::path& products, const std::string& sclk, const std::string& right_c) {
+    fs::create_directories(products);
+    SyntheticProduct left;
+    left.sclk = sclk;
+    left.width = 96;
+    left.height = 96;
+    testing::WriteSyntheticPds3(products / ("L_" + sclk + ".IMG"), left);
+    SyntheticProduct right = left;
+    right.instrument = "NAV_RIGHT_B";
+    right.frame_id = "RIGHT";
+    right.seed = 2;
+    right.model_c = right_c;
+    testing::WriteSyntheticPds3(products / ("R_" + sclk + ".IMG"), right);
+  };
+  const std::string baseline_c = "(0.59424,0.66198,-1.84592)";
+  write_pair(dir_ / "one", "600000000.1", baseline_c);
+  write_pair(dir_ / "one", "600000010.1", baseline_c);
+  ASSERT_EQ(Run("ingest --format pds '" + (dir_ / "one").string() + "'").exit_code, 0);
+  for (const std::string stage : {"vo", "map --pose prior", "hazard --pose prior"}) {
+    const testing::CommandResult result = Run(stage + " --rig NAV_B");
+    SCOPED_TRACE(stage + ": " + result.out + result.err);
+    EXPECT_NE(result.err.find("rig NAV_B: 2 product frame(s) on their CAHVOR pair, linearized and rectified"),
+              std::string::npos);
+    EXPECT_EQ(result.exit_code, 0);
+  }
+  store::Store store(store_, store::OpenMode::kReadOnly);
+  auto vo_rows = store.db().Cached("SELECT count(*) FROM vo_frames");
+  ASSERT_TRUE(vo_rows->Step());
+  EXPECT_EQ(vo_rows->Int(0), 2) << "vo ran on both product frames";
+
+  // A third pair with its right eye 10 cm further: two model pairs in one rig.
+  write_pair(dir_ / "two", "600000020.1", "(0.49424,0.66198,-1.84592)");
+  ASSERT_EQ(Run("ingest --format pds '" + (dir_ / "two").string() + "'").exit_code, 0);
+  const testing::CommandResult differing = Run("vo --rig NAV_B --restart");
+  EXPECT_NE(differing.err.find("skipped 0 mono frame(s) and 3 stereo product frame(s): their camera models differ "
+                               "between frames"),
+            std::string::npos)
+      << differing.err;
+
+  // Both eyes at one centre do not linearize.
+  write_pair(dir_ / "same", "600000030.1", "");
+  ASSERT_EQ(Run("ingest --format pds --traverse same '" + (dir_ / "same").string() + "'").exit_code, 0);
+  const testing::CommandResult same = Run("vo --traverse same --rig NAV_B");
+  EXPECT_NE(same.err.find("their camera models do not linearize"), std::string::npos) << same.err;
+}
+
 // Bad input through the binary: exit 1, one line naming the file and the problem, store unchanged.
 class PdsBadInputTest : public PdsIngestTest {
  protected:

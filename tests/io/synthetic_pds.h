@@ -29,6 +29,7 @@ struct SyntheticProduct {
   unsigned seed = 1;
   int bands = 1;                // PDS4: more than 1 makes an Array_3D_Image, Band axis first
   bool signed_samples = false;  // PDS4: SignedMSB2 / SignedLSB2 instead of Unsigned...
+  std::string model_c;          // the model's C as printed, e.g. "(0.6,0.66,-1.85)"; empty: the default
 };
 
 // The sample at (x, y): 12 bits in a 16-bit word, or 8 bits.
@@ -41,6 +42,7 @@ inline std::uint16_t SyntheticSample(const SyntheticProduct& p, int x, int y) {
 inline std::string SyntheticComponent(const SyntheticProduct& p, int n) {
   if (p.model_type == "CAHVORE" && n == 8) return "3.0";
   if (p.model_type == "CAHVORE" && n == 9) return "0.37";
+  if (n == 1 && !p.model_c.empty()) return p.model_c;
   static const char* kVectors[7] = {"(1.01824,0.66285,-1.84556)",       "(-0.00209933,0.687818,0.725869)",
                                     "(-1225.78,346.188,366.946)",        "(0.102318,-543.602,1207.06)",
                                     "(-0.00209686,0.687818,0.725869)",   "(0.0,0.000118317,0.0063923)",
