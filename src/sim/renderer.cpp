@@ -299,6 +299,7 @@ RenderedView RenderView(const Terrain& terrain, const FineTexture& texture, cons
   out.radiance.create(in.height, in.width, CV_32F);
   out.depth_m.create(in.height, in.width, CV_32F);
   out.label.create(in.height, in.width, CV_8U);
+  if (settings.keep_rock_ids) out.rock_id.assign(static_cast<std::size_t>(in.width) * in.height, -1);
   const Eigen::Matrix3d R_site_cam = view.T_site_camera.linear();
   const Eigen::Vector3d t_site_cam = view.T_site_camera.translation();
   const Eigen::Vector3d sun(settings.sun_direction[0], settings.sun_direction[1], settings.sun_direction[2]);
@@ -325,11 +326,12 @@ RenderedView RenderView(const Terrain& terrain, const FineTexture& texture, cons
       if (cached == nullptr || cached->ix != ix || cached->iy != iy) cached = terrain.FindTile(ix, iy);
       Terrain::Sample s;
       if (cached != nullptr && cached->shaded) s = terrain.SampleSurface(*cached, p.x(), p.y(), zbuffer.Level(u, v));
-      const double footprint = z / in.fx * ray.norm();
+      const double footprint = z / in.fx * ray.norm() * settings.footprint_scale;
       out.radiance.at<float>(v, u) = s.radiance * texture.Factor(p.x(), p.y(), p.z(), footprint, s.label);
       out.depth_m.at<float>(v, u) = static_cast<float>(z);
       out.label.at<std::uint8_t>(v, u) = s.label;
       if (s.rock_id >= 0) ++out.rock_pixels[s.rock_id];
+      if (settings.keep_rock_ids) out.rock_id[static_cast<std::size_t>(v) * in.width + u] = s.rock_id;
     }
   }
   return out;

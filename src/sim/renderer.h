@@ -26,6 +26,7 @@ struct RenderedView {
   cv::Mat depth_m;   // CV_32F, z along the optical axis; 0 where no terrain (sky)
   cv::Mat label;     // CV_8U, Label values
   std::unordered_map<std::int64_t, int> rock_pixels;  // rock id -> pixels showing it
+  std::vector<std::int64_t> rock_id;  // per pixel, row-major, -1 none; only with keep_rock_ids
 };
 
 // Periodic fine-texture tiles (sand grains, millimetre pebbles) pre-shaded under the scene's sun;
@@ -48,6 +49,10 @@ struct RenderSettings {
   double lod_pixels_per_cell = 1.0; // coarsen tiles until a cell spans at least this many pixels
   double sky_radiance = 0.06;       // at the horizon
   std::array<double, 3> sun_direction{0, 0, 1};
+  // A CAHV eye renders its faces finer than its own pixels and resamples them: its texture is
+  // filtered over footprint_scale face pixels, its own pixel, as a pinhole view's over one.
+  double footprint_scale = 1.0;
+  bool keep_rock_ids = false;       // fill RenderedView::rock_id (a CAHV eye resamples it)
 };
 
 // Tiles a view can see (within range and the horizontal field of view, conservative).

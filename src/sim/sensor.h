@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "geometry/camera.h"
 #include "sim/sim_options.h"
@@ -19,8 +20,20 @@ struct ExposureSettings {
 
 inline constexpr double kReferenceDn = 105.0;
 
-// CV_8U image from a CV_32F radiance image.
+// The field of a camera that is no pinhole (a CAHV-family eye): per pixel, row-major, the unit
+// ray in its optical frame (x right, y down, z forward).
+struct PixelField {
+  int width = 0, height = 0;
+  std::vector<Eigen::Vector3f> ray_camera;
+};
+
+// CV_8U image from a CV_32F radiance image of an ideal pinhole: vignetting 1 - v r^2 / r_max^2
+// in normalised image coordinates.
 cv::Mat FormImage(const cv::Mat& radiance, const PinholeIntrinsics& intrinsics, const ImagingOptions& imaging,
+                  const ExposureSettings& exposure);
+// The same for a camera of any field: vignetting 1 - v theta^2 / theta_max^2 by the field angle
+// theta (a fisheye's corners are too far off axis for the pinhole's tan theta).
+cv::Mat FormImage(const cv::Mat& radiance, const PixelField& field, const ImagingOptions& imaging,
                   const ExposureSettings& exposure);
 
 }  // namespace rovernav::sim
