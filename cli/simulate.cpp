@@ -22,7 +22,8 @@ Command RegisterSimulateCommand(CLI::App& root, const GlobalOptions& /*global*/)
     std::optional<double> length_m, frame_spacing_m, speckle, sun_azimuth_deg, sun_elevation_deg, rock_k, glare,
         blur_sigma_px, exposure_ratio_right;
     std::vector<double> misregistration_m;
-    bool no_locam = false, no_navcam = false, no_orbital = false, no_depth = false, dump_options = false;
+    bool no_locam = false, no_navcam = false, hazcam = false, no_orbital = false, no_depth = false,
+         dump_options = false;
     int threads = 2;
   };
   auto o = std::make_shared<Options>();
@@ -46,6 +47,7 @@ Command RegisterSimulateCommand(CLI::App& root, const GlobalOptions& /*global*/)
   app->add_option("--exposure-ratio-right", o->exposure_ratio_right, "Right/left exposure ratio");
   app->add_flag("--no-locam", o->no_locam, "Do not render the LocCam rig");
   app->add_flag("--no-navcam", o->no_navcam, "Do not render the NavCam rig");
+  app->add_flag("--hazcam", o->hazcam, "Also render the front Hazcam rig (CAHVORE fisheye, off in every preset)");
   app->add_flag("--no-orbital", o->no_orbital, "Do not write the orbital GeoTIFFs");
   app->add_flag("--no-depth", o->no_depth, "Do not write truth depth maps");
   app->add_flag("--dump-options", o->dump_options, "Print the resolved options as JSON and exit");
@@ -71,6 +73,7 @@ Command RegisterSimulateCommand(CLI::App& root, const GlobalOptions& /*global*/)
             if (o->exposure_ratio_right) options.imaging.exposure_ratio_right = *o->exposure_ratio_right;
             if (o->no_locam) options.locam.enabled = false;
             if (o->no_navcam) options.navcam.enabled = false;
+            if (o->hazcam) options.hazcam.enabled = true;
             if (o->no_orbital) options.orbital.enabled = false;
             if (o->no_depth) options.write_depth = false;
             if (o->dump_options) {

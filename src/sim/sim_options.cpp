@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "sim/cahv_eye.h"
 
 namespace rovernav::sim {
 
@@ -20,7 +21,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(OutcropOptions, area_fraction, r
                                                 thickness_min_m, thickness_max_m, albedo, salar)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SunOptions, azimuth_deg, elevation_deg, ambient)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RigOptions, name, enabled, width, height, hfov_deg, baseline_m,
-                                                position_body_m, pitch_down_deg)
+                                                position_body_m, pitch_down_deg, camera_model, cahv_r, cahvore_type,
+                                                cahvore_linearity, render_oversample)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ImagingOptions, gain, noise_sigma_dn, shot_noise, blur_sigma_px,
                                                 vignetting, glare, exposure_ratio_right, exposure_jitter,
                                                 sky_brightness, max_range_m)
@@ -31,7 +33,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PathOptions, length_m, frame_spa
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(OrbitalOptions, enabled, ortho_m_per_px, dem_m_per_px, margin_m,
                                                 misregistration_m, speckle_sigma, noise_sigma_dn)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SimOptions, preset, seed, site, terrain, rocks, outcrops, sun,
-                                                locam, navcam, imaging, path, orbital, write_depth, tile_cache)
+                                                locam, navcam, hazcam, imaging, path, orbital, write_depth,
+                                                tile_cache)
 
 namespace {
 
@@ -42,6 +45,9 @@ bool Finite(std::initializer_list<double> values) {
 }
 
 std::string ValidateRig(const RigOptions& rig) {
+  // Checked even for a disabled rig: a misspelt model would otherwise surface only once enabled.
+  if (rig.camera_model != "pinhole" && rig.camera_model != "cahvor" && rig.camera_model != "cahvore")
+    return "rig " + rig.name + ": camera_model must be pinhole, cahvor or cahvore, got '" + rig.camera_model + "'";
   if (!rig.enabled) return "";
   if (rig.width < 16 || rig.height < 16 || rig.width > 8192 || rig.height > 8192)
     return "rig " + rig.name + ": image size must be 16..8192 px";
@@ -50,6 +56,19 @@ std::string ValidateRig(const RigOptions& rig) {
   if (!Finite({rig.position_body_m[0], rig.position_body_m[1], rig.position_body_m[2], rig.pitch_down_deg}))
     return "rig " + rig.name + ": position/pitch must be finite";
   if (!(rig.position_body_m[2] > 0.1)) return "rig " + rig.name + ": camera must be > 0.1 m above the ground";
+  if (IsCahvFamily(rig)) {
+    if (!Finite({rig.cahv_r[0], rig.cahv_r[1], rig.cahv_r[2]})) return "rig " + rig.name + ": cahv_r must be finite";
+    if (rig.cahvore_type < 1 || rig.cahvore_type > 3) return "rig " + rig.name + ": cahvore_type must be 1, 2 or 3";
+    if (!(rig.cahvore_linearity >= 0 && rig.cahvore_linearity <= 1))
+      return "rig " + rig.name + ": cahvore_linearity must be in [0, 1]";
+    if (!(rig.render_oversample >= 1 && rig.render_oversample <= 4))
+      return "rig " + rig.name + ": render_oversample must be in [1, 4]";
+    try {
+      EyeModelInCameraFrame(rig);
+    } catch (const InputError& e) {
+      return "rig " + rig.name + ": " + e.what();
+    }
+  }
   return "";
 }
 
@@ -87,8 +106,12 @@ std::string SimOptions::Validate() const {
   if (!(sun.ambient >= 0 && sun.ambient < 1)) return "sun.ambient must be in [0, 1)";
   if (std::string e = ValidateRig(locam); !e.empty()) return e;
   if (std::string e = ValidateRig(navcam); !e.empty()) return e;
-  if (!locam.enabled && !navcam.enabled) return "at least one rig must be enabled";
-  if (locam.enabled && navcam.enabled && locam.name == navcam.name) return "rig names must differ";
+  if (std::string e = ValidateRig(hazcam); !e.empty()) return e;
+  if (!locam.enabled && !navcam.enabled && !hazcam.enabled) return "at least one rig must be enabled";
+  const std::array<const RigOptions*, 3> rigs{&locam, &navcam, &hazcam};
+  for (std::size_t i = 0; i < rigs.size(); ++i)
+    for (std::size_t j = i + 1; j < rigs.size(); ++j)
+      if (rigs[i]->enabled && rigs[j]->enabled && rigs[i]->name == rigs[j]->name) return "rig names must differ";
   if (!(imaging.gain > 0) || imaging.noise_sigma_dn < 0 || imaging.shot_noise < 0 || imaging.blur_sigma_px < 0 ||
       !(imaging.vignetting >= 0 && imaging.vignetting < 1) || imaging.glare < 0 ||
       !(imaging.exposure_ratio_right > 0) || imaging.exposure_jitter < 0 || !(imaging.max_range_m > 2))
@@ -123,6 +146,24 @@ SimOptions Base() {
   o.navcam.baseline_m = 0.42;
   o.navcam.position_body_m = {0.2, 0.21, 1.0};
   o.navcam.pitch_down_deg = 30.0;
+  // MSL's front Hazcams (Maki et al. 2012, "The Mars Science Laboratory Engineering Cameras",
+  // Space Sci. Rev. 170): a CAHVORE fisheye of ~124 deg square field, 1024 x 1024 (downlinked
+  // 2x2 binned as 512 x 512), on the front of the body below the deck, ~0.7-0.8 m above the
+  // ground, boresight 45 deg below the horizon, stereo baseline 16.7 cm. Distortion and linearity
+  // are those of the MSL rear Hazcam label in tests/geometry/cahv_test_models.h (T = 3, P = 0.37).
+  // Disabled: enabling it leaves every other rig's images unchanged.
+  o.hazcam.name = "hazcam";
+  o.hazcam.enabled = false;
+  o.hazcam.camera_model = "cahvore";
+  o.hazcam.width = 512;
+  o.hazcam.height = 512;
+  o.hazcam.hfov_deg = 120.0;
+  o.hazcam.baseline_m = 0.167;
+  o.hazcam.position_body_m = {0.45, 0.0835, 0.8};  // ahead of the front wheels, the pair centred
+  o.hazcam.pitch_down_deg = 45.0;
+  o.hazcam.cahv_r = {4.0e-06, -0.014132, -0.00714};
+  o.hazcam.cahvore_type = 3;
+  o.hazcam.cahvore_linearity = 0.37;
   return o;
 }
 
@@ -220,6 +261,8 @@ SimOptions Preset(const std::string& name) {
     o.locam.height = 120;
     o.navcam.width = 128;
     o.navcam.height = 128;
+    o.hazcam.width = 128;
+    o.hazcam.height = 128;
     o.path.length_m = 2.0;
     o.orbital.margin_m = 6.0;
     o.imaging.max_range_m = 20.0;

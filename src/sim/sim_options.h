@@ -67,10 +67,21 @@ struct RigOptions {
   bool enabled = true;
   int width = 512;
   int height = 384;
-  double hfov_deg = 66.0;
+  double hfov_deg = 66.0;        // edge to edge across the image's width (field angle for CAHV eyes)
   double baseline_m = 0.12;
   std::array<double, 3> position_body_m{0.3, 0.06, 0.5};  // left camera in the body frame
   double pitch_down_deg = 20.0;
+  // "pinhole" (ideal, the manifest's intrinsics), "cahvor" (Gennery 2001 radial distortion) or
+  // "cahvore" (Gennery 2006, a fisheye): docs/simulator.md, "Camera models".
+  std::string camera_model = "pinhole";
+  // R (r0, r1, r2) of CAHVOR and CAHVORE, about O = A. The default is MSL's left Navcam
+  // (NLB_516721703EDR_F0540992CCAM15900M1, tests/geometry/cahv_test_models.h).
+  std::array<double, 3> cahv_r{0.0, 0.000118317, 0.0063923};
+  int cahvore_type = 3;            // T: 1 perspective, 2 fisheye, 3 general (linearity P)
+  double cahvore_linearity = 0.37; // P of type 3 (MSL's Hazcams: 0.37)
+  // A CAHV-family eye is rendered through pinhole views sampled at least this many times per
+  // output pixel along each axis (then resampled bilinearly): 2 keeps the pinhole rigs' sharpness.
+  double render_oversample = 2.0;
 };
 
 struct ImagingOptions {
@@ -121,6 +132,7 @@ struct SimOptions {
   SunOptions sun;
   RigOptions locam;
   RigOptions navcam;
+  RigOptions hazcam;               // front Hazcams, CAHVORE; disabled in every preset
   ImagingOptions imaging;
   PathOptions path;
   OrbitalOptions orbital;

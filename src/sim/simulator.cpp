@@ -1,11 +1,13 @@
 #include "sim/simulator.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <future>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <opencv2/imgcodecs.hpp>
@@ -17,8 +19,10 @@
 #include "core/file_util.h"
 #include "core/progress.h"
 #include "core/units.h"
+#include "geometry/cahv_rectify.h"
 #include "geometry/crs.h"
 #include "geometry/geodesy.h"
+#include "sim/cahv_eye.h"
 #include "sim/noise.h"
 #include "sim/orbital.h"
 #include "sim/path.h"
@@ -72,6 +76,10 @@ std::string SimulationSummary::Brief() const {
 }
 
 StereoRig MakeRig(const RigOptions& o) {
+  if (IsCahvFamily(o)) {
+    const CahvEyeModels eyes = EyeModelsInBody(o);
+    return CahvStereoRig(o.name, eyes.left_body, eyes.right_body);
+  }
   StereoRig rig;
   rig.name = o.name;
   PinholeIntrinsics in;
@@ -83,13 +91,7 @@ StereoRig MakeRig(const RigOptions& o) {
   rig.left = rig.right = in;
   rig.T_right_left = Rigid3d::Identity();
   rig.T_right_left.translation() = Eigen::Vector3d(-o.baseline_m, 0, 0);
-  // Camera axes in the body frame (x right = -y body, y down = -z body, z forward = x body), then
-  // pitched down about the body's y (left) axis.
-  Eigen::Matrix3d R0;
-  R0 << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-  rig.T_body_left = Rigid3d::Identity();
-  rig.T_body_left.linear() = Eigen::AngleAxisd(o.pitch_down_deg * kDegToRad, Eigen::Vector3d::UnitY()) * R0;
-  rig.T_body_left.translation() = Eigen::Vector3d(o.position_body_m[0], o.position_body_m[1], o.position_body_m[2]);
+  rig.T_body_left = LeftCameraInBody(o);
   return rig;
 }
 
@@ -97,9 +99,18 @@ namespace {
 
 struct RigState {
   RigOptions options;
-  StereoRig rig;
+  StereoRig rig;  // a CAHV rig's: the linearized pinhole pair, the eyes' models in left/right_model
   fs::path image_dir, depth_dir, label_dir;
+  std::shared_ptr<const CahvEyeRenderer> cahv;  // a CAHV-family rig's eyes (the same in their frames)
 };
+
+// Where a rig's two eyes are in one frame: the pinhole views, or a CAHV rig's eye frames.
+struct RigViews {
+  std::array<CameraView, 2> pinhole;
+  std::array<Rigid3d, 2> T_site_eye;
+};
+
+ordered_json CahvModelJson(const CahvModel& model) { return ordered_json::parse(CahvModelToJson(model).dump()); }
 
 Ellipsoid SiteEllipsoid(const SiteOptions& site) {
   return site.body == "Earth" ? Ellipsoid::Wgs84() : Ellipsoid::MarsSphere();
@@ -122,9 +133,11 @@ SimulationSummary Simulate(const SimOptions& options, const fs::path& out_dir, i
   const SiteFrame site(SiteEllipsoid(options.site),
                        Geodetic{options.site.lat_deg, options.site.lon_deg, options.site.height_m});
   std::vector<RigState> rigs;
-  for (const RigOptions* r : {&options.locam, &options.navcam}) {
+  for (const RigOptions* r : {&options.locam, &options.navcam, &options.hazcam}) {
     if (!r->enabled) continue;
-    RigState s{*r, MakeRig(*r), traverse_dir / r->name, truth_dir / "depth" / r->name, truth_dir / "labels" / r->name};
+    RigState s{*r, MakeRig(*r), traverse_dir / r->name, truth_dir / "depth" / r->name, truth_dir / "labels" / r->name,
+               nullptr};
+    if (IsCahvFamily(*r)) s.cahv = std::make_shared<const CahvEyeRenderer>(EyeModelInCameraFrame(*r), r->render_oversample);
     for (const fs::path& d : {s.image_dir, s.depth_dir, s.label_dir}) fs::create_directories(d, ec);
     if (ec) throw InputError(s.image_dir.string() + ": cannot create directory: " + ec.message());
     rigs.push_back(std::move(s));
@@ -169,18 +182,31 @@ SimulationSummary Simulate(const SimOptions& options, const fs::path& out_dir, i
     std::normal_distribution<double> normal(0, 1);
     const double exposure_left = std::max(0.3, 1 + options.imaging.exposure_jitter * normal(frame_rng));
 
-    std::vector<std::array<CameraView, 2>> views;
+    std::vector<RigViews> views;
     std::vector<std::array<std::int64_t, 2>> tiles = near;
+    auto add_tiles = [&](const CameraView& cam) {
+      for (const auto& key : TilesForView(terrain, cam, settings.max_range_m))
+        if (std::find(tiles.begin(), tiles.end(), key) == tiles.end()) tiles.push_back(key);
+    };
     for (const RigState& r : rigs) {
-      std::array<CameraView, 2> v;
-      v[0].intrinsics = r.rig.left;
-      v[0].T_site_camera = T_site_body * r.rig.T_body_left;
-      v[1].intrinsics = r.rig.right;
-      v[1].T_site_camera = v[0].T_site_camera * r.rig.T_right_left.inverse();
-      for (const CameraView& cam : v)
-        for (const auto& key : TilesForView(terrain, cam, settings.max_range_m))
-          if (std::find(tiles.begin(), tiles.end(), key) == tiles.end()) tiles.push_back(key);
-      views.push_back(v);
+      RigViews rv;
+      if (r.cahv) {
+        Rigid3d T_left_right = Rigid3d::Identity();
+        T_left_right.translation() = Eigen::Vector3d(r.options.baseline_m, 0, 0);
+        rv.T_site_eye[0] = T_site_body * LeftCameraInBody(r.options);
+        rv.T_site_eye[1] = rv.T_site_eye[0] * T_left_right;
+        for (const Rigid3d& T_site_eye : rv.T_site_eye)
+          for (const CameraView& face : r.cahv->Faces(T_site_eye)) add_tiles(face);
+      } else {
+        std::array<CameraView, 2>& v = rv.pinhole;
+        v[0].intrinsics = r.rig.left;
+        v[0].T_site_camera = T_site_body * r.rig.T_body_left;
+        v[1].intrinsics = r.rig.right;
+        v[1].T_site_camera = v[0].T_site_camera * r.rig.T_right_left.inverse();
+        for (const CameraView& cam : v) add_tiles(cam);
+        rv.T_site_eye = {v[0].T_site_camera, v[1].T_site_camera};
+      }
+      views.push_back(rv);
     }
     terrain.EnsureShaded(tiles, threads);
 
@@ -188,20 +214,25 @@ SimulationSummary Simulate(const SimOptions& options, const fs::path& out_dir, i
     const double timestamp = sample.distance_m / options.path.speed_m_s;
     for (std::size_t r = 0; r < rigs.size(); ++r) {
       const RigState& rig = rigs[r];
-      const Eigen::Vector3d lod_reference = views[r][0].T_site_camera.translation();
+      const Eigen::Vector3d lod_reference = views[r].T_site_eye[0].translation();
       std::array<RenderedView, 2> rendered;
       std::array<cv::Mat, 2> images;
       auto render_side = [&](int side) {
-        const CameraView& cam = views[r][static_cast<std::size_t>(side)];
-        rendered[static_cast<std::size_t>(side)] = RenderView(terrain, texture, cam, lod_reference, settings);
+        const std::size_t s = static_cast<std::size_t>(side);
+        const Rigid3d& T_site_eye = views[r].T_site_eye[s];
+        if (rig.cahv) {
+          rendered[s] = rig.cahv->Render(terrain, texture, T_site_eye, lod_reference, settings);
+        } else {
+          rendered[s] = RenderView(terrain, texture, views[r].pinhole[s], lod_reference, settings);
+        }
         ExposureSettings ex;
         ex.reference_radiance = reference;
         ex.exposure = exposure_left * (side == 0 ? 1.0 : options.imaging.exposure_ratio_right);
         const Eigen::Vector3d sun_site(sun[0], sun[1], sun[2]);
-        ex.sun_camera = cam.T_site_camera.linear().transpose() * sun_site;
+        ex.sun_camera = T_site_eye.linear().transpose() * sun_site;
         ex.noise_seed = HashCombine(options.seed, 71, static_cast<std::int64_t>(f), static_cast<std::int64_t>(r * 2 + side));
-        images[static_cast<std::size_t>(side)] =
-            FormImage(rendered[static_cast<std::size_t>(side)].radiance, cam.intrinsics, options.imaging, ex);
+        images[s] = rig.cahv ? FormImage(rendered[s].radiance, rig.cahv->field(), options.imaging, ex)
+                             : FormImage(rendered[s].radiance, views[r].pinhole[s].intrinsics, options.imaging, ex);
       };
       if (threads > 1) {
         auto right = std::async(std::launch::async, render_side, 1);
@@ -256,13 +287,29 @@ SimulationSummary Simulate(const SimOptions& options, const fs::path& out_dir, i
         {"inv_f", site.ellipsoid().flattening > 0 ? 1.0 / site.ellipsoid().flattening : 0.0},
         {"origin", {{"lat_deg", options.site.lat_deg}, {"lon_deg", options.site.lon_deg}, {"height_m", options.site.height_m}}}}},
       {"rover", {{"name", "sim-rover"}}}};
-  ordered_json rigs_json = ordered_json::array();
-  for (const RigState& r : rigs)
+  ordered_json rigs_json = ordered_json::array(), truth_rigs = ordered_json::array();
+  for (const RigState& r : rigs) {
+    if (r.cahv) {
+      // The eyes' models in the body frame; ingest derives the rectified pinhole pair.
+      rigs_json.push_back({{"name", r.options.name},
+                           {"left", CahvModelJson(*r.rig.left_model)},
+                           {"right", CahvModelJson(*r.rig.right_model)}});
+      truth_rigs.push_back({{"name", r.options.name},
+                            {"camera_model", ToString(r.rig.left_model->type)},
+                            {"depth", "along_A"},
+                            {"pixels", "original"},
+                            {"left_model_body", CahvModelJson(*r.rig.left_model)},
+                            {"right_model_body", CahvModelJson(*r.rig.right_model)}});
+      continue;
+    }
     rigs_json.push_back({{"name", r.options.name},
                          {"left", IntrinsicsJson(r.rig.left)},
                          {"right", IntrinsicsJson(r.rig.right)},
                          {"T_right_left", PoseJson(r.rig.T_right_left)},
                          {"T_body_left", PoseJson(r.rig.T_body_left)}});
+    truth_rigs.push_back({{"name", r.options.name}, {"camera_model", "pinhole"}, {"depth", "along_optical_axis"},
+                          {"pixels", "original"}});
+  }
   traverse["rigs"] = rigs_json;
   traverse["frames"] = frames_json;
   WriteFileAtomic(traverse_dir / "traverse.json", traverse.dump(1) + "\n");
@@ -338,6 +385,7 @@ SimulationSummary Simulate(const SimOptions& options, const fs::path& out_dir, i
                       {"min_diameter_m", options.rocks.min_diameter_m}, {"max_diameter_m", options.rocks.max_diameter_m}}},
       {"mapped_box_site_m", box},
       {"orbital", orbital_json},
+      {"rigs", truth_rigs},
       {"frames", truth_frames},
       {"options", ordered_json::parse(OptionsToJson(options))}};
   WriteFileAtomic(truth_dir / kTruthIndex, truth.dump(1) + "\n");

@@ -21,7 +21,9 @@ struct SimulationSummary {
   std::string Brief() const;
 };
 
-// The stereo rig a RigOptions describes (ideal pinholes, cameras parallel, pitched down).
+// The stereo rig a RigOptions describes (cameras parallel, pitched down): ideal pinholes, or for
+// camera_model "cahvor" / "cahvore" the eyes' models in the body frame (left_model, right_model)
+// with their linearized pinhole pair, as ingest reads the manifest (cahv_rectify.h's CahvStereoRig).
 StereoRig MakeRig(const RigOptions& rig);
 
 // Throws InputError for invalid options or an unwritable directory. `threads` workers render
