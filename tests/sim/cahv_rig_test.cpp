@@ -267,7 +267,7 @@ TEST_F(CahvRigTest, PinholeRigIsUnchangedByTheCahvRigs) {
   EXPECT_EQ(b.at("rigs").size(), 3u);
 }
 
-// The CAHVOR NavCam (MSL's radial terms, under 0.1 px at the edges) shows the pinhole NavCam's
+// The CAHVOR NavCam (MSL's radial terms, under 0.6 px at the corners) shows the pinhole NavCam's
 // scene as sharply: resampling the faces must not blur what the stereo matches.
 TEST_F(CahvRigTest, CahvorNavcamIsAsSharpAsThePinholeNavcam) {
   auto sharpness = [](const fs::path& path) {
