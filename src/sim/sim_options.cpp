@@ -22,7 +22,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(OutcropOptions, area_fraction, r
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SunOptions, azimuth_deg, elevation_deg, ambient)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RigOptions, name, enabled, width, height, hfov_deg, baseline_m,
                                                 position_body_m, pitch_down_deg, camera_model, cahv_r, cahvore_type,
-                                                cahvore_linearity, render_oversample)
+                                                cahvore_linearity, render_oversample, profile)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ImagingOptions, gain, noise_sigma_dn, shot_noise, blur_sigma_px,
                                                 vignetting, glare, exposure_ratio_right, exposure_jitter,
                                                 sky_brightness, max_range_m)
@@ -155,6 +155,7 @@ SimOptions Base() {
   o.hazcam.name = "hazcam";
   o.hazcam.enabled = false;
   o.hazcam.camera_model = "cahvore";
+  o.hazcam.profile = "hazcam";  // its VO settings (docs/experiments.md, "Mission camera models")
   o.hazcam.width = 512;
   o.hazcam.height = 512;
   o.hazcam.hfov_deg = 120.0;

@@ -82,6 +82,7 @@ struct RigOptions {
   // A CAHV-family eye is rendered through pinhole views sampled at least this many times per
   // output pixel along each axis (then resampled bilinearly): 2 keeps the pinhole rigs' sharpness.
   double render_oversample = 2.0;
+  std::string profile;  // the sensor profile the manifest names (datasets/profiles/NAME.json); empty: none
 };
 
 struct ImagingOptions {

@@ -294,6 +294,7 @@ SimulationSummary Simulate(const SimOptions& options, const fs::path& out_dir, i
       rigs_json.push_back({{"name", r.options.name},
                            {"left", CahvModelJson(*r.rig.left_model)},
                            {"right", CahvModelJson(*r.rig.right_model)}});
+      if (!r.options.profile.empty()) rigs_json.back()["profile"] = r.options.profile;
       truth_rigs.push_back({{"name", r.options.name},
                             {"camera_model", ToString(r.rig.left_model->type)},
                             {"depth", "along_A"},
@@ -307,6 +308,7 @@ SimulationSummary Simulate(const SimOptions& options, const fs::path& out_dir, i
                          {"right", IntrinsicsJson(r.rig.right)},
                          {"T_right_left", PoseJson(r.rig.T_right_left)},
                          {"T_body_left", PoseJson(r.rig.T_body_left)}});
+    if (!r.options.profile.empty()) rigs_json.back()["profile"] = r.options.profile;
     truth_rigs.push_back({{"name", r.options.name}, {"camera_model", "pinhole"}, {"depth", "along_optical_axis"},
                           {"pixels", "original"}});
   }

@@ -193,7 +193,7 @@ TEST(ConfigCliTest, TheRigsProfileAppliesUnderTheConfigurationAndStagesDefaultTo
   };
   const Bad bad[] = {
       {[](nlohmann::json& m) { m["rigs"][1]["profile"] = "no-such-sensor"; },
-       "rigs[1].profile: no sensor profile named 'no-such-sensor' (shipped: kitti)"},
+       "rigs[1].profile: no sensor profile named 'no-such-sensor' (shipped: hazcam, kitti)"},
       {[](nlohmann::json& m) { m["rigs"][0]["profile"] = 3; }, "rigs[0].profile: expected a non-empty string"},
       {[](nlohmann::json& m) { m["primary_rig"] = "hazcam"; }, "primary_rig: names no rig of rigs ('hazcam')"},
   };
