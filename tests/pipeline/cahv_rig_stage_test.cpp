@@ -15,6 +15,8 @@
 #include "pipeline/ingest.h"
 #include "pipeline/map_stage.h"
 #include "pipeline/vo_stage.h"
+#include "sim/sim_options.h"
+#include "sim/simulator.h"
 #include "store/map_table.h"
 #include "store/query.h"
 #include "store/vo_table.h"
@@ -169,6 +171,41 @@ TEST_F(CahvRigStageTest, HazardOnTheRectifiedPairFindsThePinholeRigsObstacles) {
   options.truth_depth_dir = (CahvorScene("locam") / "truth").string();
   options.restart = true;
   EXPECT_THROW(RunHazardDetection(*cahvor, options), InputError);
+}
+
+// The simulator's front Hazcam (a CAHVORE fisheye, sim/cahv_eye.h) end to end: ingest derives the
+// rectified pair, vo runs on it with the rig's `hazcam` profile, and tracks against the truth.
+TEST(HazcamTraverse, VoTracksASimulatedCahvoreFisheye) {
+  const fs::path dir = rovernav::testing::MakeScratchDir("hazcam-vo");
+  sim::SimOptions o = sim::Preset("tiny");
+  o.seed = 5;
+  o.locam.enabled = false;
+  o.navcam.enabled = false;
+  o.hazcam.enabled = true;
+  o.hazcam.width = o.hazcam.height = 256;  // half the preset's 512: tiny's 128 leaves too few corners
+  o.orbital.enabled = false;
+  o.write_depth = false;
+  o.path.length_m = 3;
+  sim::Simulate(o, dir / "scene", 2, false);
+  store::Store store(":memory:");
+  IngestOptions ingest;
+  ingest.show_progress = false;
+  IngestTraverse(store, dir / "scene" / "traverse", ingest);
+  const store::RigRecord rig = store.PrimaryRig(store.ResolveTraverse(""));
+  ASSERT_TRUE(rig.rig.left_model);
+  EXPECT_EQ(rig.rig.left_model->type, CahvModelType::kCahvore);
+  EXPECT_EQ(rig.profile, "hazcam");
+  VoRunOptions options;
+  options.show_progress = false;
+  const VoRunSummary summary = RunVisualOdometry(store, options);
+  EXPECT_EQ(summary.frames_lost, 0);
+  const eval::VoEvaluation e = EvaluateVisualOdometry(store, {});
+  std::printf("hazcam vo: %.4f m over %.2f m (wheel odometry %.4f m), %d frames\n", e.final_error_m, e.distance_m,
+              e.wheel_final_error_m, e.frames);
+  EXPECT_GT(e.distance_m, 2.5);
+  EXPECT_LT(e.final_error_m, 0.03 * e.distance_m);
+  EXPECT_LT(e.final_error_m, e.wheel_final_error_m);
+  fs::remove_all(dir);
 }
 
 }  // namespace
