@@ -20,7 +20,7 @@ cv::Mat FormImageWith(const cv::Mat& radiance, double r_max2, const PixelOptics&
   for (int v = 0; v < radiance.rows; ++v) {
     for (int u = 0; u < radiance.cols; ++u) {
       double r2 = 0;
-      Eigen::Vector3d ray;
+      Eigen::Vector3d ray = Eigen::Vector3d::UnitZ();  // set by pixel() when glare needs it
       pixel(u, v, imaging.glare > 0, &r2, &ray);
       double value = scale * radiance.at<float>(v, u) * (1 - imaging.vignetting * r2 / r_max2);
       if (imaging.glare > 0) {
