@@ -1,13 +1,12 @@
 #include "eval/truth_depth.h"
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include <cmath>
-
 #include "core/error.h"
-#include "geometry/cahv_rectify.h"
 #include "core/file_util.h"
+#include "geometry/cahv_rectify.h"
 #include "sim/truth_layout.h"
 
 namespace rovernav::eval {
@@ -65,33 +64,52 @@ double SampleDepth(const cv::Mat& depth_m, double u, double v) {
 
 }  // namespace
 
-cv::Mat RectifiedTruthDepth(const cv::Mat& truth_depth_m, const StereoRig& rig) {
-  if (!rig.left_model || !rig.right_model) return truth_depth_m;
+RectifiedTruthDepth::RectifiedTruthDepth(const StereoRig& rig) : rig_name_(rig.name) {
+  if (!rig.left_model || !rig.right_model) return;
   const CahvModel& original = *rig.left_model;
-  if (truth_depth_m.cols != original.width || truth_depth_m.rows != original.height) {
-    throw InputError("truth depth is " + std::to_string(truth_depth_m.cols) + "x" + std::to_string(truth_depth_m.rows) +
-                     " but rig '" + rig.name + "' left camera model is " + std::to_string(original.width) + "x" +
-                     std::to_string(original.height));
-  }
+  original_width_ = original.width;
+  original_height_ = original.height;
   const RectifiedCahvPair pair = LinearizeStereoPair(original, *rig.right_model);
-  const RemapMaps maps = BuildRemapMaps(original, pair.left, pair.range_m);
+  RemapMaps maps = BuildRemapMaps(original, pair.left, pair.range_m);
+  map_x_ = std::move(maps.map_x);
+  map_y_ = std::move(maps.map_y);
   const CahvCamera camera(original);
   const Eigen::Vector3d axis = camera.model().A.normalized();
   const Rigid3d T_left_body = rig.T_body_left.inverse();
-  cv::Mat rectified(maps.map_x.size(), CV_32F, cv::Scalar(0));
-  for (int y = 0; y < rectified.rows; ++y) {
-    for (int x = 0; x < rectified.cols; ++x) {
-      const double u = maps.map_x.at<float>(y, x), v = maps.map_y.at<float>(y, x);
+  offset_m_ = cv::Mat(map_x_.size(), CV_64F, cv::Scalar(0));
+  scale_ = cv::Mat(map_x_.size(), CV_64F, cv::Scalar(0));
+  for (int y = 0; y < map_x_.rows; ++y) {
+    for (int x = 0; x < map_x_.cols; ++x) {
+      const double u = map_x_.at<float>(y, x), v = map_y_.at<float>(y, x);
       if (u < 0) continue;
-      const double along_axis_m = SampleDepth(truth_depth_m, u, v);
-      if (!(along_axis_m > 0)) continue;
-      // The original pixel's ray, scaled to the truth's distance along A.
+      // The original pixel's ray origin + s * direction reaches d along A at
+      // s = (d - (origin - C).A) / direction.A; its z in the rectified left frame is then linear in d.
       const PixelRay ray = camera.Ray(Eigen::Vector2d(u, v));
       const double step = ray.direction.dot(axis);
       if (!(step > 0)) continue;
-      const double s = (along_axis_m - (ray.origin - original.C).dot(axis)) / step;
-      const Eigen::Vector3d p_left = T_left_body * (ray.origin + s * ray.direction);
-      rectified.at<float>(y, x) = static_cast<float>(p_left.z());
+      const Eigen::Vector3d origin_left = T_left_body * ray.origin;
+      const Eigen::Vector3d direction_left = T_left_body.linear() * ray.direction;
+      scale_.at<double>(y, x) = direction_left.z() / step;
+      offset_m_.at<double>(y, x) = origin_left.z() - (ray.origin - original.C).dot(axis) * scale_.at<double>(y, x);
+    }
+  }
+}
+
+cv::Mat RectifiedTruthDepth::Of(const cv::Mat& truth_depth_m) const {
+  if (map_x_.empty()) return truth_depth_m;
+  if (truth_depth_m.cols != original_width_ || truth_depth_m.rows != original_height_) {
+    throw InputError("truth depth is " + std::to_string(truth_depth_m.cols) + "x" + std::to_string(truth_depth_m.rows) +
+                     " but rig '" + rig_name_ + "' left camera model is " + std::to_string(original_width_) + "x" +
+                     std::to_string(original_height_));
+  }
+  cv::Mat rectified(map_x_.size(), CV_32F, cv::Scalar(0));
+  for (int y = 0; y < rectified.rows; ++y) {
+    for (int x = 0; x < rectified.cols; ++x) {
+      const double scale = scale_.at<double>(y, x);
+      if (scale == 0) continue;
+      const double along_axis_m = SampleDepth(truth_depth_m, map_x_.at<float>(y, x), map_y_.at<float>(y, x));
+      if (!(along_axis_m > 0)) continue;
+      rectified.at<float>(y, x) = static_cast<float>(offset_m_.at<double>(y, x) + scale * along_axis_m);
     }
   }
   return rectified;

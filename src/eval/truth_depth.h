@@ -33,7 +33,20 @@ class TruthDepthMaps {
 // pixels, z along its axis: the grid the stages' depth maps are made on. Each rectified pixel takes
 // the truth where its remapped ray meets the original image, bilinear where the four neighbours
 // agree within 2 % (nearest across an edge); 0 where the original does not see. A pinhole rig's
-// truth is returned as it is.
-cv::Mat RectifiedTruthDepth(const cv::Mat& truth_depth_m, const StereoRig& rig);
+// truth is returned as it is. Built once per rig: the remap and the rays are the expensive part.
+class RectifiedTruthDepth {
+ public:
+  explicit RectifiedTruthDepth(const StereoRig& rig);
+  // Throws InputError when the truth is not of the left model's size.
+  cv::Mat Of(const cv::Mat& truth_depth_m) const;
+
+ private:
+  std::string rig_name_;
+  int original_width_ = 0, original_height_ = 0;
+  cv::Mat map_x_, map_y_;  // CV_32F, the rectified left's remap into the original (empty: pinhole)
+  // Per rectified pixel, the depth along its axis of the point its original ray reaches at a
+  // distance d along A: z = offset_m + scale * d (0, 0 where the original does not see it).
+  cv::Mat offset_m_, scale_;  // CV_64F
+};
 
 }  // namespace rovernav::eval

@@ -155,10 +155,11 @@ eval::MapEvaluation EvaluateMapping(store::Store& store, const eval::MapEvalOpti
   const store::RigRecord rig = store.ResolveRig(traverse, options.rig);
   const eval::TruthDepthMaps truth_depth(options.truth_dir, rig.rig.name);
   eval::MapScorer scorer(options.max_range_m);
+  const eval::RectifiedTruthDepth rectified_truth(rig.rig);
   for (const store::FrameInfo& info : store.ListFrames(traverse.id, rig.id)) {
     const auto map = store::FindMapFrame(store, info.id);
     if (!map) continue;
-    scorer.AddFrame(map->camera, map->depth_m, eval::RectifiedTruthDepth(truth_depth.LoadAt(info.timestamp_s), rig.rig));
+    scorer.AddFrame(map->camera, map->depth_m, rectified_truth.Of(truth_depth.LoadAt(info.timestamp_s)));
   }
   if (scorer.frames() == 0) {
     throw InputError(store.db().path() + ": no frame of rig '" + rig.rig.name + "' has a depth map; run rovernav map first");

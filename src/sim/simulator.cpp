@@ -110,7 +110,7 @@ struct RigViews {
   std::array<Rigid3d, 2> T_site_eye;
 };
 
-ordered_json CahvModelJson(const CahvModel& model) { return ordered_json::parse(CahvModelToJson(model).dump()); }
+ordered_json CahvModelJson(const CahvModel& model) { return ordered_json(CahvModelToJson(model)); }
 
 Ellipsoid SiteEllipsoid(const SiteOptions& site) {
   return site.body == "Earth" ? Ellipsoid::Wgs84() : Ellipsoid::MarsSphere();
