@@ -13,7 +13,7 @@ namespace rovernav::cli {
 Command RegisterInfoCommand(CLI::App& root, const GlobalOptions& global) {
   CLI::App* app = root.add_subcommand("info", "Summarise the store: sites, traverses, sols, frames per rig, tiles");
   return {app, [&global] {
-            if (!std::filesystem::exists(global.store_path)) {
+            if (!store::StoreExists(global.store_path)) {
               throw InputError(global.store_path + ": no such store");
             }
             store::Store store(global.store_path, store::OpenMode::kReadOnly);

@@ -35,7 +35,7 @@ int RunPdsIngest(const std::vector<std::string>& paths, const std::string& trave
     traverses += name;
   }
   std::printf("%d products into %s (traverse %s): %d stereo and %d mono frames added, %d already stored\n",
-              summary.products, global.store_path.c_str(), traverses.c_str(), summary.stereo_frames_added,
+              summary.products, store::StoreDisplayName(global.store_path).c_str(), traverses.c_str(), summary.stereo_frames_added,
               summary.mono_frames_added, summary.frames_already_stored);
   for (const auto& [type, count] : summary.products_per_model_type) std::printf("  %s: %d\n", type.c_str(), count);
   return 0;
@@ -82,10 +82,10 @@ Command RegisterIngestCommand(CLI::App& root, const GlobalOptions& global) {
             const pipeline::IngestSummary summary = pipeline::IngestManifest(store, manifest, options->ingest);
             if (summary.frames_added == 0) {
               std::printf("traverse %s: already in %s, nothing added (%d frames)\n", summary.traverse_name.c_str(),
-                          global.store_path.c_str(), summary.frames_already_stored);
+                          store::StoreDisplayName(global.store_path).c_str(), summary.frames_already_stored);
             } else {
               std::printf("traverse %s: %d frames added to %s (%d already stored, %d in manifest)\n",
-                          summary.traverse_name.c_str(), summary.frames_added, global.store_path.c_str(),
+                          summary.traverse_name.c_str(), summary.frames_added, store::StoreDisplayName(global.store_path).c_str(),
                           summary.frames_already_stored, summary.frames_in_manifest);
             }
             return 0;

@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   root.require_subcommand(1);
   root.fallthrough();
   GlobalOptions global;
-  root.add_option("--store", global.store_path, "SQLite store (default rovernav.sqlite)");
+  root.add_option("--store", global.store_path, "Store: a SQLite file (default rovernav.sqlite) or a postgresql:// URL");
 
   std::vector<Command> commands;
   for (CommandFactory factory : kCommandFactories) commands.push_back(factory(root, global));

@@ -59,7 +59,7 @@ Command RegisterSqlCommand(CLI::App& root, const GlobalOptions& global) {
   auto* csv = app->add_flag("--csv", options->csv, "Print CSV");
   app->add_flag("--json", options->json, "Print a JSON array of row objects")->excludes(csv);
   return {app, [options, &global] {
-            if (!std::filesystem::exists(global.store_path)) throw InputError(global.store_path + ": no such store");
+            if (!store::StoreExists(global.store_path)) throw InputError(global.store_path + ": no such store");
             store::Store store(global.store_path, store::OpenMode::kReadOnly);
             const store::QueryResult result = store::RunReadOnlyQuery(store.db(), options->query);
             if (options->json) {

@@ -50,7 +50,7 @@ std::unique_ptr<store::Store> ResolveStageConfig(const std::string& store_path, 
   std::unique_ptr<store::Store> store;
   if (!flags.dump) {
     store = std::make_unique<store::Store>(store_path);
-  } else if (std::filesystem::exists(store_path)) {
+  } else if (store::StoreExists(store_path)) {
     store = std::make_unique<store::Store>(store_path, store::OpenMode::kReadOnly);
   }
   if (store && !(flags.dump && store->ListTraverses().empty())) {

@@ -16,6 +16,7 @@ DEBIAN_PACKAGES=(
   libcairo2-dev fonts-dejavu-core  # src/plot: figures as PNG and SVG
   chromium                         # tests/cli/report_test renders the report headless
   jq                               # scripts/hazard-scores reads eval JSON
+  libpqxx-dev postgresql postgresql-15-postgis-3  # src/store's PostgreSQL back end; its tests start a PostGIS server
 )
 
 install_missing_packages() {

@@ -26,9 +26,7 @@ localize::LandmarkClass ClassOf(const std::string& name) {
 }
 
 bool TableHasRows(store::Store& store, const std::string& table, store::TraverseId traverse) {
-  auto s = store.db().Cached("SELECT name FROM sqlite_master WHERE type = 'table' AND name = ?");
-  s->Bind(1, table);
-  if (!s->Step()) return false;
+  if (!store.db().TableExists(table)) return false;
   auto count = store.db().Cached("SELECT COUNT(*) FROM " + table + " t JOIN frames f ON f.frame_id = t.frame_id "
                                  "WHERE f.traverse_id = ?");
   count->Bind(1, traverse.value);

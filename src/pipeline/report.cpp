@@ -298,7 +298,11 @@ class ReportWriter {
     }
     for (const auto& [id, sol, target] : runs) {
       std::vector<fpga::ReplayPlotStep> steps;
-      auto q = store_.db().Cached("SELECT step_s, budget_s, mode FROM replay_steps WHERE replay_id = ? ORDER BY rowid");
+      // The replay's order (pipeline/replay_stage: frames by time, then vo, map, hazard).
+      auto q = store_.db().Cached(
+          "SELECT s.step_s, s.budget_s, s.mode FROM replay_steps s JOIN frames f ON f.frame_id = s.frame_id "
+          "WHERE s.replay_id = ? ORDER BY f.timestamp_s, f.rig_id, "
+          "CASE s.mode WHEN 'localization' THEN 0 WHEN 'mapping' THEN 1 ELSE 2 END");
       q->Bind(1, id);
       while (q->Step()) steps.push_back({q->Double(0), q->Double(1), q->Text(2)});
       AddFigure(title + ", sol " + std::to_string(sol), "replay_sol" + std::to_string(sol) + ".svg",

@@ -1,7 +1,10 @@
 #pragma once
-// A thin RAII layer over SQLite: the only code in rovernav that includes sqlite3.h is in
-// src/store/. Statements are prepared once and cached; every SQLite failure becomes a one-line
-// StoreError "STORE: what is wrong (SQLite's message)" (DescribeSqliteFailure).
+// The store's SQL layer, one API over two back ends: SQLite (a file, the default) and PostgreSQL
+// (a `postgresql://` or `postgres://` URL, through libpqxx). Only src/store knows which one a
+// Database talks to: sqlite3.h and the pqxx headers are included by src/store's sources alone
+// (backend.h is private to the module). Statements are written with `?` placeholders, prepared once
+// per connection and cached; every failure becomes a one-line StoreError "STORE: what is wrong (the
+// back end's message)", where STORE is the path or the URL without its password.
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -10,23 +13,26 @@
 #include <string>
 #include <vector>
 
-struct sqlite3;
-struct sqlite3_stmt;
-
 namespace rovernav::store {
 
 enum class OpenMode { kReadWrite, kReadOnly };
+enum class Dialect { kSqlite, kPostgres };
 
-class WriterLock;
+namespace backend {
+class Connection;
+class Cursor;
+}  // namespace backend
 
-// "not a rovernav store (file is not a database)", "no room to write the store (No space left on
-// device)", ...: what a failed SQLite call with this result code means, in words, for a user.
-std::string DescribeSqliteFailure(sqlite3* db, int code);
+// A `postgresql://` or `postgres://` URL: the store is a PostgreSQL database.
+bool IsPostgresUrl(const std::string& path);
+// The store's name in messages: the path, or the URL without a password.
+std::string StoreDisplayName(const std::string& path);
+// Whether the store could be opened read-only: an existing file; a URL always (its server answers).
+bool StoreExists(const std::string& path);
 
 class Statement {
  public:
-  // path names the store in error messages.
-  Statement(sqlite3* db, const std::string& sql, const std::string& path);
+  explicit Statement(std::unique_ptr<backend::Cursor> cursor);
   ~Statement();
   Statement(const Statement&) = delete;
   Statement& operator=(const Statement&) = delete;
@@ -55,17 +61,14 @@ class Statement {
   std::optional<double> OptionalDouble(int column) const;
   std::string Text(int column) const;
   std::vector<std::uint8_t> Blob(int column) const;
-  // SQLite's dynamic type of the column in the current row: "INTEGER", "REAL", "TEXT", "BLOB", "NULL".
+  // The value's type in the current row: "INTEGER", "REAL", "TEXT", "BLOB", "NULL" (SQLite's
+  // dynamic type; on PostgreSQL the column's type mapped to these).
   std::string TypeName(int column) const;
 
-  const std::string& sql() const { return sql_; }
+  const std::string& sql() const;
 
  private:
-  void Check(int code) const;
-  sqlite3* db_;
-  sqlite3_stmt* stmt_ = nullptr;
-  std::string sql_;
-  std::string path_;
+  std::unique_ptr<backend::Cursor> cursor_;
 };
 
 // Resets a cached statement when the scope ends, whatever happened.
@@ -82,34 +85,47 @@ class StatementScope {
 
 class Database {
  public:
-  // path ":memory:" opens an in-memory database. Read-write opens create the file and hold the
-  // store's writer lock (writer_lock.h) until destruction, waiting StoreWaitSeconds() for it; a
-  // store that cannot be written (read-only file system or file) is refused at once.
+  // path ":memory:" opens an in-memory SQLite database; a postgresql:// URL a PostgreSQL one.
+  // Read-write opens hold the store's writer lock until destruction, waiting StoreWaitSeconds()
+  // for it: a flock beside a SQLite file (writer_lock.h), a session advisory lock on PostgreSQL.
+  // A SQLite store that cannot be written (read-only file system or file) is refused at once.
   Database(const std::string& path, OpenMode mode);
   ~Database();
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
 
+  // One or more statements without parameters or rows.
   void Exec(const std::string& sql);
   // The statement for this SQL, prepared on first use and reused afterwards.
   StatementScope Cached(const std::string& sql);
+  // The key of the row the last INSERT into a table with an INTEGER PRIMARY KEY (SQLite) or an
+  // identity column (PostgreSQL) made.
   std::int64_t LastInsertRowId() const;
+  // Rows the last INSERT, UPDATE or DELETE changed.
   int Changes() const;
   bool InTransaction() const;
+  // Whether a table (or view) of this name exists.
+  bool TableExists(const std::string& name);
 
-  const std::string& path() const { return path_; }
+  // The store's name for messages: the path, or the URL without its password.
+  const std::string& path() const { return display_name_; }
   OpenMode mode() const { return mode_; }
-  sqlite3* handle() { return db_; }
+  Dialect dialect() const { return dialect_; }
+  backend::Connection& connection() { return *connection_; }
 
  private:
-  std::unique_ptr<WriterLock> lock_;  // declared first: released after the connection closes
-  sqlite3* db_ = nullptr;
-  std::string path_;
+  friend class Transaction;
+  void Begin();
+
+  std::unique_ptr<backend::Connection> connection_;
+  std::string display_name_;
   OpenMode mode_;
+  Dialect dialect_;
   std::map<std::string, std::unique_ptr<Statement>> cache_;
 };
 
-// BEGIN IMMEDIATE on construction; rolls back on destruction unless Commit() was called.
+// A write transaction (SQLite's BEGIN IMMEDIATE, PostgreSQL's BEGIN) on construction; rolls back
+// on destruction unless Commit() was called.
 class Transaction {
  public:
   explicit Transaction(Database& db);

@@ -1,4 +1,5 @@
-# Writes OUTPUT, a C++ file defining BuiltinMigrations() from the schema/NNNN_name.sql files.
+# Writes OUTPUT, a C++ file defining FUNCTION() (BuiltinMigrations, BuiltinPostgresMigrations) from
+# the SCHEMA_DIR/NNNN_name.sql files.
 file(GLOB sql_files ${SCHEMA_DIR}/*.sql)
 list(SORT sql_files)
 set(body "")
@@ -13,5 +14,5 @@ foreach(file IN LISTS sql_files)
   file(READ ${file} sql)
   string(APPEND body "      {${version}, \"${name}\", R\"rovernav_sql(${sql})rovernav_sql\"},\n")
 endforeach()
-file(WRITE ${OUTPUT}.tmp "// Generated from schema/*.sql by src/store/embed_schema.cmake. Do not edit.\n#include \"store/migrations.h\"\n\nnamespace rovernav::store {\n\nconst std::vector<Migration>& BuiltinMigrations() {\n  static const std::vector<Migration> migrations = {\n${body}  };\n  return migrations;\n}\n\n}  // namespace rovernav::store\n")
+file(WRITE ${OUTPUT}.tmp "// Generated from ${SCHEMA_DIR}/*.sql by src/store/embed_schema.cmake. Do not edit.\n#include \"store/migrations.h\"\n\nnamespace rovernav::store {\n\nconst std::vector<Migration>& ${FUNCTION}() {\n  static const std::vector<Migration> migrations = {\n${body}  };\n  return migrations;\n}\n\n}  // namespace rovernav::store\n")
 file(COPY_FILE ${OUTPUT}.tmp ${OUTPUT} ONLY_IF_DIFFERENT)

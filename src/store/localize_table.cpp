@@ -94,12 +94,12 @@ std::optional<LocalizationRunRecord> FindLocalizationRun(Store& store, TraverseI
   auto s = store.db().Cached(
       "SELECT run_id, traverse_id, rig_id, tile_id, decision, reason, options, inputs, evidence, ceres_summary, "
       "yaw_deg, tx_m, ty_m, tz_m, alignment_covariance, n_ties, association_s, solve_s FROM localization_runs "
-      "WHERE traverse_id = ? AND (? IS NULL OR run_id = ?) ORDER BY run_id DESC LIMIT 1");
+      "WHERE traverse_id = ? AND run_id = COALESCE(?, run_id) ORDER BY run_id DESC LIMIT 1");
   s->Bind(1, traverse.value);
   if (run_id) {
-    s->Bind(2, *run_id).Bind(3, *run_id);
+    s->Bind(2, *run_id);
   } else {
-    s->BindNull(2).BindNull(3);
+    s->BindNull(2);
   }
   if (!s->Step()) return std::nullopt;
   LocalizationRunRecord r;

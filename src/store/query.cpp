@@ -10,6 +10,8 @@
 #include <string_view>
 
 #include "core/error.h"
+#include "store/backend.h"
+#include "store/sqlite_failure.h"
 
 namespace rovernav::store {
 namespace {
@@ -145,7 +147,7 @@ int Authorize(void* user, int action, const char* a, const char* b, const char* 
 // (tests and tools run queries on a connection that writes afterwards).
 class QueryGuard {
  public:
-  QueryGuard(Database& db, Authorizer* authorizer) : handle_(db.handle()) {
+  QueryGuard(Database& db, Authorizer* authorizer) : handle_(backend::SqliteHandle(db.connection())) {
     for (Setting& s : settings_) sqlite3_db_config(handle_, s.option, s.wanted, &s.previous);
     previous_attached_ = sqlite3_limit(handle_, SQLITE_LIMIT_ATTACHED, 0);
     sqlite3_exec(handle_, "PRAGMA query_only = 1", nullptr, nullptr, nullptr);
@@ -185,10 +187,58 @@ class QueryGuard {
     case SQLITE_TOOBIG:
     case SQLITE_CONSTRAINT:
     case SQLITE_INTERRUPT:
-      throw InputError(std::string("SQL error: ") + sqlite3_errmsg(db.handle()));
+      throw InputError(std::string("SQL error: ") + sqlite3_errmsg(backend::SqliteHandle(db.connection())));
     default:
-      throw StoreError(db.path() + ": " + DescribeSqliteFailure(db.handle(), code));
+      throw StoreError(db.path() + ": " + DescribeSqliteFailure(backend::SqliteHandle(db.connection()), code));
   }
+}
+
+// PostgreSQL: the statement inside a READ ONLY transaction that is rolled back whatever it did
+// (a SET or set_config() too); the server refuses every write ("cannot execute INSERT in a
+// read-only transaction"), and the extended protocol one statement at a time.
+QueryResult RunPostgresQuery(Database& db, const std::string& sql) {
+  if (db.InTransaction()) throw InputError("SQL error: rovernav sql runs outside a transaction");
+  db.Exec("BEGIN TRANSACTION READ ONLY");
+  QueryResult result;
+  try {
+    Statement statement(db.connection().Prepare(sql));
+    const int columns = statement.ColumnCount();
+    for (int c = 0; c < columns; ++c) result.columns.push_back(statement.ColumnName(c));
+    while (statement.Step()) {
+      std::vector<QueryCell> row;
+      for (int c = 0; c < columns; ++c) {
+        QueryCell cell;
+        cell.type = statement.TypeName(c);
+        if (cell.type == "REAL") {
+          char buffer[32];
+          std::snprintf(buffer, sizeof buffer, "%.10g", statement.Double(c));
+          cell.text = buffer;
+        } else if (cell.type == "BLOB") {
+          cell.text = "<blob " + std::to_string(statement.Blob(c).size()) + " bytes>";
+        } else if (cell.type != "NULL") {
+          cell.text = statement.Text(c);
+          if (cell.type == "INTEGER" && (cell.text == "t" || cell.text == "f")) cell.text = cell.text == "t" ? "1" : "0";
+        }
+        row.push_back(std::move(cell));
+      }
+      result.rows.push_back(std::move(row));
+    }
+  } catch (const StoreError& e) {
+    try {
+      db.Exec("ROLLBACK");
+    } catch (...) {
+      throw;  // the connection is gone: the store's failure
+    }
+    // The server refused the user's SQL: "STORE: cannot execute INSERT in a read-only transaction".
+    const std::string message = e.what();
+    const std::string prefix = db.path() + ": ";
+    const std::string what = message.rfind(prefix, 0) == 0 ? message.substr(prefix.size()) : message;
+    if (what.find("read-only") != std::string::npos) throw InputError("refused: " + what + ": " + kReadsOnly);
+    if (what.rfind("lost the connection", 0) == 0) throw;
+    throw InputError("SQL error: " + what);
+  }
+  db.Exec("ROLLBACK");
+  return result;
 }
 
 }  // namespace
@@ -196,14 +246,18 @@ class QueryGuard {
 QueryResult RunReadOnlyQuery(Database& db, const std::string& sql) {
   const std::string keyword = FirstKeyword(sql);
   if (keyword.empty()) throw InputError("SQL error: empty statement");
-  if (keyword != "SELECT" && keyword != "WITH" && keyword != "VALUES" && keyword != "EXPLAIN" && keyword != "PRAGMA") {
+  const bool postgres = db.dialect() == Dialect::kPostgres;
+  if (keyword != "SELECT" && keyword != "WITH" && keyword != "VALUES" && keyword != "EXPLAIN" &&
+      keyword != (postgres ? "TABLE" : "PRAGMA")) {
     throw InputError("refused " + keyword + ": " + kReadsOnly);
   }
+  if (postgres) return RunPostgresQuery(db, sql);
   Authorizer authorizer;
   QueryGuard guard(db, &authorizer);
   sqlite3_stmt* raw = nullptr;
   const char* tail = nullptr;
-  const int prepared = sqlite3_prepare_v2(db.handle(), sql.c_str(), static_cast<int>(sql.size()), &raw, &tail);
+  sqlite3* handle = backend::SqliteHandle(db.connection());
+  const int prepared = sqlite3_prepare_v2(handle, sql.c_str(), static_cast<int>(sql.size()), &raw, &tail);
   std::unique_ptr<sqlite3_stmt, int (*)(sqlite3_stmt*)> statement(raw, sqlite3_finalize);
   if (prepared != SQLITE_OK) ThrowQueryFailure(db, authorizer, prepared);
   if (!statement) throw InputError("SQL error: empty statement");

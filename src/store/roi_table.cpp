@@ -173,7 +173,7 @@ namespace {
 
 // The traverse's frames (?1) of one rig (?2; NULL: every rig), and its landmarks of that rig: a
 // landmark's rig is its first frame's (rover ROIs are per frame and frames per rig).
-constexpr const char* kFramesOfRig = "(SELECT frame_id FROM frames WHERE traverse_id = ?1 AND (?2 IS NULL OR rig_id = ?2))";
+constexpr const char* kFramesOfRig = "(SELECT frame_id FROM frames WHERE traverse_id = ?1 AND rig_id = COALESCE(?2, rig_id))";
 const std::string kLandmarksOfRig =
     std::string("(SELECT landmark_id FROM landmarks WHERE traverse_id = ?1 AND first_frame_id IN ") + kFramesOfRig + ")";
 

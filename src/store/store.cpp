@@ -420,7 +420,7 @@ FrameRecord Store::GetFrame(FrameId id) {
 
 std::vector<FrameInfo> Store::ListFrames(TraverseId traverse, std::optional<RigId> rig) {
   auto s = db_->Cached(std::string("SELECT ") + kFrameInfoColumns +
-                       " FROM frames WHERE traverse_id = ?1 AND (?2 IS NULL OR rig_id = ?2) "
+                       " FROM frames WHERE traverse_id = ?1 AND rig_id = COALESCE(?2, rig_id) "
                        "ORDER BY timestamp_s, rig_id");
   s->Bind(1, traverse.value);
   if (rig) {

@@ -113,7 +113,8 @@ void DeleteVoFrames(Store& store, const std::vector<FrameId>& frames) {
 
 void InsertWorkloadCounters(Store& store, FrameId frame, const std::string& stage, const WorkloadCounters& counters) {
   auto s = store.db().Cached(
-      "INSERT OR REPLACE INTO workload_counters (frame_id, stage, counter, value) VALUES (?, ?, ?, ?)");
+      "INSERT INTO workload_counters (frame_id, stage, counter, value) VALUES (?, ?, ?, ?) "
+      "ON CONFLICT (frame_id, stage, counter) DO UPDATE SET value = excluded.value");
   for (const auto& [counter, value] : counters) {
     s->Bind(1, frame.value).Bind(2, stage).Bind(3, counter).Bind(4, value).Run();
     s->Reset();

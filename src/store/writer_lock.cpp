@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "store/backend.h"
 
 namespace rovernav::store {
 namespace {
@@ -25,7 +26,8 @@ constexpr double kDefaultWaitS = 10.0;
 
 std::string ErrnoText(int error) { return std::strerror(error); }
 
-// "rovernav --store s.sqlite vo --rig locam" from /proc/self/cmdline (NUL-separated arguments).
+}  // namespace
+
 std::string OwnCommandLine() {
   std::ifstream in("/proc/self/cmdline", std::ios::binary);
   const std::string raw((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -43,6 +45,8 @@ std::string OwnCommandLine() {
   }
   return line.empty() ? "unknown command" : line;
 }
+
+namespace {
 
 std::string UtcNow() {
   const std::time_t now = std::time(nullptr);
@@ -132,6 +136,7 @@ WriterLock::~WriterLock() {
 }
 
 std::optional<std::string> CurrentWriter(const std::string& store_path) {
+  if (IsPostgresUrl(store_path)) return backend::PostgresCurrentWriter(store_path);
   const int fd = open(WriterLockPath(store_path).c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return std::nullopt;
   std::optional<std::string> holder;

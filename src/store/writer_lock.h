@@ -29,10 +29,14 @@ class WriterLock {
   int fd_ = -1;
 };
 
+// "rovernav --store s.sqlite vo --rig locam" from /proc/self/cmdline (NUL-separated arguments).
+std::string OwnCommandLine();
+
 // The lock file's path for a store path.
 std::string WriterLockPath(const std::string& store_path);
 
-// Who is writing the store right now ("pid 123, since 2026-12-22T07:00:00Z: rovernav vo ..."), or
+// Who is writing the store right now (a SQLite file's lock file, a PostgreSQL store's advisory
+// lock) ("pid 123, since 2026-12-22T07:00:00Z: rovernav vo ..."), or
 // nullopt when no process holds its writer lock. Never waits.
 std::optional<std::string> CurrentWriter(const std::string& store_path);
 
