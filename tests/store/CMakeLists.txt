@@ -9,3 +9,6 @@ if(TARGET rovernav)
   set_tests_properties(store_concurrency_long PROPERTIES ENVIRONMENT "ROVERNAV_CONCURRENT_ROUNDS=20" LABELS long
                        TIMEOUT 3600 WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endif()
+# The PostgreSQL back end against a PostGIS server each suite starts (tests/common/postgres_server.h).
+rovernav_test(postgres_test SOURCES postgres_test.cpp DEPS rovernav_store rovernav_test_common SCENES tiny
+  COSTS PostgresCliTest=60)
