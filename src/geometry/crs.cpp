@@ -111,6 +111,19 @@ std::string CrsConverter::Name() const {
 
 std::string CrsConverter::Wkt() const { return ExportWkt(impl_->projected); }
 
+std::string CrsConverter::Proj4() const {
+  const QuietGdalErrors quiet;
+  char* proj4 = nullptr;
+  if (impl_->projected.exportToProj4(&proj4) != OGRERR_NONE || proj4 == nullptr) {
+    CPLFree(proj4);
+    throw InputError("cannot export CRS to a PROJ string" + LastGdalError());
+  }
+  std::string result(proj4);
+  CPLFree(proj4);
+  while (!result.empty() && result.back() == ' ') result.pop_back();
+  return result;
+}
+
 Ellipsoid CrsConverter::GeographicEllipsoid() const {
   Ellipsoid ellipsoid;
   ellipsoid.a_m = impl_->projected.GetSemiMajor();

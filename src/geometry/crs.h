@@ -29,6 +29,7 @@ class CrsConverter {
 
   std::string Name() const;               // the CRS's name from the WKT
   std::string Wkt() const;                // WKT1 as GDAL exports it
+  std::string Proj4() const;              // the PROJ string (PostGIS's spatial_ref_sys.proj4text)
   Ellipsoid GeographicEllipsoid() const;  // the CRS's datum as an Ellipsoid (body "Mars" for a ~3396 km one)
 
  private:

@@ -1,8 +1,10 @@
 #include "store/store.h"
 
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "geometry/crs.h"
 #include "store/blob.h"
 #include "store/migrations.h"
 
@@ -172,6 +174,56 @@ FrameInfo ReadFrameInfo(const Statement& s) {
   f.T_site_body_prior = ReadOptionalPose(s, 7);
   f.T_site_body_truth = ReadOptionalPose(s, 14);
   return f;
+}
+
+// PostGIS keeps SRIDs below 999000; a store's tiles take 900000 + tile_id.
+constexpr std::int64_t kTileSridBase = 900000;
+constexpr std::int64_t kMaxUserSrid = 998999;
+// spatial_ref_sys.srtext is a varchar(2048).
+constexpr std::size_t kMaxSrtext = 2048;
+
+// PostgreSQL: the tile's CRS in spatial_ref_sys as SRID 900000 + tile_id (srtext the WKT GDAL
+// read, proj4text GDAL's PROJ string of it) and the tile's footprint in it, so that PostGIS and
+// QGIS place the geometry columns of schema/postgresql/0020_baseline.sql.
+void RegisterTileCrs(Database& db, TileId id, const TileRecord& t) {
+  const std::int64_t srid = kTileSridBase + id.value;
+  if (srid > kMaxUserSrid) {
+    throw StoreError(db.path() + ": tile " + std::to_string(id.value) + " has no PostGIS SRID (900000 + tile_id must stay below " +
+                     std::to_string(kMaxUserSrid + 1) + ")");
+  }
+  std::string proj4;
+  std::string srtext = t.crs_wkt;
+  try {
+    const CrsConverter crs(t.crs_wkt);
+    proj4 = crs.Proj4();
+    if (srtext.size() > kMaxSrtext) srtext = crs.Wkt();  // WKT1 is shorter than WKT2
+  } catch (const InputError&) {
+    // Not a projected CRS GDAL converts: srtext alone tells PostGIS what it is.
+  }
+  auto s = db.Cached(
+      "INSERT INTO spatial_ref_sys (srid, auth_name, auth_srid, srtext, proj4text) VALUES (?, 'rovernav', ?, ?, ?) "
+      "ON CONFLICT (srid) DO UPDATE SET auth_name = excluded.auth_name, auth_srid = excluded.auth_srid, "
+      "srtext = excluded.srtext, proj4text = excluded.proj4text");
+  s->Bind(1, srid).Bind(2, id.value);
+  if (srtext.size() <= kMaxSrtext) {
+    s->Bind(3, srtext);
+  } else {
+    s->BindNull(3);
+  }
+  s->Bind(4, proj4).Run();
+  if (t.geotransform.size() != 6) return;
+  // The raster's outer corners (GDAL's geotransform maps pixel corners).
+  const auto& g = t.geotransform;
+  auto corner = [&](double col, double row) {
+    char buffer[96];
+    std::snprintf(buffer, sizeof buffer, "%.17g %.17g", g[0] + col * g[1] + row * g[2], g[3] + col * g[4] + row * g[5]);
+    return std::string(buffer);
+  };
+  const double w = t.width, h = t.height;
+  const std::string polygon = "POLYGON((" + corner(0, 0) + ", " + corner(w, 0) + ", " + corner(w, h) + ", " + corner(0, h) +
+                              ", " + corner(0, 0) + "))";
+  auto footprint = db.Cached("UPDATE orbital_tiles SET footprint = ST_GeomFromText(?, ?) WHERE tile_id = ?");
+  footprint->Bind(1, polygon).Bind(2, srid).Bind(3, id.value).Run();
 }
 
 }  // namespace
@@ -454,7 +506,9 @@ TileId Store::InsertTile(const TileRecord& t) {
   }
   s->Bind(12, t.sun_azimuth_deg).Bind(13, t.sun_elevation_deg);
   s->Run();
-  return TileId{db_->LastInsertRowId()};
+  const TileId id{db_->LastInsertRowId()};
+  if (db_->dialect() == Dialect::kPostgres) RegisterTileCrs(*db_, id, t);
+  return id;
 }
 
 std::optional<TileRecord> Store::FindTileBySha256(const std::string& sha256) {

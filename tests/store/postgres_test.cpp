@@ -458,6 +458,59 @@ TEST_F(PostgresCliTest, TheChainGivesTheSameRowsOnSqliteAndPostgres) {
   EXPECT_EQ(eval_postgres.out, eval_sqlite.out);
 }
 
+TEST_F(PostgresCliTest, TilesCrsIsInSpatialRefSysAndTheGeometryIsPlacedInIt) {
+  store::Database db(*postgres_, store::OpenMode::kReadOnly);
+  auto q = [&](const std::string& sql) { return store::RunReadOnlyQuery(db, sql).rows; };
+  const auto srs = q("SELECT s.auth_name, s.auth_srid, s.srtext = t.crs_wkt, s.proj4text FROM spatial_ref_sys s "
+                     "JOIN orbital_tiles t ON s.srid = 900000 + t.tile_id WHERE t.tile_id = 2");
+  ASSERT_EQ(srs.size(), 1u);
+  EXPECT_EQ(srs[0][0].text, "rovernav");
+  EXPECT_EQ(srs[0][1].text, "2");
+  EXPECT_EQ(srs[0][2].text, "1");  // srtext is the WKT GDAL read
+  EXPECT_NE(srs[0][3].text.find("+proj=eqc"), std::string::npos) << srs[0][3].text;
+  // The footprint: the raster's outline, 64 x 52 pixels of 0.25 m.
+  const auto footprint = q("SELECT ST_SRID(footprint), ST_Area(footprint), width * height * pixel_scale_m * pixel_scale_m "
+                           "FROM orbital_tiles WHERE tile_id = 2");
+  EXPECT_EQ(footprint[0][0].text, "900002");
+  EXPECT_NEAR(std::stod(footprint[0][1].text), std::stod(footprint[0][2].text), 1e-6);
+  // Every ROI's centroid lies in its tile, and PROJ takes it back to the ROI's latitude and
+  // longitude through the registered CRS.
+  const auto rois = q("SELECT count(*), count(*) FILTER (WHERE ST_Within(r.geom, t.footprint)), "
+                      "max(abs(ST_X(ST_Transform(r.geom, '+proj=longlat +R=3396190 +no_defs')) - r.lon_deg)), "
+                      "max(abs(ST_Y(ST_Transform(r.geom, '+proj=longlat +R=3396190 +no_defs')) - r.lat_deg)) "
+                      "FROM orbital_rois r JOIN orbital_tiles t USING (tile_id)");
+  ASSERT_GT(std::stoi(rois[0][0].text), 0);
+  EXPECT_EQ(rois[0][1].text, rois[0][0].text);
+  EXPECT_LT(std::stod(rois[0][2].text), 1e-7);
+  EXPECT_LT(std::stod(rois[0][3].text), 1e-7);
+}
+
+TEST_F(PostgresCliTest, StDWithinFindsLocalizedPosesAndLandmarksNearOrbitalRois) {
+  // The tiny scene does not localize: a localized run is written here, in a transaction that is
+  // rolled back, half a metre from an orbital ROI.
+  store::Database db(*postgres_, store::OpenMode::kReadWrite);
+  store::Transaction transaction(db);
+  auto roi = db.Cached("SELECT roi_id, centroid_e_m, centroid_n_m FROM orbital_rois WHERE tile_id = 2 ORDER BY roi_id LIMIT 1");
+  ASSERT_TRUE(roi->Step());
+  const std::int64_t roi_id = roi->Int(0);
+  const double e = roi->Double(1), n = roi->Double(2);
+  db.Exec("INSERT INTO localization_runs (run_id, traverse_id, rig_id, tile_id, decision, reason, options, inputs, evidence, "
+          "ceres_summary, n_ties, association_s, solve_s) VALUES (1000, 1, 1, 2, 'localized', '', '{}', '{}', '{}', '', 0, 0, 0)");
+  db.Cached("INSERT INTO localized_poses VALUES (1000, 1, 0, 0, 0, 1, 0, 0, 0, '\\x00', 0.1, 0, 1, 0, 0, 0, ?, ?)")
+      ->Bind(1, e + 0.3).Bind(2, n + 0.4).Run();
+  db.Cached("INSERT INTO landmark_positions VALUES (1000, 1, 0, 0, 0, '\\x00', 0.1, 0, 0, 0, ?, ?)")->Bind(1, e).Bind(2, n).Run();
+  auto near = [&](const std::string& view, double distance_m) {
+    auto s = db.Cached("SELECT count(*) FROM " + view + " v JOIN orbital_rois r ON ST_DWithin(v.geom, r.geom, ?) "
+                       "WHERE r.roi_id = ? AND ST_SRID(v.geom) = 900002");
+    s->Bind(1, distance_m).Bind(2, roi_id);
+    EXPECT_TRUE(s->Step());
+    return s->Int(0);
+  };
+  EXPECT_EQ(near("poses_geo", 0.51), 1);
+  EXPECT_EQ(near("poses_geo", 0.49), 0);
+  EXPECT_EQ(near("landmarks_geo", 0.01), 1);
+}
+
 TEST_F(PostgresCliTest, SqlOnlyReads) {
   const auto count = Run(*postgres_, "sql --csv \"SELECT count(*) AS n FROM frames\"");
   ASSERT_EQ(count.exit_code, 0) << count.err;
