@@ -143,7 +143,9 @@ TEST_F(PostgresDialectTest, BothDialectsHaveTheSameTablesColumnsAndViews) {
       EXPECT_TRUE(Compatible(type, it->second)) << table << "." << column << ": SQLite " << type << ", PostgreSQL " << it->second;
     }
     for (const auto& [column, type] : postgres_tables[table]) {
-      if (!columns.count(column)) EXPECT_TRUE(kPostgisColumns.count(table + "." + column)) << table << "." << column << " only on PostgreSQL";
+      if (!columns.count(column)) {
+        EXPECT_TRUE(kPostgisColumns.count(table + "." + column)) << table << "." << column << " only on PostgreSQL";
+      }
     }
   }
 
@@ -179,7 +181,9 @@ TEST_F(PostgresDialectTest, ValuesRoundTripThroughTheStoreApi) {
   EXPECT_EQ(back.name, site.name);
   EXPECT_EQ(back.inv_f, site.inv_f);  // exact: reals round-trip through text with 17 digits
   EXPECT_EQ(back.origin_height_m, site.origin_height_m);
-  EXPECT_EQ(s.InsertSite({.name = "second", .body = "Earth", .a_m = 6378137.0}).value, 2);
+  store::SiteRecord second = site;
+  second.name = "second";
+  EXPECT_EQ(s.InsertSite(second).value, 2);
 
   // A '?' inside a literal is not a parameter; blobs (with NUL bytes, and empty) stay bytes.
   auto q = s.db().Cached("SELECT '?' || ?");
@@ -515,7 +519,7 @@ TEST_F(PostgresCliTest, SqlOnlyReads) {
   const auto count = Run(*postgres_, "sql --csv \"SELECT count(*) AS n FROM frames\"");
   ASSERT_EQ(count.exit_code, 0) << count.err;
   EXPECT_EQ(count.out, "n\n10\n");
-  for (const std::string& sql : {"DELETE FROM frames", "DROP TABLE frames",
+  for (const char* sql : {"DELETE FROM frames", "DROP TABLE frames",
                                  "WITH gone AS (DELETE FROM frames RETURNING frame_id) SELECT count(*) FROM gone",
                                  "SELECT nextval(pg_get_serial_sequence('rovers', 'rover_id'))",
                                  "SELECT 1; DELETE FROM frames"}) {
