@@ -239,7 +239,7 @@ void RunTablesOf(store::Store& store, const store::TraverseRecord& traverse, Htm
                     "from this build's defaults (docs/config.md).",
                     {"run", "stage", "rig", "tile", "created", "configuration", "rovernav", "differs from the defaults"}, {}};
     auto s = store.db().Cached(
-        "SELECT s.run_id, s.stage, coalesce(c.name, '-'), coalesce(s.tile_id, '-'), s.created_at, s.config_sha256, "
+        "SELECT s.run_id, s.stage, coalesce(c.name, '-'), coalesce(CAST(s.tile_id AS TEXT), '-'), s.created_at, s.config_sha256, "
         "s.rovernav_version || ' (' || s.git_commit || ')', s.config_json, s.restart "
         "FROM stage_runs s LEFT JOIN camera_rigs c ON c.rig_id = s.rig_id "
         "WHERE s.traverse_id = ? OR (s.traverse_id IS NULL AND s.stage = 'roi_orbital') ORDER BY s.run_id");

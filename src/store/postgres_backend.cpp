@@ -109,7 +109,7 @@ class PgCursor;
 
 class PgConnection final : public Connection {
  public:
-  PgConnection(const std::string& url, OpenMode mode) : name_(StoreDisplayName(url)) {
+  PgConnection(const std::string& url, OpenMode mode) : name_(StoreDisplayName(url)), writer_(mode == OpenMode::kReadWrite) {
     try {
       connection_ = std::make_unique<pqxx::connection>(url);
     } catch (const std::exception& e) {
@@ -126,7 +126,10 @@ class PgConnection final : public Connection {
     } catch (...) {
       Rethrow(name_);
     }
-    if (mode == OpenMode::kReadWrite) TakeWriterLock(StoreWaitSeconds());
+    if (mode == OpenMode::kReadWrite) {
+      TakeWriterLock(StoreWaitSeconds());
+      SyncIdentities();  // after a killed writer
+    }
   }
   ~PgConnection() override {
     work_.reset();
@@ -178,6 +181,29 @@ class PgConnection final : public Connection {
     }
     if (word == "BEGIN" || word == "START") in_transaction_ = true;
     if (word == "COMMIT" || word == "ROLLBACK" || word == "END" || word == "ABORT") in_transaction_ = false;
+    if ((word == "ROLLBACK" || word == "ABORT") && writer_) SyncIdentities();
+  }
+
+  // A sequence keeps the values a rolled-back transaction (or a killed writer's) took, where
+  // SQLite's next rowid is the largest stored one + 1: a re-run after a kill would store its rows
+  // under other keys than an uninterrupted run. The writer, alone on the store (the advisory
+  // lock), sets every identity column's sequence to its largest key + 1 when it starts and after
+  // a rollback, so keys are allocated as on SQLite.
+  void SyncIdentities() {
+    if (!TableExists("schema_migrations")) return;  // not (yet) a rovernav store: none of its business
+    try {
+      const pqxx::result columns = work_->exec(
+          "SELECT table_name, column_name FROM information_schema.columns "
+          "WHERE table_schema = current_schema() AND is_identity = 'YES'");
+      for (const pqxx::row& row : columns) {
+        const std::string table = work_->quote_name(row[0].c_str());
+        const std::string column = work_->quote_name(row[1].c_str());
+        work_->exec("SELECT setval(pg_get_serial_sequence(" + work_->quote(table) + ", " + work_->quote(row[1].c_str()) +
+                    "), COALESCE((SELECT max(" + column + ") FROM " + table + "), 0) + 1, false)");
+      }
+    } catch (...) {
+      Rethrow(name_);
+    }
   }
 
   void TakeWriterLock(double wait_s) {
@@ -215,6 +241,7 @@ class PgConnection final : public Connection {
   std::string name_;
   std::unique_ptr<pqxx::connection> connection_;
   std::unique_ptr<pqxx::nontransaction> work_;
+  bool writer_;
   int affected_ = 0;
   bool in_transaction_ = false;
   int statements_ = 0;

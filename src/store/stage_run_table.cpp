@@ -55,7 +55,8 @@ std::int64_t InsertStageRun(Store& store, const StageRunRecord& r) {
 std::optional<StageRunRecord> LatestStageRun(Store& store, const std::string& stage, std::optional<std::int64_t> traverse_id,
                                              std::optional<std::int64_t> rig_id, std::optional<std::int64_t> tile_id) {
   auto s = store.db().Cached(std::string("SELECT ") + kColumns +
-                             " FROM stage_runs WHERE stage = ? AND traverse_id IS ? AND rig_id IS ? AND tile_id IS ? "
+                             " FROM stage_runs WHERE stage = ? AND traverse_id IS NOT DISTINCT FROM ? "
+                             "AND rig_id IS NOT DISTINCT FROM ? AND tile_id IS NOT DISTINCT FROM ? "
                              "ORDER BY run_id DESC LIMIT 1");
   s->Bind(1, stage);
   BindOptional(*s, 2, traverse_id);

@@ -17,3 +17,7 @@ foreach(source IN LISTS bench_sources)
   endif()
   target_compile_definitions(${name} PRIVATE ROVERNAV_SHARED_DATA="${CMAKE_SOURCE_DIR}/../shared/data")
 endforeach()
+# store_bench starts a throwaway PostgreSQL server as the tests do.
+if(TARGET store_bench)
+  target_sources(store_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/common/postgres_server.cpp)
+endif()

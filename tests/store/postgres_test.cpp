@@ -210,6 +210,8 @@ TEST_F(PostgresDialectTest, ValuesRoundTripThroughTheStoreApi) {
     EXPECT_THROW(s.InsertRover("curiosity"), StoreError);
   }
   EXPECT_FALSE(s.FindRover("curiosity"));
+  // The rolled-back keys are given again, as SQLite gives the next rowid.
+  EXPECT_EQ(s.InsertRover("opportunity").value, 1);
   try {
     s.InsertSite(site);
     ADD_FAILURE() << "a second site of the same name was stored";
@@ -389,7 +391,10 @@ const std::vector<std::string> kChain = {"ingest SCENE/traverse --batch-frames 3
                                          "roi --tile 2 --train-from SCENE",
                                          "roi --traverse tiny-s1 --rig locam",
                                          "localize --tile 2",
-                                         "replay --sol 1"};
+                                         "replay --sol 1",
+                                         // Re-runs find their results stored under the same configuration.
+                                         "vo",
+                                         "hazard"};
 
 class PostgresCliTest : public PostgresTest {
  protected:
@@ -456,10 +461,17 @@ TEST_F(PostgresCliTest, TheChainGivesTheSameRowsOnSqliteAndPostgres) {
   const auto info_postgres = Run(*postgres_, "info");
   ASSERT_EQ(info_postgres.exit_code, 0) << info_postgres.err;
   EXPECT_NE(info_postgres.out.find("tiny-s1"), std::string::npos) << info_postgres.out;
-  const auto eval_sqlite = Run(*sqlite_, "eval vo --truth " + Quoted((*scene_ / "truth").string()));
-  const auto eval_postgres = Run(*postgres_, "eval vo --truth " + Quoted((*scene_ / "truth").string()));
-  EXPECT_EQ(eval_postgres.exit_code, eval_sqlite.exit_code) << eval_postgres.err;
-  EXPECT_EQ(eval_postgres.out, eval_sqlite.out);
+  const std::string truth = " --truth " + Quoted((*scene_ / "truth").string());
+  for (const std::string& eval : std::vector<std::string>{"eval vo --json", "eval hazard --json" + truth, "eval roi --json" + truth}) {
+    const auto on_sqlite = Run(*sqlite_, eval);
+    const auto on_postgres = Run(*postgres_, eval);
+    EXPECT_EQ(on_sqlite.exit_code, 0) << eval << ": " << on_sqlite.err;
+    EXPECT_EQ(on_postgres.exit_code, 0) << eval << ": " << on_postgres.err;
+    EXPECT_EQ(on_postgres.out, on_sqlite.out) << eval;
+  }
+  // The report reads every table it draws from.
+  const auto report = Run(*postgres_, "report --out " + Quoted((*dir_ / "report").string()));
+  EXPECT_EQ(report.exit_code, 0) << report.err;
 }
 
 TEST_F(PostgresCliTest, TilesCrsIsInSpatialRefSysAndTheGeometryIsPlacedInIt) {
