@@ -47,6 +47,9 @@ class Connection {
   virtual int Changes() = 0;
   virtual bool InTransaction() = 0;
   virtual void Begin() = 0;
+  // After the migrations of a read-write open: let other writers in (PostgreSQL; SQLite's file
+  // lock stays exclusive).
+  virtual void ShareWriterLock() {}
   virtual bool TableExists(const std::string& name) = 0;
 };
 

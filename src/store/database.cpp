@@ -110,6 +110,7 @@ int Database::Changes() const { return connection_->Changes(); }
 bool Database::InTransaction() const { return connection_->InTransaction(); }
 bool Database::TableExists(const std::string& name) { return connection_->TableExists(name); }
 void Database::Begin() { connection_->Begin(); }
+void Database::ShareWriterLock() { connection_->ShareWriterLock(); }
 
 Transaction::Transaction(Database& db) : db_(db) { db_.Begin(); }
 

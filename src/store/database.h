@@ -87,7 +87,8 @@ class Database {
  public:
   // path ":memory:" opens an in-memory SQLite database; a postgresql:// URL a PostgreSQL one.
   // Read-write opens hold the store's writer lock until destruction, waiting StoreWaitSeconds()
-  // for it: a flock beside a SQLite file (writer_lock.h), a session advisory lock on PostgreSQL.
+  // for it: a flock beside a SQLite file (writer_lock.h); on PostgreSQL a session advisory lock,
+  // exclusive until ShareWriterLock() and then shared, with write transactions taking turns.
   // A SQLite store that cannot be written (read-only file system or file) is refused at once.
   Database(const std::string& path, OpenMode mode);
   ~Database();
@@ -106,6 +107,9 @@ class Database {
   bool InTransaction() const;
   // Whether a table (or view) of this name exists.
   bool TableExists(const std::string& name);
+  // Read-write opens: the schema is current, other writers may open the store now. On PostgreSQL
+  // writers then run side by side and their transactions take turns; SQLite keeps one writer.
+  void ShareWriterLock();
 
   // The store's name for messages: the path, or the URL without its password.
   const std::string& path() const { return display_name_; }

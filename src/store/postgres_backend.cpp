@@ -1,9 +1,11 @@
 // The PostgreSQL back end, through libpqxx: one connection per Database, every statement run on
 // one long-lived pqxx::nontransaction (transactions are BEGIN/COMMIT/ROLLBACK sent as SQL, as on
 // SQLite), `?` numbered as $1..$n and prepared once per connection. Text parameters and results,
-// bytea (BLOB) parameters binary. A read-write open holds a session advisory lock, the server's
-// counterpart of the SQLite file lock: one writer at a time, dropped by the server when the
-// connection ends however the process ended (kill -9 included).
+// bytea (BLOB) parameters binary. Writers run side by side, as the tasks of `rovernav batch` do,
+// and their write transactions take turns, as SQLite's BEGIN IMMEDIATE makes them: a read-write
+// open holds the store's writer lock shared (exclusive while it migrates the schema or is alone),
+// and every transaction takes a transaction-scoped advisory lock at BEGIN. The server drops both
+// when the connection ends however the process ended (kill -9 included).
 #include <pqxx/pqxx>
 
 #include <algorithm>
@@ -17,6 +19,7 @@
 
 #include "core/error.h"
 #include "store/backend.h"
+#include "store/migrations.h"
 #include "store/writer_lock.h"
 
 namespace rovernav::store::backend {
@@ -57,6 +60,8 @@ namespace {
 
 // The key of the store's writer lock ("rove" in ASCII): pg_locks shows it as classid 0, objid this.
 constexpr std::int64_t kWriterLockKey = 1919907429;
+// The key every write transaction holds until it ends ("rovt").
+constexpr std::int64_t kTransactionLockKey = 1919907444;
 
 // The server's message, one line, without libpq's "ERROR:  " and the LINE/caret lines.
 std::string FirstLine(const std::string& message) {
@@ -128,7 +133,7 @@ class PgConnection final : public Connection {
     }
     if (mode == OpenMode::kReadWrite) {
       TakeWriterLock(StoreWaitSeconds());
-      SyncIdentities();  // after a killed writer
+      if (exclusive_) SyncIdentities();  // after a killed writer
     }
   }
   ~PgConnection() override {
@@ -155,7 +160,21 @@ class PgConnection final : public Connection {
   }
   int Changes() override { return affected_; }
   bool InTransaction() override { return in_transaction_; }
-  void Begin() override { Exec("BEGIN"); }
+  void Begin() override {
+    Exec("BEGIN");
+    if (writer_) Exec("SELECT pg_advisory_xact_lock(" + std::to_string(kTransactionLockKey) + ")");
+  }
+  // Past the migrations: other writers may start now.
+  void ShareWriterLock() override {
+    if (!writer_ || !exclusive_) return;
+    try {
+      work_->exec("SELECT pg_advisory_lock_shared(" + std::to_string(kWriterLockKey) + ")");
+      work_->exec("SELECT pg_advisory_unlock(" + std::to_string(kWriterLockKey) + ")");
+    } catch (...) {
+      Rethrow(name_);
+    }
+    exclusive_ = false;
+  }
   bool TableExists(const std::string& name) override {
     try {
       return work_->exec("SELECT to_regclass(" + work_->quote(name) + ") IS NOT NULL")[0][0].as<bool>();
@@ -181,14 +200,28 @@ class PgConnection final : public Connection {
     }
     if (word == "BEGIN" || word == "START") in_transaction_ = true;
     if (word == "COMMIT" || word == "ROLLBACK" || word == "END" || word == "ABORT") in_transaction_ = false;
-    if ((word == "ROLLBACK" || word == "ABORT") && writer_) SyncIdentities();
+    if ((word == "ROLLBACK" || word == "ABORT") && writer_) SyncIdentitiesIfAlone();
+  }
+
+  // Keys are renumbered only by a writer alone on the store: another writer's transaction may
+  // hold keys it has not yet committed.
+  void SyncIdentitiesIfAlone() {
+    if (exclusive_) return SyncIdentities();
+    try {
+      const std::string key = std::to_string(kWriterLockKey);
+      if (!work_->exec("SELECT pg_try_advisory_lock(" + key + ")")[0][0].as<bool>()) return;
+      SyncIdentities();
+      work_->exec("SELECT pg_advisory_unlock(" + key + ")");
+    } catch (...) {
+      Rethrow(name_);
+    }
   }
 
   // A sequence keeps the values a rolled-back transaction (or a killed writer's) took, where
   // SQLite's next rowid is the largest stored one + 1: a re-run after a kill would store its rows
-  // under other keys than an uninterrupted run. The writer, alone on the store (the advisory
-  // lock), sets every identity column's sequence to its largest key + 1 when it starts and after
-  // a rollback, so keys are allocated as on SQLite.
+  // under other keys than an uninterrupted run. A writer alone on the store (the writer lock
+  // exclusive) sets every identity column's sequence to its largest key + 1 when it starts and
+  // after a rollback, so keys are allocated as on SQLite; writers side by side leave the gaps.
   void SyncIdentities() {
     if (!TableExists("schema_migrations")) return;  // not (yet) a rovernav store: none of its business
     try {
@@ -206,11 +239,25 @@ class PgConnection final : public Connection {
     }
   }
 
+  // Exclusive when no other writer is on the store, else shared; a store whose schema is behind
+  // this rovernav's waits for the exclusive lock, as its migrations need.
+  bool TryWriterLock() {
+    const std::string key = std::to_string(kWriterLockKey);
+    if (work_->exec("SELECT pg_try_advisory_lock(" + key + ")")[0][0].as<bool>()) return exclusive_ = true;
+    if (!SchemaIsCurrent()) return false;
+    return work_->exec("SELECT pg_try_advisory_lock_shared(" + key + ")")[0][0].as<bool>();
+  }
+  bool SchemaIsCurrent() {
+    if (!TableExists("schema_migrations")) return false;
+    const std::vector<Migration>& migrations = BuiltinMigrations(Dialect::kPostgres);
+    const pqxx::result r = work_->exec("SELECT COALESCE(max(version), 0) FROM schema_migrations");
+    return !migrations.empty() && r[0][0].as<int>() == migrations.back().version;
+  }
+
   void TakeWriterLock(double wait_s) {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
-    const std::string sql = "SELECT pg_try_advisory_lock(" + std::to_string(kWriterLockKey) + ")";
     try {
-      while (!work_->exec(sql)[0][0].as<bool>()) {
+      while (!TryWriterLock()) {
         if (std::chrono::steady_clock::now() >= deadline) {
           const std::optional<std::string> holder = Holder();
           char seconds[32];
@@ -242,6 +289,7 @@ class PgConnection final : public Connection {
   std::unique_ptr<pqxx::connection> connection_;
   std::unique_ptr<pqxx::nontransaction> work_;
   bool writer_;
+  bool exclusive_ = false;  // the writer lock held exclusive: migrations, key renumbering
   int affected_ = 0;
   bool in_transaction_ = false;
   int statements_ = 0;

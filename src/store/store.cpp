@@ -231,6 +231,7 @@ void RegisterTileCrs(Database& db, TileId id, const TileRecord& t) {
 Store::Store(const std::string& path, OpenMode mode) : db_(std::make_unique<Database>(path, mode)) {
   if (mode == OpenMode::kReadWrite) {
     Migrate(*db_);
+    db_->ShareWriterLock();
   } else {
     CheckSchemaCurrent(*db_);
   }

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -223,7 +225,7 @@ TEST_F(PostgresDialectTest, ValuesRoundTripThroughTheStoreApi) {
 }
 
 TEST_F(PostgresDialectTest, EightConcurrentWritersLoseNoRow) {
-  // Eight threads, each with its own Store (connection): the writer lock makes them take turns.
+  // Eight threads, each with its own Store (connection), open at once: their transactions take turns.
   const std::string url = NewDatabase("concurrent");
   { store::Store create(url); }
   constexpr int kWriters = 8, kRows = 25;
@@ -251,13 +253,37 @@ TEST_F(PostgresDialectTest, EightConcurrentWritersLoseNoRow) {
   EXPECT_EQ(count.rows[0][1].text, std::to_string(kWriters * kRows));
 }
 
-TEST_F(PostgresDialectTest, ABusyStoreNamesItsWriterAndGivesUp) {
+TEST_F(PostgresDialectTest, WritersRunSideBySideAndTheirTransactionsTakeTurns) {
+  const std::string url = NewDatabase("side");
+  store::Store first(url);
+  store::Store second(url);  // opens at once: writers share the store
+  std::atomic<bool> first_committed = false, second_began_early = false;
+  std::optional<store::Transaction> t1(std::in_place, first.db());
+  first.InsertRover("first");
+  std::thread other([&] {
+    store::Transaction t2(second.db());  // waits for the first transaction
+    second_began_early = !first_committed.load();
+    second.InsertRover("second");
+    t2.Commit();
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  first_committed = true;
+  t1->Commit();
+  t1.reset();
+  other.join();
+  EXPECT_FALSE(second_began_early) << "a second write transaction began while the first was open";
+  EXPECT_TRUE(first.FindRover("second"));
+}
+
+TEST_F(PostgresDialectTest, AStoreBeingMigratedNamesItsWriterAndGivesUp) {
   const std::string url = NewDatabase("busy");
-  store::Store holder(url);
+  { store::Store create(url); }
+  // A Database opened read-write and not (yet) past the migrations holds the writer lock exclusive.
+  store::Database migrating(url, store::OpenMode::kReadWrite);
   setenv("ROVERNAV_STORE_WAIT_S", "0.3", 1);
   try {
     store::Store second(url);
-    ADD_FAILURE() << "a second writer opened the store";
+    ADD_FAILURE() << "a writer opened a store that another was migrating";
   } catch (const StoreError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("store is being written by server process"), std::string::npos) << what;
