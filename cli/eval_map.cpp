@@ -31,6 +31,7 @@ Command RegisterEvalMapCommand(CLI::App& root, const GlobalOptions& global) {
                                           {"mean_error_m", e.mean_error_m}, {"median_error_m", e.median_error_m},
                                           {"pct_over_2cm", e.pct_over_2cm},
                                           {"mean_signed_error_m", e.mean_signed_error_m}, {"p90_error_m", e.p90_error_m}, {"completeness", e.completeness},
+                                          {"completeness_visible", std::isfinite(e.completeness_visible) ? nlohmann::json(e.completeness_visible) : nlohmann::json(nullptr)},
                                           {"bins", bins}};
               std::printf("%s\n", out.dump().c_str());
               return 0;
@@ -38,6 +39,7 @@ Command RegisterEvalMapCommand(CLI::App& root, const GlobalOptions& global) {
             std::printf("frames          %d (%lld points)\n", e.frames, e.points);
             std::printf("mean_error_m    %.4f\nmedian_error_m  %.4f\npct_over_2cm    %.1f\ncompleteness    %.3f\n",
                         e.mean_error_m, e.median_error_m, e.pct_over_2cm, e.completeness);
+            std::printf("completeness_visible %.3f\n", e.completeness_visible);
             for (std::size_t b = 0; b < e.bins_m.size(); ++b) {
               std::printf("depth %.1f-%.1f m  %.4f m\n", 0.5 * b, 0.5 * (b + 1), e.bins_m[b]);
             }

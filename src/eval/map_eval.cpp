@@ -13,8 +13,11 @@ MapScorer::MapScorer(double max_range_m)
       bin_sum_(static_cast<std::size_t>(bins_), 0.0),
       bin_count_(static_cast<std::size_t>(bins_), 0) {}
 
-void MapScorer::AddFrame(const PinholeIntrinsics& camera, const std::vector<float>& depth_m, const cv::Mat& truth) {
+void MapScorer::AddFrame(const PinholeIntrinsics& camera, const std::vector<float>& depth_m, const cv::Mat& truth,
+                         const cv::Mat& visible) {
   ++frames_;
+  CV_Assert(visible.empty() || (visible.type() == CV_8U && visible.size() == truth.size()));
+  if (visible.empty()) every_frame_has_visibility_ = false;
   const double scale = static_cast<double>(truth.cols) / camera.width;  // pyramid level
   for (int v = 0; v < camera.height; ++v) {
     for (int u = 0; u < camera.width; ++u) {
@@ -24,9 +27,12 @@ void MapScorer::AddFrame(const PinholeIntrinsics& camera, const std::vector<floa
       const float z_truth = truth.at<float>(tv, tu);
       if (!std::isfinite(z_truth) || z_truth <= 0 || z_truth > max_range_m_) continue;
       ++truth_in_range_;
+      const bool seen_by_both = !visible.empty() && visible.at<std::uint8_t>(tv, tu) != 0;
+      visible_in_range_ += seen_by_both;
       const float z = depth_m[static_cast<std::size_t>(v) * camera.width + u];
       if (!std::isfinite(z)) continue;
       ++matched_;
+      matched_visible_ += seen_by_both;
       const double x_n = (u - camera.cx) / camera.fx;
       const double y_n = (v - camera.cy) / camera.fy;
       const double signed_error_m = (z - z_truth) * std::sqrt(x_n * x_n + y_n * y_n + 1.0);  // along the ray
@@ -45,6 +51,9 @@ MapEvaluation MapScorer::Result() const {
   e.frames = frames_;
   e.points = static_cast<long long>(errors_.size());
   e.completeness = truth_in_range_ > 0 ? static_cast<double>(matched_) / truth_in_range_ : 0;
+  e.completeness_visible = !every_frame_has_visibility_ || frames_ == 0 ? std::nan("")
+                           : visible_in_range_ > 0 ? static_cast<double>(matched_visible_) / visible_in_range_
+                                                   : 0;
   if (!errors_.empty()) {
     std::vector<float> errors = errors_;
     double sum = 0;

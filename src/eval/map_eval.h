@@ -18,6 +18,9 @@ struct MapEvaluation {
   double mean_signed_error_m = 0;  // mean of (range - true range): > 0 too far, a bias when far from 0
   double p90_error_m = 0;          // 90th percentile of the 3D error
   double completeness = 0;     // share of truth pixels within range that have a valid depth
+  // The same over the truth pixels within range that the right camera sees too (issue 29); NaN
+  // when a frame's truth has no right-view depth (scenes simulated before it, CAHV-family rigs).
+  double completeness_visible = 0;
   std::vector<double> bins_m;  // mean error per 0.5 m depth bin up to max_range_m (NaN: empty)
   long long points = 0;
 };
@@ -34,8 +37,10 @@ class MapScorer {
  public:
   explicit MapScorer(double max_range_m);
   // depth_m: camera.height x camera.width, NaN invalid (a pyramid level of the truth's size);
-  // truth: the simulator's CV_32F depth of the frame at full resolution.
-  void AddFrame(const PinholeIntrinsics& camera, const std::vector<float>& depth_m, const cv::Mat& truth);
+  // truth: the simulator's CV_32F depth of the frame at full resolution. visible: CV_8U of truth's
+  // size, nonzero where the right camera sees the truth point (eval::VisibleInBothViews), or empty.
+  void AddFrame(const PinholeIntrinsics& camera, const std::vector<float>& depth_m, const cv::Mat& truth,
+                const cv::Mat& visible = cv::Mat());
   int frames() const { return frames_; }
   MapEvaluation Result() const;
 
@@ -48,6 +53,8 @@ class MapScorer {
   std::vector<long long> bin_count_;
   std::vector<float> errors_;
   long long truth_in_range_ = 0, matched_ = 0;
+  long long visible_in_range_ = 0, matched_visible_ = 0;
+  bool every_frame_has_visibility_ = true;
   double signed_sum_m_ = 0;
 };
 

@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "geometry/cahv_rectify.h"
+#include "geometry/camera.h"
 #include "sim/truth_layout.h"
 
 namespace rovernav::eval {
@@ -22,6 +23,9 @@ TruthDepthMaps::TruthDepthMaps(const std::filesystem::path& truth_dir, const std
   for (const auto& frame : index.value("frames", nlohmann::json::array())) {
     if (frame.value("rig", "") == rig && frame.contains("depth_left")) {
       depth_by_time_[frame["timestamp_s"].get<double>()] = frame["depth_left"].get<std::string>();
+      if (frame.contains("depth_right")) {
+        depth_right_by_time_[frame["timestamp_s"].get<double>()] = frame["depth_right"].get<std::string>();
+      }
     }
   }
 }
@@ -40,6 +44,39 @@ cv::Mat TruthDepthMaps::LoadAt(double timestamp_s) const {
   const cv::Mat depth_m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
   if (depth_m.empty() || depth_m.type() != CV_32F) throw InputError(path.string() + ": not a float32 depth TIFF");
   return depth_m;
+}
+
+cv::Mat TruthDepthMaps::LoadRightAt(double timestamp_s) const {
+  const auto it = depth_right_by_time_.find(timestamp_s);
+  if (it == depth_right_by_time_.end()) return {};
+  const std::filesystem::path path = truth_dir_ / it->second;
+  const cv::Mat depth_m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  if (depth_m.empty() || depth_m.type() != CV_32F) throw InputError(path.string() + ": not a float32 depth TIFF");
+  return depth_m;
+}
+
+cv::Mat VisibleInBothViews(const StereoRig& rig, const cv::Mat& truth_left_m, const cv::Mat& truth_right_m) {
+  if (truth_left_m.cols != rig.left.width || truth_left_m.rows != rig.left.height ||
+      truth_right_m.cols != rig.right.width || truth_right_m.rows != rig.right.height) {
+    throw InputError("rig '" + rig.name + "': truth depth maps are not of the cameras' sizes");
+  }
+  const PinholeCamera left(rig.left), right(rig.right);
+  cv::Mat visible(truth_left_m.size(), CV_8U, cv::Scalar(0));
+  for (int v = 0; v < truth_left_m.rows; ++v) {
+    for (int u = 0; u < truth_left_m.cols; ++u) {
+      const float z = truth_left_m.at<float>(v, u);
+      if (!(z > 0) || !std::isfinite(z)) continue;
+      const Eigen::Vector3d ray = left.Unproject(Eigen::Vector2d(u, v));
+      const Eigen::Vector3d p_right = rig.T_right_left * (ray * (z / ray.z()));
+      const std::optional<Eigen::Vector2d> uv = right.Project(p_right);
+      if (!uv) continue;
+      const int ur = static_cast<int>(std::lround(uv->x())), vr = static_cast<int>(std::lround(uv->y()));
+      if (ur < 0 || vr < 0 || ur >= truth_right_m.cols || vr >= truth_right_m.rows) continue;
+      const float z_right = truth_right_m.at<float>(vr, ur);
+      if (z_right > 0 && std::abs(z_right - p_right.z()) <= 0.02 * p_right.z()) visible.at<std::uint8_t>(v, u) = 1;
+    }
+  }
+  return visible;
 }
 
 namespace {

@@ -21,12 +21,21 @@ class TruthDepthMaps {
   std::filesystem::path PathAt(double timestamp_s) const;
   // The CV_32F map; throws InputError naming the file when it is missing or not float32.
   cv::Mat LoadAt(double timestamp_s) const;
+  // The right camera's map (truth.json's depth_right, written since issue 29): empty when the
+  // truth has none for this frame (older scenes); throws as LoadAt when the file is bad.
+  cv::Mat LoadRightAt(double timestamp_s) const;
 
  private:
   std::filesystem::path truth_dir_, index_path_;
   std::string rig_;
-  std::map<double, std::string> depth_by_time_;
+  std::map<double, std::string> depth_by_time_, depth_right_by_time_;
 };
+
+// Which left pixels of a pinhole rig's truth the right camera sees too: the truth point of each
+// left pixel, projected into the right camera, lands inside it on a right truth depth within 2 %
+// of its own (not hidden by a nearer surface). CV_8U, 1 visible, 0 not or no terrain; the size of
+// truth_left_m. Throws InputError when the maps are not of the rig's sizes.
+cv::Mat VisibleInBothViews(const StereoRig& rig, const cv::Mat& truth_left_m, const cv::Mat& truth_right_m);
 
 // A CAHV-family rig's truth (per original left pixel, the coordinate along the model's A; the
 // same z for the pinhole models the simulator renders through) on the rectified left camera's

@@ -159,7 +159,14 @@ eval::MapEvaluation EvaluateMapping(store::Store& store, const eval::MapEvalOpti
   for (const store::FrameInfo& info : store.ListFrames(traverse.id, rig.id)) {
     const auto map = store::FindMapFrame(store, info.id);
     if (!map) continue;
-    scorer.AddFrame(map->camera, map->depth_m, rectified_truth.Of(truth_depth.LoadAt(info.timestamp_s)));
+    const cv::Mat truth_left = truth_depth.LoadAt(info.timestamp_s);
+    // Visibility in the right view: pinhole rigs, whose truth is on the pixels the map is made on.
+    cv::Mat visible;
+    if (!rig.rig.left_model) {
+      const cv::Mat truth_right = truth_depth.LoadRightAt(info.timestamp_s);
+      if (!truth_right.empty()) visible = eval::VisibleInBothViews(rig.rig, truth_left, truth_right);
+    }
+    scorer.AddFrame(map->camera, map->depth_m, rectified_truth.Of(truth_left), visible);
   }
   if (scorer.frames() == 0) {
     throw InputError(store.db().path() + ": no frame of rig '" + rig.rig.name + "' has a depth map; run rovernav map first");

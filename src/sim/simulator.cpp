@@ -258,6 +258,11 @@ SimulationSummary Simulate(const SimOptions& options, const fs::path& out_dir, i
         const std::string depth_name = "depth/" + rig.options.name + "/" + stem + ".tif";
         WriteImage(truth_dir / depth_name, rendered[0].depth_m);
         truth_frame["depth_left"] = depth_name;
+        // The right view's depth too: which left pixels both cameras see (eval map's
+        // completeness_visible). Truth only; the images do not depend on it.
+        const std::string depth_right_name = "depth/" + rig.options.name + "/" + stem + "_R.tif";
+        WriteImage(truth_dir / depth_right_name, rendered[1].depth_m);
+        truth_frame["depth_right"] = depth_right_name;
       }
       truth_frame["truth_pose"] = PoseJson(T_site_body);
       truth_frames.push_back(truth_frame);
