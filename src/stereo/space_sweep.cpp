@@ -6,7 +6,9 @@
 
 #include <cmath>
 #include <limits>
+#include <exception>
 #include <stdexcept>
+#include <thread>
 
 #include "core/error.h"
 #include "stereo/sub_plane.h"
@@ -267,19 +269,46 @@ DepthResult SpaceSweep::Run(const cv::Mat& left, const cv::Mat& right, const Ste
     throw InputError("space sweep: rig '" + rig.name + "': " + problem);
   }
   cv::Mat reason_map;
-  DepthResult result = SweepOnce(left, right, rig, options_, &reason_map);
+  DepthResult result;
+  StereoRig swapped = rig;
+  std::swap(swapped.left, swapped.right);
+  swapped.T_right_left = rig.T_right_left.inverse();
+  swapped.T_body_left = rig.T_body_left * swapped.T_right_left;
+  const SweepOptions swapped_options = SwappedOptions(options_, rig);
+  const bool both = options_.left_right_check && swapped_options.Validate().empty();
+  DepthResult other;
+  // The two sweeps are independent: with two threads allowed (cv::getNumThreads()) they run at
+  // once, and the result is the same for any thread count.
+  {
+    std::exception_ptr failure;
+    std::thread second;
+    auto right_sweep = [&] {
+      try {
+        cv::Mat unused;
+        other = SweepOnce(right, left, swapped, swapped_options, &unused);
+      } catch (...) {
+        failure = std::current_exception();
+      }
+    };
+    if (both && cv::getNumThreads() > 1) second = std::thread(right_sweep);
+    try {
+      result = SweepOnce(left, right, rig, options_, &reason_map);
+    } catch (...) {
+      if (second.joinable()) second.join();
+      throw;
+    }
+    if (second.joinable()) {
+      second.join();
+    } else if (both) {
+      right_sweep();
+    }
+    if (failure) std::rethrow_exception(failure);
+  }
 
   // Left-right consistency: the right-reference sweep must see the same point (inverse depths
   // within two plane steps), else the pixel is occluded in the right view or mismatched.
-  if (options_.left_right_check) {
-    StereoRig swapped = rig;
-    std::swap(swapped.left, swapped.right);
-    swapped.T_right_left = rig.T_right_left.inverse();
-    swapped.T_body_left = rig.T_body_left * swapped.T_right_left;
-    const SweepOptions swapped_options = SwappedOptions(options_, rig);
-    if (swapped_options.Validate().empty()) {
-      cv::Mat unused;
-      const DepthResult other = SweepOnce(right, left, swapped, swapped_options, &unused);
+  if (both) {
+    {
       const Eigen::Matrix3d K_inv = result.camera.K().inverse(), K_right = other.camera.K();
       const double s_step = std::abs(1.0 / result.plane_distance_m.back() - 1.0 / result.plane_distance_m.front()) /
                             (result.plane_distance_m.size() - 1);

@@ -1,5 +1,6 @@
 #include "stereo/sweep_kernel.h"
 
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -35,17 +36,76 @@ bool DetectShifts(const std::vector<Eigen::Matrix3d>& H, int* s0) {
 
 // One step of an SGM path (Hirschmueller 2008, Eq. 13) over all planes of one pixel. lp[-1] and
 // lp[K] are sentinels. Returns the minimum of out[].
+// OpenCV's universal intrinsics (128-bit, the x86-64 baseline): eight planes per instruction.
+// The wrapping adds are the scalar code's int16 truncation, so the result is the same bit for bit.
 inline Cost PathStep(const Cost* __restrict c, const Cost* __restrict lp, Cost mp, Cost* __restrict out,
                      int K, Cost p1, Cost p2) {
   const Cost cap = static_cast<Cost>(mp + p2);
   Cost m = std::numeric_limits<Cost>::max();
-  for (int k = 0; k < K; ++k) {
+  int k = 0;
+  const cv::v_int16x8 v_cap = cv::v_setall_s16(cap), v_p1 = cv::v_setall_s16(p1), v_mp = cv::v_setall_s16(mp);
+  cv::v_int16x8 v_m = cv::v_setall_s16(m);
+  for (; k + 8 <= K; k += 8) {
+    const cv::v_int16x8 side = cv::v_add_wrap(cv::v_min(cv::v_load(lp + k - 1), cv::v_load(lp + k + 1)), v_p1);
+    const cv::v_int16x8 best = cv::v_min(cv::v_min(cv::v_load(lp + k), side), v_cap);
+    const cv::v_int16x8 o = cv::v_sub_wrap(cv::v_add_wrap(cv::v_load(c + k), best), v_mp);
+    cv::v_store(out + k, o);
+    v_m = cv::v_min(v_m, o);
+  }
+  m = cv::v_reduce_min(v_m);
+  for (; k < K; ++k) {
     const Cost side = static_cast<Cost>(std::min(lp[k - 1], lp[k + 1]) + p1);
     const Cost best = std::min(std::min(lp[k], side), cap);
     const Cost o = static_cast<Cost>(c[k] + best - mp);
     out[k] = o;
     m = std::min(m, o);
   }
+  return m;
+}
+
+// s[k] = a[k] + b[k] + d[k] + e[k], int16 wrapping as the scalar casts.
+inline void SumPaths(const Cost* __restrict a, const Cost* __restrict b, const Cost* __restrict d,
+                     const Cost* __restrict e, Cost* __restrict s, int K) {
+  int k = 0;
+  for (; k + 8 <= K; k += 8) {
+    const cv::v_int16x8 sum = cv::v_add_wrap(cv::v_add_wrap(cv::v_load(a + k), cv::v_load(b + k)), cv::v_load(d + k));
+    cv::v_store(s + k, cv::v_add_wrap(sum, cv::v_load(e + k)));
+  }
+  for (; k < K; ++k) s[k] = static_cast<Cost>(a[k] + b[k] + d[k] + e[k]);
+}
+
+// s[k] += e[k], int16 wrapping.
+inline void AddPath(const Cost* __restrict e, Cost* __restrict s, int K) {
+  int k = 0;
+  for (; k + 8 <= K; k += 8) cv::v_store(s + k, cv::v_add_wrap(cv::v_load(s + k), cv::v_load(e + k)));
+  for (; k < K; ++k) s[k] = static_cast<Cost>(s[k] + e[k]);
+}
+
+// The first plane of least cost; *best_cost gets that cost.
+inline int FirstMinimum(const Cost* s, int K, Cost* best_cost) {
+  int k = 0;
+  cv::v_int16x8 v_m = cv::v_setall_s16(std::numeric_limits<Cost>::max());
+  for (; k + 8 <= K; k += 8) v_m = cv::v_min(v_m, cv::v_load(s + k));
+  Cost m = cv::v_reduce_min(v_m);
+  for (; k < K; ++k) m = std::min(m, s[k]);
+  *best_cost = m;
+  const cv::v_int16x8 v_best = cv::v_setall_s16(m);
+  for (k = 0; k + 8 <= K; k += 8) {
+    const int mask = cv::v_signmask(cv::v_reinterpret_as_s16(cv::v_load(s + k) == v_best));
+    if (mask) return k + __builtin_ctz(static_cast<unsigned>(mask));
+  }
+  for (; k < K; ++k) {
+    if (s[k] == m) return k;
+  }
+  return K - 1;  // not reached
+}
+
+inline Cost MinimumOf(const Cost* s, int K) {
+  int k = 0;
+  cv::v_int16x8 v_m = cv::v_setall_s16(std::numeric_limits<Cost>::max());
+  for (; k + 8 <= K; k += 8) v_m = cv::v_min(v_m, cv::v_load(s + k));
+  Cost m = cv::v_reduce_min(v_m);
+  for (; k < K; ++k) m = std::min(m, s[k]);
   return m;
 }
 
@@ -135,35 +195,47 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
   };
   // The right image warped through every plane, a strip of rows at a time (cv::warpPerspective:
   // vectorised bilinear resampling; 8-bit output keeps the window sums integer and exact).
-  constexpr int kStripRows = 16;
-  std::vector<cv::Mat> strip(fast ? 0 : K);
-  std::vector<const std::uint8_t*> warped(K);
-  int strip_y0 = -1;
+  // Strips start at multiples of kStripRows (the warp of a row depends on its strip's origin in
+  // the last bits); two are kept, since the row leaving the window is up to ws rows behind.
+  const int kStripRows = ws <= 16 ? 16 : 32;
+  std::array<std::vector<cv::Mat>, 2> strips;
+  std::array<int, 2> strip_index{-1, -1};
+  if (!fast) strips[0].resize(K), strips[1].resize(K);
   cv::Mat right_8u;
   if (!fast) right.convertTo(right_8u, CV_8U, 1.0, 128.0);
-  auto warped_rows = [&](int y) {  // warped[k] = row y of the right image warped through plane k
-    if (strip_y0 < 0 || y < strip_y0 || y >= strip_y0 + kStripRows) {
-      strip_y0 = y;
-      const cv::Size size(W, std::min(kStripRows, Ht - y));
-      for (int k = 0; k < K; ++k) {
-        const cv::Matx33d M(H[k](0, 0), H[k](0, 1), H[k](0, 2) + H[k](0, 1) * y,  // H * shift(0, y)
-                            H[k](1, 0), H[k](1, 1), H[k](1, 2) + H[k](1, 1) * y,
-                            H[k](2, 0), H[k](2, 1), H[k](2, 2) + H[k](2, 1) * y);
-        cv::warpPerspective(right_8u, strip[k], M, size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+  // Row y of the right image warped through plane k.
+  auto warped_row = [&](int k, int y) -> const std::uint8_t* {
+    const int index = y / kStripRows, slot = index % 2;
+    if (strip_index[slot] != index) {
+      strip_index[slot] = index;
+      const int y0 = index * kStripRows;
+      const cv::Size size(W, std::min(kStripRows, Ht - y0));
+      for (int j = 0; j < K; ++j) {
+        const cv::Matx33d M(H[j](0, 0), H[j](0, 1), H[j](0, 2) + H[j](0, 1) * y0,  // H * shift(0, y0)
+                            H[j](1, 0), H[j](1, 1), H[j](1, 2) + H[j](1, 1) * y0,
+                            H[j](2, 0), H[j](2, 1), H[j](2, 2) + H[j](2, 1) * y0);
+        cv::warpPerspective(right_8u, strips[slot][j], M, size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
                             cv::BORDER_REPLICATE);
       }
     }
-    for (int k = 0; k < K; ++k) warped[k] = strip[k].ptr<std::uint8_t>(y - strip_y0);
+    return strips[slot][k].ptr<std::uint8_t>(y - index * kStripRows);
   };
 
   // Quantities summed over the window: ZNCC fast {L*W}; ZNCC general {L*W, W, W^2}; SAD {|L-W|}.
   // Each row's horizontal window sums go to `fresh`; the vertical sums are updated in the same pass
   // (vsum += fresh - oldest row of the ring), then `fresh` takes the oldest row's place.
+  // The general path keeps, plane-major, the vertical window sums of the per-pixel products on
+  // rows padded by r replicated columns (graw[(q * K + k) * padded + j]), and takes the horizontal
+  // sums when it forms the cost; it needs no ring: the row leaving the window is read again from
+  // its warp strip, 1 byte per pixel-plane. Every sum is an exact integer in float, so the order of
+  // the additions does not change a bit.
   const int nq = (zncc && !fast) ? 3 : 1;
   const std::size_t plane_row = static_cast<std::size_t>(W) * K;
   const std::size_t block = nq * plane_row;
-  std::vector<float> row_q(fast ? 0 : block), fresh(block), vsum(block, 0.f);
-  std::vector<std::vector<float>> ring(ws, std::vector<float>(block, 0.f));
+  const int padded = W + 2 * r;
+  std::vector<float> fresh(fast ? block : 0), vsum(fast ? block : 0, 0.f);
+  std::vector<std::vector<float>> ring(fast ? ws : 0, std::vector<float>(block, 0.f));
+  std::vector<float> graw(fast ? 0 : static_cast<std::size_t>(nq) * K * padded, 0.f);
 
   auto slide_fast = [&](int y, const float* __restrict old) ROVERNAV_INLINE {
     const float* L = left.ptr<float>(y);
@@ -212,42 +284,123 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
     }
   };
 
-  auto slide_general = [&](int y, const float* __restrict old) ROVERNAV_INLINE {
+  // General path: add row y_new's products to graw and remove row y_old's (y_old < 0: none).
+  std::vector<float> l_pad_new(padded), l_pad_old(padded), w_pad_new(padded), w_pad_old(padded);
+  auto pad_left = [&](int y, std::vector<float>& out) {
     const float* L = left.ptr<float>(y);
-    warped_rows(y);
-    for (int x = 0; x < W; ++x) {
-      const float l = L[x];
-      for (int k = 0; k < K; ++k) {
-        const float w = static_cast<float>(warped[k][x]) - 128.f;
-        const std::size_t i = static_cast<std::size_t>(x) * K + k;
-        if (zncc) {
-          row_q[i] = l * w;
-          row_q[plane_row + i] = w;
-          row_q[2 * plane_row + i] = w * w;
-        } else {
-          row_q[i] = std::abs(l - w);
+    for (int j = 0; j < padded; ++j) out[j] = L[std::clamp(j - r, 0, W - 1)];
+  };
+  auto pad_warped = [&](const std::uint8_t* w8, float* __restrict wp) ROVERNAV_INLINE {
+    for (int j = 0; j < r; ++j) wp[j] = static_cast<float>(w8[0]) - 128.f;
+    for (int x = 0; x < W; ++x) wp[x + r] = static_cast<float>(w8[x]) - 128.f;
+    for (int j = W + r; j < padded; ++j) wp[j] = static_cast<float>(w8[W - 1]) - 128.f;
+  };
+  auto slide_general = [&](int y_new, int y_old) ROVERNAV_INLINE {
+    pad_left(y_new, l_pad_new);
+    if (y_old >= 0) {
+      pad_left(y_old, l_pad_old);
+    } else {
+      std::fill(l_pad_old.begin(), l_pad_old.end(), 0.f);
+      std::fill(w_pad_old.begin(), w_pad_old.end(), 0.f);
+    }
+    const float* __restrict ln = l_pad_new.data();
+    const float* __restrict lo = l_pad_old.data();
+    const float* __restrict wn = w_pad_new.data();
+    const float* __restrict wo = w_pad_old.data();
+    for (int k = 0; k < K; ++k) {
+      pad_warped(warped_row(k, y_new), w_pad_new.data());
+      if (y_old >= 0) pad_warped(warped_row(k, y_old), w_pad_old.data());
+      float* __restrict g0 = graw.data() + static_cast<std::size_t>(k) * padded;
+      if (zncc) {
+        float* __restrict g1 = g0 + static_cast<std::size_t>(K) * padded;
+        float* __restrict g2 = g1 + static_cast<std::size_t>(K) * padded;
+        for (int j = 0; j < padded; ++j) {
+          g0[j] += ln[j] * wn[j] - lo[j] * wo[j];
+          g1[j] += wn[j] - wo[j];
+          g2[j] += wn[j] * wn[j] - wo[j] * wo[j];
         }
+      } else {
+        for (int j = 0; j < padded; ++j) g0[j] += std::abs(ln[j] - wn[j]) - std::abs(lo[j] - wo[j]);
       }
     }
-    // Running horizontal sums with replicated borders: O(1) per pixel and plane.
-    for (int qi = 0; qi < nq; ++qi) {
-      const float* q = row_q.data() + qi * plane_row;
-      float* d = fresh.data() + qi * plane_row;
-      auto col = [&](int x) ROVERNAV_INLINE { return q + static_cast<std::size_t>(std::clamp(x, 0, W - 1)) * K; };
-      std::fill(d, d + K, 0.f);
-      for (int i = -r; i <= r; ++i) {
-        const float* c = col(i);
-        for (int k = 0; k < K; ++k) d[k] += c[k];
+  };
+
+  // General path: the cost of row y plane-major into cost_pm[k * W + x], four pixels per
+  // instruction (OpenCV's universal intrinsics), then transposed into the SGM's pixel-major rows.
+  // The arithmetic is warp()'s and the scalar ZNCC's, operation for operation (no FMA), so the
+  // costs are the same bit for bit; every lane computes the cost and the inside test, then selects.
+  std::vector<Cost> cost_pm(fast ? 0 : plane_row);
+  auto box4 = [&](const float* g, int x) ROVERNAV_INLINE {  // horizontal window sum at x..x+3
+    cv::v_float32x4 sum = cv::v_load(g + x);
+    for (int i = 1; i < ws; ++i) sum = sum + cv::v_load(g + x + i);
+    return sum;
+  };
+  auto cost_general = [&](int y, const float* __restrict SL, const float* __restrict QL) ROVERNAV_INLINE {
+    const float yf = static_cast<float>(y), u_max = W - 0.5f, v_max = Ht - 0.5f;
+    const float min_var = n * n * static_cast<float>(params.min_texture_std * params.min_texture_std);
+    const cv::v_float32x4 v_n = cv::v_setall_f32(n), v_min_var = cv::v_setall_f32(min_var);
+    const cv::v_float32x4 v_zero = cv::v_setzero_f32(), v_one = cv::v_setall_f32(1.f);
+    const cv::v_float32x4 v_512 = cv::v_setall_f32(512.f), v_max_cost = cv::v_setall_f32(max_cost);
+    const cv::v_float32x4 v_neutral = cv::v_setall_f32(neutral), v_half = cv::v_setall_f32(-0.5f);
+    const cv::v_float32x4 v_u_max = cv::v_setall_f32(u_max), v_v_max = cv::v_setall_f32(v_max);
+    const cv::v_float32x4 v_sad = cv::v_setall_f32(4.f / n), v_step = cv::v_setall_f32(4.f);
+    for (int k = 0; k < K; ++k) {
+      const float* c = h[k].data();
+      const cv::v_float32x4 c0 = cv::v_setall_f32(c[0]), c3 = cv::v_setall_f32(c[3]), c6 = cv::v_setall_f32(c[6]);
+      const cv::v_float32x4 c1y = cv::v_setall_f32(c[1] * yf), c4y = cv::v_setall_f32(c[4] * yf);
+      const cv::v_float32x4 c7y = cv::v_setall_f32(c[7] * yf);
+      const cv::v_float32x4 c2 = cv::v_setall_f32(c[2]), c5 = cv::v_setall_f32(c[5]), c8 = cv::v_setall_f32(c[8]);
+      const float* g0 = graw.data() + static_cast<std::size_t>(k) * padded;
+      const float* g1 = g0 + static_cast<std::size_t>(K) * padded;
+      const float* g2 = g1 + static_cast<std::size_t>(K) * padded;
+      Cost* __restrict out_k = cost_pm.data() + static_cast<std::size_t>(k) * W;
+      cv::v_float32x4 xf(0.f, 1.f, 2.f, 3.f);
+      int x = 0;
+      for (; x + 8 <= W; x += 8) {
+        cv::v_int32x4 half[2];
+        for (int part = 0; part < 2; ++part, xf = xf + v_step) {
+          const int xp = x + 4 * part;
+          const cv::v_float32x4 den = c6 * xf + c7y + c8;
+          const cv::v_float32x4 u = (c0 * xf + c1y + c2) / den;
+          const cv::v_float32x4 vv = (c3 * xf + c4y + c5) / den;
+          const cv::v_float32x4 inside = (u >= v_half) & (u <= v_u_max) & (vv >= v_half) & (vv <= v_v_max);
+          cv::v_float32x4 value;
+          if (zncc) {
+            const cv::v_float32x4 sl = box4(g0, xp), sw = box4(g1, xp), sww = box4(g2, xp);
+            const cv::v_float32x4 var = v_n * sww - sw * sw;
+            const cv::v_float32x4 root = cv::v_sqrt(cv::v_max(var, v_min_var));
+            const cv::v_float32x4 rho =
+                cv::v_select(var > v_min_var, ((v_n * sl - cv::v_load(SL + xp) * sw) * cv::v_load(QL + xp)) / root, v_zero);
+            value = cv::v_min(cv::v_max((v_one - rho) * v_512, v_zero), v_max_cost);
+          } else {
+            value = cv::v_min(box4(g0, xp) * v_sad, v_max_cost);
+          }
+          half[part] = cv::v_trunc(cv::v_select(inside, value, v_neutral));
+        }
+        cv::v_store(out_k + x, cv::v_pack(half[0], half[1]));
       }
-      for (int x = 1; x < W; ++x) {
-        const float* prev = d + static_cast<std::size_t>(x - 1) * K;
-        float* cur = d + static_cast<std::size_t>(x) * K;
-        const float* add = col(x + r);
-        const float* sub = col(x - r - 1);
-        for (int k = 0; k < K; ++k) cur[k] = prev[k] + add[k] - sub[k];
+      for (; x < W; ++x) {  // the scalar form of the same arithmetic
+        const float xs = static_cast<float>(x);
+        const float den = c[6] * xs + c[7] * yf + c[8];
+        const float u = (c[0] * xs + c[1] * yf + c[2]) / den;
+        const float vv = (c[3] * xs + c[4] * yf + c[5]) / den;
+        const bool inside = u >= -0.5f && u <= u_max && vv >= -0.5f && vv <= v_max;
+        float sl = 0, sw = 0, sww = 0;
+        for (int i = 0; i < ws; ++i) {
+          sl += g0[x + i];
+          if (zncc) sw += g1[x + i], sww += g2[x + i];
+        }
+        float value;
+        if (zncc) {
+          const float var = n * sww - sw * sw;
+          const float rho = var > min_var ? (n * sl - SL[x] * sw) * QL[x] / std::sqrt(var) : 0.f;
+          value = std::clamp((1.f - rho) * 512.f, 0.f, max_cost);
+        } else {
+          value = std::min(sl * (4.f / n), max_cost);
+        }
+        out_k[x] = static_cast<Cost>(inside ? value : neutral);
       }
     }
-    for (std::size_t i = 0; i < block; ++i) vsum[i] += fresh[i] - old[i];
   };
 
   // SGM buffers: per pixel K + 2 entries, the outer two being sentinels; x has one pad each side.
@@ -279,59 +432,56 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
   out.confidence.create(Ht, W, CV_32F);
   out.reason.create(Ht, W, CV_8U);
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  const float min_var = n * n * static_cast<float>(params.min_texture_std * params.min_texture_std);
 
   for (int v = -r; v < Ht + r; ++v) {
     // Slide the vertical window: drop the oldest row, add row v (replicated at the borders).
-    std::vector<float>& oldest = ring[(v + r) % ws];
     if (fast) {
+      std::vector<float>& oldest = ring[(v + r) % ws];
       slide_fast(std::clamp(v, 0, Ht - 1), oldest.data());
+      std::swap(oldest, fresh);
     } else {
-      slide_general(std::clamp(v, 0, Ht - 1), oldest.data());
+      slide_general(std::clamp(v, 0, Ht - 1), v - ws >= -r ? std::clamp(v - ws, 0, Ht - 1) : -1);
     }
-    std::swap(oldest, fresh);
     const int y = v - r;
     if (y < 0) continue;
 
     // Cost of row y (cost units, truncated at max_cost).
     const float* SL = sum_left.ptr<float>(y);
     const float* QL = q_left.ptr<float>(y);
-    if (fast) fill_reversed(y);
-    for (int x = 0; x < W; ++x) {
-      const float* V = vsum.data() + static_cast<std::size_t>(x) * K;
-      Cost* c = at(cost_row, x);
-      if (fast) {
-        const int j = W - 1 - x;
-        const float* mean = rev_mean.data() + j;
-        const float* q = rev_q.data() + j;
-        const float* valid = rev_valid.data() + j;
-        if (zncc) {
-          const float a = n * QL[x], sl = SL[x];
-          for (int k = 0; k < K; ++k) {
-            const float rho = (V[k] - sl * mean[k]) * a * q[k];
-            c[k] = static_cast<Cost>(std::clamp((1.f - rho) * 512.f, 0.f, max_cost));
+    if (fast) {
+      fill_reversed(y);
+      for (int x = 0; x < W; ++x) {
+        const float* V = vsum.data() + static_cast<std::size_t>(x) * K;
+        Cost* c = at(cost_row, x);
+          const int j = W - 1 - x;
+          const float* mean = rev_mean.data() + j;
+          const float* q = rev_q.data() + j;
+          const float* valid = rev_valid.data() + j;
+          if (zncc) {
+            const float a = n * QL[x], sl = SL[x];
+            for (int k = 0; k < K; ++k) {
+              const float rho = (V[k] - sl * mean[k]) * a * q[k];
+              c[k] = static_cast<Cost>(std::clamp((1.f - rho) * 512.f, 0.f, max_cost));
+            }
+          } else {
+            for (int k = 0; k < K; ++k) {
+              const float sad = std::min(V[k] * (4.f / n), max_cost);
+              c[k] = static_cast<Cost>(valid[k] * sad + (1.f - valid[k]) * neutral);
+            }
           }
-        } else {
-          for (int k = 0; k < K; ++k) {
-            const float sad = std::min(V[k] * (4.f / n), max_cost);
-            c[k] = static_cast<Cost>(valid[k] * sad + (1.f - valid[k]) * neutral);
+      }
+    } else {
+      cost_general(y, SL, QL);
+      // Transpose in tiles of 16 x 16 (both sides stay in cache lines).
+      constexpr int kTile = 16;
+      for (int x0 = 0; x0 < W; x0 += kTile) {
+        const int x1 = std::min(W, x0 + kTile);
+        for (int k0 = 0; k0 < K; k0 += kTile) {
+          const int k1 = std::min(K, k0 + kTile);
+          for (int x = x0; x < x1; ++x) {
+            Cost* c = at(cost_row, x);
+            for (int k = k0; k < k1; ++k) c[k] = cost_pm[static_cast<std::size_t>(k) * W + x];
           }
-        }
-      } else {
-        for (int k = 0; k < K; ++k) {
-          float u, vv;
-          warp(k, static_cast<float>(x), static_cast<float>(y), &u, &vv);
-          const bool inside = u >= -0.5f && u <= W - 0.5f && vv >= -0.5f && vv <= Ht - 0.5f;
-          float value = neutral;
-          if (inside && zncc) {
-            const float sw = V[plane_row + k], sww = V[2 * plane_row + k];
-            const float var = n * sww - sw * sw;
-            const float rho = var > min_var ? (n * V[k] - SL[x] * sw) * QL[x] / std::sqrt(var) : 0.f;
-            value = std::clamp((1.f - rho) * 512.f, 0.f, max_cost);
-          } else if (inside) {
-            value = std::min(V[k] * (4.f / n), max_cost);
-          }
-          c[k] = static_cast<Cost>(value);
         }
       }
     }
@@ -351,7 +501,7 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
         std::swap(h_prev, h_cur);
         Cost* s = at(sum_row, x);
         const Cost *a = at(cur[0], x), *b = at(cur[1], x), *d = at(cur[2], x), *e = h_prev.data() + 1;
-        for (int k = 0; k < K; ++k) s[k] = static_cast<Cost>(a[k] + b[k] + d[k] + e[k]);
+        SumPaths(a, b, d, e, s, K);
       }
       std::fill(h_prev.begin(), h_prev.end(), 0);
       h_prev[0] = h_prev[K + 1] = kSentinel;
@@ -361,7 +511,7 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
         std::swap(h_prev, h_cur);
         Cost* s = at(sum_row, x);
         const Cost* e = h_prev.data() + 1;
-        for (int k = 0; k < K; ++k) s[k] = static_cast<Cost>(s[k] + e[k]);
+        AddPath(e, s, K);
       }
       for (int p = 0; p < 3; ++p) {
         std::swap(prev[p], cur[p]);
@@ -375,15 +525,13 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
     std::uint8_t* reason_out = out.reason.ptr<std::uint8_t>(y);
     for (int x = 0; x < W; ++x) {
       Cost* s = S.data() + static_cast<std::size_t>(x + 1) * Kp + 1;
-      // Two vectorisable reductions: (cost, plane) packed in one int32 gives the first minimum.
-      std::int32_t key = std::numeric_limits<std::int32_t>::max();
-      for (int k = 0; k < K; ++k) key = std::min(key, (static_cast<std::int32_t>(s[k]) << 16) | k);
-      const int best = key & 0xffff;
+      // The first plane of least cost (ties: the farthest plane, as before).
+      Cost least = 0;
+      const int best = FirstMinimum(s, K, &least);
       // Runner-up outside best +- 1: mask the three (s[-1] and s[K] are padding), reduce, restore.
       const Cost around[3] = {s[best - 1], s[best], s[best + 1]};
       s[best - 1] = s[best] = s[best + 1] = kNoCost;
-      Cost second = kNoCost;
-      for (int k = 0; k < K; ++k) second = std::min(second, s[k]);
+      const Cost second = MinimumOf(s, K);
       s[best - 1] = around[0], s[best] = around[1], s[best + 1] = around[2];
       const float sb = s[best];
       const float confidence = second == kNoCost || second <= 0 ? 0.f : std::clamp(1.f - sb / second, 0.f, 1.f);

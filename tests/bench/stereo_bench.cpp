@@ -1,6 +1,10 @@
 // Space sweep on one unrectified 1024x1024 pair with 128 planes against OpenCV's StereoSGBM on the
 // rectified version of the same pair (128 disparities), one thread each, in the same run.
-// Prints the median times, their ratio and the process's peak resident memory after each method.
+// Then the whole pass `rovernav map` runs by default (160 ground-parallel planes, left-right check,
+// sub-plane refinement, speckles) against SGBM, both with two threads, in wall time (issue 29's
+// target: <= 1.5 s a NavCam pair on the 2-core machine).
+// Prints the median times, their ratios, the process's peak resident memory after each method and
+// the kernel's streamed bytes per pixel-plane against the minimum of one 16-bit cost.
 #include <Eigen/Core>
 #include <benchmark/benchmark.h>
 #include <opencv2/calib3d.hpp>
@@ -8,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <ctime>
 #include <cstdio>
 #include <map>
@@ -138,9 +143,60 @@ void BM_StereoSgbmRectified(benchmark::State& state) {
   Timed(state, "sgbm", [&] { benchmark::DoNotOptimize(RunSgbmPeer(s.left_rect, s.right_rect, 128)); });
 }
 
+// The map's default sweep (docs/config.md `rovernav map`) on the scene's ground.
+SweepOptions MapDefaults() {
+  SweepOptions o;
+  o.family = PlaneFamily::kGroundParallel;
+  const double pitch = 30 * M_PI / 180;
+  o.ground.up_left = Eigen::Vector3d(0, -std::cos(pitch), -std::sin(pitch));
+  o.ground.camera_height_m = 1.5;
+  o.min_height_m = -0.3, o.max_height_m = 0.8, o.num_planes = 160;
+  o.refine_step_px = 0.5;
+  o.speckle_max_px = 100;
+  o.uniqueness_ratio = 0.05;
+  return o;
+}
+
+template <typename F>
+void TimedWall(benchmark::State& state, const std::string& name, int threads, F&& run) {
+  cv::setNumThreads(threads);
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    run();
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    state.SetIterationTime(s);
+    g_times_s[name].push_back(s);
+  }
+  g_peak_rss_mb[name] = PeakRssMb();
+  state.counters["peak_rss_MB"] = g_peak_rss_mb[name];
+  cv::setNumThreads(1);
+}
+
+int g_map_valid = 0;
+void BM_MapPassTwoThreads(benchmark::State& state) {
+  const Scene& s = GetScene();
+  const SpaceSweep sweep(MapDefaults());
+  TimedWall(state, "map2", 2, [&] { g_map_valid = sweep.Run(s.left, s.right, s.rig).valid_pixels; });
+  state.counters["valid_frac"] = g_map_valid / (1024.0 * 1024.0);
+}
+
+void BM_MapPassOneThread(benchmark::State& state) {
+  const Scene& s = GetScene();
+  const SpaceSweep sweep(MapDefaults());
+  Timed(state, "map1", [&] { benchmark::DoNotOptimize(sweep.Run(s.left, s.right, s.rig)); });
+}
+
+void BM_StereoSgbmTwoThreads(benchmark::State& state) {
+  const Scene& s = GetScene();
+  TimedWall(state, "sgbm2", 2, [&] { benchmark::DoNotOptimize(RunSgbmPeer(s.left_rect, s.right_rect, 128)); });
+}
+
 BENCHMARK(BM_SpaceSweep)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SpaceSweepLeftRight)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StereoSgbmRectified)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MapPassTwoThreads)->UseManualTime()->Iterations(5)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StereoSgbmTwoThreads)->UseManualTime()->Iterations(5)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MapPassOneThread)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -166,5 +222,25 @@ int main(int argc, char** argv) {
   if (sgbm > 0) {
     std::printf("  ratio sweep / sgbm %.2f, sweep+lr / sgbm %.2f\n", sweep / sgbm, sweep_lr / sgbm);
   }
+  const double map2 = Median(g_times_s["map2"]), map1 = Median(g_times_s["map1"]), sgbm2 = Median(g_times_s["sgbm2"]);
+  std::printf("\nThe map's whole pass (160 ground-parallel planes, both sweeps, refinement, left-right check,\n"
+              "speckles), wall time with cv::setNumThreads(2), medians of 5 (one thread: thread CPU, of 3):\n");
+  std::printf("  map pass, 2 threads                    %.3f s   (%.0f %% of pixels valid)\n", map2,
+              100.0 * g_map_valid / (1024.0 * 1024.0));
+  std::printf("  map pass, 1 thread (CPU)               %.3f s\n", map1);
+  std::printf("  StereoSGBM 3-way, 2 threads            %.3f s\n", sgbm2);
+  if (sgbm2 > 0) std::printf("  ratio map pass / sgbm (2 threads) %.2f\n", map2 / sgbm2);
+  // Bytes the resampling kernel streams per (pixel, plane) and sweep, from its buffers' layout
+  // (sweep_kernel.cpp); the minimum is one 16-bit cost written and read once. This VM has no
+  // hardware counters (perf stat: instructions <not supported>), so these are not measured.
+  const double warped = 2 * 1.0;     // the 8-bit warped sample, read entering and leaving the window
+  const double sums = 3 * 4 * 2;     // three float window sums, read and written per row
+  const double cost = 2 * 2 + 2 * 2; // the plane-major cost row and its transpose, written and read
+  const double sgm = 5 * 2 * 2 + 2 * 2;  // five path rows read and written, the summed row
+  std::printf("  kernel streams ~%.0f B per pixel-plane (warped %.0f, window sums %.0f, cost %.0f, SGM %.0f);\n"
+              "  minimum 2 B x 2 (one int16 cost written and read): %.0fx; per row the working set is\n"
+              "  %.1f MB (sums) + %.1f MB (SGM paths) at 1024 px x 160 planes\n",
+              warped + sums + cost + sgm, warped, sums, cost, sgm, (warped + sums + cost + sgm) / 4.0,
+              3 * 4 * 1024 * 160 / 1e6, 7 * 2 * 1026 * 162 / 1e6);
   return 0;
 }

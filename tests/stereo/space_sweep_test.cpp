@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <opencv2/imgproc.hpp>
 
 #include "common/synthetic_stereo.h"
@@ -233,6 +234,58 @@ TEST(SpaceSweep, SubPlaneRefinementBeatsTheAggregatedParabolaOnCoarsePlanes) {
   EXPECT_LT(e_refined.mean_abs_m, 0.5 * e_coarse.mean_abs_m) << "parabola " << e_coarse.mean_abs_m;
   EXPECT_LT(e_refined.mean_abs_m, 0.005);  // 2 m at 100 px disparity: 0.1 px is 2 mm
   EXPECT_EQ(refined.workload.pixel_planes, coarse.workload.pixel_planes);  // a post-pass, not more planes
+}
+
+bool SameBits(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size() || a.type() != b.type()) return false;
+  for (int y = 0; y < a.rows; ++y) {
+    if (std::memcmp(a.ptr(y), b.ptr(y), a.cols * a.elemSize()) != 0) return false;
+  }
+  return true;
+}
+
+// The two sweeps of the left-right check and the refinement's row stripes run on two threads when
+// OpenCV may use two; the output must not depend on it. Every pass is on: ground planes (the
+// resampling path), refinement, left-right check, speckles.
+TEST(SpaceSweepThreads, SameOutputBitForBitWithOneAndTwoThreads) {
+  const Pair pair = GroundScene();
+  SweepOptions o;
+  o.family = PlaneFamily::kGroundParallel;
+  o.ground.up_left = UpLeft();
+  o.ground.camera_height_m = kHeightM;
+  o.min_height_m = -0.1, o.max_height_m = 0.1, o.num_planes = 32;
+  o.refine_step_px = 0.5;
+  o.speckle_max_px = 20;
+  const int threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  const DepthResult one = SpaceSweep(o).Run(pair.left, pair.right, pair.rig);
+  cv::setNumThreads(2);
+  const DepthResult two = SpaceSweep(o).Run(pair.left, pair.right, pair.rig);
+  cv::setNumThreads(threads);
+  EXPECT_GT(one.valid_pixels, 180 * 240 / 2);
+  EXPECT_TRUE(SameBits(one.depth_m, two.depth_m));
+  EXPECT_TRUE(SameBits(one.plane, two.plane));
+  EXPECT_TRUE(SameBits(one.confidence, two.confidence));
+  EXPECT_EQ(one.valid_pixels, two.valid_pixels);
+  EXPECT_EQ(one.invalid_refine, two.invalid_refine);
+  EXPECT_EQ(one.invalid_occluded, two.invalid_occluded);
+  EXPECT_EQ(one.workload.pixel_planes, two.workload.pixel_planes);
+}
+
+// A window larger than the 16-row warp strips takes 32-row strips (the row leaving the window
+// must still be in one of the two strips kept).
+TEST(SpaceSweep, WindowsWiderThanAWarpStripStillRecoverTheGround) {
+  const Pair pair = GroundScene();
+  SweepOptions o;
+  o.family = PlaneFamily::kGroundParallel;
+  o.ground.up_left = UpLeft();
+  o.ground.camera_height_m = kHeightM;
+  o.min_height_m = -0.05, o.max_height_m = 0.05, o.num_planes = 24;
+  o.window_size = 21;
+  const DepthResult result = SpaceSweep(o).Run(pair.left, pair.right, pair.rig);
+  const auto error = CompareDepth(result.depth_m, pair.depth, InteriorMask(56));
+  EXPECT_GT(error.valid, 0.9 * error.considered);
+  EXPECT_LT(error.mean_abs_m, 0.01);
 }
 
 // A small blob at a wrong depth inside a large consistent region is removed; the region, and a
