@@ -28,7 +28,8 @@ double PredictSweepSeconds(const SweepOptions& options, cv::Size image_size, con
   const cv::Size size = SizeAtLevel(image_size, options.pyramid_level);
   const double per = model.rectified ? model.seconds_per_pixel_plane_shifted : model.seconds_per_pixel_plane_warped;
   const double refinement = options.refine_step_px > 0 ? model.refinement_factor : 1.0;
-  return refinement * per * static_cast<double>(size.area()) * options.num_planes;
+  const double sweeps = options.left_right_check ? 2.0 : 1.0;
+  return refinement * sweeps * per * static_cast<double>(size.area()) * options.num_planes;
 }
 
 SweepOptions AnytimeOptionsForBudget(double budget_s, cv::Size image_size, const SweepOptions& base,

@@ -11,20 +11,24 @@
 namespace rovernav::stereo {
 
 struct AnytimeModel {
-  // Seconds per evaluated (pixel, plane) on one core: cost, 5-path aggregation and WTA. Defaults
-  // measured on the development machine (tests/bench/stereo_bench.cpp prints the current figures).
-  double seconds_per_pixel_plane_warped = 1.5e-8;   // unrectified pairs: homography resampling
-  double seconds_per_pixel_plane_shifted = 3.0e-9;  // rectified pairs: whole-disparity shifts
+  // Seconds per evaluated (pixel, plane) on one core: cost, 5-path aggregation and WTA, each sweep
+  // (the left-right check's second sweep counts again). Measured by tests/bench/stereo_bench.cpp
+  // ("without refinement and speckles": the map pass's two ground-parallel sweeps of 160 planes on a
+  // 1024x1024 pair, clang Release, one thread, 2026-12-25).
+  double seconds_per_pixel_plane_warped = 8.2e-9;   // unrectified pairs: homography resampling
+  double seconds_per_pixel_plane_shifted = 3.0e-9;  // rectified pairs: whole-disparity shifts (not re-measured)
   bool rectified = false;                           // which of the two applies
   // Raw-ZNCC sub-plane refinement (SweepOptions::refine_step_px > 0) and its post-passes, as a
-  // factor on the sweep: 8.4 s against 6.0 s per 1024x1024 NavCam frame (docs/accuracy.md "Mapping").
-  double refinement_factor = 1.4;
+  // factor on the sweeps (the bench's map pass against the same pass without them).
+  double refinement_factor = 1.2;
   int min_planes = 16;                              // never sweep fewer planes than this
 
   std::string Validate() const;
 };
 
-// Predicted one-core time of a sweep with these options on an image of this full-resolution size.
+// Predicted one-core time of a sweep with these options on an image of this full-resolution size,
+// both sweeps of the left-right check included. With two threads the two sweeps run at once
+// (space_sweep.h), so the wall time is lower: the prediction is the conservative bound.
 double PredictSweepSeconds(const SweepOptions& options, cv::Size image_size, const AnytimeModel& model = {});
 
 // The finest sweep that fits budget_s: keeps base's plane range and settings, and for pyramid

@@ -186,6 +186,15 @@ void BM_MapPassOneThread(benchmark::State& state) {
   Timed(state, "map1", [&] { benchmark::DoNotOptimize(sweep.Run(s.left, s.right, s.rig)); });
 }
 
+// The same pass without the sub-plane refinement and speckles: the anytime model's refinement factor.
+void BM_MapPassNoRefinementOneThread(benchmark::State& state) {
+  const Scene& s = GetScene();
+  SweepOptions o = MapDefaults();
+  o.refine_step_px = 0, o.speckle_max_px = 0;
+  const SpaceSweep sweep(o);
+  Timed(state, "map1_plain", [&] { benchmark::DoNotOptimize(sweep.Run(s.left, s.right, s.rig)); });
+}
+
 void BM_StereoSgbmTwoThreads(benchmark::State& state) {
   const Scene& s = GetScene();
   TimedWall(state, "sgbm2", 2, [&] { benchmark::DoNotOptimize(RunSgbmPeer(s.left_rect, s.right_rect, 128)); });
@@ -197,6 +206,7 @@ BENCHMARK(BM_StereoSgbmRectified)->UseManualTime()->Iterations(3)->Unit(benchmar
 BENCHMARK(BM_MapPassTwoThreads)->UseManualTime()->Iterations(5)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StereoSgbmTwoThreads)->UseManualTime()->Iterations(5)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MapPassOneThread)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MapPassNoRefinementOneThread)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
 
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -227,20 +237,25 @@ int main(int argc, char** argv) {
               "speckles), wall time with cv::setNumThreads(2), medians of 5 (one thread: thread CPU, of 3):\n");
   std::printf("  map pass, 2 threads                    %.3f s   (%.0f %% of pixels valid)\n", map2,
               100.0 * g_map_valid / (1024.0 * 1024.0));
+  const double map1_plain = Median(g_times_s["map1_plain"]);
   std::printf("  map pass, 1 thread (CPU)               %.3f s\n", map1);
+  std::printf("  without refinement and speckles (CPU)  %.3f s   (anytime: %.2e s per pixel-plane, refinement x%.2f)\n",
+              map1_plain, map1_plain / (2.0 * 1024 * 1024 * 160), map1_plain > 0 ? map1 / map1_plain : 0.0);
   std::printf("  StereoSGBM 3-way, 2 threads            %.3f s\n", sgbm2);
   if (sgbm2 > 0) std::printf("  ratio map pass / sgbm (2 threads) %.2f\n", map2 / sgbm2);
-  // Bytes the resampling kernel streams per (pixel, plane) and sweep, from its buffers' layout
-  // (sweep_kernel.cpp); the minimum is one 16-bit cost written and read once. This VM has no
-  // hardware counters (perf stat: instructions <not supported>), so these are not measured.
-  const double warped = 2 * 1.0;     // the 8-bit warped sample, read entering and leaving the window
-  const double sums = 3 * 4 * 2;     // three float window sums, read and written per row
-  const double cost = 2 * 2 + 2 * 2; // the plane-major cost row and its transpose, written and read
-  const double sgm = 5 * 2 * 2 + 2 * 2;  // five path rows read and written, the summed row
-  std::printf("  kernel streams ~%.0f B per pixel-plane (warped %.0f, window sums %.0f, cost %.0f, SGM %.0f);\n"
-              "  minimum 2 B x 2 (one int16 cost written and read): %.0fx; per row the working set is\n"
-              "  %.1f MB (sums) + %.1f MB (SGM paths) at 1024 px x 160 planes\n",
-              warped + sums + cost + sgm, warped, sums, cost, sgm, (warped + sums + cost + sgm) / 4.0,
-              3 * 4 * 1024 * 160 / 1e6, 7 * 2 * 1026 * 162 / 1e6);
+  // Bytes the resampling kernel moves per (pixel, plane) and sweep, from its buffers' layout
+  // (sweep_kernel.cpp), against the minimum of one 16-bit cost written and read once. This VM has
+  // no hardware counters (perf stat: instructions <not supported>), so these are counted from the
+  // code, not measured; the per-row working sets say what stays in cache.
+  const double warped = 1 + 2 * 1.0;  // the strip written by the warp, read entering and leaving the window
+  const double sums = 3 * 4 * 2;      // three float vertical sums per padded pixel, read and written per row
+  const double cost = 2 * 2 + 2;      // the plane-major cost row written and read, its transpose written
+  const double sgm = 5 * 2 * 2 + 2 * 2 * 2;  // five path rows read and written, the cost and sum rows read
+  const double total = warped + sums + cost + sgm;
+  std::printf("  kernel moves ~%.0f B per pixel-plane (warp strips %.0f, window sums %.0f, cost %.0f, SGM %.0f),\n"
+              "  %.0fx the minimum of 4 B (an int16 cost written and read); per row the working set is\n"
+              "  %.1f MB of sums + %.1f MB of SGM paths at 1024 px x 160 planes, two warp strips %.1f MB\n",
+              total, warped, sums, cost, sgm, total / 4.0, 3 * 4 * 1028 * 160 / 1e6, 7 * 2 * 1026 * 162 / 1e6,
+              2 * 16 * 1024 * 160 / 1e6);
   return 0;
 }
