@@ -12,6 +12,7 @@
 #include "eval/localize_eval.h"
 #include "eval/map_eval.h"
 #include "eval/sim_truth.h"
+#include "eval/truth_depth.h"
 #include "eval/vo_eval.h"
 
 namespace rovernav::eval {
@@ -95,6 +96,76 @@ TEST(MapScorer, ErrorsAlongTheRayAndCompleteness) {
   ASSERT_EQ(e.bins_m.size(), 8u);
   EXPECT_TRUE(std::isnan(e.bins_m[0]));
   EXPECT_NEAR(e.bins_m[4], e.mean_error_m, 1e-9);  // every point at 2 m (the mean sums floats)
+}
+
+TEST(MapScorer, CompletenessVisibleCountsOnlyPixelsBothCamerasSee) {
+  PinholeIntrinsics camera;
+  camera.width = 4;
+  camera.height = 1;
+  camera.fx = camera.fy = 100;
+  camera.cx = 1.5;
+  camera.cy = 0;
+  const cv::Mat truth(1, 4, CV_32F, cv::Scalar(2.0f));
+  std::vector<float> depth = {2.0f, NAN, 2.0f, NAN};
+  cv::Mat visible(1, 4, CV_8U, cv::Scalar(1));
+  visible.at<std::uint8_t>(0, 3) = 0;  // a hole only the left camera sees is not held against the map
+  MapScorer scorer(4.0);
+  scorer.AddFrame(camera, depth, truth, visible);
+  MapEvaluation e = scorer.Result();
+  EXPECT_NEAR(e.completeness, 0.5, 1e-12);
+  EXPECT_NEAR(e.completeness_visible, 2.0 / 3.0, 1e-12);
+  scorer.AddFrame(camera, depth, truth);  // a frame without the right view's truth
+  e = scorer.Result();
+  EXPECT_TRUE(std::isnan(e.completeness_visible));
+  EXPECT_NEAR(e.completeness, 0.5, 1e-12);
+}
+
+// A rectified-like rig looking at a wall 2 m away, with a nearer box in front of the right camera
+// only: left pixels whose point the box hides from the right camera, or that project outside it,
+// are not visible.
+TEST(VisibleInBothViews, ProjectsIntoTheRightCameraAndTestsItsDepth) {
+  StereoRig rig;
+  rig.name = "test";
+  rig.left.width = rig.right.width = 40;
+  rig.left.height = rig.right.height = 10;
+  rig.left.fx = rig.left.fy = rig.right.fx = rig.right.fy = 50;
+  rig.left.cx = rig.right.cx = 19.5;
+  rig.left.cy = rig.right.cy = 4.5;
+  rig.T_right_left.translation() = Eigen::Vector3d(-0.4, 0, 0);  // right camera 0.4 m to the right
+  const cv::Mat left(10, 40, CV_32F, cv::Scalar(2.0f));
+  cv::Mat right(10, 40, CV_32F, cv::Scalar(2.0f));
+  right(cv::Rect(20, 0, 5, 10)).setTo(1.0f);  // something nearer in front of the right camera
+  const cv::Mat visible = VisibleInBothViews(rig, left, right);
+  // Disparity 50 * 0.4 / 2 = 10 px: left u lands on right u - 10.
+  EXPECT_EQ(visible.at<std::uint8_t>(5, 5), 0) << "outside the right image";
+  EXPECT_EQ(visible.at<std::uint8_t>(5, 15), 1);
+  EXPECT_EQ(visible.at<std::uint8_t>(5, 32), 0) << "hidden by the nearer surface at right u 22";
+  EXPECT_EQ(visible.at<std::uint8_t>(5, 39), 1);
+  cv::Mat sky = left.clone();
+  sky.at<float>(5, 15) = 0;  // no terrain
+  EXPECT_EQ(VisibleInBothViews(rig, sky, right).at<std::uint8_t>(5, 15), 0);
+  EXPECT_THROW(VisibleInBothViews(rig, left, right(cv::Rect(0, 0, 30, 10))), InputError);
+}
+
+// truth.json's depth_right: absent for older scenes (an empty map), a bad file names itself.
+TEST(TruthDepthMaps, RightViewDepthIsOptionalAndCheckedWhenGiven) {
+  const fs::path dir = rovernav::testing::MakeScratchDir("eval-truth-right");
+  fs::create_directories(dir / "depth" / "navcam");
+  nlohmann::json truth;
+  truth["frames"] = nlohmann::json::array(
+      {{{"rig", "navcam"}, {"timestamp_s", 1.0}, {"depth_left", "depth/navcam/000000.tif"}},
+       {{"rig", "navcam"}, {"timestamp_s", 2.0}, {"depth_left", "depth/navcam/000001.tif"},
+        {"depth_right", "depth/navcam/000001_R.tif"}}});
+  std::ofstream(dir / "truth.json") << truth.dump();
+  std::ofstream(dir / "depth" / "navcam" / "000001_R.tif") << "not a tiff";
+  const TruthDepthMaps maps(dir, "navcam");
+  EXPECT_TRUE(maps.LoadRightAt(1.0).empty());
+  try {
+    maps.LoadRightAt(2.0);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("000001_R.tif"), std::string::npos) << e.what();
+  }
 }
 
 TEST(CheckTruthOfTraverse, RefusesAnotherScenesTruth) {

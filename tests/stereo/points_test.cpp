@@ -189,5 +189,18 @@ TEST(Anytime, RefinementCountsAgainstTheBudget) {
   EXPECT_THROW(AnytimeOptionsForBudget(1.0, size, refined, bad), std::invalid_argument);
 }
 
+// The left-right check sweeps twice (SweepWorkload counts both), and so does the prediction.
+TEST(Anytime, LeftRightCheckCountsItsSecondSweep) {
+  SweepOptions one;
+  one.num_planes = 128;
+  one.left_right_check = false;
+  SweepOptions both = one;
+  both.left_right_check = true;
+  const cv::Size size(1024, 1024);
+  const AnytimeModel model;
+  EXPECT_NEAR(PredictSweepSeconds(both, size, model), 2 * PredictSweepSeconds(one, size, model), 1e-12);
+  EXPECT_NEAR(PredictSweepSeconds(one, size, model), model.seconds_per_pixel_plane_warped * 1024 * 1024 * 128, 1e-12);
+}
+
 }  // namespace
 }  // namespace rovernav::stereo
