@@ -190,7 +190,16 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
                                    {"image_height", rig.rig.left.height},
                                    {"level_width", depth.workload.width},
                                    {"level_height", depth.workload.height},
-                                   {"num_planes", depth.workload.num_planes}});
+                                   {"num_planes", depth.workload.num_planes},
+                                   // Where the pixels went (stereo::DepthResult): which check
+                                   // rejected how many, for the density work of issue 29.
+                                   {"valid_pixels", depth.valid_pixels},
+                                   {"invalid_texture", depth.invalid_texture},
+                                   {"invalid_unique", depth.invalid_unique},
+                                   {"invalid_refine", depth.invalid_refine},
+                                   {"invalid_speckle", depth.invalid_speckle},
+                                   {"invalid_unobserved", depth.invalid_unobserved},
+                                   {"invalid_occluded", depth.invalid_occluded}});
     transaction.Commit();
     ++summary.frames_processed;
     valid_fraction_sum += static_cast<double>(depth.valid_pixels) / std::max(1, depth.camera.width * depth.camera.height);

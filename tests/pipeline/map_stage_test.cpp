@@ -79,6 +79,12 @@ TEST_F(MapStageTest, StoresDepthPointsElevationAndCounters) {
   const auto counters = store::GetWorkloadCounters(*store_, frames[2].id, "map");
   EXPECT_GT(counters.at("pixel_planes"), 0);
   EXPECT_EQ(counters.at("window_px"), options_.window_px);
+  // Every pixel is valid or rejected by exactly one reason (refinement and speckles are of "unique").
+  EXPECT_EQ(counters.at("valid_pixels") + counters.at("invalid_texture") + counters.at("invalid_unique") +
+                counters.at("invalid_unobserved") + counters.at("invalid_occluded"),
+            counters.at("level_width") * counters.at("level_height"));
+  EXPECT_LE(counters.at("invalid_refine") + counters.at("invalid_speckle"), counters.at("invalid_unique"));
+  EXPECT_GT(counters.at("valid_pixels"), 0);
 
   // Resumable: a second run adds nothing; --restart recomputes.
   EXPECT_EQ(RunMapping(*store_, options_).frames_already_done, 2);
@@ -94,6 +100,11 @@ TEST_F(MapStageTest, EvaluatesAgainstTheSimulatorDepth) {
   const rovernav::eval::MapEvaluation e = EvaluateMapping(*store_, eval);
   EXPECT_EQ(e.frames, 5);
   EXPECT_GT(e.completeness, 0.3);
+  // The simulator writes the right view's depth: the pixels both cameras see are scored apart,
+  // and a map misses fewer of them (what only the left camera sees cannot be matched).
+  EXPECT_TRUE(std::isfinite(e.completeness_visible));
+  EXPECT_GE(e.completeness_visible, e.completeness);
+  EXPECT_LE(e.completeness_visible, 1.0);
   EXPECT_GT(e.points, 1000);
   EXPECT_LT(e.median_error_m, 0.05) << "tiny 128x128 NavCam frames: coarse but right";
   EXPECT_LE(e.median_error_m, e.mean_error_m * 1.5);
