@@ -87,6 +87,7 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
   sweep.refine_reject_at_edge = options.refine_reject_at_edge;
   sweep.min_refined_zncc = options.min_refined_zncc;
   sweep.left_right_max_planes = options.left_right_max_planes;
+  sweep.occlusion_max_planes = options.occlusion_max_planes;
   sweep.speckle_max_px = options.speckle_max_px;
   sweep.speckle_max_diff_planes = options.speckle_max_diff_planes;
   sweep.uniqueness_ratio = options.uniqueness_ratio;

@@ -27,6 +27,7 @@ struct MapRunOptions {
   bool refine_reject_at_edge = true;
   double min_refined_zncc = -1.0;
   double left_right_max_planes = 2.0;
+  double occlusion_max_planes = 1.0;  // z-buffer test tolerance (stereo::SweepOptions)
   int speckle_max_px = 100;
   double speckle_max_diff_planes = 1.0;
   double uniqueness_ratio = 0.05;  // best aggregated cost must beat non-neighbouring planes by this fraction

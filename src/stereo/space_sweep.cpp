@@ -80,6 +80,7 @@ std::string SweepOptions::Validate() const {
   if (!(uniqueness_ratio >= 0 && uniqueness_ratio < 1)) return "uniqueness_ratio must be in [0, 1)";
   if (!(min_texture_std >= 0)) return "min_texture_std must be >= 0";
   if (!(left_right_max_planes > 0)) return "left_right_max_planes must be positive";
+  if (!(occlusion_max_planes >= 0)) return "occlusion_max_planes must be >= 0";
   if (!(refine_step_px == 0 || (refine_step_px >= 0.05 && refine_step_px <= 10))) {
     return "refine_step_px must be 0 (off) or in [0.05, 10]";
   }
@@ -235,7 +236,7 @@ DepthResult SweepOnce(const cv::Mat& left, const cv::Mat& right, const StereoRig
       for (int x = 0; x < L.cols; ++x) {
         const cv::Vec2i t = target.at<cv::Vec2i>(y, x);
         if (t[0] < 0) continue;
-        if (result.plane.at<float>(y, x) < nearest.at<float>(t[1], t[0]) - 1.f) {
+        if (result.plane.at<float>(y, x) < nearest.at<float>(t[1], t[0]) - static_cast<float>(o.occlusion_max_planes)) {
           result.plane.at<float>(y, x) = nan;
           result.depth_m.at<float>(y, x) = nan;
           k_out.reason.at<std::uint8_t>(y, x) = internal::kOccluded;
