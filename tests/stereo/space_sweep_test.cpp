@@ -369,6 +369,9 @@ TEST(SpaceSweep, ValidatesOptionsAndInputs) {
   o.left_right_max_planes = 0;
   EXPECT_NE(o.Validate(), "");
   o = {};
+  o.occlusion_max_planes = -1;
+  EXPECT_EQ(o.Validate(), "occlusion_max_planes must be >= 0");
+  o = {};
   o.family = PlaneFamily::kGroundParallel;
   o.ground.camera_height_m = 0.3, o.max_height_m = 0.5;
   EXPECT_NE(o.Validate(), "");
