@@ -27,12 +27,19 @@ Command RegisterEvalMapCommand(CLI::App& root, const GlobalOptions& global) {
             if (o->json) {
               nlohmann::json bins = nlohmann::json::array();
               for (double b : e.bins_m) bins.push_back(std::isfinite(b) ? nlohmann::json(b) : nlohmann::json(nullptr));
-              const nlohmann::json out = {{"frames", e.frames},       {"points", e.points},
-                                          {"mean_error_m", e.mean_error_m}, {"median_error_m", e.median_error_m},
-                                          {"pct_over_2cm", e.pct_over_2cm},
-                                          {"mean_signed_error_m", e.mean_signed_error_m}, {"p90_error_m", e.p90_error_m}, {"completeness", e.completeness},
-                                          {"completeness_visible", std::isfinite(e.completeness_visible) ? nlohmann::json(e.completeness_visible) : nlohmann::json(nullptr)},
-                                          {"bins", bins}};
+              const nlohmann::json out = {
+                  {"frames", e.frames},
+                  {"points", e.points},
+                  {"mean_error_m", e.mean_error_m},
+                  {"median_error_m", e.median_error_m},
+                  {"pct_over_2cm", e.pct_over_2cm},
+                  {"mean_signed_error_m", e.mean_signed_error_m},
+                  {"p90_error_m", e.p90_error_m},
+                  {"completeness", e.completeness},
+                  {"completeness_visible", std::isfinite(e.completeness_visible)
+                                               ? nlohmann::json(e.completeness_visible)
+                                               : nlohmann::json(nullptr)},
+                  {"bins", bins}};
               std::printf("%s\n", out.dump().c_str());
               return 0;
             }

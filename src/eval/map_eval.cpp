@@ -13,8 +13,8 @@ MapScorer::MapScorer(double max_range_m)
       bin_sum_(static_cast<std::size_t>(bins_), 0.0),
       bin_count_(static_cast<std::size_t>(bins_), 0) {}
 
-void MapScorer::AddFrame(const PinholeIntrinsics& camera, const std::vector<float>& depth_m, const cv::Mat& truth,
-                         const cv::Mat& visible) {
+void MapScorer::AddFrame(const PinholeIntrinsics& camera, const std::vector<float>& depth_m,
+                         const cv::Mat& truth, const cv::Mat& visible) {
   ++frames_;
   CV_Assert(visible.empty() || (visible.type() == CV_8U && visible.size() == truth.size()));
   if (visible.empty()) every_frame_has_visibility_ = false;

@@ -51,7 +51,8 @@ cv::Mat TruthDepthMaps::LoadRightAt(double timestamp_s) const {
   if (it == depth_right_by_time_.end()) return {};
   const std::filesystem::path path = truth_dir_ / it->second;
   const cv::Mat depth_m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-  if (depth_m.empty() || depth_m.type() != CV_32F) throw InputError(path.string() + ": not a float32 depth TIFF");
+  if (depth_m.empty() || depth_m.type() != CV_32F)
+    throw InputError(path.string() + ": not a float32 depth TIFF");
   return depth_m;
 }
 
@@ -73,7 +74,8 @@ cv::Mat VisibleInBothViews(const StereoRig& rig, const cv::Mat& truth_left_m, co
       const int ur = static_cast<int>(std::lround(uv->x())), vr = static_cast<int>(std::lround(uv->y()));
       if (ur < 0 || vr < 0 || ur >= truth_right_m.cols || vr >= truth_right_m.rows) continue;
       const float z_right = truth_right_m.at<float>(vr, ur);
-      if (z_right > 0 && std::abs(z_right - p_right.z()) <= 0.02 * p_right.z()) visible.at<std::uint8_t>(v, u) = 1;
+      if (z_right > 0 && std::abs(z_right - p_right.z()) <= 0.02 * p_right.z())
+        visible.at<std::uint8_t>(v, u) = 1;
     }
   }
   return visible;

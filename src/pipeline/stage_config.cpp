@@ -43,7 +43,8 @@ void Visit(config::Visitor& v, MapRunOptions& o) {
   v.Number("min_refined_zncc", o.min_refined_zncc, "", Between(-1, 1), "refined ZNCC below this: invalid (-1: keep all)");
   v.Number("left_right_max_planes", o.left_right_max_planes, "plane steps", AtLeast(0), "left-right check tolerance");
   v.Number("occlusion_max_planes", o.occlusion_max_planes, "plane steps", AtLeast(0),
-           "z-buffer test: a pixel is hidden when its plane is this many behind the nearest landing on its right pixel");
+           "z-buffer test: a pixel is hidden when its plane is this many behind the nearest landing on its "
+           "right pixel");
   v.Integer("speckle_max_px", o.speckle_max_px, "px", AtLeast(0),
             "speckle removal: regions smaller than this many full-resolution pixels (0: off)");
   v.Number("speckle_max_diff_planes", o.speckle_max_diff_planes, "plane steps", AtLeast(0),

@@ -1,12 +1,11 @@
 #include "stereo/space_sweep.h"
 
+#include <cmath>
+#include <exception>
+#include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
-
-#include <cmath>
-#include <limits>
-#include <exception>
 #include <stdexcept>
 #include <thread>
 
@@ -236,7 +235,8 @@ DepthResult SweepOnce(const cv::Mat& left, const cv::Mat& right, const StereoRig
       for (int x = 0; x < L.cols; ++x) {
         const cv::Vec2i t = target.at<cv::Vec2i>(y, x);
         if (t[0] < 0) continue;
-        if (result.plane.at<float>(y, x) < nearest.at<float>(t[1], t[0]) - static_cast<float>(o.occlusion_max_planes)) {
+        if (result.plane.at<float>(y, x) <
+            nearest.at<float>(t[1], t[0]) - static_cast<float>(o.occlusion_max_planes)) {
           result.plane.at<float>(y, x) = nan;
           result.depth_m.at<float>(y, x) = nan;
           k_out.reason.at<std::uint8_t>(y, x) = internal::kOccluded;

@@ -53,7 +53,7 @@ struct SweepOptions {
   double uniqueness_ratio = 0.05;   // best cost must beat every non-neighbouring plane by this fraction
   double min_texture_std = 2.0;     // left windows with a grey-level std below this are invalid
   bool occlusion_check = true;      // invalidate pixels hidden in the right view (z-buffer test)
-  double occlusion_max_planes = 1.0;  // z-buffer: hidden when this many planes behind the nearest on its right pixel
+  double occlusion_max_planes = 1.0;  // z-buffer: hidden this many planes behind its right pixel's nearest
   bool left_right_check = true;     // sweep again from the right camera, keep consistent pixels (2x time)
   bool fill_unobserved = false;     // keep pixels whose best plane falls outside the right image
   double left_right_max_planes = 2.0;  // left-right check: inverse depths agree within this many plane steps

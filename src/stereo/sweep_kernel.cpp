@@ -1,12 +1,11 @@
 #include "stereo/sweep_kernel.h"
 
-#include <opencv2/core/hal/intrin.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
+#include <opencv2/core/hal/intrin.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace rovernav::stereo::internal {
 namespace {
@@ -46,7 +45,8 @@ inline Cost PathStep(const Cost* __restrict c, const Cost* __restrict lp, Cost m
   const cv::v_int16x8 v_cap = cv::v_setall_s16(cap), v_p1 = cv::v_setall_s16(p1), v_mp = cv::v_setall_s16(mp);
   cv::v_int16x8 v_m = cv::v_setall_s16(m);
   for (; k + 8 <= K; k += 8) {
-    const cv::v_int16x8 side = cv::v_add_wrap(cv::v_min(cv::v_load(lp + k - 1), cv::v_load(lp + k + 1)), v_p1);
+    const cv::v_int16x8 side =
+        cv::v_add_wrap(cv::v_min(cv::v_load(lp + k - 1), cv::v_load(lp + k + 1)), v_p1);
     const cv::v_int16x8 best = cv::v_min(cv::v_min(cv::v_load(lp + k), side), v_cap);
     const cv::v_int16x8 o = cv::v_sub_wrap(cv::v_add_wrap(cv::v_load(c + k), best), v_mp);
     cv::v_store(out + k, o);
@@ -68,7 +68,8 @@ inline void SumPaths(const Cost* __restrict a, const Cost* __restrict b, const C
                      const Cost* __restrict e, Cost* __restrict s, int K) {
   int k = 0;
   for (; k + 8 <= K; k += 8) {
-    const cv::v_int16x8 sum = cv::v_add_wrap(cv::v_add_wrap(cv::v_load(a + k), cv::v_load(b + k)), cv::v_load(d + k));
+    const cv::v_int16x8 sum =
+        cv::v_add_wrap(cv::v_add_wrap(cv::v_load(a + k), cv::v_load(b + k)), cv::v_load(d + k));
     cv::v_store(s + k, cv::v_add_wrap(sum, cv::v_load(e + k)));
   }
   for (; k < K; ++k) s[k] = static_cast<Cost>(a[k] + b[k] + d[k] + e[k]);
@@ -212,8 +213,8 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
       const cv::Size size(W, std::min(kStripRows, Ht - y0));
       for (int j = 0; j < K; ++j) {
         const cv::Matx33d M(H[j](0, 0), H[j](0, 1), H[j](0, 2) + H[j](0, 1) * y0,  // H * shift(0, y0)
-                            H[j](1, 0), H[j](1, 1), H[j](1, 2) + H[j](1, 1) * y0,
-                            H[j](2, 0), H[j](2, 1), H[j](2, 2) + H[j](2, 1) * y0);
+                            H[j](1, 0), H[j](1, 1), H[j](1, 2) + H[j](1, 1) * y0, H[j](2, 0), H[j](2, 1),
+                            H[j](2, 2) + H[j](2, 1) * y0);
         cv::warpPerspective(right_8u, strips[slot][j], M, size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
                             cv::BORDER_REPLICATE);
       }
@@ -346,10 +347,12 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
     const cv::v_float32x4 v_sad = cv::v_setall_f32(4.f / n), v_step = cv::v_setall_f32(4.f);
     for (int k = 0; k < K; ++k) {
       const float* c = h[k].data();
-      const cv::v_float32x4 c0 = cv::v_setall_f32(c[0]), c3 = cv::v_setall_f32(c[3]), c6 = cv::v_setall_f32(c[6]);
+      const cv::v_float32x4 c0 = cv::v_setall_f32(c[0]), c3 = cv::v_setall_f32(c[3]),
+                            c6 = cv::v_setall_f32(c[6]);
       const cv::v_float32x4 c1y = cv::v_setall_f32(c[1] * yf), c4y = cv::v_setall_f32(c[4] * yf);
       const cv::v_float32x4 c7y = cv::v_setall_f32(c[7] * yf);
-      const cv::v_float32x4 c2 = cv::v_setall_f32(c[2]), c5 = cv::v_setall_f32(c[5]), c8 = cv::v_setall_f32(c[8]);
+      const cv::v_float32x4 c2 = cv::v_setall_f32(c[2]), c5 = cv::v_setall_f32(c[5]),
+                            c8 = cv::v_setall_f32(c[8]);
       const float* g0 = graw.data() + static_cast<std::size_t>(k) * padded;
       const float* g1 = g0 + static_cast<std::size_t>(K) * padded;
       const float* g2 = g1 + static_cast<std::size_t>(K) * padded;
@@ -370,7 +373,8 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
             const cv::v_float32x4 var = v_n * sww - sw * sw;
             const cv::v_float32x4 root = cv::v_sqrt(cv::v_max(var, v_min_var));
             const cv::v_float32x4 rho =
-                cv::v_select(var > v_min_var, ((v_n * sl - cv::v_load(SL + xp) * sw) * cv::v_load(QL + xp)) / root, v_zero);
+                cv::v_select(var > v_min_var,
+                             ((v_n * sl - cv::v_load(SL + xp) * sw) * cv::v_load(QL + xp)) / root, v_zero);
             value = cv::v_min(cv::v_max((v_one - rho) * v_512, v_zero), v_max_cost);
           } else {
             value = cv::v_min(box4(g0, xp) * v_sad, v_max_cost);
@@ -453,22 +457,22 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
       for (int x = 0; x < W; ++x) {
         const float* V = vsum.data() + static_cast<std::size_t>(x) * K;
         Cost* c = at(cost_row, x);
-          const int j = W - 1 - x;
-          const float* mean = rev_mean.data() + j;
-          const float* q = rev_q.data() + j;
-          const float* valid = rev_valid.data() + j;
-          if (zncc) {
-            const float a = n * QL[x], sl = SL[x];
-            for (int k = 0; k < K; ++k) {
-              const float rho = (V[k] - sl * mean[k]) * a * q[k];
-              c[k] = static_cast<Cost>(std::clamp((1.f - rho) * 512.f, 0.f, max_cost));
-            }
-          } else {
-            for (int k = 0; k < K; ++k) {
-              const float sad = std::min(V[k] * (4.f / n), max_cost);
-              c[k] = static_cast<Cost>(valid[k] * sad + (1.f - valid[k]) * neutral);
-            }
+        const int j = W - 1 - x;
+        const float* mean = rev_mean.data() + j;
+        const float* q = rev_q.data() + j;
+        const float* valid = rev_valid.data() + j;
+        if (zncc) {
+          const float a = n * QL[x], sl = SL[x];
+          for (int k = 0; k < K; ++k) {
+            const float rho = (V[k] - sl * mean[k]) * a * q[k];
+            c[k] = static_cast<Cost>(std::clamp((1.f - rho) * 512.f, 0.f, max_cost));
           }
+        } else {
+          for (int k = 0; k < K; ++k) {
+            const float sad = std::min(V[k] * (4.f / n), max_cost);
+            c[k] = static_cast<Cost>(valid[k] * sad + (1.f - valid[k]) * neutral);
+          }
+        }
       }
     } else {
       cost_general(y, SL, QL);

@@ -5,18 +5,18 @@
 // target: <= 1.5 s a NavCam pair on the 2-core machine).
 // Prints the median times, their ratios, the process's peak resident memory after each method and
 // the kernel's streamed bytes per pixel-plane against the minimum of one 16-bit cost.
-#include <Eigen/Core>
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <map>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
-
-#include <algorithm>
-#include <chrono>
-#include <ctime>
-#include <cstdio>
-#include <map>
-#include <sys/resource.h>
 
 #include "common/synthetic_stereo.h"
 #include "stereo/middlebury.h"
@@ -197,7 +197,8 @@ void BM_MapPassNoRefinementOneThread(benchmark::State& state) {
 
 void BM_StereoSgbmTwoThreads(benchmark::State& state) {
   const Scene& s = GetScene();
-  TimedWall(state, "sgbm2", 2, [&] { benchmark::DoNotOptimize(RunSgbmPeer(s.left_rect, s.right_rect, 128)); });
+  TimedWall(state, "sgbm2", 2,
+            [&] { benchmark::DoNotOptimize(RunSgbmPeer(s.left_rect, s.right_rect, 128)); });
 }
 
 BENCHMARK(BM_SpaceSweep)->UseManualTime()->Iterations(3)->Unit(benchmark::kMillisecond);
@@ -232,15 +233,19 @@ int main(int argc, char** argv) {
   if (sgbm > 0) {
     std::printf("  ratio sweep / sgbm %.2f, sweep+lr / sgbm %.2f\n", sweep / sgbm, sweep_lr / sgbm);
   }
-  const double map2 = Median(g_times_s["map2"]), map1 = Median(g_times_s["map1"]), sgbm2 = Median(g_times_s["sgbm2"]);
-  std::printf("\nThe map's whole pass (160 ground-parallel planes, both sweeps, refinement, left-right check,\n"
-              "speckles), wall time with cv::setNumThreads(2), medians of 5 (one thread: thread CPU, of 3):\n");
+  const double map2 = Median(g_times_s["map2"]), map1 = Median(g_times_s["map1"]),
+               sgbm2 = Median(g_times_s["sgbm2"]);
+  std::printf(
+      "\nThe map's whole pass (160 ground-parallel planes, both sweeps, refinement, left-right check,\n"
+      "speckles), wall time with cv::setNumThreads(2), medians of 5 (one thread: thread CPU, of 3):\n");
   std::printf("  map pass, 2 threads                    %.3f s   (%.0f %% of pixels valid)\n", map2,
               100.0 * g_map_valid / (1024.0 * 1024.0));
   const double map1_plain = Median(g_times_s["map1_plain"]);
   std::printf("  map pass, 1 thread (CPU)               %.3f s\n", map1);
-  std::printf("  without refinement and speckles (CPU)  %.3f s   (anytime: %.2e s per pixel-plane, refinement x%.2f)\n",
-              map1_plain, map1_plain / (2.0 * 1024 * 1024 * 160), map1_plain > 0 ? map1 / map1_plain : 0.0);
+  std::printf(
+      "  without refinement and speckles (CPU)  %.3f s   (anytime: %.2e s per pixel-plane, refinement "
+      "x%.2f)\n",
+      map1_plain, map1_plain / (2.0 * 1024 * 1024 * 160), map1_plain > 0 ? map1 / map1_plain : 0.0);
   std::printf("  StereoSGBM 3-way, 2 threads            %.3f s\n", sgbm2);
   if (sgbm2 > 0) std::printf("  ratio map pass / sgbm (2 threads) %.2f\n", map2 / sgbm2);
   // Bytes the resampling kernel moves per (pixel, plane) and sweep, from its buffers' layout
@@ -252,10 +257,11 @@ int main(int argc, char** argv) {
   const double cost = 2 * 2 + 2;      // the plane-major cost row written and read, its transpose written
   const double sgm = 5 * 2 * 2 + 2 * 2 * 2;  // five path rows read and written, the cost and sum rows read
   const double total = warped + sums + cost + sgm;
-  std::printf("  kernel moves ~%.0f B per pixel-plane (warp strips %.0f, window sums %.0f, cost %.0f, SGM %.0f),\n"
-              "  %.0fx the minimum of 4 B (an int16 cost written and read); per row the working set is\n"
-              "  %.1f MB of sums + %.1f MB of SGM paths at 1024 px x 160 planes, two warp strips %.1f MB\n",
-              total, warped, sums, cost, sgm, total / 4.0, 3 * 4 * 1028 * 160 / 1e6, 7 * 2 * 1026 * 162 / 1e6,
-              2 * 16 * 1024 * 160 / 1e6);
+  std::printf(
+      "  kernel moves ~%.0f B per pixel-plane (warp strips %.0f, window sums %.0f, cost %.0f, SGM %.0f),\n"
+      "  %.0fx the minimum of 4 B (an int16 cost written and read); per row the working set is\n"
+      "  %.1f MB of sums + %.1f MB of SGM paths at 1024 px x 160 planes, two warp strips %.1f MB\n",
+      total, warped, sums, cost, sgm, total / 4.0, 3 * 4 * 1028 * 160 / 1e6, 7 * 2 * 1026 * 162 / 1e6,
+      2 * 16 * 1024 * 160 / 1e6);
   return 0;
 }

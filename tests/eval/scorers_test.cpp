@@ -154,7 +154,9 @@ TEST(TruthDepthMaps, RightViewDepthIsOptionalAndCheckedWhenGiven) {
   nlohmann::json truth;
   truth["frames"] = nlohmann::json::array(
       {{{"rig", "navcam"}, {"timestamp_s", 1.0}, {"depth_left", "depth/navcam/000000.tif"}},
-       {{"rig", "navcam"}, {"timestamp_s", 2.0}, {"depth_left", "depth/navcam/000001.tif"},
+       {{"rig", "navcam"},
+        {"timestamp_s", 2.0},
+        {"depth_left", "depth/navcam/000001.tif"},
         {"depth_right", "depth/navcam/000001_R.tif"}}});
   std::ofstream(dir / "truth.json") << truth.dump();
   std::ofstream(dir / "depth" / "navcam" / "000001_R.tif") << "not a tiff";

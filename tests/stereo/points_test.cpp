@@ -199,7 +199,8 @@ TEST(Anytime, LeftRightCheckCountsItsSecondSweep) {
   const cv::Size size(1024, 1024);
   const AnytimeModel model;
   EXPECT_NEAR(PredictSweepSeconds(both, size, model), 2 * PredictSweepSeconds(one, size, model), 1e-12);
-  EXPECT_NEAR(PredictSweepSeconds(one, size, model), model.seconds_per_pixel_plane_warped * 1024 * 1024 * 128, 1e-12);
+  EXPECT_NEAR(PredictSweepSeconds(one, size, model), model.seconds_per_pixel_plane_warped * 1024 * 1024 * 128,
+              1e-12);
 }
 
 }  // namespace
