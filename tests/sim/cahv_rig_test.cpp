@@ -259,7 +259,7 @@ TEST_F(CahvRigTest, PinholeRigIsUnchangedByTheCahvRigs) {
       ++files;
     }
   }
-  EXPECT_EQ(files, 2 * 2 + 2 + 2 * 2);
+  EXPECT_EQ(files, 2 * 2 + 2 * 2 + 2 * 2);  // 2 frames: images, depth maps (left and right), labels
   const nlohmann::json a = nlohmann::json::parse(ReadFileText(root_ / "pinhole/traverse/traverse.json"));
   const nlohmann::json b = nlohmann::json::parse(ReadFileText(root_ / "cahv/traverse/traverse.json"));
   EXPECT_EQ(a.at("rigs").at(0), b.at("rigs").at(0));

@@ -93,10 +93,16 @@ TEST_F(SceneTest, WritesEveryDocumentedFile) {
   for (const char* f : {"traverse/traverse.json", "orbital/ortho.tif", "orbital/dem.tif", "truth/truth.json",
                         "truth/rocks.csv", "truth/outcrops.json", "truth/ortho_labels.tif",
                         "traverse/locam/000000_L.png", "traverse/navcam/000002_R.png", "truth/depth/locam/000001.tif",
-                        "truth/labels/navcam/000000_L.png"})
+                        "truth/labels/navcam/000000_L.png", "truth/depth/navcam/000002_R.tif"})
     EXPECT_TRUE(fs::exists(a / f)) << f;
   const cv::Mat depth = cv::imread((a / "truth/depth/locam/000000.tif").string(), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(depth.type(), CV_32F);
+  // The right camera's depth: the same scene from 0.1-0.2 m to the side, so about the same depths.
+  const cv::Mat depth_right = cv::imread((a / "truth/depth/locam/000000_R.tif").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(depth_right.type(), CV_32F);
+  ASSERT_EQ(depth_right.size(), depth.size());
+  EXPECT_NEAR(cv::mean(depth_right)[0], cv::mean(depth)[0], 0.1 * cv::mean(depth)[0]);
+  EXPECT_GT(cv::norm(depth_right, depth, cv::NORM_L1), 0) << "not the left map again";
   EXPECT_EQ(depth.cols, 160);
   double min_depth, max_depth;
   cv::minMaxLoc(depth, &min_depth, &max_depth);
