@@ -87,6 +87,7 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
   sweep.refine_reject_at_edge = options.refine_reject_at_edge;
   sweep.min_refined_zncc = options.min_refined_zncc;
   sweep.left_right_max_planes = options.left_right_max_planes;
+  sweep.occlusion_max_planes = options.occlusion_max_planes;
   sweep.speckle_max_px = options.speckle_max_px;
   sweep.speckle_max_diff_planes = options.speckle_max_diff_planes;
   sweep.uniqueness_ratio = options.uniqueness_ratio;
@@ -190,7 +191,16 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
                                    {"image_height", rig.rig.left.height},
                                    {"level_width", depth.workload.width},
                                    {"level_height", depth.workload.height},
-                                   {"num_planes", depth.workload.num_planes}});
+                                   {"num_planes", depth.workload.num_planes},
+                                   // Where the pixels went (stereo::DepthResult): which check
+                                   // rejected how many, for the density work of issue 29.
+                                   {"valid_pixels", depth.valid_pixels},
+                                   {"invalid_texture", depth.invalid_texture},
+                                   {"invalid_unique", depth.invalid_unique},
+                                   {"invalid_refine", depth.invalid_refine},
+                                   {"invalid_speckle", depth.invalid_speckle},
+                                   {"invalid_unobserved", depth.invalid_unobserved},
+                                   {"invalid_occluded", depth.invalid_occluded}});
     transaction.Commit();
     ++summary.frames_processed;
     valid_fraction_sum += static_cast<double>(depth.valid_pixels) / std::max(1, depth.camera.width * depth.camera.height);

@@ -1,12 +1,13 @@
 #include "stereo/space_sweep.h"
 
+#include <cmath>
+#include <exception>
+#include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
-
-#include <cmath>
-#include <limits>
 #include <stdexcept>
+#include <thread>
 
 #include "core/error.h"
 #include "stereo/sub_plane.h"
@@ -78,6 +79,7 @@ std::string SweepOptions::Validate() const {
   if (!(uniqueness_ratio >= 0 && uniqueness_ratio < 1)) return "uniqueness_ratio must be in [0, 1)";
   if (!(min_texture_std >= 0)) return "min_texture_std must be >= 0";
   if (!(left_right_max_planes > 0)) return "left_right_max_planes must be positive";
+  if (!(occlusion_max_planes >= 0)) return "occlusion_max_planes must be >= 0";
   if (!(refine_step_px == 0 || (refine_step_px >= 0.05 && refine_step_px <= 10))) {
     return "refine_step_px must be 0 (off) or in [0.05, 10]";
   }
@@ -233,7 +235,8 @@ DepthResult SweepOnce(const cv::Mat& left, const cv::Mat& right, const StereoRig
       for (int x = 0; x < L.cols; ++x) {
         const cv::Vec2i t = target.at<cv::Vec2i>(y, x);
         if (t[0] < 0) continue;
-        if (result.plane.at<float>(y, x) < nearest.at<float>(t[1], t[0]) - 1.f) {
+        if (result.plane.at<float>(y, x) <
+            nearest.at<float>(t[1], t[0]) - static_cast<float>(o.occlusion_max_planes)) {
           result.plane.at<float>(y, x) = nan;
           result.depth_m.at<float>(y, x) = nan;
           k_out.reason.at<std::uint8_t>(y, x) = internal::kOccluded;
@@ -267,19 +270,46 @@ DepthResult SpaceSweep::Run(const cv::Mat& left, const cv::Mat& right, const Ste
     throw InputError("space sweep: rig '" + rig.name + "': " + problem);
   }
   cv::Mat reason_map;
-  DepthResult result = SweepOnce(left, right, rig, options_, &reason_map);
+  DepthResult result;
+  StereoRig swapped = rig;
+  std::swap(swapped.left, swapped.right);
+  swapped.T_right_left = rig.T_right_left.inverse();
+  swapped.T_body_left = rig.T_body_left * swapped.T_right_left;
+  const SweepOptions swapped_options = SwappedOptions(options_, rig);
+  const bool both = options_.left_right_check && swapped_options.Validate().empty();
+  DepthResult other;
+  // The two sweeps are independent: with two threads allowed (cv::getNumThreads()) they run at
+  // once, and the result is the same for any thread count.
+  {
+    std::exception_ptr failure;
+    std::thread second;
+    auto right_sweep = [&] {
+      try {
+        cv::Mat unused;
+        other = SweepOnce(right, left, swapped, swapped_options, &unused);
+      } catch (...) {
+        failure = std::current_exception();
+      }
+    };
+    if (both && cv::getNumThreads() > 1) second = std::thread(right_sweep);
+    try {
+      result = SweepOnce(left, right, rig, options_, &reason_map);
+    } catch (...) {
+      if (second.joinable()) second.join();
+      throw;
+    }
+    if (second.joinable()) {
+      second.join();
+    } else if (both) {
+      right_sweep();
+    }
+    if (failure) std::rethrow_exception(failure);
+  }
 
   // Left-right consistency: the right-reference sweep must see the same point (inverse depths
   // within two plane steps), else the pixel is occluded in the right view or mismatched.
-  if (options_.left_right_check) {
-    StereoRig swapped = rig;
-    std::swap(swapped.left, swapped.right);
-    swapped.T_right_left = rig.T_right_left.inverse();
-    swapped.T_body_left = rig.T_body_left * swapped.T_right_left;
-    const SweepOptions swapped_options = SwappedOptions(options_, rig);
-    if (swapped_options.Validate().empty()) {
-      cv::Mat unused;
-      const DepthResult other = SweepOnce(right, left, swapped, swapped_options, &unused);
+  if (both) {
+    {
       const Eigen::Matrix3d K_inv = result.camera.K().inverse(), K_right = other.camera.K();
       const double s_step = std::abs(1.0 / result.plane_distance_m.back() - 1.0 / result.plane_distance_m.front()) /
                             (result.plane_distance_m.size() - 1);
