@@ -25,6 +25,7 @@ Command RegisterSimulateCommand(CLI::App& root, const GlobalOptions& /*global*/)
     bool no_locam = false, no_navcam = false, hazcam = false, no_orbital = false, no_depth = false,
          dump_options = false;
     int threads = 2;
+    std::optional<int> frames_per_sol;
   };
   auto o = std::make_shared<Options>();
   CLI::App* app = root.add_subcommand(
@@ -35,6 +36,7 @@ Command RegisterSimulateCommand(CLI::App& root, const GlobalOptions& /*global*/)
   app->add_option("--options", o->options_file, "JSON file overriding preset fields (see --dump-options)");
   app->add_option("--length-m", o->length_m, "Driven distance, metres");
   app->add_option("--frame-spacing-m", o->frame_spacing_m, "A stereo frame every this many metres");
+  app->add_option("--frames-per-sol", o->frames_per_sol, "Frames per sol: sols 1, 2, ... in path order (default: all on sol 1)");
   app->add_option("--misregistration-m", o->misregistration_m, "Orbital map offset DX,DY (east, north), metres")
       ->delimiter(',')
       ->expected(2);
@@ -62,6 +64,7 @@ Command RegisterSimulateCommand(CLI::App& root, const GlobalOptions& /*global*/)
             options.seed = o->seed;
             if (o->length_m) options.path.length_m = *o->length_m;
             if (o->frame_spacing_m) options.path.frame_spacing_m = *o->frame_spacing_m;
+            if (o->frames_per_sol) options.path.frames_per_sol = *o->frames_per_sol;
             if (o->misregistration_m.size() == 2)
               options.orbital.misregistration_m = {o->misregistration_m[0], o->misregistration_m[1]};
             if (o->speckle) options.orbital.speckle_sigma = *o->speckle;

@@ -70,7 +70,16 @@ VoRunSummary RunVisualOdometry(store::Store& store, const VoRunOptions& options)
   const auto start = std::chrono::steady_clock::now();
   const store::TraverseRecord traverse = store.ResolveTraverse(options.traverse);
   store::RigRecord rig = store.ResolveRig(traverse, options.rig);  // StereoFramesOnly may linearize it
-  const std::vector<store::FrameInfo> frames = StereoFramesOnly(store, store.ListFrames(traverse.id, rig.id), "vo", &rig.rig);
+  std::vector<store::FrameInfo> listed = store.ListFrames(traverse.id, rig.id);
+  if (options.sol) {
+    // A sol is a run of its own (a mission's localization resets per drive): the frames of that
+    // sol only, so that sols are independent and can run in parallel (rovernav batch).
+    std::erase_if(listed, [&](const store::FrameInfo& f) { return f.sol != *options.sol; });
+    if (listed.empty())
+      throw InputError(store.db().path() + ": traverse '" + traverse.name + "' has no frames of rig '" + rig.rig.name +
+                       "' on sol " + std::to_string(*options.sol));
+  }
+  const std::vector<store::FrameInfo> frames = StereoFramesOnly(store, listed, "vo", &rig.rig);
   VoRunSummary summary;
   summary.frames_total = static_cast<int>(frames.size());
   if (frames.empty()) return summary;

@@ -1,6 +1,7 @@
 #pragma once
 // `rovernav vo`: runs SPARTAN's stereo VO over a traverse's stored frames of one rig and stores,
 // per frame, keypoints, descriptors, match counts, poses with covariance and workload counters.
+#include <optional>
 #include <string>
 
 #include "store/store.h"
@@ -14,6 +15,7 @@ struct VoRunOptions {
   std::string traverse;           // empty: the store's only traverse
   std::string rig;                // empty: the traverse's primary rig
   bool restart = false;           // drop stored VO rows and recompute from the first frame
+  std::optional<int> sol;         // only this sol's frames, from the prior pose of its first frame (docs/cli.md)
   vo::StereoOdometryOptions odometry;  // the tracker (its keys: docs/config.md; KITTI's profile: datasets/profiles/kitti.json)
   bool odometry_prior = true;     // predict each step with the frames' wheel-odometry/IMU prior poses
   InitialPose initial_pose = InitialPose::kPrior;  // pose of the first frame (falls back to truth, identity)

@@ -29,7 +29,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ImagingOptions, gain, noise_sigm
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PathOptions, length_m, frame_spacing_m, waypoint_spacing_m,
                                                 turn_sigma_deg, initial_heading_deg, speed_m_s, wheelbase_m,
                                                 track_m, odometry_slip_mean, odometry_slip_sigma,
-                                                heading_drift_deg_per_m, attitude_noise_deg)
+                                                heading_drift_deg_per_m, attitude_noise_deg, frames_per_sol)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(OrbitalOptions, enabled, ortho_m_per_px, dem_m_per_px, margin_m,
                                                 misregistration_m, speckle_sigma, noise_sigma_dn)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SimOptions, preset, seed, site, terrain, rocks, outcrops, sun,
@@ -118,6 +118,7 @@ std::string SimOptions::Validate() const {
     return "imaging parameters out of range";
   if (!(path.length_m >= 0 && path.length_m <= 5000)) return "path.length_m must be in [0, 5000]";
   if (!(path.frame_spacing_m >= 0.05)) return "path.frame_spacing_m must be >= 0.05";
+  if (path.frames_per_sol < 0) return "path.frames_per_sol must be >= 0";
   if (!(path.waypoint_spacing_m >= 1)) return "path.waypoint_spacing_m must be >= 1";
   if (!(path.speed_m_s > 0) || !(path.wheelbase_m > 0) || !(path.track_m > 0)) return "path rover geometry must be > 0";
   if (!Finite({path.turn_sigma_deg, path.initial_heading_deg, path.odometry_slip_mean, path.odometry_slip_sigma,

@@ -111,6 +111,7 @@ struct PathOptions {
   double odometry_slip_sigma = 0.02;  // per-step slip variation
   double heading_drift_deg_per_m = 0.15;  // gyro bias random walk sigma per sqrt(m)
   double attitude_noise_deg = 0.1;  // IMU roll/pitch noise per frame
+  int frames_per_sol = 0;          // frames of a sol (sols 1, 2, ... in path order); 0: every frame on sol 1
 };
 
 struct OrbitalOptions {

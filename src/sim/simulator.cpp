@@ -262,7 +262,7 @@ SimulationSummary Simulate(const SimOptions& options, const fs::path& out_dir, i
       truth_frame["truth_pose"] = PoseJson(T_site_body);
       truth_frames.push_back(truth_frame);
       frames_json.push_back({{"rig", rig.options.name},
-                             {"sol", 1},
+                             {"sol", options.path.frames_per_sol > 0 ? 1 + static_cast<int>(f) / options.path.frames_per_sol : 1},
                              {"timestamp_s", timestamp},
                              {"left", rig.options.name + "/" + stem + "_L.png"},
                              {"right", rig.options.name + "/" + stem + "_R.png"},
