@@ -17,6 +17,7 @@ add_executable(rovernav
   roi.cpp
   eval_roi.cpp
   eval_rock_masks.cpp
+  batch.cpp
 )
 target_include_directories(rovernav PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rovernav PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json rovernav_core rovernav_store rovernav_eval rovernav_pipeline)

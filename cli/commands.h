@@ -29,6 +29,7 @@ Command RegisterRoiCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterEvalRoiCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterEvalRockMasksCommand(CLI::App& root, const GlobalOptions& global);
 Command RegisterReportCommand(CLI::App& root, const GlobalOptions& global);
+Command RegisterBatchCommand(CLI::App& root, const GlobalOptions& global);
 
 inline constexpr CommandFactory kCommandFactories[] = {
     RegisterIngestCommand,
@@ -56,6 +57,7 @@ inline constexpr CommandFactory kCommandFactories[] = {
     RegisterEvalRoiCommand,
     RegisterEvalRockMasksCommand,
     RegisterReportCommand,
+    RegisterBatchCommand,
 };
 
 }  // namespace rovernav::cli

@@ -16,6 +16,7 @@ DEBIAN_PACKAGES=(
   libcairo2-dev fonts-dejavu-core  # src/plot: figures as PNG and SVG
   chromium                         # tests/cli/report_test renders the report headless
   jq                               # scripts/hazard-scores reads eval JSON
+  slurm-wlm munge                  # rovernav batch's Slurm tests and bench start a single-node cluster
 )
 
 install_missing_packages() {

@@ -26,6 +26,8 @@ rovernav_scene(tiny simulate --preset tiny --seed 1)
 rovernav_scene(tiny_no_orbital simulate --preset tiny --seed 1 --no-orbital)
 rovernav_scene(tiny_seed3 simulate --preset tiny --seed 3)
 rovernav_scene(tiny_no_navcam simulate --preset tiny --seed 1 --no-navcam)
+# rovernav batch's per-sol tasks (tests/cli/batch_test.cpp): 9 LocCam frames, 3 on each of sols 1-3.
+rovernav_scene(tiny_sols simulate --preset tiny --seed 1 --no-orbital --no-navcam --no-depth --length-m 4 --frames-per-sol 3)
 
 add_subdirectory(common)
 foreach(dir core plot geometry store io features stereo vo hazard roi localize sim eval pipeline fpga_model cli)

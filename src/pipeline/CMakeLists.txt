@@ -23,6 +23,8 @@ target_link_libraries(rovernav_pipeline PRIVATE GDAL::GDAL)
 # Typed configuration of the stage commands (issue 26): their keys (stage_config.h includes
 # core/config.h, vo_stage.h vo's options), provenance of their runs.
 target_sources(rovernav_pipeline PRIVATE stage_config.cpp provenance.cpp)
+# rovernav batch (issue 32): a plan's stages as tasks by traverse and sol, on Slurm or local processes.
+target_sources(rovernav_pipeline PRIVATE batch.cpp)
 # Sensor profiles and shipped ROI models (issue 26 items 2 and 6): datasets/profiles/*.json and
 # datasets/models/*.json embedded, so that the binary finds them without a path at run time.
 function(rovernav_embed_json dir function header output)

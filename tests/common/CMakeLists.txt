@@ -1,6 +1,7 @@
 # Helpers shared by test suites: small traverses, store fingerprints, running the binary, the
 # simulated scenes ctest shares between test processes.
-add_library(rovernav_test_common STATIC test_traverse.cpp rock_masks.cpp shared_scene.cpp cahvor_traverse.cpp)
+add_library(rovernav_test_common STATIC test_traverse.cpp rock_masks.cpp shared_scene.cpp cahvor_traverse.cpp
+  slurm_cluster.cpp)
 target_include_directories(rovernav_test_common PUBLIC ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(rovernav_test_common PUBLIC rovernav_io rovernav_store ${OpenCV_LIBS})
 target_link_libraries(rovernav_test_common PRIVATE rovernav_core nlohmann_json::nlohmann_json)

@@ -1,0 +1,373 @@
+// rovernav batch (issue 32 items 2 and 3): a plan of per-sol vo over a simulated traverse of 3
+// sols (the tiny_sols scene), run by local processes and through a real single-node Slurm array
+// (tests/common/slurm_cluster.h), against the rows of the plain `vo --sol N` runs; a failed and a
+// killed task re-run alone; bad plans refused with one line and nothing submitted.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "common/shared_scene.h"
+#include "common/slurm_cluster.h"
+#include "common/test_traverse.h"
+#include "core/file_util.h"
+#include "store/database.h"
+#include "store/query.h"
+#include "store/store.h"
+#include "store/writer_lock.h"
+#include "rovernav_binary.h"
+
+extern char** environ;
+
+namespace rovernav {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using rovernav::testing::kBinary;
+using rovernav::testing::RunCommand;
+
+constexpr int kSols = 3;  // tiny_sols: 9 frames, 3 per sol (tests/CMakeLists.txt)
+
+// The results of vo, every column (blobs byte for byte), in a fixed order (tasks on one store run in any order).
+std::string VoRows(const std::string& store_path) {
+  store::Database db(store_path, store::OpenMode::kReadOnly);
+  std::string all;
+  for (const char* sql : {"SELECT * FROM vo_frames ORDER BY frame_id",
+                          "SELECT frame_id, hex(keypoints_left), hex(keypoints_right), hex(descriptors_left), "
+                          "hex(descriptors_right), hex(rel_covariance), hex(covariance) FROM vo_frames ORDER BY frame_id",
+                          "SELECT * FROM workload_counters WHERE stage = 'vo' ORDER BY frame_id, counter"}) {
+    const auto rows = store::RunReadOnlyQuery(db, sql);
+    all += std::string(sql) + ": " + std::to_string(rows.rows.size()) + " rows\n";
+    for (const auto& r : rows.rows) {
+      for (const auto& cell : r) all += cell.type + ":" + cell.text + "|";
+      all += "\n";
+    }
+  }
+  return all;
+}
+
+int Lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
+
+json ReadJson(const fs::path& path) { return json::parse(ReadFileText(path)); }
+
+class BatchTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(rovernav::testing::MakeScratchDir("batch"));
+    const auto scene = rovernav::testing::SharedSceneOrSimulateWith(kBinary, "tiny_sols", *dir_ / "scene");
+    ASSERT_EQ(scene.simulation.exit_code, 0) << scene.simulation.err;
+    base_ = new std::string((*dir_ / "base.sqlite").string());
+    const auto ingest = RunCommand(kBinary + " --store '" + *base_ + "' ingest '" + (scene.dir / "traverse").string() + "'");
+    ASSERT_EQ(ingest.exit_code, 0) << ingest.err;
+    // The reference: the plain stage, one sol after another.
+    const std::string reference = (*dir_ / "reference.sqlite").string();
+    fs::copy_file(*base_, reference);
+    for (int sol = 1; sol <= kSols; ++sol) {
+      const auto vo = RunCommand(kBinary + " --store '" + reference + "' vo --sol " + std::to_string(sol));
+      ASSERT_EQ(vo.exit_code, 0) << vo.err;
+    }
+    reference_rows_ = new std::string(VoRows(reference));
+    store::Store store(*base_, store::OpenMode::kReadOnly);
+    traverse_ = new std::string(store.ListTraverses().front().name);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+    delete base_;
+    delete reference_rows_;
+    delete traverse_;
+  }
+
+  // A folder of this test's own with a copy of the ingested store and PLAN (plan.json) over it.
+  fs::path MakePlan(const std::string& name, const json& plan) {
+    const fs::path folder = *dir_ / name;
+    fs::remove_all(folder);
+    fs::create_directories(folder);
+    fs::copy_file(*base_, folder / "store.sqlite");
+    std::ofstream(folder / "plan.json") << plan.dump(2);
+    return folder / "plan.json";
+  }
+  static json PerSolVoPlan() { return {{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"per", "sol"}}}}}; }
+  static testing::CommandResult Batch(const fs::path& plan, const std::string& args) {
+    return RunCommand(kBinary + " batch '" + plan.string() + "' " + args);
+  }
+  static fs::path StoreOf(const fs::path& plan) { return plan.parent_path() / "store.sqlite"; }
+  static json TaskState(const fs::path& plan, int id) {
+    return ReadJson(fs::path(plan.string() + ".d") / "tasks" / (std::to_string(id) + ".json"));
+  }
+
+  static fs::path* dir_;
+  static std::string* base_;            // the ingested scene, copied by each test
+  static std::string* reference_rows_;  // vo --sol 1, 2, 3 on a copy
+  static std::string* traverse_;
+};
+fs::path* BatchTest::dir_ = nullptr;
+std::string* BatchTest::base_ = nullptr;
+std::string* BatchTest::reference_rows_ = nullptr;
+std::string* BatchTest::traverse_ = nullptr;
+
+TEST_F(BatchTest, LocalProcessesGiveThePerSolRowsAndASecondRunRunsNothing) {
+  const fs::path plan = MakePlan("local", PerSolVoPlan());
+  const auto run = Batch(plan, "--local 2");
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  EXPECT_NE(run.out.find("SQLite store: the tasks take its writer lock one at a time"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("3 tasks, 3 run now; 3 done, 0 failed"), std::string::npos) << run.out;
+  EXPECT_EQ(VoRows(StoreOf(plan)), *reference_rows_);
+  for (int id = 0; id < kSols; ++id) {
+    const json state = TaskState(plan, id);
+    EXPECT_EQ(state["state"], "done");
+    EXPECT_EQ(state["attempts"], 1);
+    EXPECT_EQ(state["task"], "vo traverse " + *traverse_ + " sol " + std::to_string(id + 1));
+    const std::string log = ReadFileText(fs::path(plan.string() + ".d") / "logs" / (std::to_string(id) + ".log"));
+    EXPECT_NE(log.find("== rovernav batch: task " + std::to_string(id) + " (vo traverse"), std::string::npos) << log;
+    EXPECT_NE(log.find("3 frames processed"), std::string::npos) << log;
+  }
+  const auto status = Batch(plan, "--status");
+  ASSERT_EQ(status.exit_code, 0) << status.err;
+  EXPECT_NE(status.out.find("3 tasks: 3 done, 0 running, 0 queued, 0 failed, 0 to do"), std::string::npos) << status.out;
+
+  const std::string before = VoRows(StoreOf(plan));
+  const auto again = Batch(plan, "--local 2");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_NE(again.out.find("all 3 tasks done; nothing to run"), std::string::npos) << again.out;
+  EXPECT_EQ(TaskState(plan, 0)["attempts"], 1);
+  EXPECT_EQ(VoRows(StoreOf(plan)), before);
+}
+
+TEST_F(BatchTest, AFailedTaskIsListedWithItsErrorAndReRunsAlone) {
+  const fs::path plan = MakePlan("failed", PerSolVoPlan());
+  {
+    // Sol 2's left images unreadable; kept aside to restore.
+    store::Store store(StoreOf(plan).string());
+    store.db().Exec("CREATE TABLE kept_images AS SELECT frame_id, left_image FROM frame_images "
+                    "WHERE frame_id IN (SELECT frame_id FROM frames WHERE sol = 2)");
+    store.db().Exec("UPDATE frame_images SET left_image = X'00' WHERE frame_id IN (SELECT frame_id FROM kept_images)");
+  }
+  const auto run = Batch(plan, "--local 2");
+  EXPECT_EQ(run.exit_code, 1) << run.out;
+  EXPECT_EQ(Lines(run.err), 1) << run.err;
+  EXPECT_NE(run.err.find(plan.string() + ": 1 of 3 tasks failed"), std::string::npos) << run.err;
+  const auto status = Batch(plan, "--status");
+  ASSERT_EQ(status.exit_code, 0) << status.err;
+  EXPECT_NE(status.out.find("3 tasks: 2 done, 0 running, 0 queued, 1 failed, 0 to do"), std::string::npos) << status.out;
+  EXPECT_NE(status.out.find("failed   vo traverse " + *traverse_ + " sol 2"), std::string::npos) << status.out;
+  EXPECT_NE(status.out.find("exit 1: rovernav vo: frame"), std::string::npos) << status.out;
+  EXPECT_NE(status.out.find("left image"), std::string::npos) << status.out;
+  EXPECT_EQ(TaskState(plan, 1)["state"], "failed");
+
+  {
+    store::Store store(StoreOf(plan).string());
+    store.db().Exec("UPDATE frame_images SET left_image = (SELECT left_image FROM kept_images k "
+                    "WHERE k.frame_id = frame_images.frame_id) WHERE frame_id IN (SELECT frame_id FROM kept_images)");
+    store.db().Exec("DROP TABLE kept_images");
+  }
+  const auto rerun = Batch(plan, "--local 2");
+  ASSERT_EQ(rerun.exit_code, 0) << rerun.out << rerun.err;
+  EXPECT_NE(rerun.out.find("3 tasks, 1 run now; 3 done, 0 failed"), std::string::npos) << rerun.out;
+  EXPECT_NE(rerun.out.find("task 1 vo traverse " + *traverse_ + " sol 2: done"), std::string::npos) << rerun.out;
+  EXPECT_EQ(TaskState(plan, 0)["attempts"], 1);
+  EXPECT_EQ(TaskState(plan, 1)["attempts"], 2);
+  EXPECT_EQ(TaskState(plan, 2)["attempts"], 1);
+  EXPECT_EQ(VoRows(StoreOf(plan)), *reference_rows_);
+}
+
+TEST_F(BatchTest, AKilledTaskReRunsToTheRowsOfAnUninterruptedRun) {
+  const fs::path plan = MakePlan("killed", PerSolVoPlan());
+  const std::string plan_text = plan.string();
+  std::vector<std::string> argv = {kBinary, "batch", plan_text, "--local", "1"};
+  std::vector<char*> args;
+  for (std::string& a : argv) args.push_back(a.data());
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, (plan.parent_path() / "batch.out").c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t batch = -1;
+  ASSERT_EQ(posix_spawn(&batch, args[0], &actions, nullptr, args.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  // The first task's stage process, once the task has recorded it; killed a moment into its run.
+  const fs::path state = fs::path(plan_text + ".d") / "tasks" / "0.json";
+  long child = 0;
+  for (int i = 0; i < 600 && child == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    try {
+      if (fs::exists(state)) child = ReadJson(state).value("child_pid", 0L);
+    } catch (const json::exception&) {
+    }
+  }
+  ASSERT_GT(child, 0) << "task 0 never started its stage";
+  // Killed once it holds the store's writer lock: the stage has opened the store and is running.
+  for (int i = 0; i < 5000 && !store::CurrentWriter(StoreOf(plan).string()); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ASSERT_EQ(kill(static_cast<pid_t>(child), SIGKILL), 0) << "the stage had ended before the kill";
+  int status = 0;
+  ASSERT_EQ(waitpid(batch, &status, 0), batch);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << ReadFileText(plan.parent_path() / "batch.out");
+  EXPECT_EQ(TaskState(plan, 0)["state"], "failed");
+  EXPECT_EQ(TaskState(plan, 0)["exit_code"], 137);
+  const auto listed = Batch(plan, "--status");
+  EXPECT_NE(listed.out.find("exit 137: killed by signal 9"), std::string::npos) << listed.out;
+
+  const auto rerun = Batch(plan, "--local 1");
+  ASSERT_EQ(rerun.exit_code, 0) << rerun.out << rerun.err;
+  EXPECT_NE(rerun.out.find("task 0 vo traverse " + *traverse_ + " sol 1: done"), std::string::npos) << rerun.out;
+  EXPECT_EQ(TaskState(plan, 0)["attempts"], 2);
+  EXPECT_EQ(VoRows(StoreOf(plan)), *reference_rows_);
+}
+
+TEST_F(BatchTest, ASubmissionWhileATaskRunsIsRefused) {
+  const fs::path plan = MakePlan("live", PerSolVoPlan());
+  ASSERT_EQ(Batch(plan, "--local 1").exit_code, 0);
+  // Task 1 recorded as running in this (live) process on this host.
+  json state = TaskState(plan, 1);
+  char host[256] = {};
+  gethostname(host, sizeof host - 1);
+  state["state"] = "running";
+  state["host"] = host;
+  state["pid"] = static_cast<long>(getpid());
+  std::ofstream(fs::path(plan.string() + ".d") / "tasks" / "1.json") << state.dump();
+  const std::string rows = VoRows(StoreOf(plan));
+  const auto run = Batch(plan, "--local 1");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_EQ(Lines(run.err), 1) << run.err;
+  EXPECT_NE(run.err.find(plan.string() + ": 1 task(s) of the last submission still running or queued; nothing submitted"),
+            std::string::npos)
+      << run.err;
+  EXPECT_NE(Batch(plan, "--status").out.find("running  vo traverse"), std::string::npos);
+  // A running record whose process is gone is a failed task, which a run re-runs.
+  state["pid"] = 999999999L;
+  std::ofstream(fs::path(plan.string() + ".d") / "tasks" / "1.json") << state.dump();
+  EXPECT_NE(Batch(plan, "--status").out.find("ended without a result"), std::string::npos);
+  const auto rerun = Batch(plan, "--local 1");
+  ASSERT_EQ(rerun.exit_code, 0) << rerun.err;
+  EXPECT_NE(rerun.out.find("3 tasks, 1 run now"), std::string::npos) << rerun.out;
+  EXPECT_EQ(VoRows(StoreOf(plan)), rows);  // vo found sol 2 complete
+}
+
+TEST_F(BatchTest, BadPlansExitOneWithOneLineAndSubmitNothing) {
+  const json stage = {{"stage", "vo"}, {"per", "sol"}};
+  const struct {
+    std::string name;
+    std::string text;  // the plan file
+    std::string problem;
+  } cases[] = {
+      {"not-json", "{\"store\": \"store.sqlite\", ", "not JSON"},
+      {"unknown-key", json{{"store", "store.sqlite"}, {"stages", {stage}}, {"sols", {1}}}.dump(), "unknown key 'sols'"},
+      {"unknown-stage-key", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"each", "sol"}}}}}.dump(),
+       "stages[0]: unknown key 'each'"},
+      {"unknown-stage", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "warp"}}}}}.dump(), "unknown stage 'warp'"},
+      {"per-sol-map", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "map"}, {"per", "sol"}}}}}.dump(),
+       "stage 'map' runs per traverse only"},
+      {"cycle",
+       json{{"store", "store.sqlite"},
+            {"stages", {{{"stage", "vo"}, {"after", {"hazard"}}}, {{"stage", "hazard"}, {"after", {"vo"}}}}}}
+           .dump(),
+       "form a cycle (vo, hazard)"},
+      {"after-unknown", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"after", {"ingest"}}}}}}.dump(),
+       "'ingest', which is not a stage of the plan"},
+      {"reserved-arg", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"args", {"--sol", "2"}}}}}}.dump(),
+       "cannot set --sol"},
+      {"no-store", json{{"store", "missing.sqlite"}, {"stages", {stage}}}.dump(), "missing.sqlite' does not exist"},
+      {"no-traverse", json{{"store", "store.sqlite"}, {"traverses", {"elsewhere"}}, {"stages", {stage}}}.dump(),
+       "traverse 'elsewhere' is not in store"},
+  };
+  for (const auto& c : cases) {
+    const fs::path plan = MakePlan("bad-" + c.name, json::object());
+    std::ofstream(plan) << c.text;
+    const std::string before = VoRows(StoreOf(plan));
+    for (const std::string& mode : {std::string("--local 2"), std::string("")}) {
+      const auto run = Batch(plan, mode);
+      EXPECT_EQ(run.exit_code, 1) << c.name << " " << mode << ": " << run.out << run.err;
+      EXPECT_EQ(Lines(run.err), 1) << c.name << ": " << run.err;
+      EXPECT_EQ(run.err.rfind("rovernav batch: " + plan.string() + ": ", 0), 0u) << c.name << ": " << run.err;
+      EXPECT_NE(run.err.find(c.problem), std::string::npos) << c.name << ": " << run.err;
+    }
+    EXPECT_FALSE(fs::exists(plan.string() + ".d")) << c.name;
+    EXPECT_EQ(VoRows(StoreOf(plan)), before) << c.name;
+  }
+  // A task that is not in the last submission, a plan not submitted, Slurm absent.
+  const fs::path plan = MakePlan("bad-task", PerSolVoPlan());
+  auto run = Batch(plan, "--run-task 0");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find(plan.string() + ": nothing submitted yet"), std::string::npos) << run.err;
+  run = RunCommand("env PATH=/nonexistent " + kBinary + " batch '" + plan.string() + "'");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_EQ(Lines(run.err), 1) << run.err;
+  EXPECT_NE(run.err.find(plan.string() + ": sbatch is not on PATH"), std::string::npos) << run.err;
+  ASSERT_EQ(Batch(plan, "--local 1").exit_code, 0);
+  run = Batch(plan, "--run-task 7");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find(plan.string() + ": no task 7 (the last submission has 3 tasks)"), std::string::npos) << run.err;
+  EXPECT_EQ(Batch(plan, "--local 1 --status").exit_code, 2);
+}
+
+TEST_F(BatchTest, VoSolAndSimulateFramesPerSolRefuseBadValues) {
+  const fs::path plan = MakePlan("sol", PerSolVoPlan());
+  const std::string store = StoreOf(plan).string();
+  auto run = RunCommand(kBinary + " --store '" + store + "' vo --sol 9");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_EQ(Lines(run.err), 1) << run.err;
+  EXPECT_NE(run.err.find(store + ": traverse '" + *traverse_ + "' has no frames of rig 'locam' on sol 9"),
+            std::string::npos)
+      << run.err;
+  run = RunCommand(kBinary + " simulate --preset tiny --frames-per-sol -1 --out '" + (*dir_ / "nowhere").string() + "'");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find("path.frames_per_sol must be >= 0"), std::string::npos) << run.err;
+  // The scene's frames carry their sols: 3 frames on each.
+  store::Store read(*base_, store::OpenMode::kReadOnly);
+  std::map<int, int> per_sol;
+  for (const store::FrameInfo& f : read.ListFrames(read.ListTraverses().front().id)) ++per_sol[f.sol];
+  EXPECT_EQ(per_sol, (std::map<int, int>{{1, 3}, {2, 3}, {3, 3}}));
+}
+
+// The same plan through a real Slurm: a 3-task array for vo and a dependent array for a
+// per-traverse map after it, one log per task, the rows of the plain runs, and a second
+// submission that submits nothing.
+TEST_F(BatchTest, SlurmArrayGivesThePerSolRows) {
+  if (const std::string missing = testing::SlurmCluster::Missing(); !missing.empty()) GTEST_SKIP() << missing;
+  testing::SlurmCluster cluster(*dir_ / "slurm-cluster");
+  ASSERT_TRUE(cluster.up()) << cluster.error();
+  json plan_json = PerSolVoPlan();
+  plan_json["stages"].push_back({{"stage", "map"}, {"after", {"vo"}}, {"args", {"--frames", "0"}}});
+  const fs::path plan = MakePlan("slurm", plan_json);
+  const auto submit = Batch(plan, "");
+  ASSERT_EQ(submit.exit_code, 0) << submit.out << submit.err;
+  EXPECT_NE(submit.out.find("4 of 4 tasks submitted (Slurm array jobs "), std::string::npos) << submit.out;
+  ASSERT_TRUE(cluster.WaitForEmptyQueue(300)) << "Slurm jobs still queued after 300 s";
+  const auto status = Batch(plan, "--status");
+  ASSERT_EQ(status.exit_code, 0) << status.err;
+  EXPECT_NE(status.out.find("4 tasks: 4 done, 0 running, 0 queued, 0 failed, 0 to do"), std::string::npos) << status.out;
+  double vo_ended = 0;
+  for (int id = 0; id < 4; ++id) {
+    const json state = TaskState(plan, id);
+    EXPECT_EQ(state["state"], "done") << id;
+    EXPECT_NE(state["job_id"].get<std::string>().find("_" + std::to_string(id)), std::string::npos) << state.dump();
+    const std::string log = ReadFileText(fs::path(plan.string() + ".d") / "logs" / (std::to_string(id) + ".log"));
+    EXPECT_NE(log.find("== rovernav batch: task " + std::to_string(id) + " ("), std::string::npos) << log;
+    EXPECT_NE(log.find("task " + std::to_string(id) + " done (exit 0)"), std::string::npos) << log;
+    if (id < kSols) vo_ended = std::max(vo_ended, state["ended_unix"].get<double>());
+  }
+  EXPECT_GE(TaskState(plan, kSols)["started_unix"].get<double>(), vo_ended) << "map ran before vo's array ended";
+  EXPECT_EQ(TaskState(plan, kSols)["task"], "map traverse " + *traverse_);
+  EXPECT_EQ(VoRows(StoreOf(plan)), *reference_rows_);
+
+  const auto again = Batch(plan, "");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_NE(again.out.find("all 4 tasks done; nothing submitted"), std::string::npos) << again.out;
+  EXPECT_TRUE(cluster.WaitForEmptyQueue(1));
+}
+
+}  // namespace
+}  // namespace rovernav
