@@ -345,6 +345,12 @@ TEST_F(BatchTest, SlurmArrayGivesThePerSolRows) {
   const auto submit = Batch(plan, "");
   ASSERT_EQ(submit.exit_code, 0) << submit.out << submit.err;
   EXPECT_NE(submit.out.find("4 of 4 tasks submitted (Slurm array jobs "), std::string::npos) << submit.out;
+  // While the arrays are in Slurm's queue: listed queued or running (squeue), and not submitted twice.
+  const auto queued = Batch(plan, "--status");
+  EXPECT_NE(queued.out.find(" 0 failed, 0 to do"), std::string::npos) << queued.out;
+  const auto twice = Batch(plan, "");
+  EXPECT_EQ(twice.exit_code, 1) << twice.out;
+  EXPECT_NE(twice.err.find("still running or queued; nothing submitted"), std::string::npos) << twice.err;
   ASSERT_TRUE(cluster.WaitForEmptyQueue(300)) << "Slurm jobs still queued after 300 s";
   const auto status = Batch(plan, "--status");
   ASSERT_EQ(status.exit_code, 0) << status.err;
