@@ -35,7 +35,7 @@ namespace {
 
 // Stages a plan may name, and those that take --sol (a task per sol).
 const std::set<std::string> kStages = {"vo", "map", "hazard", "roi", "localize"};
-const std::set<std::string> kPerSolStages = {"vo"};
+const std::set<std::string> kPerSolStages = {"vo", "map"};
 // Arguments batch itself gives each task.
 const std::set<std::string> kReservedArgs = {"--store", "--traverse", "--sol", "--config"};
 
@@ -372,7 +372,7 @@ Plan ReadPlan(const fs::path& file) {
     }
     if (stage.per != "sol" && stage.per != "traverse") Fail(plan, where + "\"per\" must be \"sol\" or \"traverse\"");
     if (stage.per == "sol" && !kPerSolStages.contains(stage.stage))
-      Fail(plan, where + "stage '" + stage.stage + "' runs per traverse only (\"per\": \"sol\" is for vo)");
+      Fail(plan, where + "stage '" + stage.stage + "' runs per traverse only (\"per\": \"sol\" is for vo and map)");
     if (s.contains("after")) stage.after = StringList(plan, s["after"], where + "\"after\"");
     if (s.contains("args")) stage.args = StringList(plan, s["args"], where + "\"args\"");
     for (const std::string& a : stage.args) {

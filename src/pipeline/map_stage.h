@@ -1,6 +1,7 @@
 #pragma once
 // `rovernav map`: space-sweep dense stereo (000_a9c6031ef00979ae.txt section 3.1) over stored
 // frames of one rig: depth, confidence, points in the rover and site frames, and an elevation map.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,7 @@ struct MapRunOptions {
   std::string traverse;          // empty: the store's only traverse
   std::string rig;  // empty: the traverse's primary rig
   std::vector<int> frame_indices;  // positions in the rig's frame list; empty = all
+  std::optional<int> sol;          // only the frames (of those) on this sol
   bool restart = false;
   bool ground_parallel = true;   // ground-parallel planes from the rover's attitude (the paper's gain)
   int num_planes = 160;            // ground planes span the height range: ~1 cm steps

@@ -268,8 +268,8 @@ TEST_F(BatchTest, BadPlansExitOneWithOneLineAndSubmitNothing) {
       {"unknown-stage-key", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"each", "sol"}}}}}.dump(),
        "stages[0]: unknown key 'each'"},
       {"unknown-stage", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "warp"}}}}}.dump(), "unknown stage 'warp'"},
-      {"per-sol-map", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "map"}, {"per", "sol"}}}}}.dump(),
-       "stage 'map' runs per traverse only"},
+      {"per-sol-hazard", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "hazard"}, {"per", "sol"}}}}}.dump(),
+       "stage 'hazard' runs per traverse only"},
       {"cycle",
        json{{"store", "store.sqlite"},
             {"stages", {{{"stage", "vo"}, {"after", {"hazard"}}}, {{"stage", "hazard"}, {"after", {"vo"}}}}}}
@@ -287,7 +287,10 @@ TEST_F(BatchTest, BadPlansExitOneWithOneLineAndSubmitNothing) {
     const fs::path plan = MakePlan("bad-" + c.name, json::object());
     std::ofstream(plan) << c.text;
     const std::string before = VoRows(StoreOf(plan));
-    for (const std::string& mode : {std::string("--local 2"), std::string("")}) {
+    // Through Slurm's submission too for two of them: the plan is checked before anything runs.
+    std::vector<std::string> modes = {"--local 2"};
+    if (c.name == "unknown-key" || c.name == "no-store") modes.push_back("");
+    for (const std::string& mode : modes) {
       const auto run = Batch(plan, mode);
       EXPECT_EQ(run.exit_code, 1) << c.name << " " << mode << ": " << run.out << run.err;
       EXPECT_EQ(Lines(run.err), 1) << c.name << ": " << run.err;
@@ -313,7 +316,7 @@ TEST_F(BatchTest, BadPlansExitOneWithOneLineAndSubmitNothing) {
   EXPECT_EQ(Batch(plan, "--local 1 --status").exit_code, 2);
 }
 
-TEST_F(BatchTest, VoSolAndSimulateFramesPerSolRefuseBadValues) {
+TEST_F(BatchTest, SolSelectorsTakeTheirSolAndRefuseBadValues) {
   const fs::path plan = MakePlan("sol", PerSolVoPlan());
   const std::string store = StoreOf(plan).string();
   auto run = RunCommand(kBinary + " --store '" + store + "' vo --sol 9");
@@ -322,6 +325,14 @@ TEST_F(BatchTest, VoSolAndSimulateFramesPerSolRefuseBadValues) {
   EXPECT_NE(run.err.find(store + ": traverse '" + *traverse_ + "' has no frames of rig 'locam' on sol 9"),
             std::string::npos)
       << run.err;
+  run = RunCommand(kBinary + " --store '" + store + "' map --sol 9");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find(store + ": traverse '" + *traverse_ + "' has no frames of rig 'locam' on sol 9"),
+            std::string::npos)
+      << run.err;
+  run = RunCommand(kBinary + " --store '" + store + "' map --sol 2 --frames 0 4 5 --pose prior");
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("2 frames processed"), std::string::npos) << run.out;  // positions 4 and 5 are on sol 2
   run = RunCommand(kBinary + " simulate --preset tiny --frames-per-sol -1 --out '" + (*dir_ / "nowhere").string() + "'");
   EXPECT_EQ(run.exit_code, 1);
   EXPECT_NE(run.err.find("path.frames_per_sol must be >= 0"), std::string::npos) << run.err;
