@@ -425,7 +425,8 @@ std::vector<Task> ExpandPlan(const Plan& plan) {
         }
         std::set<int> distinct;
         for (const store::FrameInfo& f : store->ListFrames(traverse.id, rig.id)) distinct.insert(f.sol);
-        sols.assign(distinct.begin(), distinct.end());
+        sols.clear();  // (not assign(set range): GCC 12 -O2 misreads its distance as a huge loop)
+        for (int sol : distinct) sols.push_back(sol);
       }
       for (const std::optional<int>& sol : sols) {
         Task task;
