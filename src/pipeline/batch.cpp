@@ -690,8 +690,10 @@ int RunTask(const Plan& plan, const std::string& binary, int task_id) {
   const fs::path log = LogPath(plan, task_id);
   std::error_code ec;
   const std::uintmax_t log_offset = fs::exists(log) ? fs::file_size(log, ec) : 0;
-  std::printf("== rovernav batch: task %d (%s), attempt %d, on %s at %s\n", task_id, task.name.c_str(), s.attempts,
-              s.host.c_str(), s.started.c_str());
+  std::string command = "rovernav";
+  for (const std::string& a : task.args) command += " " + a;
+  std::printf("== rovernav batch: task %d (%s), attempt %d, on %s at %s: %s\n", task_id, task.name.c_str(), s.attempts,
+              s.host.c_str(), s.started.c_str(), command.c_str());
   std::fflush(stdout);
   // On SQLite a writing stage holds the store's writer lock for its whole run, so tasks on one
   // store take turns: each waits for the lock as long as it takes (docs/batch.md).

@@ -119,7 +119,10 @@ std::string* BatchTest::reference_rows_ = nullptr;
 std::string* BatchTest::traverse_ = nullptr;
 
 TEST_F(BatchTest, LocalProcessesGiveThePerSolRowsAndASecondRunRunsNothing) {
-  const fs::path plan = MakePlan("local", PerSolVoPlan());
+  json plan_json = PerSolVoPlan();
+  plan_json["config"] = "vo.json";  // the default, given to every task
+  const fs::path plan = MakePlan("local", plan_json);
+  std::ofstream(plan.parent_path() / "vo.json") << "{\"odometry_prior\": true}\n";
   const auto run = Batch(plan, "--local 2");
   ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
   EXPECT_NE(run.out.find("SQLite store: the tasks take its writer lock one at a time"), std::string::npos) << run.out;
@@ -133,6 +136,10 @@ TEST_F(BatchTest, LocalProcessesGiveThePerSolRowsAndASecondRunRunsNothing) {
     const std::string log = ReadFileText(fs::path(plan.string() + ".d") / "logs" / (std::to_string(id) + ".log"));
     EXPECT_NE(log.find("== rovernav batch: task " + std::to_string(id) + " (vo traverse"), std::string::npos) << log;
     EXPECT_NE(log.find("3 frames processed"), std::string::npos) << log;
+    EXPECT_NE(log.find(" vo --traverse " + *traverse_ + " --sol " + std::to_string(id + 1) + " --config " +
+                       (plan.parent_path() / "vo.json").string()),
+              std::string::npos)
+        << log;
   }
   const auto status = Batch(plan, "--status");
   ASSERT_EQ(status.exit_code, 0) << status.err;
@@ -280,6 +287,26 @@ TEST_F(BatchTest, BadPlansExitOneWithOneLineAndSubmitNothing) {
       {"reserved-arg", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"args", {"--sol", "2"}}}}}}.dump(),
        "cannot set --sol"},
       {"no-store", json{{"store", "missing.sqlite"}, {"stages", {stage}}}.dump(), "missing.sqlite' does not exist"},
+      {"store-absent", json{{"stages", {stage}}}.dump(), "\"store\" (a store path or URL) is required"},
+      {"not-object", "[1, 2]", "the plan must be a JSON object"},
+      {"no-stages", json{{"store", "store.sqlite"}, {"stages", json::array()}}.dump(), "\"stages\" (a non-empty array)"},
+      {"stage-not-object", json{{"store", "store.sqlite"}, {"stages", {"vo"}}}.dump(), "stages[0]: must be an object"},
+      {"stage-absent", json{{"store", "store.sqlite"}, {"stages", {{{"per", "sol"}}}}}.dump(),
+       "stages[0]: \"stage\" is required"},
+      {"twice", json{{"store", "store.sqlite"}, {"stages", {stage, stage}}}.dump(), "stages[1]: a second stage named 'vo'"},
+      {"bad-per", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"per", "site"}}}}}.dump(),
+       "\"per\" must be \"sol\" or \"traverse\""},
+      {"bad-name", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"name", 3}}}}}.dump(),
+       "\"name\" must be a string"},
+      {"traverses-not-strings", json{{"store", "store.sqlite"}, {"traverses", {1}}, {"stages", {stage}}}.dump(),
+       "\"traverses\" must be an array of strings"},
+      {"no-config", json{{"store", "store.sqlite"}, {"config", "none.json"}, {"stages", {stage}}}.dump(),
+       "none.json' does not exist"},
+      {"bad-config", json{{"store", "store.sqlite"}, {"config", 1}, {"stages", {stage}}}.dump(),
+       "\"config\" must be a file name"},
+      {"no-rig", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"per", "sol"}, {"args", {"--rig", "pancam"}}}}}}
+                     .dump(),
+       "stage 'vo': "},
       {"no-traverse", json{{"store", "store.sqlite"}, {"traverses", {"elsewhere"}}, {"stages", {stage}}}.dump(),
        "traverse 'elsewhere' is not in store"},
   };
@@ -314,6 +341,23 @@ TEST_F(BatchTest, BadPlansExitOneWithOneLineAndSubmitNothing) {
   EXPECT_EQ(run.exit_code, 1);
   EXPECT_NE(run.err.find(plan.string() + ": no task 7 (the last submission has 3 tasks)"), std::string::npos) << run.err;
   EXPECT_EQ(Batch(plan, "--local 1 --status").exit_code, 2);
+  // A state file that is not one, and an sbatch that refuses the submission.
+  std::ofstream(fs::path(plan.string() + ".d") / "tasks" / "0.json") << "{not json";
+  run = Batch(plan, "--status");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find("tasks/0.json: not a task state of rovernav batch"), std::string::npos) << run.err;
+  fs::remove_all(plan.string() + ".d");
+  const fs::path tools = plan.parent_path() / "tools";
+  fs::create_directories(tools);
+  std::ofstream(tools / "sbatch") << "#!/bin/sh\necho 'sbatch: error: Batch job submission failed: Invalid partition name specified' >&2\nexit 1\n";
+  fs::permissions(tools / "sbatch", fs::perms::owner_all);
+  run = RunCommand("env PATH='" + tools.string() + "':\"$PATH\" " + kBinary + " batch '" + plan.string() + "'");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_EQ(Lines(run.err), 1) << run.err;
+  EXPECT_NE(run.err.find(plan.string() + ": sbatch failed for stage 'vo' (exit 1): sbatch: error: Batch job submission "
+                         "failed: Invalid partition name specified"),
+            std::string::npos)
+      << run.err;
 }
 
 TEST_F(BatchTest, SolSelectorsTakeTheirSolAndRefuseBadValues) {
