@@ -1,5 +1,7 @@
 // rovernav batch PLAN: a plan's stages as tasks by traverse and sol, submitted as a Slurm job
 // array, run by N local processes, or listed (docs/batch.md).
+#include "pipeline/batch.h"
+
 #include <unistd.h>
 
 #include <climits>
@@ -8,7 +10,6 @@
 
 #include "commands.h"
 #include "core/error.h"
-#include "pipeline/batch.h"
 
 namespace rovernav::cli {
 namespace {
@@ -31,14 +32,17 @@ Command RegisterBatchCommand(CLI::App& root, const GlobalOptions& /*global*/) {
     int run_task = -1;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* app = root.add_subcommand(
-      "batch", "Run a plan's stages as tasks by traverse and sol: a Slurm job array, or N local processes (docs/batch.md)");
+  CLI::App* app = root.add_subcommand("batch",
+                                      "Run a plan's stages as tasks by traverse and sol: a Slurm job array, "
+                                      "or N local processes (docs/batch.md)");
   app->add_option("PLAN", o->plan, "Plan file (JSON; its state goes to PLAN.d/)")->required();
   auto* local = app->add_option("--local", o->local, "Run with N local processes instead of Slurm")
                     ->check(CLI::PositiveNumber);
-  auto* status = app->add_flag("--status", o->status, "List the tasks: done, running, queued, failed (with errors), to do");
-  auto* run_task = app->add_option("--run-task", o->run_task, "Run task ID of the last submission (what each job runs)")
-                       ->check(CLI::NonNegativeNumber);
+  auto* status = app->add_flag("--status", o->status,
+                               "List the tasks: done, running, queued, failed (with errors), to do");
+  auto* run_task =
+      app->add_option("--run-task", o->run_task, "Run task ID of the last submission (what each job runs)")
+          ->check(CLI::NonNegativeNumber);
   local->excludes(status)->excludes(run_task);
   status->excludes(run_task);
   return {app, [o] {
@@ -53,17 +57,19 @@ Command RegisterBatchCommand(CLI::App& root, const GlobalOptions& /*global*/) {
             const bool sqlite = plan.store.find("://") == std::string::npos;
             if (o->local > 0) {
               if (sqlite && o->local > 1)
-                std::printf("%s: SQLite store: the tasks take its writer lock one at a time (docs/batch.md)\n",
-                            plan.file.c_str());
+                std::printf(
+                    "%s: SQLite store: the tasks take its writer lock one at a time (docs/batch.md)\n",
+                    plan.file.c_str());
               const batch::SubmitSummary s = batch::RunLocal(plan, SelfPath(), o->local);
               if (s.submitted == 0) {
                 std::printf("%s: all %d tasks done; nothing to run\n", plan.file.c_str(), s.tasks);
                 return 0;
               }
-              std::printf("%s: %d tasks, %d run now; %d done, %d failed\n", plan.file.c_str(), s.tasks, s.submitted,
-                          s.done, s.failed);
+              std::printf("%s: %d tasks, %d run now; %d done, %d failed\n", plan.file.c_str(), s.tasks,
+                          s.submitted, s.done, s.failed);
               if (s.failed > 0)
-                throw InputError(plan.file.string() + ": " + std::to_string(s.failed) + " of " + std::to_string(s.tasks) +
+                throw InputError(plan.file.string() + ": " + std::to_string(s.failed) + " of " +
+                                 std::to_string(s.tasks) +
                                  " tasks failed or did not run (rovernav batch --status " + o->plan + ")");
               return 0;
             }
@@ -74,8 +80,8 @@ Command RegisterBatchCommand(CLI::App& root, const GlobalOptions& /*global*/) {
             }
             std::string jobs;
             for (const std::string& j : s.job_ids) jobs += (jobs.empty() ? "" : " ") + j;
-            std::printf("%s: %d of %d tasks submitted (Slurm array jobs %s); %d already done\n", plan.file.c_str(),
-                        s.submitted, s.tasks, jobs.c_str(), s.done);
+            std::printf("%s: %d of %d tasks submitted (Slurm array jobs %s); %d already done\n",
+                        plan.file.c_str(), s.submitted, s.tasks, jobs.c_str(), s.done);
             return 0;
           }};
 }

@@ -16,10 +16,9 @@
 #include <ctime>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
-
-#include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "core/file_util.h"
@@ -45,7 +44,8 @@ bool IsUrl(const std::string& store) { return store.find("://") != std::string::
   throw InputError(plan.file.string() + ": " + problem);
 }
 
-void CheckKeys(const Plan& plan, const json& object, const std::set<std::string>& allowed, const std::string& where) {
+void CheckKeys(const Plan& plan, const json& object, const std::set<std::string>& allowed,
+               const std::string& where) {
   for (const auto& [key, value] : object.items()) {
     if (!allowed.contains(key)) Fail(plan, where + "unknown key '" + key + "'");
   }
@@ -67,7 +67,8 @@ std::vector<PlanStage> OrderStages(const Plan& plan, std::vector<PlanStage> stag
   for (std::size_t i = 0; i < stages.size(); ++i) index[stages[i].name] = static_cast<int>(i);
   for (const PlanStage& s : stages) {
     for (const std::string& a : s.after) {
-      if (!index.contains(a)) Fail(plan, "stage '" + s.name + "' is after '" + a + "', which is not a stage of the plan");
+      if (!index.contains(a))
+        Fail(plan, "stage '" + s.name + "' is after '" + a + "', which is not a stage of the plan");
     }
   }
   std::vector<PlanStage> ordered;
@@ -76,7 +77,8 @@ std::vector<PlanStage> OrderStages(const Plan& plan, std::vector<PlanStage> stag
     bool progressed = false;
     for (const PlanStage& s : stages) {
       if (placed.contains(s.name)) continue;
-      if (std::all_of(s.after.begin(), s.after.end(), [&](const std::string& a) { return placed.contains(a); })) {
+      if (std::all_of(s.after.begin(), s.after.end(),
+                      [&](const std::string& a) { return placed.contains(a); })) {
         ordered.push_back(s);
         placed.insert(s.name);
         progressed = true;
@@ -112,12 +114,14 @@ std::string HostName() {
 }
 
 fs::path TaskListPath(const Plan& plan) { return plan.state_dir / "tasks.json"; }
-fs::path StatePath(const Plan& plan, int id) { return plan.state_dir / "tasks" / (std::to_string(id) + ".json"); }
+fs::path StatePath(const Plan& plan, int id) {
+  return plan.state_dir / "tasks" / (std::to_string(id) + ".json");
+}
 fs::path LogPath(const Plan& plan, int id) { return plan.state_dir / "logs" / (std::to_string(id) + ".log"); }
 
 json TaskJson(const Task& t) {
-  json j = {{"id", t.id}, {"name", t.name}, {"stage", t.stage}, {"traverse", t.traverse}, {"after", t.after},
-            {"args", t.args}};
+  json j = {{"id", t.id},       {"name", t.name}, {"stage", t.stage}, {"traverse", t.traverse},
+            {"after", t.after}, {"args", t.args}};
   if (t.sol) j["sol"] = *t.sol;
   return j;
 }
@@ -191,11 +195,19 @@ std::optional<StateFile> ReadStateFile(const Plan& plan, const Task& task) {
 }
 
 void WriteStateFile(const Plan& plan, int id, const StateFile& s) {
-  const json j = {{"task", s.task},           {"state", s.state},       {"exit_code", s.exit_code},
-                  {"error", s.error},         {"started", s.started},   {"ended", s.ended},
-                  {"host", s.host},           {"job_id", s.job_id},     {"pid", s.pid},
-                  {"child_pid", s.child_pid}, {"started_unix", s.started_unix},
-                  {"ended_unix", s.ended_unix}, {"attempts", s.attempts}};
+  const json j = {{"task", s.task},
+                  {"state", s.state},
+                  {"exit_code", s.exit_code},
+                  {"error", s.error},
+                  {"started", s.started},
+                  {"ended", s.ended},
+                  {"host", s.host},
+                  {"job_id", s.job_id},
+                  {"pid", s.pid},
+                  {"child_pid", s.child_pid},
+                  {"started_unix", s.started_unix},
+                  {"ended_unix", s.ended_unix},
+                  {"attempts", s.attempts}};
   WriteFileAtomic(StatePath(plan, id), j.dump(2) + "\n");
 }
 
@@ -315,8 +327,76 @@ void RefuseWhileLive(const Plan& plan) {
   int live = 0;
   for (const TaskStatus& s : status) live += s.state == TaskState::kRunning || s.state == TaskState::kQueued;
   if (live > 0)
-    Fail(plan, std::to_string(live) + " task(s) of the last submission still running or queued; nothing submitted "
-                                      "(rovernav batch --status lists them)");
+    Fail(plan, std::to_string(live) +
+                   " task(s) of the last submission still running or queued; nothing submitted "
+                   "(rovernav batch --status lists them)");
+}
+
+// One run of a task: its state as recorded, where its part of the log starts, its stage process.
+struct Attempt {
+  StateFile state;
+  std::uintmax_t log_offset = 0;
+  pid_t child = -1;
+};
+
+// Records the task running (this process supervising it), writes the attempt's first line to
+// log_fd and starts the stage process with log_fd as its stdout and stderr.
+Attempt StartAttempt(const Plan& plan, const std::string& binary, const Task& task, int log_fd) {
+  Attempt a;
+  StateFile& s = a.state;
+  if (const auto previous = ReadStateFile(plan, task)) s = *previous;
+  s.task = task.name;
+  s.state = "running";
+  s.exit_code = 0;
+  s.error.clear();
+  s.started = NowUtc();
+  s.started_unix = NowUnix();
+  s.ended.clear();
+  s.ended_unix = 0;
+  s.host = HostName();
+  s.pid = getpid();
+  s.child_pid = 0;
+  const char* array_job = std::getenv("SLURM_ARRAY_JOB_ID");
+  s.job_id = array_job != nullptr ? std::string(array_job) + "_" + std::to_string(task.id) : "";
+  ++s.attempts;
+  std::error_code ec;
+  const fs::path log = LogPath(plan, task.id);
+  a.log_offset = fs::exists(log) ? fs::file_size(log, ec) : 0;
+  std::string command = "rovernav";
+  for (const std::string& arg : task.args) command += " " + arg;
+  dprintf(log_fd, "== rovernav batch: task %d (%s), attempt %d, on %s at %s: %s\n", task.id,
+          task.name.c_str(), s.attempts, s.host.c_str(), s.started.c_str(), command.c_str());
+  // On SQLite a writing stage holds the store's writer lock for its whole run, so tasks on one
+  // store take turns: each waits for the lock as long as it takes (docs/batch.md).
+  if (!IsUrl(plan.store) && std::getenv("ROVERNAV_STORE_WAIT_S") == nullptr)
+    setenv("ROVERNAV_STORE_WAIT_S", "86400", 1);
+  std::vector<std::string> argv = {binary};
+  argv.insert(argv.end(), task.args.begin(), task.args.end());
+  WriteStateFile(plan, task.id, s);
+  a.child = Spawn(argv, log_fd, false);
+  s.child_pid = a.child;
+  WriteStateFile(plan, task.id, s);
+  return a;
+}
+
+// Records how the attempt ended: its exit code and, when it failed, the error line of its part of the log.
+void FinishAttempt(const Plan& plan, const Task& task, Attempt& a, int exit_code, int log_fd) {
+  StateFile& s = a.state;
+  s.exit_code = exit_code;
+  s.ended = NowUtc();
+  s.ended_unix = NowUnix();
+  s.state = exit_code == 0 ? "done" : "failed";
+  if (exit_code != 0) {
+    s.error = ErrorLineOf(LogPath(plan, task.id), a.log_offset);
+    if (s.error.empty())
+      s.error = exit_code > 128 ? "killed by signal " + std::to_string(exit_code - 128)
+                                : "exit code " + std::to_string(exit_code);
+    else if (exit_code > 128)
+      s.error = "killed by signal " + std::to_string(exit_code - 128) + " after: " + s.error;
+  }
+  WriteStateFile(plan, task.id, s);
+  dprintf(log_fd, "== rovernav batch: task %d %s (exit %d) at %s\n", task.id, s.state.c_str(), exit_code,
+          s.ended.c_str());
 }
 
 }  // namespace
@@ -370,9 +450,11 @@ Plan ReadPlan(const fs::path& file) {
       if (!s["per"].is_string()) Fail(plan, where + "\"per\" must be \"sol\" or \"traverse\"");
       stage.per = s["per"].get<std::string>();
     }
-    if (stage.per != "sol" && stage.per != "traverse") Fail(plan, where + "\"per\" must be \"sol\" or \"traverse\"");
+    if (stage.per != "sol" && stage.per != "traverse")
+      Fail(plan, where + "\"per\" must be \"sol\" or \"traverse\"");
     if (stage.per == "sol" && !kPerSolStages.contains(stage.stage))
-      Fail(plan, where + "stage '" + stage.stage + "' runs per traverse only (\"per\": \"sol\" is for vo and map)");
+      Fail(plan,
+           where + "stage '" + stage.stage + "' runs per traverse only (\"per\": \"sol\" is for vo and map)");
     if (s.contains("after")) stage.after = StringList(plan, s["after"], where + "\"after\"");
     if (s.contains("args")) stage.args = StringList(plan, s["args"], where + "\"args\"");
     for (const std::string& a : stage.args) {
@@ -438,7 +520,8 @@ std::vector<Task> ExpandPlan(const Plan& plan) {
         for (const std::string& before : stage.after) {
           for (int id : tasks_of_stage[before]) {
             const Task& t = tasks[static_cast<std::size_t>(id)];
-            if (t.traverse == task.traverse && (!t.sol || !task.sol || *t.sol == *task.sol)) task.after.push_back(id);
+            if (t.traverse == task.traverse && (!t.sol || !task.sol || *t.sol == *task.sol))
+              task.after.push_back(id);
           }
         }
         task.args = {"--store", plan.store, stage.stage, "--traverse", traverse.name};
@@ -455,11 +538,16 @@ std::vector<Task> ExpandPlan(const Plan& plan) {
 
 const char* ToString(TaskState state) {
   switch (state) {
-    case TaskState::kToDo: return "to do";
-    case TaskState::kQueued: return "queued";
-    case TaskState::kRunning: return "running";
-    case TaskState::kDone: return "done";
-    case TaskState::kFailed: return "failed";
+    case TaskState::kToDo:
+      return "to do";
+    case TaskState::kQueued:
+      return "queued";
+    case TaskState::kRunning:
+      return "running";
+    case TaskState::kDone:
+      return "done";
+    case TaskState::kFailed:
+      return "failed";
   }
   return "?";
 }
@@ -491,7 +579,8 @@ std::vector<TaskStatus> ReadStatus(const Plan& plan, const std::vector<Task>& ta
         if (!slurm_jobs) slurm_jobs = LiveSlurmJobs();
         if (*slurm_jobs) live = (*slurm_jobs)->contains(s->job_id);
       }
-      if (!live && s->state == "running" && s->host == host && s->pid > 0) live = kill(static_cast<pid_t>(s->pid), 0) == 0;
+      if (!live && s->state == "running" && s->host == host && s->pid > 0)
+        live = kill(static_cast<pid_t>(s->pid), 0) == 0;
       const bool alive = live.value_or(true);  // unknown (no Slurm here): as recorded
       if (alive) {
         status.state = s->state == "running" ? TaskState::kRunning : TaskState::kQueued;
@@ -507,7 +596,8 @@ std::vector<TaskStatus> ReadStatus(const Plan& plan, const std::vector<Task>& ta
   return out;
 }
 
-std::string FormatStatus(const Plan& plan, const std::vector<Task>& tasks, const std::vector<TaskStatus>& status) {
+std::string FormatStatus(const Plan& plan, const std::vector<Task>& tasks,
+                         const std::vector<TaskStatus>& status) {
   std::map<TaskState, int> count;
   for (const TaskStatus& s : status) ++count[s.state];
   char line[1024];
@@ -527,12 +617,12 @@ std::string FormatStatus(const Plan& plan, const std::vector<Task>& tasks, const
     }
     if (!s.job_id.empty()) detail += (detail.empty() ? "" : ", ") + std::string("job ") + s.job_id;
     if (s.attempts > 1) detail += ", attempt " + std::to_string(s.attempts);
-    std::snprintf(line, sizeof line, "  %3d %-8s %s%s%s\n", tasks[i].id, ToString(s.state), tasks[i].name.c_str(),
-                  detail.empty() ? "" : (" (" + detail + ")").c_str(), "");
+    std::snprintf(line, sizeof line, "  %3d %-8s %s%s%s\n", tasks[i].id, ToString(s.state),
+                  tasks[i].name.c_str(), detail.empty() ? "" : (" (" + detail + ")").c_str(), "");
     out += line;
     if (s.state == TaskState::kFailed || (s.state == TaskState::kToDo && !s.error.empty())) {
-      out += "      " + (s.state == TaskState::kFailed ? "exit " + std::to_string(s.exit_code) + ": " : "") + s.error +
-             "\n      log: " + LogPath(plan, tasks[i].id).string() + "\n";
+      out += "      " + (s.state == TaskState::kFailed ? "exit " + std::to_string(s.exit_code) + ": " : "") +
+             s.error + "\n      log: " + LogPath(plan, tasks[i].id).string() + "\n";
     }
   }
   return out;
@@ -549,7 +639,12 @@ SubmitSummary RunLocal(const Plan& plan, const std::string& binary, int processe
   std::vector<TaskState> state(tasks.size());
   for (std::size_t i = 0; i < tasks.size(); ++i)
     state[i] = status[i].state == TaskState::kDone ? TaskState::kDone : TaskState::kToDo;
-  std::map<pid_t, int> running;  // pid -> task id
+  struct Running {
+    int task_id = 0;
+    int log_fd = -1;
+    Attempt attempt;
+  };
+  std::map<pid_t, Running> running;  // by the stage process's pid
   auto ready = [&](const Task& t) {
     return std::all_of(t.after.begin(), t.after.end(),
                        [&](int id) { return state[static_cast<std::size_t>(id)] == TaskState::kDone; });
@@ -571,9 +666,8 @@ SubmitSummary RunLocal(const Plan& plan, const std::string& binary, int processe
       const fs::path log = LogPath(plan, t.id);
       const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
       if (fd < 0) throw InputError(log.string() + ": cannot open (" + std::strerror(errno) + ")");
-      const pid_t pid = Spawn({binary, "batch", plan.file.string(), "--run-task", std::to_string(t.id)}, fd, false);
-      close(fd);
-      running[pid] = t.id;
+      Attempt attempt = StartAttempt(plan, binary, t, fd);
+      running[attempt.child] = {t.id, fd, attempt};
       state[i] = TaskState::kRunning;
       ++summary.submitted;
     }
@@ -586,16 +680,18 @@ SubmitSummary RunLocal(const Plan& plan, const std::string& binary, int processe
     }
     const auto it = running.find(pid);
     if (it == running.end()) continue;
-    const Task& t = tasks[static_cast<std::size_t>(it->second)];
+    Running finished = it->second;
     running.erase(it);
-    const TaskStatus s = ReadStatus(plan, {t}).front();
-    const bool ok = WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 0 && s.state == TaskState::kDone;
-    state[static_cast<std::size_t>(t.id)] = ok ? TaskState::kDone : TaskState::kFailed;
-    if (ok) {
-      std::printf("task %d %s: done (%.1f s)\n", t.id, t.name.c_str(), s.seconds);
+    const Task& t = tasks[static_cast<std::size_t>(finished.task_id)];
+    const int exit_code = WIFEXITED(wait_status) ? WEXITSTATUS(wait_status) : 128 + WTERMSIG(wait_status);
+    FinishAttempt(plan, t, finished.attempt, exit_code, finished.log_fd);
+    close(finished.log_fd);
+    const StateFile& s = finished.attempt.state;
+    state[static_cast<std::size_t>(t.id)] = exit_code == 0 ? TaskState::kDone : TaskState::kFailed;
+    if (exit_code == 0) {
+      std::printf("task %d %s: done (%.1f s)\n", t.id, t.name.c_str(), s.ended_unix - s.started_unix);
     } else {
-      std::printf("task %d %s: failed: %s\n", t.id, t.name.c_str(),
-                  s.error.empty() ? "its runner ended without a result" : s.error.c_str());
+      std::printf("task %d %s: failed: %s\n", t.id, t.name.c_str(), s.error.c_str());
     }
     std::fflush(stdout);
   }
@@ -608,7 +704,8 @@ SubmitSummary RunLocal(const Plan& plan, const std::string& binary, int processe
 
 SubmitSummary SubmitSlurm(const Plan& plan, const std::string& binary) {
   std::vector<Task> tasks = ExpandPlan(plan);
-  if (!HaveCommand("sbatch")) Fail(plan, "sbatch is not on PATH (Slurm is not installed here; use --local N)");
+  if (!HaveCommand("sbatch"))
+    Fail(plan, "sbatch is not on PATH (Slurm is not installed here; use --local N)");
   RefuseWhileLive(plan);
   const std::vector<TaskStatus> status = ReadStatus(plan, tasks);
   SubmitSummary summary;
@@ -646,8 +743,9 @@ SubmitSummary SubmitSlurm(const Plan& plan, const std::string& binary) {
     const Captured submitted = RunCaptured(argv);
     std::string job = OneLine(submitted.out);
     job = job.substr(0, job.find(';'));  // --parsable: "JOBID" or "JOBID;CLUSTER"
-    if (submitted.exit_code != 0 || job.empty() ||
-        !std::all_of(job.begin(), job.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); }))
+    if (submitted.exit_code != 0 || job.empty() || !std::all_of(job.begin(), job.end(), [](char c) {
+          return std::isdigit(static_cast<unsigned char>(c));
+        }))
       Fail(plan, "sbatch failed for stage '" + stage.name + "' (exit " + std::to_string(submitted.exit_code) +
                      "): " + OneLine(submitted.out));
     summary.job_ids.push_back(job);
@@ -669,57 +767,13 @@ SubmitSummary SubmitSlurm(const Plan& plan, const std::string& binary) {
 int RunTask(const Plan& plan, const std::string& binary, int task_id) {
   const std::vector<Task> tasks = ReadTaskList(plan);
   if (task_id < 0 || task_id >= static_cast<int>(tasks.size()))
-    Fail(plan, "no task " + std::to_string(task_id) + " (the last submission has " + std::to_string(tasks.size()) +
-                   " tasks)");
+    Fail(plan, "no task " + std::to_string(task_id) + " (the last submission has " +
+                   std::to_string(tasks.size()) + " tasks)");
   const Task& task = tasks[static_cast<std::size_t>(task_id)];
-  StateFile s;
-  if (const auto previous = ReadStateFile(plan, task)) s = *previous;
-  s.task = task.name;
-  s.state = "running";
-  s.exit_code = 0;
-  s.error.clear();
-  s.started = NowUtc();
-  s.started_unix = NowUnix();
-  s.ended.clear();
-  s.ended_unix = 0;
-  s.host = HostName();
-  s.pid = getpid();
-  const char* array_job = std::getenv("SLURM_ARRAY_JOB_ID");
-  s.job_id = array_job != nullptr ? std::string(array_job) + "_" + std::to_string(task_id) : "";
-  ++s.attempts;
-  const fs::path log = LogPath(plan, task_id);
-  std::error_code ec;
-  const std::uintmax_t log_offset = fs::exists(log) ? fs::file_size(log, ec) : 0;
-  std::string command = "rovernav";
-  for (const std::string& a : task.args) command += " " + a;
-  std::printf("== rovernav batch: task %d (%s), attempt %d, on %s at %s: %s\n", task_id, task.name.c_str(), s.attempts,
-              s.host.c_str(), s.started.c_str(), command.c_str());
   std::fflush(stdout);
-  // On SQLite a writing stage holds the store's writer lock for its whole run, so tasks on one
-  // store take turns: each waits for the lock as long as it takes (docs/batch.md).
-  if (!IsUrl(plan.store) && std::getenv("ROVERNAV_STORE_WAIT_S") == nullptr) setenv("ROVERNAV_STORE_WAIT_S", "86400", 1);
-  std::vector<std::string> argv = {binary};
-  argv.insert(argv.end(), task.args.begin(), task.args.end());
-  WriteStateFile(plan, task_id, s);
-  const pid_t child = Spawn(argv, -1, false);
-  s.child_pid = child;
-  WriteStateFile(plan, task_id, s);
-  const int exit_code = WaitExitCode(child);
-  std::fflush(stdout);
-  s.exit_code = exit_code;
-  s.ended = NowUtc();
-  s.ended_unix = NowUnix();
-  s.state = exit_code == 0 ? "done" : "failed";
-  if (exit_code != 0) {
-    s.error = ErrorLineOf(log, log_offset);
-    if (s.error.empty())
-      s.error = exit_code > 128 ? "killed by signal " + std::to_string(exit_code - 128)
-                                : "exit code " + std::to_string(exit_code);
-    else if (exit_code > 128)
-      s.error = "killed by signal " + std::to_string(exit_code - 128) + " after: " + s.error;
-  }
-  WriteStateFile(plan, task_id, s);
-  std::printf("== rovernav batch: task %d %s (exit %d) at %s\n", task_id, s.state.c_str(), exit_code, s.ended.c_str());
+  Attempt attempt = StartAttempt(plan, binary, task, STDOUT_FILENO);
+  const int exit_code = WaitExitCode(attempt.child);
+  FinishAttempt(plan, task, attempt, exit_code, STDOUT_FILENO);
   return exit_code;
 }
 

@@ -35,9 +35,9 @@ struct Plan {
 Plan ReadPlan(const std::filesystem::path& file);
 
 struct Task {
-  int id = 0;                     // index in the plan's task list (Slurm's SLURM_ARRAY_TASK_ID)
-  std::string name;               // "vo traverse T sol 2"
-  std::string stage;              // the plan stage's name
+  int id = 0;         // index in the plan's task list (Slurm's SLURM_ARRAY_TASK_ID)
+  std::string name;   // "vo traverse T sol 2"
+  std::string stage;  // the plan stage's name
   std::string traverse;
   std::optional<int> sol;
   std::vector<int> after;         // ids of the tasks it waits for
@@ -55,7 +55,7 @@ const char* ToString(TaskState state);
 struct TaskStatus {
   TaskState state = TaskState::kToDo;
   int exit_code = 0;
-  std::string error;     // the child's error line, or how it ended
+  std::string error;  // the child's error line, or how it ended
   std::string started, ended, host, job_id;
   int attempts = 0;
   double seconds = 0;
@@ -66,19 +66,20 @@ struct TaskStatus {
 std::vector<TaskStatus> ReadStatus(const Plan& plan, const std::vector<Task>& tasks);
 
 // rovernav batch --status: one line per task, a summary line first.
-std::string FormatStatus(const Plan& plan, const std::vector<Task>& tasks, const std::vector<TaskStatus>& status);
+std::string FormatStatus(const Plan& plan, const std::vector<Task>& tasks,
+                         const std::vector<TaskStatus>& status);
 
 struct SubmitSummary {
-  int tasks = 0;       // in the plan
-  int submitted = 0;   // run locally or submitted to Slurm now
-  int done = 0;        // done after the run (local) or before the submission (Slurm)
-  int failed = 0;      // local: failed, or not run because a task they wait for failed
+  int tasks = 0;                     // in the plan
+  int submitted = 0;                 // run locally or submitted to Slurm now
+  int done = 0;                      // done after the run (local) or before the submission (Slurm)
+  int failed = 0;                    // local: failed, or not run because a task they wait for failed
   std::vector<std::string> job_ids;  // Slurm: one array job per stage submitted
 };
 
-// Runs the tasks not done yet with up to `processes` local `rovernav batch PLAN --run-task ID` processes,
-// in dependency order. `binary` is the rovernav executable. InputError when tasks of the plan are
-// still running or queued.
+// Runs the tasks not done yet, up to `processes` stage processes at a time, in dependency order,
+// recording each task's state as --run-task does for a Slurm job. `binary` is the rovernav
+// executable. InputError when tasks of the plan are still running or queued.
 SubmitSummary RunLocal(const Plan& plan, const std::string& binary, int processes);
 
 // Submits the tasks not done yet as one Slurm array job per stage (`sbatch --array`), a stage

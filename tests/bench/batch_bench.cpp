@@ -5,7 +5,7 @@
 // (tests/common/slurm_cluster.h), 2 tasks at a time. Wall time of the whole (ingest included,
 // one process in every back end) and the store's size after it. Each repetition starts from an
 // empty store. The medians and the ratios against one process are printed last, measured in the
-// same run.
+// same run, for the whole and for the part after ingest (vo, or the batch of vo tasks).
 //
 // Environment:
 //   ROVERNAV_BENCH_STORE   a folder for the SQLite store (default: a temporary folder), or a
@@ -91,7 +91,8 @@ void ResetStore(const std::string& store) {
 double StoreMegabytes(const std::string& store) {
   double bytes = 0;
   if (IsUrl(store)) {
-    bytes = std::atof(Output("psql " + Quoted(store) + " -Atc 'SELECT pg_database_size(current_database())'").c_str());
+    bytes = std::atof(
+        Output("psql " + Quoted(store) + " -Atc 'SELECT pg_database_size(current_database())'").c_str());
   } else {
     for (const char* suffix : {"", "-wal"})
       if (fs::exists(store + suffix)) bytes += static_cast<double>(fs::file_size(store + suffix));
@@ -105,11 +106,12 @@ const fs::path& Archive() {
     const int frames = EnvInt("ROVERNAV_BENCH_FRAMES", 1000), sols = EnvInt("ROVERNAV_BENCH_SOLS", 10);
     const fs::path d = BenchDir() / "archive";
     const double spacing_m = 0.1;
-    const std::string command = kBinary + " simulate --preset tiny --seed 1 --no-orbital --no-navcam --no-depth" +
-                                " --frame-spacing-m 0.1 --length-m " + std::to_string((frames - 0.5) * spacing_m) +
-                                " --frames-per-sol " + std::to_string((frames + sols - 1) / sols) + " --out " +
-                                Quoted(d.string());
-    if (!Run(command)) std::fprintf(stderr, "batch_bench: simulate failed (%s)\n", (BenchDir() / "commands.log").c_str());
+    const std::string command =
+        kBinary + " simulate --preset tiny --seed 1 --no-orbital --no-navcam --no-depth" +
+        " --frame-spacing-m 0.1 --length-m " + std::to_string((frames - 0.5) * spacing_m) +
+        " --frames-per-sol " + std::to_string((frames + sols - 1) / sols) + " --out " + Quoted(d.string());
+    if (!Run(command))
+      std::fprintf(stderr, "batch_bench: simulate failed (%s)\n", (BenchDir() / "commands.log").c_str());
     return d;
   }();
   return dir;
@@ -118,11 +120,13 @@ const fs::path& Archive() {
 fs::path WritePlan(const std::string& store) {
   const fs::path plan = BenchDir() / "plan.json";
   fs::remove_all(plan.string() + ".d");
-  std::ofstream(plan) << "{\"store\": \"" << store << "\", \"stages\": [{\"stage\": \"vo\", \"per\": \"sol\"}]}\n";
+  std::ofstream(plan) << "{\"store\": \"" << store
+                      << "\", \"stages\": [{\"stage\": \"vo\", \"per\": \"sol\"}]}\n";
   return plan;
 }
 
-std::unique_ptr<rovernav::testing::SlurmCluster> g_cluster;  // started by the first Slurm run, stopped by main
+std::unique_ptr<rovernav::testing::SlurmCluster>
+    g_cluster;  // started by the first Slurm run, stopped by main
 
 rovernav::testing::SlurmCluster* Cluster() {
   if (!g_cluster) {
@@ -133,6 +137,12 @@ rovernav::testing::SlurmCluster* Cluster() {
 }
 
 std::map<std::string, std::vector<double>>& Seconds() {
+  static std::map<std::string, std::vector<double>> seconds;
+  return seconds;
+}
+
+// The part after ingest (vo: one process, or the batch), per mode.
+std::map<std::string, std::vector<double>>& VoSeconds() {
   static std::map<std::string, std::vector<double>> seconds;
   return seconds;
 }
@@ -155,14 +165,18 @@ void BM_IngestAndVo(benchmark::State& state, Mode mode) {
     ResetStore(store);
     const fs::path plan = WritePlan(store);
     const auto start = std::chrono::steady_clock::now();
-    bool ok = Run(kBinary + " --store " + Quoted(store) + " ingest " + Quoted((archive / "traverse").string()));
+    bool ok =
+        Run(kBinary + " --store " + Quoted(store) + " ingest " + Quoted((archive / "traverse").string()));
+    const double ingest_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (mode == Mode::kOneProcess) {
       ok = ok && Run(kBinary + " --store " + Quoted(store) + " vo");
     } else if (mode == Mode::kLocal1 || mode == Mode::kLocal2) {
-      ok = ok && Run(kBinary + " batch " + Quoted(plan.string()) + (mode == Mode::kLocal1 ? " --local 1" : " --local 2"));
+      ok = ok && Run(kBinary + " batch " + Quoted(plan.string()) +
+                     (mode == Mode::kLocal1 ? " --local 1" : " --local 2"));
     } else {
       ok = ok && Run(kBinary + " batch " + Quoted(plan.string())) && Cluster()->WaitForEmptyQueue(3600);
-      ok = ok && Output(kBinary + " batch --status " + Quoted(plan.string())).find(" 0 failed, 0 to do") != std::string::npos;
+      ok = ok && Output(kBinary + " batch --status " + Quoted(plan.string())).find(" 0 failed, 0 to do") !=
+                     std::string::npos;
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!ok) {
@@ -176,15 +190,28 @@ void BM_IngestAndVo(benchmark::State& state, Mode mode) {
                        : mode == Mode::kLocal2   ? "--local 2"
                                                  : "slurm array";
     Seconds()[name].push_back(seconds);
+    VoSeconds()[name].push_back(seconds - ingest_s);
   }
   state.counters["store_MB"] = megabytes;
   state.SetLabel(IsUrl(store) ? "postgresql" : "sqlite");
 }
 
-BENCHMARK_CAPTURE(BM_IngestAndVo, one_process, Mode::kOneProcess)->UseManualTime()->Unit(benchmark::kSecond)->Iterations(1);
-BENCHMARK_CAPTURE(BM_IngestAndVo, local_1, Mode::kLocal1)->UseManualTime()->Unit(benchmark::kSecond)->Iterations(1);
-BENCHMARK_CAPTURE(BM_IngestAndVo, local_2, Mode::kLocal2)->UseManualTime()->Unit(benchmark::kSecond)->Iterations(1);
-BENCHMARK_CAPTURE(BM_IngestAndVo, slurm_array, Mode::kSlurm)->UseManualTime()->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_IngestAndVo, one_process, Mode::kOneProcess)
+    ->UseManualTime()
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+BENCHMARK_CAPTURE(BM_IngestAndVo, local_1, Mode::kLocal1)
+    ->UseManualTime()
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+BENCHMARK_CAPTURE(BM_IngestAndVo, local_2, Mode::kLocal2)
+    ->UseManualTime()
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+BENCHMARK_CAPTURE(BM_IngestAndVo, slurm_array, Mode::kSlurm)
+    ->UseManualTime()
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
 
 double Median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -198,12 +225,16 @@ int main(int argc, char** argv) {
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   const double one = Median(Seconds()["1 process"]);
-  std::printf("\nbatch_bench: store %s, %d frames on %d sols\n", StoreUrl().c_str(), EnvInt("ROVERNAV_BENCH_FRAMES", 1000),
-              EnvInt("ROVERNAV_BENCH_SOLS", 10));
+  std::printf("\nbatch_bench: store %s, %d frames on %d sols\n", StoreUrl().c_str(),
+              EnvInt("ROVERNAV_BENCH_FRAMES", 1000), EnvInt("ROVERNAV_BENCH_SOLS", 10));
+  const double one_vo = Median(VoSeconds()["1 process"]);
   for (const auto& [mode, seconds] : Seconds()) {
-    const double median = Median(seconds);
-    std::printf("  %-12s median %.1f s over %zu runs; speed-up over 1 process %.2fx\n", mode.c_str(), median,
-                seconds.size(), median > 0 && one > 0 ? one / median : 0.0);
+    const double median = Median(seconds), vo = Median(VoSeconds()[mode]);
+    std::printf(
+        "  %-12s median %.1f s over %zu runs, vo part %.1f s; speed-up over 1 process %.2fx, "
+        "vo part %.2fx\n",
+        mode.c_str(), median, seconds.size(), vo, median > 0 && one > 0 ? one / median : 0.0,
+        vo > 0 && one_vo > 0 ? one_vo / vo : 0.0);
   }
   g_cluster.reset();
   fs::remove_all(BenchDir());

@@ -3,12 +3,11 @@
 // (tests/common/slurm_cluster.h), against the rows of the plain `vo --sol N` runs; a failed and a
 // killed task re-run alone; bad plans refused with one line and nothing submitted.
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include <algorithm>
 #include <chrono>
@@ -22,11 +21,11 @@
 #include "common/slurm_cluster.h"
 #include "common/test_traverse.h"
 #include "core/file_util.h"
+#include "rovernav_binary.h"
 #include "store/database.h"
 #include "store/query.h"
 #include "store/store.h"
 #include "store/writer_lock.h"
-#include "rovernav_binary.h"
 
 extern char** environ;
 
@@ -40,14 +39,16 @@ using rovernav::testing::RunCommand;
 
 constexpr int kSols = 3;  // tiny_sols: 9 frames, 3 per sol (tests/CMakeLists.txt)
 
-// The results of vo, every column (blobs byte for byte), in a fixed order (tasks on one store run in any order).
+// The results of vo, every column (blobs byte for byte), in a fixed order (tasks on one store run in any
+// order).
 std::string VoRows(const std::string& store_path) {
   store::Database db(store_path, store::OpenMode::kReadOnly);
   std::string all;
-  for (const char* sql : {"SELECT * FROM vo_frames ORDER BY frame_id",
-                          "SELECT frame_id, hex(keypoints_left), hex(keypoints_right), hex(descriptors_left), "
-                          "hex(descriptors_right), hex(rel_covariance), hex(covariance) FROM vo_frames ORDER BY frame_id",
-                          "SELECT * FROM workload_counters WHERE stage = 'vo' ORDER BY frame_id, counter"}) {
+  for (const char* sql :
+       {"SELECT * FROM vo_frames ORDER BY frame_id",
+        "SELECT frame_id, hex(keypoints_left), hex(keypoints_right), hex(descriptors_left), "
+        "hex(descriptors_right), hex(rel_covariance), hex(covariance) FROM vo_frames ORDER BY frame_id",
+        "SELECT * FROM workload_counters WHERE stage = 'vo' ORDER BY frame_id, counter"}) {
     const auto rows = store::RunReadOnlyQuery(db, sql);
     all += std::string(sql) + ": " + std::to_string(rows.rows.size()) + " rows\n";
     for (const auto& r : rows.rows) {
@@ -69,7 +70,8 @@ class BatchTest : public ::testing::Test {
     const auto scene = rovernav::testing::SharedSceneOrSimulateWith(kBinary, "tiny_sols", *dir_ / "scene");
     ASSERT_EQ(scene.simulation.exit_code, 0) << scene.simulation.err;
     base_ = new std::string((*dir_ / "base.sqlite").string());
-    const auto ingest = RunCommand(kBinary + " --store '" + *base_ + "' ingest '" + (scene.dir / "traverse").string() + "'");
+    const auto ingest =
+        RunCommand(kBinary + " --store '" + *base_ + "' ingest '" + (scene.dir / "traverse").string() + "'");
     ASSERT_EQ(ingest.exit_code, 0) << ingest.err;
     // The reference: the plain stage, one sol after another.
     const std::string reference = (*dir_ / "reference.sqlite").string();
@@ -99,7 +101,9 @@ class BatchTest : public ::testing::Test {
     std::ofstream(folder / "plan.json") << plan.dump(2);
     return folder / "plan.json";
   }
-  static json PerSolVoPlan() { return {{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"per", "sol"}}}}}; }
+  static json PerSolVoPlan() {
+    return {{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"per", "sol"}}}}};
+  }
   static testing::CommandResult Batch(const fs::path& plan, const std::string& args) {
     return RunCommand(kBinary + " batch '" + plan.string() + "' " + args);
   }
@@ -125,7 +129,8 @@ TEST_F(BatchTest, LocalProcessesGiveThePerSolRowsAndASecondRunRunsNothing) {
   std::ofstream(plan.parent_path() / "vo.json") << "{\"odometry_prior\": true}\n";
   const auto run = Batch(plan, "--local 2");
   ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
-  EXPECT_NE(run.out.find("SQLite store: the tasks take its writer lock one at a time"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("SQLite store: the tasks take its writer lock one at a time"), std::string::npos)
+      << run.out;
   EXPECT_NE(run.out.find("3 tasks, 3 run now; 3 done, 0 failed"), std::string::npos) << run.out;
   EXPECT_EQ(VoRows(StoreOf(plan)), *reference_rows_);
   for (int id = 0; id < kSols; ++id) {
@@ -133,8 +138,10 @@ TEST_F(BatchTest, LocalProcessesGiveThePerSolRowsAndASecondRunRunsNothing) {
     EXPECT_EQ(state["state"], "done");
     EXPECT_EQ(state["attempts"], 1);
     EXPECT_EQ(state["task"], "vo traverse " + *traverse_ + " sol " + std::to_string(id + 1));
-    const std::string log = ReadFileText(fs::path(plan.string() + ".d") / "logs" / (std::to_string(id) + ".log"));
-    EXPECT_NE(log.find("== rovernav batch: task " + std::to_string(id) + " (vo traverse"), std::string::npos) << log;
+    const std::string log =
+        ReadFileText(fs::path(plan.string() + ".d") / "logs" / (std::to_string(id) + ".log"));
+    EXPECT_NE(log.find("== rovernav batch: task " + std::to_string(id) + " (vo traverse"), std::string::npos)
+        << log;
     EXPECT_NE(log.find("3 frames processed"), std::string::npos) << log;
     EXPECT_NE(log.find(" vo --traverse " + *traverse_ + " --sol " + std::to_string(id + 1) + " --config " +
                        (plan.parent_path() / "vo.json").string()),
@@ -143,7 +150,8 @@ TEST_F(BatchTest, LocalProcessesGiveThePerSolRowsAndASecondRunRunsNothing) {
   }
   const auto status = Batch(plan, "--status");
   ASSERT_EQ(status.exit_code, 0) << status.err;
-  EXPECT_NE(status.out.find("3 tasks: 3 done, 0 running, 0 queued, 0 failed, 0 to do"), std::string::npos) << status.out;
+  EXPECT_NE(status.out.find("3 tasks: 3 done, 0 running, 0 queued, 0 failed, 0 to do"), std::string::npos)
+      << status.out;
 
   const std::string before = VoRows(StoreOf(plan));
   const auto again = Batch(plan, "--local 2");
@@ -158,9 +166,11 @@ TEST_F(BatchTest, AFailedTaskIsListedWithItsErrorAndReRunsAlone) {
   {
     // Sol 2's left images unreadable; kept aside to restore.
     store::Store store(StoreOf(plan).string());
-    store.db().Exec("CREATE TABLE kept_images AS SELECT frame_id, left_image FROM frame_images "
-                    "WHERE frame_id IN (SELECT frame_id FROM frames WHERE sol = 2)");
-    store.db().Exec("UPDATE frame_images SET left_image = X'00' WHERE frame_id IN (SELECT frame_id FROM kept_images)");
+    store.db().Exec(
+        "CREATE TABLE kept_images AS SELECT frame_id, left_image FROM frame_images "
+        "WHERE frame_id IN (SELECT frame_id FROM frames WHERE sol = 2)");
+    store.db().Exec(
+        "UPDATE frame_images SET left_image = X'00' WHERE frame_id IN (SELECT frame_id FROM kept_images)");
   }
   const auto run = Batch(plan, "--local 2");
   EXPECT_EQ(run.exit_code, 1) << run.out;
@@ -168,22 +178,26 @@ TEST_F(BatchTest, AFailedTaskIsListedWithItsErrorAndReRunsAlone) {
   EXPECT_NE(run.err.find(plan.string() + ": 1 of 3 tasks failed"), std::string::npos) << run.err;
   const auto status = Batch(plan, "--status");
   ASSERT_EQ(status.exit_code, 0) << status.err;
-  EXPECT_NE(status.out.find("3 tasks: 2 done, 0 running, 0 queued, 1 failed, 0 to do"), std::string::npos) << status.out;
-  EXPECT_NE(status.out.find("failed   vo traverse " + *traverse_ + " sol 2"), std::string::npos) << status.out;
+  EXPECT_NE(status.out.find("3 tasks: 2 done, 0 running, 0 queued, 1 failed, 0 to do"), std::string::npos)
+      << status.out;
+  EXPECT_NE(status.out.find("failed   vo traverse " + *traverse_ + " sol 2"), std::string::npos)
+      << status.out;
   EXPECT_NE(status.out.find("exit 1: rovernav vo: frame"), std::string::npos) << status.out;
   EXPECT_NE(status.out.find("left image"), std::string::npos) << status.out;
   EXPECT_EQ(TaskState(plan, 1)["state"], "failed");
 
   {
     store::Store store(StoreOf(plan).string());
-    store.db().Exec("UPDATE frame_images SET left_image = (SELECT left_image FROM kept_images k "
-                    "WHERE k.frame_id = frame_images.frame_id) WHERE frame_id IN (SELECT frame_id FROM kept_images)");
+    store.db().Exec(
+        "UPDATE frame_images SET left_image = (SELECT left_image FROM kept_images k "
+        "WHERE k.frame_id = frame_images.frame_id) WHERE frame_id IN (SELECT frame_id FROM kept_images)");
     store.db().Exec("DROP TABLE kept_images");
   }
   const auto rerun = Batch(plan, "--local 2");
   ASSERT_EQ(rerun.exit_code, 0) << rerun.out << rerun.err;
   EXPECT_NE(rerun.out.find("3 tasks, 1 run now; 3 done, 0 failed"), std::string::npos) << rerun.out;
-  EXPECT_NE(rerun.out.find("task 1 vo traverse " + *traverse_ + " sol 2: done"), std::string::npos) << rerun.out;
+  EXPECT_NE(rerun.out.find("task 1 vo traverse " + *traverse_ + " sol 2: done"), std::string::npos)
+      << rerun.out;
   EXPECT_EQ(TaskState(plan, 0)["attempts"], 1);
   EXPECT_EQ(TaskState(plan, 1)["attempts"], 2);
   EXPECT_EQ(TaskState(plan, 2)["attempts"], 1);
@@ -221,7 +235,8 @@ TEST_F(BatchTest, AKilledTaskReRunsToTheRowsOfAnUninterruptedRun) {
   ASSERT_EQ(kill(static_cast<pid_t>(child), SIGKILL), 0) << "the stage had ended before the kill";
   int status = 0;
   ASSERT_EQ(waitpid(batch, &status, 0), batch);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1) << ReadFileText(plan.parent_path() / "batch.out");
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 1)
+      << ReadFileText(plan.parent_path() / "batch.out");
   EXPECT_EQ(TaskState(plan, 0)["state"], "failed");
   EXPECT_EQ(TaskState(plan, 0)["exit_code"], 137);
   const auto listed = Batch(plan, "--status");
@@ -229,7 +244,8 @@ TEST_F(BatchTest, AKilledTaskReRunsToTheRowsOfAnUninterruptedRun) {
 
   const auto rerun = Batch(plan, "--local 1");
   ASSERT_EQ(rerun.exit_code, 0) << rerun.out << rerun.err;
-  EXPECT_NE(rerun.out.find("task 0 vo traverse " + *traverse_ + " sol 1: done"), std::string::npos) << rerun.out;
+  EXPECT_NE(rerun.out.find("task 0 vo traverse " + *traverse_ + " sol 1: done"), std::string::npos)
+      << rerun.out;
   EXPECT_EQ(TaskState(plan, 0)["attempts"], 2);
   EXPECT_EQ(VoRows(StoreOf(plan)), *reference_rows_);
 }
@@ -249,7 +265,8 @@ TEST_F(BatchTest, ASubmissionWhileATaskRunsIsRefused) {
   const auto run = Batch(plan, "--local 1");
   EXPECT_EQ(run.exit_code, 1);
   EXPECT_EQ(Lines(run.err), 1) << run.err;
-  EXPECT_NE(run.err.find(plan.string() + ": 1 task(s) of the last submission still running or queued; nothing submitted"),
+  EXPECT_NE(run.err.find(plan.string() +
+                         ": 1 task(s) of the last submission still running or queued; nothing submitted"),
             std::string::npos)
       << run.err;
   EXPECT_NE(Batch(plan, "--status").out.find("running  vo traverse"), std::string::npos);
@@ -271,43 +288,57 @@ TEST_F(BatchTest, BadPlansExitOneWithOneLineAndSubmitNothing) {
     std::string problem;
   } cases[] = {
       {"not-json", "{\"store\": \"store.sqlite\", ", "not JSON"},
-      {"unknown-key", json{{"store", "store.sqlite"}, {"stages", {stage}}, {"sols", {1}}}.dump(), "unknown key 'sols'"},
-      {"unknown-stage-key", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"each", "sol"}}}}}.dump(),
+      {"unknown-key", json{{"store", "store.sqlite"}, {"stages", {stage}}, {"sols", {1}}}.dump(),
+       "unknown key 'sols'"},
+      {"unknown-stage-key",
+       json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"each", "sol"}}}}}.dump(),
        "stages[0]: unknown key 'each'"},
-      {"unknown-stage", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "warp"}}}}}.dump(), "unknown stage 'warp'"},
-      {"per-sol-hazard", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "hazard"}, {"per", "sol"}}}}}.dump(),
+      {"unknown-stage", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "warp"}}}}}.dump(),
+       "unknown stage 'warp'"},
+      {"per-sol-hazard",
+       json{{"store", "store.sqlite"}, {"stages", {{{"stage", "hazard"}, {"per", "sol"}}}}}.dump(),
        "stage 'hazard' runs per traverse only"},
       {"cycle",
        json{{"store", "store.sqlite"},
             {"stages", {{{"stage", "vo"}, {"after", {"hazard"}}}, {{"stage", "hazard"}, {"after", {"vo"}}}}}}
            .dump(),
        "form a cycle (vo, hazard)"},
-      {"after-unknown", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"after", {"ingest"}}}}}}.dump(),
+      {"after-unknown",
+       json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"after", {"ingest"}}}}}}.dump(),
        "'ingest', which is not a stage of the plan"},
-      {"reserved-arg", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"args", {"--sol", "2"}}}}}}.dump(),
+      {"reserved-arg",
+       json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"args", {"--sol", "2"}}}}}}.dump(),
        "cannot set --sol"},
-      {"no-store", json{{"store", "missing.sqlite"}, {"stages", {stage}}}.dump(), "missing.sqlite' does not exist"},
+      {"no-store", json{{"store", "missing.sqlite"}, {"stages", {stage}}}.dump(),
+       "missing.sqlite' does not exist"},
       {"store-absent", json{{"stages", {stage}}}.dump(), "\"store\" (a store path or URL) is required"},
       {"not-object", "[1, 2]", "the plan must be a JSON object"},
-      {"no-stages", json{{"store", "store.sqlite"}, {"stages", json::array()}}.dump(), "\"stages\" (a non-empty array)"},
-      {"stage-not-object", json{{"store", "store.sqlite"}, {"stages", {"vo"}}}.dump(), "stages[0]: must be an object"},
+      {"no-stages", json{{"store", "store.sqlite"}, {"stages", json::array()}}.dump(),
+       "\"stages\" (a non-empty array)"},
+      {"stage-not-object", json{{"store", "store.sqlite"}, {"stages", {"vo"}}}.dump(),
+       "stages[0]: must be an object"},
       {"stage-absent", json{{"store", "store.sqlite"}, {"stages", {{{"per", "sol"}}}}}.dump(),
        "stages[0]: \"stage\" is required"},
-      {"twice", json{{"store", "store.sqlite"}, {"stages", {stage, stage}}}.dump(), "stages[1]: a second stage named 'vo'"},
+      {"twice", json{{"store", "store.sqlite"}, {"stages", {stage, stage}}}.dump(),
+       "stages[1]: a second stage named 'vo'"},
       {"bad-per", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"per", "site"}}}}}.dump(),
        "\"per\" must be \"sol\" or \"traverse\""},
       {"bad-name", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"name", 3}}}}}.dump(),
        "\"name\" must be a string"},
-      {"traverses-not-strings", json{{"store", "store.sqlite"}, {"traverses", {1}}, {"stages", {stage}}}.dump(),
+      {"traverses-not-strings",
+       json{{"store", "store.sqlite"}, {"traverses", {1}}, {"stages", {stage}}}.dump(),
        "\"traverses\" must be an array of strings"},
       {"no-config", json{{"store", "store.sqlite"}, {"config", "none.json"}, {"stages", {stage}}}.dump(),
        "none.json' does not exist"},
       {"bad-config", json{{"store", "store.sqlite"}, {"config", 1}, {"stages", {stage}}}.dump(),
        "\"config\" must be a file name"},
-      {"no-rig", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"per", "sol"}, {"args", {"--rig", "pancam"}}}}}}
-                     .dump(),
+      {"no-rig",
+       json{{"store", "store.sqlite"},
+            {"stages", {{{"stage", "vo"}, {"per", "sol"}, {"args", {"--rig", "pancam"}}}}}}
+           .dump(),
        "stage 'vo': "},
-      {"no-traverse", json{{"store", "store.sqlite"}, {"traverses", {"elsewhere"}}, {"stages", {stage}}}.dump(),
+      {"no-traverse",
+       json{{"store", "store.sqlite"}, {"traverses", {"elsewhere"}}, {"stages", {stage}}}.dump(),
        "traverse 'elsewhere' is not in store"},
   };
   for (const auto& c : cases) {
@@ -339,7 +370,8 @@ TEST_F(BatchTest, BadPlansExitOneWithOneLineAndSubmitNothing) {
   ASSERT_EQ(Batch(plan, "--local 1").exit_code, 0);
   run = Batch(plan, "--run-task 7");
   EXPECT_EQ(run.exit_code, 1);
-  EXPECT_NE(run.err.find(plan.string() + ": no task 7 (the last submission has 3 tasks)"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find(plan.string() + ": no task 7 (the last submission has 3 tasks)"), std::string::npos)
+      << run.err;
   EXPECT_EQ(Batch(plan, "--local 1 --status").exit_code, 2);
   // A state file that is not one, and an sbatch that refuses the submission.
   std::ofstream(fs::path(plan.string() + ".d") / "tasks" / "0.json") << "{not json";
@@ -349,12 +381,15 @@ TEST_F(BatchTest, BadPlansExitOneWithOneLineAndSubmitNothing) {
   fs::remove_all(plan.string() + ".d");
   const fs::path tools = plan.parent_path() / "tools";
   fs::create_directories(tools);
-  std::ofstream(tools / "sbatch") << "#!/bin/sh\necho 'sbatch: error: Batch job submission failed: Invalid partition name specified' >&2\nexit 1\n";
+  std::ofstream(tools / "sbatch") << "#!/bin/sh\necho 'sbatch: error: Batch job submission failed: Invalid "
+                                     "partition name specified' >&2\nexit 1\n";
   fs::permissions(tools / "sbatch", fs::perms::owner_all);
-  run = RunCommand("env PATH='" + tools.string() + "':\"$PATH\" " + kBinary + " batch '" + plan.string() + "'");
+  run =
+      RunCommand("env PATH='" + tools.string() + "':\"$PATH\" " + kBinary + " batch '" + plan.string() + "'");
   EXPECT_EQ(run.exit_code, 1);
   EXPECT_EQ(Lines(run.err), 1) << run.err;
-  EXPECT_NE(run.err.find(plan.string() + ": sbatch failed for stage 'vo' (exit 1): sbatch: error: Batch job submission "
+  EXPECT_NE(run.err.find(plan.string() +
+                         ": sbatch failed for stage 'vo' (exit 1): sbatch: error: Batch job submission "
                          "failed: Invalid partition name specified"),
             std::string::npos)
       << run.err;
@@ -376,8 +411,10 @@ TEST_F(BatchTest, SolSelectorsTakeTheirSolAndRefuseBadValues) {
       << run.err;
   run = RunCommand(kBinary + " --store '" + store + "' map --sol 2 --frames 0 4 5 --pose prior");
   EXPECT_EQ(run.exit_code, 0) << run.err;
-  EXPECT_NE(run.out.find("2 frames processed"), std::string::npos) << run.out;  // positions 4 and 5 are on sol 2
-  run = RunCommand(kBinary + " simulate --preset tiny --frames-per-sol -1 --out '" + (*dir_ / "nowhere").string() + "'");
+  EXPECT_NE(run.out.find("2 frames processed"), std::string::npos)
+      << run.out;  // positions 4 and 5 are on sol 2
+  run = RunCommand(kBinary + " simulate --preset tiny --frames-per-sol -1 --out '" +
+                   (*dir_ / "nowhere").string() + "'");
   EXPECT_EQ(run.exit_code, 1);
   EXPECT_NE(run.err.find("path.frames_per_sol must be >= 0"), std::string::npos) << run.err;
   // The scene's frames carry their sols: 3 frames on each.
@@ -409,18 +446,22 @@ TEST_F(BatchTest, SlurmArrayGivesThePerSolRows) {
   ASSERT_TRUE(cluster.WaitForEmptyQueue(300)) << "Slurm jobs still queued after 300 s";
   const auto status = Batch(plan, "--status");
   ASSERT_EQ(status.exit_code, 0) << status.err;
-  EXPECT_NE(status.out.find("4 tasks: 4 done, 0 running, 0 queued, 0 failed, 0 to do"), std::string::npos) << status.out;
+  EXPECT_NE(status.out.find("4 tasks: 4 done, 0 running, 0 queued, 0 failed, 0 to do"), std::string::npos)
+      << status.out;
   double vo_ended = 0;
   for (int id = 0; id < 4; ++id) {
     const json state = TaskState(plan, id);
     EXPECT_EQ(state["state"], "done") << id;
-    EXPECT_NE(state["job_id"].get<std::string>().find("_" + std::to_string(id)), std::string::npos) << state.dump();
-    const std::string log = ReadFileText(fs::path(plan.string() + ".d") / "logs" / (std::to_string(id) + ".log"));
+    EXPECT_NE(state["job_id"].get<std::string>().find("_" + std::to_string(id)), std::string::npos)
+        << state.dump();
+    const std::string log =
+        ReadFileText(fs::path(plan.string() + ".d") / "logs" / (std::to_string(id) + ".log"));
     EXPECT_NE(log.find("== rovernav batch: task " + std::to_string(id) + " ("), std::string::npos) << log;
     EXPECT_NE(log.find("task " + std::to_string(id) + " done (exit 0)"), std::string::npos) << log;
     if (id < kSols) vo_ended = std::max(vo_ended, state["ended_unix"].get<double>());
   }
-  EXPECT_GE(TaskState(plan, kSols)["started_unix"].get<double>(), vo_ended) << "map ran before vo's array ended";
+  EXPECT_GE(TaskState(plan, kSols)["started_unix"].get<double>(), vo_ended)
+      << "map ran before vo's array ended";
   EXPECT_EQ(TaskState(plan, kSols)["task"], "map traverse " + *traverse_);
   EXPECT_EQ(VoRows(StoreOf(plan)), *reference_rows_);
 

@@ -28,7 +28,8 @@ std::string FindProgram(const std::string& name) {
   std::stringstream in(dirs);
   std::string dir;
   while (std::getline(in, dir, ':')) {
-    if (!dir.empty() && access((fs::path(dir) / name).c_str(), X_OK) == 0) return (fs::path(dir) / name).string();
+    if (!dir.empty() && access((fs::path(dir) / name).c_str(), X_OK) == 0)
+      return (fs::path(dir) / name).string();
   }
   return "";
 }
@@ -98,7 +99,9 @@ std::string SlurmCluster::Missing() {
   for (const char* program : {"munged", "slurmctld", "slurmd", "sbatch", "squeue", "sinfo"}) {
     if (FindProgram(program).empty()) missing += std::string(missing.empty() ? "" : ", ") + program;
   }
-  return missing.empty() ? "" : "Slurm is not installed (missing: " + missing + "; Debian packages slurm-wlm and munge)";
+  return missing.empty()
+             ? ""
+             : "Slurm is not installed (missing: " + missing + "; Debian packages slurm-wlm and munge)";
 }
 
 SlurmCluster::SlurmCluster(const fs::path& dir) : dir_(dir), conf_(dir / "slurm.conf") {
@@ -113,11 +116,13 @@ SlurmCluster::SlurmCluster(const fs::path& dir) : dir_(dir), conf_(dir / "slurm.
     fs::permissions(dir_ / "munge.key", fs::perms::owner_read | fs::perms::owner_write);
   }
   const fs::path socket = dir_ / "munge.sock";
-  munged_ = SpawnLogged({FindProgram("munged"), "--foreground", "--force", "--socket=" + socket.string(),
-                         "--key-file=" + (dir_ / "munge.key").string(), "--pid-file=" + (dir_ / "munged.pid").string(),
-                         "--log-file=" + (dir_ / "munged.log").string(), "--seed-file=" + (dir_ / "munge.seed").string()},
-                        dir_ / "munged.out");
-  for (int i = 0; i < 100 && !fs::exists(socket); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  munged_ = SpawnLogged(
+      {FindProgram("munged"), "--foreground", "--force", "--socket=" + socket.string(),
+       "--key-file=" + (dir_ / "munge.key").string(), "--pid-file=" + (dir_ / "munged.pid").string(),
+       "--log-file=" + (dir_ / "munged.log").string(), "--seed-file=" + (dir_ / "munge.seed").string()},
+      dir_ / "munged.out");
+  for (int i = 0; i < 100 && !fs::exists(socket); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   if (!fs::exists(socket)) {
     error_ = "munged did not start (" + (dir_ / "munged.out").string() + ")";
     return;
@@ -139,14 +144,16 @@ SlurmCluster::SlurmCluster(const fs::path& dir) : dir_(dir), conf_(dir / "slurm.
        << "SlurmdLogFile=" << (dir_ / "slurmd.log").string() << "\n"
        << "ProctrackType=proctrack/linuxproc\nTaskPlugin=task/none\n"
        << "SelectType=select/cons_tres\nSelectTypeParameters=CR_CPU\n"
-       << "SchedulerType=sched/builtin\nJobCompType=jobcomp/none\nAccountingStorageType=accounting_storage/none\n"
+       << "SchedulerType=sched/builtin\nJobCompType=jobcomp/none\nAccountingStorageType=accounting_storage/"
+          "none\n"
        << "MpiDefault=none\nReturnToService=2\nMinJobAge=600\n"
        << "NodeName=" << host << " NodeAddr=127.0.0.1 CPUs=2 RealMemory=" << MemoryMb() * 9 / 10
        << " State=UNKNOWN\n"
        << "PartitionName=test Nodes=" << host << " Default=YES MaxTime=INFINITE State=UP\n";
   conf.close();
   setenv("SLURM_CONF", conf_.c_str(), 1);
-  slurmctld_ = SpawnLogged({FindProgram("slurmctld"), "-D", "-i", "-f", conf_.string()}, dir_ / "slurmctld.out");
+  slurmctld_ =
+      SpawnLogged({FindProgram("slurmctld"), "-D", "-i", "-f", conf_.string()}, dir_ / "slurmctld.out");
   slurmd_ = SpawnLogged({FindProgram("slurmd"), "-D", "-f", conf_.string()}, dir_ / "slurmd.out");
   const std::string sinfo = "'" + FindProgram("sinfo") + "' --noheader --format=%T";
   std::string state;

@@ -4,9 +4,10 @@
 // foreground (-D) with a generated slurm.conf (one node of 2 CPUs and the machine's memory, one
 // default partition `test`), all stopped by the destructor. SLURM_CONF is set for this process
 // and its children (sbatch, squeue) while the cluster is up.
+#include <sys/types.h>
+
 #include <filesystem>
 #include <string>
-#include <sys/types.h>
 
 namespace rovernav::testing {
 
