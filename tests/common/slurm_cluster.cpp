@@ -49,6 +49,16 @@ pid_t SpawnLogged(const std::vector<std::string>& argv, const fs::path& log) {
   return rc == 0 ? pid : -1;
 }
 
+// 'PROGRAM' ARGS, the program found by FindProgram. Built by append: GCC 12 -O2 warns (-Wrestrict)
+// on "'" + std::string&& here.
+std::string ShellCommand(const std::string& program, const std::string& args) {
+  std::string command = "'";
+  command += FindProgram(program);
+  command += "' ";
+  command += args;
+  return command;
+}
+
 std::string Output(const std::string& command) {
   std::string out;
   FILE* pipe = popen((command + " 2>&1").c_str(), "r");
@@ -155,7 +165,7 @@ SlurmCluster::SlurmCluster(const fs::path& dir) : dir_(dir), conf_(dir / "slurm.
   slurmctld_ =
       SpawnLogged({FindProgram("slurmctld"), "-D", "-i", "-f", conf_.string()}, dir_ / "slurmctld.out");
   slurmd_ = SpawnLogged({FindProgram("slurmd"), "-D", "-f", conf_.string()}, dir_ / "slurmd.out");
-  const std::string sinfo = "'" + FindProgram("sinfo") + "' --noheader --format=%T";
+  const std::string sinfo = ShellCommand("sinfo", "--noheader --format=%T");
   std::string state;
   for (int i = 0; i < 240; ++i) {
     state = Output(sinfo);
@@ -167,7 +177,7 @@ SlurmCluster::SlurmCluster(const fs::path& dir) : dir_(dir), conf_(dir / "slurm.
 
 bool SlurmCluster::WaitForEmptyQueue(double timeout_s) const {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  const std::string squeue = "'" + FindProgram("squeue") + "' --noheader --format=%i";
+  const std::string squeue = ShellCommand("squeue", "--noheader --format=%i");
   while (std::chrono::steady_clock::now() < end) {
     const std::string out = Output(squeue);
     if (out.find_first_not_of(" \n") == std::string::npos) return true;
