@@ -11,4 +11,4 @@ rovernav_test_uses_std_regex(report_test)
 rovernav_test(export_gis_cli_test SOURCES export_gis_cli_test.cpp
   DEPS rovernav_core rovernav_test_common nlohmann_json::nlohmann_json GDAL::GDAL SCENES tiny_no_navcam)
 rovernav_test(batch_test SOURCES batch_test.cpp DEPS rovernav_store rovernav_test_common nlohmann_json::nlohmann_json
-  SCENES tiny_sols COSTS BatchTest=40)
+  SCENES tiny_sols COSTS BatchTest=80)
