@@ -17,6 +17,7 @@ DEBIAN_PACKAGES=(
   chromium                         # tests/cli/report_test renders the report headless
   jq                               # scripts/hazard-scores reads eval JSON
   libpqxx-dev postgresql postgresql-15-postgis-3  # src/store's PostgreSQL back end; its tests start a PostGIS server
+  slurm-wlm munge                  # rovernav batch's Slurm tests and bench start a single-node cluster
 )
 
 install_missing_packages() {
