@@ -156,8 +156,11 @@ VoRunSummary RunVisualOdometry(store::Store& store, const VoRunOptions& options)
   if (options.show_progress) progress.emplace("vo " + rig.rig.name, frames.size() - first_todo);
   std::size_t next = first_todo;
   while (next < frames.size()) {
-    store::Transaction transaction(store.db());
-    if (next == first_todo) RecordStageRun(store, target, config, options.restart);
+    // A batch is computed first and written in one transaction afterwards, so that writers side by
+    // side on a PostgreSQL store (rovernav batch) compute in parallel while their writes take turns.
+    const std::size_t batch_first = next;
+    std::vector<store::VoFrameRecord> records;
+    std::vector<store::WorkloadCounters> counters;
     const std::size_t end = std::min(frames.size(), next + static_cast<std::size_t>(options.batch_frames));
     for (; next < end; ++next) {
       const GrayPair pair = LoadPair(store, frames[next].id, rectifier);
@@ -187,11 +190,17 @@ VoRunSummary RunVisualOdometry(store::Store& store, const VoRunOptions& options)
       const vo::Matrix6d adjoint = vo::Adjoint(T_k_start);
       record.covariance_site_body = adjoint * covariance_start * adjoint.transpose() + result.covariance_site_body;
       record.message = result.message;
-      store::InsertVoFrame(store, record);
-      store::InsertWorkloadCounters(store, frames[next].id, "vo", CountersOf(result.workload));
-      ++summary.frames_processed;
-      if (next > 0 && !result.motion_valid) ++summary.frames_lost;
+      records.push_back(std::move(record));
+      counters.push_back(CountersOf(result.workload));
       if (progress) progress->Advance();
+    }
+    store::Transaction transaction(store.db());
+    if (batch_first == first_todo) RecordStageRun(store, target, config, options.restart);
+    for (std::size_t k = 0; k < records.size(); ++k) {
+      store::InsertVoFrame(store, records[k]);
+      store::InsertWorkloadCounters(store, records[k].frame_id, "vo", counters[k]);
+      ++summary.frames_processed;
+      if (batch_first + k > 0 && !records[k].motion_valid) ++summary.frames_lost;
     }
     transaction.Commit();
   }
