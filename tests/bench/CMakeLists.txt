@@ -23,7 +23,8 @@ if(TARGET store_bench)
 endif()
 # batch_bench runs whole commands, one of them on a single-node Slurm cluster of its own.
 if(TARGET batch_bench)
-  target_sources(batch_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/common/slurm_cluster.cpp)
+  target_sources(batch_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/common/slurm_cluster.cpp
+                                     ${CMAKE_SOURCE_DIR}/tests/common/postgres_server.cpp)
   if(TARGET rovernav)
     target_compile_definitions(batch_bench PRIVATE ROVERNAV_BINARY="$<TARGET_FILE:rovernav>")
     add_dependencies(batch_bench rovernav)

@@ -8,10 +8,13 @@
 // same run, for the whole and for the part after ingest (vo, or the batch of vo tasks).
 //
 // Environment:
-//   ROVERNAV_BENCH_STORE   a folder for the SQLite store (default: a temporary folder), or a
+//   ROVERNAV_BENCH_STORE   a folder for the SQLite store (default: a temporary folder), a
 //                          postgresql:// URL of a database the bench empties before each repetition
-//                          (DROP SCHEMA public CASCADE) and sizes with pg_database_size (psql)
+//                          (DROP SCHEMA public CASCADE) and sizes with pg_database_size (psql), or
+//                          `postgresql`: a throwaway server the bench starts (tests/common/postgres_server.h)
 //   ROVERNAV_BENCH_FRAMES  frames (default 1000); ROVERNAV_BENCH_SOLS sols (default 10)
+//   ROVERNAV_BENCH_PRESET  the simulator's preset (default tiny: 160x120 LocCam frames; rocky has
+//                          the LocCam's 512x384, whose VO work per frame is a real task's)
 // Run: build-bench/tests/bench/batch_bench --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 #include <unistd.h>
@@ -28,6 +31,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/postgres_server.h"
 #include "common/slurm_cluster.h"
 
 namespace {
@@ -70,11 +74,25 @@ bool Run(const std::string& command) {
 
 bool IsUrl(const std::string& s) { return s.find("://") != std::string::npos; }
 
-// The store: ROVERNAV_BENCH_STORE's URL, or bench.sqlite in its folder.
+// The store: ROVERNAV_BENCH_STORE's URL, a database of the bench's own server, or bench.sqlite in
+// its folder.
 std::string StoreUrl() {
   const char* env = std::getenv("ROVERNAV_BENCH_STORE");
   const std::string given = env != nullptr ? env : "";
   if (IsUrl(given)) return given;
+  if (given == "postgresql") {
+    static std::unique_ptr<rovernav::testing::PostgresServer> server;
+    static std::string url;
+    if (!server) {
+      server = std::make_unique<rovernav::testing::PostgresServer>();
+      if (!server->available()) {
+        std::fprintf(stderr, "batch_bench: no PostgreSQL server (%s)\n", server->missing().c_str());
+        std::exit(1);
+      }
+      url = server->CreateDatabase("bench");
+    }
+    return url;
+  }
   const fs::path folder = given.empty() ? BenchDir() : fs::absolute(given);
   fs::create_directories(folder);
   return (folder / "bench.sqlite").string();
@@ -100,14 +118,19 @@ double StoreMegabytes(const std::string& store) {
   return bytes / 1e6;
 }
 
-// The archive, simulated once: tiny-preset LocCam frames 0.1 m apart, frames/sols per sol.
+std::string Preset() {
+  const char* env = std::getenv("ROVERNAV_BENCH_PRESET");
+  return env != nullptr && *env != 0 ? env : "tiny";
+}
+
+// The archive, simulated once: LocCam frames 0.1 m apart, frames/sols per sol.
 const fs::path& Archive() {
   static const fs::path dir = [] {
     const int frames = EnvInt("ROVERNAV_BENCH_FRAMES", 1000), sols = EnvInt("ROVERNAV_BENCH_SOLS", 10);
     const fs::path d = BenchDir() / "archive";
     const double spacing_m = 0.1;
     const std::string command =
-        kBinary + " simulate --preset tiny --seed 1 --no-orbital --no-navcam --no-depth" +
+        kBinary + " simulate --preset " + Preset() + " --seed 1 --no-orbital --no-navcam --no-depth" +
         " --frame-spacing-m 0.1 --length-m " + std::to_string((frames - 0.5) * spacing_m) +
         " --frames-per-sol " + std::to_string((frames + sols - 1) / sols) + " --out " + Quoted(d.string());
     if (!Run(command))
@@ -225,8 +248,8 @@ int main(int argc, char** argv) {
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
   const double one = Median(Seconds()["1 process"]);
-  std::printf("\nbatch_bench: store %s, %d frames on %d sols\n", StoreUrl().c_str(),
-              EnvInt("ROVERNAV_BENCH_FRAMES", 1000), EnvInt("ROVERNAV_BENCH_SOLS", 10));
+  std::printf("\nbatch_bench: store %s, %d %s frames on %d sols\n", StoreUrl().c_str(),
+              EnvInt("ROVERNAV_BENCH_FRAMES", 1000), Preset().c_str(), EnvInt("ROVERNAV_BENCH_SOLS", 10));
   const double one_vo = Median(VoSeconds()["1 process"]);
   for (const auto& [mode, seconds] : Seconds()) {
     const double median = Median(seconds), vo = Median(VoSeconds()[mode]);
