@@ -46,7 +46,8 @@ std::string NumberPlaceholders(const std::string& sql, int* count) {
       while (end < sql.size() && std::isdigit(static_cast<unsigned char>(sql[end]))) ++end;
       const int number = end > i + 1 ? std::stoi(sql.substr(i + 1, end - i - 1)) : n + 1;
       n = std::max(n, number);
-      out += "$" + std::to_string(number);
+      out += '$';  // appended apart: GCC 12 -O3 warns (-Wrestrict) on "$" + std::string&&
+      out += std::to_string(number);
       i = end - 1;
     } else {
       out += c;
@@ -126,7 +127,8 @@ class PgConnection final : public Connection {
       work_->exec("SET client_min_messages = warning");
       std::string application = "rovernav pid " + std::to_string(getpid()) + ": " + OwnCommandLine();
       application.resize(std::min<std::size_t>(application.size(), 63));  // NAMEDATALEN - 1
-      work_->exec("SET application_name = " + work_->quote(application));
+      // Parameters rather than quote(): pqxx's quote() trips GCC 12's false -Wrestrict at -O3.
+      work_->exec_params("SELECT set_config('application_name', $1, false)", application);
       if (mode == OpenMode::kReadOnly) work_->exec("SET SESSION CHARACTERISTICS AS TRANSACTION READ ONLY");
     } catch (...) {
       Rethrow(name_);
@@ -177,7 +179,7 @@ class PgConnection final : public Connection {
   }
   bool TableExists(const std::string& name) override {
     try {
-      return work_->exec("SELECT to_regclass(" + work_->quote(name) + ") IS NOT NULL")[0][0].as<bool>();
+      return work_->exec_params("SELECT to_regclass($1) IS NOT NULL", name)[0][0].as<bool>();
     } catch (...) {
       Rethrow(name_);
     }
@@ -187,7 +189,11 @@ class PgConnection final : public Connection {
   pqxx::connection& connection() { return *connection_; }
   const std::string& name() const { return name_; }
   void SetAffected(int rows) { affected_ = rows; }
-  std::string NextStatementName() { return "s" + std::to_string(++statements_); }
+  std::string NextStatementName() {
+    std::string name = "s";
+    name += std::to_string(++statements_);
+    return name;
+  }
 
  private:
   // BEGIN, COMMIT, ROLLBACK and END keep InTransaction() as the server has it.
@@ -231,8 +237,12 @@ class PgConnection final : public Connection {
       for (const pqxx::row& row : columns) {
         const std::string table = work_->quote_name(row[0].c_str());
         const std::string column = work_->quote_name(row[1].c_str());
-        work_->exec("SELECT setval(pg_get_serial_sequence(" + work_->quote(table) + ", " + work_->quote(row[1].c_str()) +
-                    "), COALESCE((SELECT max(" + column + ") FROM " + table + "), 0) + 1, false)");
+        std::string sql = "SELECT setval(pg_get_serial_sequence($1, $2), COALESCE((SELECT max(";
+        sql += column;
+        sql += ") FROM ";
+        sql += table;
+        sql += "), 0) + 1, false)";
+        work_->exec_params(sql, table, std::string(row[1].c_str()));
       }
     } catch (...) {
       Rethrow(name_);
