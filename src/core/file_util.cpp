@@ -1,5 +1,6 @@
 #include "core/file_util.h"
 
+#include <ctime>
 #include <fstream>
 #include <iterator>
 
@@ -28,6 +29,15 @@ void WriteFileAtomic(const std::filesystem::path& path, const std::string& conte
     if (!out) throw InputError(path.string() + ": write failed");
   }
   std::filesystem::rename(temporary, path);
+}
+
+std::string UtcNowIso8601() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return text;
 }
 
 }  // namespace rovernav

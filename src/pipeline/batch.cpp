@@ -13,7 +13,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <ctime>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -92,15 +91,6 @@ std::vector<PlanStage> OrderStages(const Plan& plan, std::vector<PlanStage> stag
     }
   }
   return ordered;
-}
-
-std::string NowUtc() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return text;
 }
 
 double NowUnix() {
@@ -349,7 +339,7 @@ Attempt StartAttempt(const Plan& plan, const std::string& binary, const Task& ta
   s.state = "running";
   s.exit_code = 0;
   s.error.clear();
-  s.started = NowUtc();
+  s.started = UtcNowIso8601();
   s.started_unix = NowUnix();
   s.ended.clear();
   s.ended_unix = 0;
@@ -383,7 +373,7 @@ Attempt StartAttempt(const Plan& plan, const std::string& binary, const Task& ta
 void FinishAttempt(const Plan& plan, const Task& task, Attempt& a, int exit_code, int log_fd) {
   StateFile& s = a.state;
   s.exit_code = exit_code;
-  s.ended = NowUtc();
+  s.ended = UtcNowIso8601();
   s.ended_unix = NowUnix();
   s.state = exit_code == 0 ? "done" : "failed";
   if (exit_code != 0) {

@@ -10,13 +10,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <thread>
 
 #include "core/error.h"
+#include "core/file_util.h"
 #include "store/backend.h"
 
 namespace rovernav::store {
@@ -47,15 +47,6 @@ std::string OwnCommandLine() {
 }
 
 namespace {
-
-std::string UtcNow() {
-  const std::time_t now = std::time(nullptr);
-  std::tm utc{};
-  gmtime_r(&now, &utc);
-  char buffer[32];
-  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &utc);
-  return buffer;
-}
 
 std::string ReadHolder(int fd) {
   std::string text(512, '\0');
@@ -121,7 +112,7 @@ WriterLock::WriterLock(const std::string& store_path, double wait_s) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
-  const std::string holder = "pid " + std::to_string(getpid()) + ", since " + UtcNow() + ": " + OwnCommandLine() + "\n";
+  const std::string holder = "pid " + std::to_string(getpid()) + ", since " + UtcNowIso8601() + ": " + OwnCommandLine() + "\n";
   // The name is a courtesy to the writer that waits: failing to write it must not fail the run
   // (on a full disk the run's own writes report the problem).
   if (ftruncate(fd_, 0) == 0) {
