@@ -33,5 +33,9 @@ struct CommandResult {
   std::string err;
 };
 CommandResult RunCommand(const std::string& command_line);
+// text in single quotes for sh, its own single quotes escaped.
+std::string ShellQuoted(const std::string& text);
+// A file's text; empty when it cannot be read (a child's output file not yet written).
+std::string ReadTextOrEmpty(const std::filesystem::path& path);
 
 }  // namespace rovernav::testing

@@ -37,22 +37,11 @@ namespace {
 namespace fs = std::filesystem;
 using rovernav::testing::CommandResult;
 using rovernav::testing::PostgresServer;
+using rovernav::testing::ReadTextOrEmpty;
 using rovernav::testing::RunCommand;
+using rovernav::testing::ShellQuoted;
 
 const std::string kBinary = ROVERNAV_BINARY;
-
-std::string Quoted(const std::string& text) {
-  std::string quoted = "'";
-  for (char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
-}
-
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 std::size_t Lines(const std::string& text) { return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')); }
 
@@ -399,8 +388,8 @@ class Child {
     waitpid(pid_, &status, 0);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
   }
-  std::string Err() const { return ReadText(err_); }
-  std::string Out() const { return ReadText(out_); }
+  std::string Err() const { return ReadTextOrEmpty(err_); }
+  std::string Out() const { return ReadTextOrEmpty(out_); }
   pid_t pid() const { return pid_; }
 
  private:
@@ -452,7 +441,7 @@ class PostgresCliTest : public PostgresTest {
     for (std::size_t at = args.find("SCENE"); at != std::string::npos; at = args.find("SCENE")) {
       args.replace(at, 5, scene_->string());
     }
-    return kBinary + " --store " + Quoted(store) + " " + args;
+    return kBinary + " --store " + ShellQuoted(store) + " " + args;
   }
   static CommandResult Run(const std::string& store, const std::string& args) { return RunCommand(Command(store, args)); }
 
@@ -487,7 +476,7 @@ TEST_F(PostgresCliTest, TheChainGivesTheSameRowsOnSqliteAndPostgres) {
   const auto info_postgres = Run(*postgres_, "info");
   ASSERT_EQ(info_postgres.exit_code, 0) << info_postgres.err;
   EXPECT_NE(info_postgres.out.find("tiny-s1"), std::string::npos) << info_postgres.out;
-  const std::string truth = " --truth " + Quoted((*scene_ / "truth").string());
+  const std::string truth = " --truth " + ShellQuoted((*scene_ / "truth").string());
   for (const std::string& eval : std::vector<std::string>{"eval vo --json", "eval hazard --json" + truth, "eval roi --json" + truth}) {
     const auto on_sqlite = Run(*sqlite_, eval);
     const auto on_postgres = Run(*postgres_, eval);
@@ -496,7 +485,7 @@ TEST_F(PostgresCliTest, TheChainGivesTheSameRowsOnSqliteAndPostgres) {
     EXPECT_EQ(on_postgres.out, on_sqlite.out) << eval;
   }
   // The report reads every table it draws from.
-  const auto report = Run(*postgres_, "report --out " + Quoted((*dir_ / "report").string()));
+  const auto report = Run(*postgres_, "report --out " + ShellQuoted((*dir_ / "report").string()));
   EXPECT_EQ(report.exit_code, 0) << report.err;
 }
 
@@ -561,7 +550,7 @@ TEST_F(PostgresCliTest, SqlOnlyReads) {
                                  "WITH gone AS (DELETE FROM frames RETURNING frame_id) SELECT count(*) FROM gone",
                                  "SELECT nextval(pg_get_serial_sequence('rovers', 'rover_id'))",
                                  "SELECT 1; DELETE FROM frames"}) {
-    const auto refused = Run(*postgres_, "sql " + Quoted(sql));
+    const auto refused = Run(*postgres_, "sql " + ShellQuoted(sql));
     EXPECT_EQ(refused.exit_code, 1) << sql << ": " << refused.out;
     EXPECT_EQ(Lines(refused.err), 1u) << sql << ": " << refused.err;
   }
@@ -605,7 +594,7 @@ TEST_F(PostgresCliTest, EightConcurrentIngestsLoseNoRow) {
   for (int i = 0; i < 8; ++i) {
     const fs::path traverse = *dir_ / ("t" + std::to_string(i));
     rovernav::testing::WriteTestTraverse(traverse, {.name = "t" + std::to_string(i), .frames = 3, .seed = 10u + static_cast<unsigned>(i)});
-    children.push_back(std::make_unique<Child>("env ROVERNAV_STORE_WAIT_S=120 " + Command(url, "ingest " + Quoted(traverse.string())),
+    children.push_back(std::make_unique<Child>("env ROVERNAV_STORE_WAIT_S=120 " + Command(url, "ingest " + ShellQuoted(traverse.string())),
                                                *dir_, "eight-" + std::to_string(i)));
   }
   for (auto& child : children) EXPECT_EQ(child->Wait(), 0) << child->Err();
@@ -639,7 +628,7 @@ TEST_F(PostgresCliTest, BadUrlsAndDatabasesGetOneLine) {
   const std::string other = NewDatabase("other", false);
   server_->Psql("other", "CREATE TABLE accounts (id int); INSERT INTO accounts VALUES (1)");
   expect_one_line(Run(other, "info"), "not a rovernav store", "foreign database, info");
-  expect_one_line(Run(other, "ingest " + Quoted((*scene_ / "traverse").string())), "not a rovernav store", "foreign database, ingest");
+  expect_one_line(Run(other, "ingest " + ShellQuoted((*scene_ / "traverse").string())), "not a rovernav store", "foreign database, ingest");
   EXPECT_EQ(server_->Psql("other", "SELECT count(*) FROM information_schema.tables WHERE table_schema = 'public'"), "1\n");
   // A store of a newer schema.
   const std::string newer = NewDatabase("newer");

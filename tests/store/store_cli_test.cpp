@@ -26,22 +26,11 @@ namespace {
 
 namespace fs = std::filesystem;
 using rovernav::testing::CommandResult;
+using rovernav::testing::ReadTextOrEmpty;
 using rovernav::testing::RunCommand;
+using rovernav::testing::ShellQuoted;
 
 const std::string kBinary = ROVERNAV_BINARY;
-
-std::string Quoted(const std::string& text) {
-  std::string quoted = "'";
-  for (char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
-}
-
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 std::size_t Lines(const std::string& text) { return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')); }
 
@@ -65,8 +54,8 @@ class Child {
     waitpid(pid_, &status, 0);
     CommandResult result;
     result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    result.out = ReadText(out_);
-    result.err = ReadText(err_);
+    result.out = ReadTextOrEmpty(out_);
+    result.err = ReadTextOrEmpty(err_);
     return result;
   }
   pid_t pid() const { return pid_; }
@@ -110,7 +99,7 @@ class StoreCliTest : public ::testing::Test {
     dir_ = new fs::path(rovernav::testing::MakeScratchDir("store-cli"));
     rovernav::testing::WriteTestTraverse(*dir_ / "t", {.frames = 5, .width = 96, .height = 72, .two_rigs = true});
     ingested_ = new std::string((*dir_ / "ingested.sqlite").string());
-    const auto ingest = RunCommand(kBinary + " --store " + Quoted(*ingested_) + " ingest " + Quoted((*dir_ / "t").string()));
+    const auto ingest = RunCommand(kBinary + " --store " + ShellQuoted(*ingested_) + " ingest " + ShellQuoted((*dir_ / "t").string()));
     ASSERT_EQ(ingest.exit_code, 0) << ingest.err;
   }
   static void TearDownTestSuite() {
@@ -126,7 +115,7 @@ class StoreCliTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(work_); }
   std::string Command(const std::string& args, const std::string& store = "") const {
-    return kBinary + " --store " + Quoted(store.empty() ? store_ : store) + " " + args;
+    return kBinary + " --store " + ShellQuoted(store.empty() ? store_ : store) + " " + args;
   }
   CommandResult Run(const std::string& args) const { return RunCommand(Command(args)); }
 
@@ -149,11 +138,11 @@ TEST_F(StoreCliTest, SqlRefusesAnythingButReadsInOneLine) {
   const std::string before = SortedRows(store_);
   const std::string other = (work_ / "other.sqlite").string();
   for (const std::string& query :
-       {std::string("SELECT hex(fts3_tokenizer('simple'))"), "ATTACH " + Quoted(other) + " AS other",
+       {std::string("SELECT hex(fts3_tokenizer('simple'))"), "ATTACH " + ShellQuoted(other) + " AS other",
         std::string("PRAGMA writable_schema=1"), std::string("BEGIN"), std::string("SAVEPOINT a"),
         std::string("PRAGMA user_version = 1"), std::string("SELECT load_extension('x')"),
-        "VACUUM INTO " + Quoted((work_ / "copy.sqlite").string())}) {
-    const auto r = Run("sql " + Quoted(query));
+        "VACUUM INTO " + ShellQuoted((work_ / "copy.sqlite").string())}) {
+    const auto r = Run("sql " + ShellQuoted(query));
     EXPECT_EQ(r.exit_code, 1) << query;
     EXPECT_EQ(Lines(r.err), 1u) << query << ": " << r.err;
     EXPECT_EQ(r.err.rfind("rovernav sql: refused", 0), 0u) << query << ": " << r.err;
@@ -170,7 +159,7 @@ TEST_F(StoreCliTest, SqlRefusesAnythingButReadsInOneLine) {
 // "rovernav CMD: STORE: WHAT" and nothing else on stderr, from each reader.
 void ExpectReadersSay(const std::string& store, const std::string& what) {
   for (const std::string& args : {std::string("info"), std::string("sql 'SELECT 1'"), std::string("eval vo")}) {
-    const auto r = RunCommand(kBinary + " --store " + Quoted(store) + " " + args);
+    const auto r = RunCommand(kBinary + " --store " + ShellQuoted(store) + " " + args);
     EXPECT_EQ(r.exit_code, 1) << args;
     EXPECT_EQ(Lines(r.err), 1u) << args << ": " << r.err;
     EXPECT_EQ(r.err.rfind("rovernav ", 0), 0u) << args << ": " << r.err;
@@ -316,12 +305,12 @@ class StageFailureTest : public ::testing::Test {
     { store::Store create(chain); }
     for (const Stage& stage : *stages_) {
       fs::copy_file(chain, *dir_ / ("before-" + stage.name + ".sqlite"));
-      const auto r = RunCommand(kBinary + " --store " + Quoted(chain) + " " + Args(stage));
+      const auto r = RunCommand(kBinary + " --store " + ShellQuoted(chain) + " " + Args(stage));
       ASSERT_EQ(r.exit_code, 0) << stage.name << ": " << r.err;
     }
     const auto probe = RunCommand("unshare -rm sh -c " +
-                                  Quoted("mount -t tmpfs -o size=64k tmpfs " + Quoted(dir_->string()) + " && mount --bind " +
-                                         Quoted(dir_->string()) + " " + Quoted(dir_->string())));
+                                  ShellQuoted("mount -t tmpfs -o size=64k tmpfs " + ShellQuoted(dir_->string()) + " && mount --bind " +
+                                         ShellQuoted(dir_->string()) + " " + ShellQuoted(dir_->string())));
     can_mount_ = probe.exit_code == 0;
   }
   static void TearDownTestSuite() {
@@ -335,7 +324,7 @@ class StageFailureTest : public ::testing::Test {
     auto replace = [&](const std::string& from, const std::string& to) {
       for (std::size_t at; (at = args.find(from)) != std::string::npos;) args.replace(at, from.size(), to);
     };
-    replace("SCENE", Quoted(scene_->string()));
+    replace("SCENE", ShellQuoted(scene_->string()));
     replace("TRAVERSE", "tiny-s1");
     return args;
   }
@@ -353,7 +342,7 @@ class StageFailureTest : public ::testing::Test {
     return store;
   }
   static std::string Command(const Stage& stage, const std::string& store) {
-    return kBinary + " --store " + Quoted(store) + " " + Args(stage);
+    return kBinary + " --store " + ShellQuoted(store) + " " + Args(stage);
   }
   // exit 1, one line on stderr naming the store and saying what.
   // Progress lines may precede it (stderr is not a terminal); the error is the last line, alone.
@@ -385,13 +374,13 @@ TEST_F(StageFailureTest, EachWritingStageOnAFullFileSystemExitsOneAndLeavesTheSt
     const std::string inside = (mount / "s.sqlite").string();
     // The tmpfs holds the store and a filler that takes all but 40 KiB: room for the writer's
     // lock file (one page) and SQLite's 32 KiB shared-memory index, not for one WAL frame.
-    const std::string m = Quoted(mount.string());
+    const std::string m = ShellQuoted(mount.string());
     const std::string script =
         "mount -t tmpfs -o size=" + std::to_string(fs::file_size(store) / 1024 + 2048) + "k tmpfs " + m +
-        " || exit 97; cp " + Quoted(store) + " " + m + "/ || exit 98; dd if=/dev/zero of=" + m +
+        " || exit 97; cp " + ShellQuoted(store) + " " + m + "/ || exit 98; dd if=/dev/zero of=" + m +
         "/filler bs=4096 2>/dev/null; truncate -s -40960 " + m + "/filler || exit 98; " + Command(stage, inside) +
-        "; rc=$?; rm " + m + "/filler; cp " + m + "/s.sqlite* " + Quoted(outside.string()) + "/; exit $rc";
-    const auto r = RunCommand("unshare -rm sh -c " + Quoted(script));
+        "; rc=$?; rm " + m + "/filler; cp " + m + "/s.sqlite* " + ShellQuoted(outside.string()) + "/; exit $rc";
+    const auto r = RunCommand("unshare -rm sh -c " + ShellQuoted(script));
     ASSERT_NE(r.exit_code, 97) << "tmpfs mount failed: " << r.err;
     ASSERT_NE(r.exit_code, 98) << "setup failed: " << r.err;
     ExpectOneLine(r, stage, inside, "no room to write the store (");
@@ -404,7 +393,7 @@ TEST_F(StageFailureTest, EachWritingStageOverItsFileSizeLimitExitsOneAndLeavesTh
     const std::string store = Before(stage, work_ / stage.name);
     const std::string before = SortedRows(store);
     // 16 blocks (8 or 16 KiB): less than SQLite's 32 KiB shared-memory index of a WAL store.
-    const auto r = RunCommand("sh -c " + Quoted("trap '' XFSZ; ulimit -f 16 && " + Command(stage, store)));
+    const auto r = RunCommand("sh -c " + ShellQuoted("trap '' XFSZ; ulimit -f 16 && " + Command(stage, store)));
     ExpectOneLine(r, stage, store, "no room to write the store (File too large)");
     EXPECT_EQ(SortedRows(store), before) << stage.name << ": the store changed";
   }
@@ -416,14 +405,14 @@ TEST_F(StageFailureTest, EachWritingStageOnAReadOnlyFileSystemExitsOneAndLeavesT
     const fs::path dir = work_ / stage.name;
     const std::string store = Before(stage, dir);
     const std::string before = SortedRows(store);
-    const std::string bytes = ReadText(store);
-    const std::string d = Quoted(dir.string());
+    const std::string bytes = ReadTextOrEmpty(store);
+    const std::string d = ShellQuoted(dir.string());
     const std::string script = "mount --bind " + d + " " + d + " && mount -o remount,bind,ro " + d + " " + d +
                                " || exit 97; " + Command(stage, store);
-    const auto r = RunCommand("unshare -rm sh -c " + Quoted(script));
+    const auto r = RunCommand("unshare -rm sh -c " + ShellQuoted(script));
     ASSERT_NE(r.exit_code, 97) << "read-only bind mount failed: " << r.err;
     ExpectOneLine(r, stage, store, "store is read-only");
-    EXPECT_EQ(ReadText(store), bytes) << stage.name << ": the store's bytes changed";
+    EXPECT_EQ(ReadTextOrEmpty(store), bytes) << stage.name << ": the store's bytes changed";
     EXPECT_EQ(SortedRows(store), before) << stage.name;
   }
 }
