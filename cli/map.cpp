@@ -17,7 +17,7 @@ Command RegisterMapCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_option("--traverse", o->traverse, "Traverse name (default: the store's only traverse)");
   app->add_option("--rig", o->rig, "Rig (default: the traverse's primary rig)");
   app->add_option("--frames", o->frame_indices, "Positions in the rig's frame list (default: all)");
-  app->add_option("--sol", o->sol, "Only the frames on this sol")->check(CLI::NonNegativeNumber);
+  AddSolOption(app, o->sol, "Only the frames on this sol (or sols A-B)");
   app->add_flag("--restart", o->restart, "Drop stored map rows of these frames and recompute");
   auto* budget = app->add_option("--budget-s", o->budget_s, "Time budget per frame: picks pyramid level and planes (anytime)");
   app->add_option("--pose", *pose, "Pose placing the points: auto (VO, else prior, else truth), vo, prior, truth")

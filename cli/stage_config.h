@@ -4,12 +4,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "core/config_json.h"
 #include "pipeline/profiles.h"
+#include "pipeline/sol_range.h"
 #include "store/store.h"
 
 namespace rovernav::cli {
@@ -28,6 +30,18 @@ inline void AddConfigFlags(CLI::App* app, ConfigFlags& flags) {
 template <typename T>
 void ApplyConfigFile(const ConfigFlags& flags, T& options) {
   if (!flags.path.empty()) config::FromJson(config::ReadJsonFile(flags.path), flags.path, options);
+}
+
+// --sol N or --sol A-B (an inclusive range of sols); CLI11 rejects other text, naming the option.
+inline void AddSolOption(CLI::App* app, std::optional<pipeline::SolRange>& sol, const std::string& description) {
+  app->add_option_function<std::string>(
+         "--sol",
+         [&sol](const std::string& text) {
+           sol = pipeline::ParseSolRange(text);
+           if (!sol) throw CLI::ValidationError("--sol", "'" + text + "' is not a sol N or a range A-B (0 <= A <= B)");
+         },
+         description)
+      ->type_name("N|A-B");
 }
 
 inline void PrintConfig(const nlohmann::json& resolved) { std::printf("%s\n", resolved.dump(2).c_str()); }

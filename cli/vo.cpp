@@ -17,8 +17,7 @@ Command RegisterVoCommand(CLI::App& root, const GlobalOptions& global) {
   app->add_option("--traverse", options->traverse, "Traverse name (default: the store's only traverse)");
   app->add_option("--rig", options->rig, "Rig to run on (default: the traverse's primary rig)");
   app->add_flag("--restart", options->restart, "Drop stored VO results and recompute from the first frame");
-  app->add_option("--sol", options->sol, "Only this sol's frames, starting from the prior pose of its first frame")
-      ->check(CLI::NonNegativeNumber);
+  AddSolOption(app, options->sol, "Only this sol's frames (or sols A-B), each sol from the prior pose of its first frame");
   app->add_option("--initial-pose", *initial, "Pose of the first frame: prior, truth or identity")
       ->check(CLI::IsMember({"prior", "truth", "identity"}))
       ->capture_default_str();

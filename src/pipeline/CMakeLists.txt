@@ -1,6 +1,6 @@
 # The orchestration layer: the only place that reads the store, runs a stage and writes results.
 rovernav_module(pipeline
-  SOURCES ingest.cpp info.cpp kitti_import.cpp vo_stage.cpp map_stage.cpp replay_stage.cpp
+  SOURCES ingest.cpp info.cpp kitti_import.cpp vo_stage.cpp map_stage.cpp replay_stage.cpp sol_range.cpp
           localize_stage.cpp localize_geo.cpp evaluate.cpp
   PUBLIC_DEPS rovernav_core rovernav_geometry rovernav_store rovernav_io rovernav_fpga_model rovernav_eval rovernav_localize
               rovernav_vo

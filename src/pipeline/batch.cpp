@@ -112,7 +112,7 @@ fs::path LogPath(const Plan& plan, int id) { return plan.state_dir / "logs" / (s
 json TaskJson(const Task& t) {
   json j = {{"id", t.id},       {"name", t.name}, {"stage", t.stage}, {"traverse", t.traverse},
             {"after", t.after}, {"args", t.args}};
-  if (t.sol) j["sol"] = *t.sol;
+  if (t.sol) j["sol"] = t.sol->ToString();
   return j;
 }
 
@@ -137,7 +137,13 @@ std::vector<Task> ReadTaskList(const Plan& plan) {
       t.name = j.at("name").get<std::string>();
       t.stage = j.at("stage").get<std::string>();
       t.traverse = j.at("traverse").get<std::string>();
-      if (j.contains("sol")) t.sol = j.at("sol").get<int>();
+      if (j.contains("sol")) {
+        // "N" or "A-B"; a number is an older submission's one sol.
+        const json& sol = j.at("sol");
+        t.sol = sol.is_number_integer() ? ParseSolRange(std::to_string(sol.get<int>()))
+                                        : ParseSolRange(sol.get<std::string>());
+        if (!t.sol) throw InputError(path.string() + ": task " + std::to_string(t.id) + " has a bad \"sol\"");
+      }
       t.after = j.at("after").get<std::vector<int>>();
       t.args = j.at("args").get<std::vector<std::string>>();
       tasks.push_back(t);
@@ -423,7 +429,7 @@ Plan ReadPlan(const fs::path& file) {
     const json& s = j["stages"][i];
     const std::string where = "stages[" + std::to_string(i) + "]: ";
     if (!s.is_object()) Fail(plan, where + "must be an object");
-    CheckKeys(plan, s, {"stage", "name", "per", "after", "args"}, where);
+    CheckKeys(plan, s, {"stage", "name", "per", "after", "args", "sols_per_task"}, where);
     PlanStage stage;
     if (!s.contains("stage") || !s["stage"].is_string()) Fail(plan, where + "\"stage\" is required");
     stage.stage = s["stage"].get<std::string>();
@@ -445,6 +451,13 @@ Plan ReadPlan(const fs::path& file) {
     if (stage.per == "sol" && !kPerSolStages.contains(stage.stage))
       Fail(plan,
            where + "stage '" + stage.stage + "' runs per traverse only (\"per\": \"sol\" is for vo and map)");
+    if (s.contains("sols_per_task")) {
+      if (!s["sols_per_task"].is_number_integer() || s["sols_per_task"].get<long long>() < 1 ||
+          s["sols_per_task"].get<long long>() > 100000)
+        Fail(plan, where + "\"sols_per_task\" must be a whole number from 1 to 100000");
+      if (stage.per != "sol") Fail(plan, where + "\"sols_per_task\" needs \"per\": \"sol\"");
+      stage.sols_per_task = s["sols_per_task"].get<int>();
+    }
     if (s.contains("after")) stage.after = StringList(plan, s["after"], where + "\"after\"");
     if (s.contains("args")) stage.args = StringList(plan, s["args"], where + "\"args\"");
     for (const std::string& a : stage.args) {
@@ -481,7 +494,7 @@ std::vector<Task> ExpandPlan(const Plan& plan) {
   std::map<std::string, std::vector<int>> tasks_of_stage;
   for (const PlanStage& stage : plan.stages) {
     for (const store::TraverseRecord& traverse : traverses) {
-      std::vector<std::optional<int>> sols = {std::nullopt};
+      std::vector<std::optional<SolRange>> sols = {std::nullopt};
       if (stage.per == "sol") {
         // The sols of the rig the stage runs on: its --rig, else the traverse's primary rig.
         std::string rig_name;
@@ -497,25 +510,31 @@ std::vector<Task> ExpandPlan(const Plan& plan) {
         }
         std::set<int> distinct;
         for (const store::FrameInfo& f : store->ListFrames(traverse.id, rig.id)) distinct.insert(f.sol);
-        sols.clear();  // (not assign(set range): GCC 12 -O2 misreads its distance as a huge loop)
-        for (int sol : distinct) sols.push_back(sol);
+        // Consecutive stored sols, sols_per_task to a task: no other stored sol lies inside a range.
+        sols.clear();
+        int in_task = 0;
+        for (int sol : distinct) {
+          if (in_task == 0) sols.push_back(SolRange{sol, sol});
+          sols.back()->last = sol;
+          in_task = (in_task + 1) % stage.sols_per_task;
+        }
       }
-      for (const std::optional<int>& sol : sols) {
+      for (const std::optional<SolRange>& sol : sols) {
         Task task;
         task.id = static_cast<int>(tasks.size());
         task.stage = stage.name;
         task.traverse = traverse.name;
         task.sol = sol;
-        task.name = stage.name + " traverse " + traverse.name + (sol ? " sol " + std::to_string(*sol) : "");
+        task.name = stage.name + " traverse " + traverse.name + (sol ? " " + sol->Describe() : "");
         for (const std::string& before : stage.after) {
           for (int id : tasks_of_stage[before]) {
             const Task& t = tasks[static_cast<std::size_t>(id)];
-            if (t.traverse == task.traverse && (!t.sol || !task.sol || *t.sol == *task.sol))
+            if (t.traverse == task.traverse && (!t.sol || !task.sol || t.sol->Overlaps(*task.sol)))
               task.after.push_back(id);
           }
         }
         task.args = {"--store", plan.store, stage.stage, "--traverse", traverse.name};
-        if (sol) task.args.insert(task.args.end(), {"--sol", std::to_string(*sol)});
+        if (sol) task.args.insert(task.args.end(), {"--sol", sol->ToString()});
         if (!plan.config.empty()) task.args.insert(task.args.end(), {"--config", plan.config});
         task.args.insert(task.args.end(), stage.args.begin(), stage.args.end());
         tasks_of_stage[stage.name].push_back(task.id);

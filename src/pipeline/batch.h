@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/sol_range.h"
+
 namespace rovernav::pipeline::batch {
 
 struct PlanStage {
@@ -19,6 +21,7 @@ struct PlanStage {
   std::string per = "traverse";    // "sol" (vo only) or "traverse"
   std::vector<std::string> after;  // names of the stages this one waits for
   std::vector<std::string> args;   // extra arguments of the stage command (--rig, --tile, ...)
+  int sols_per_task = 1;           // per sol: consecutive sols grouped into one task (--sol A-B)
 };
 
 struct Plan {
@@ -36,10 +39,10 @@ Plan ReadPlan(const std::filesystem::path& file);
 
 struct Task {
   int id = 0;         // index in the plan's task list (Slurm's SLURM_ARRAY_TASK_ID)
-  std::string name;   // "vo traverse T sol 2"
+  std::string name;   // "vo traverse T sol 2", "vo traverse T sols 1-5"
   std::string stage;  // the plan stage's name
   std::string traverse;
-  std::optional<int> sol;
+  std::optional<SolRange> sol;   // per-sol stages: the task's sol or sols
   std::vector<int> after;         // ids of the tasks it waits for
   std::vector<std::string> args;  // the child command's arguments after the binary
 };

@@ -55,10 +55,10 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
   }
   if (options.sol) {
     // Each frame's depth map is its own: a sol's frames map independently of the others (rovernav batch).
-    std::erase_if(frames, [&](const store::FrameInfo& f) { return f.sol != *options.sol; });
+    std::erase_if(frames, [&](const store::FrameInfo& f) { return !options.sol->Contains(f.sol); });
     if (frames.empty())
       throw InputError(store.db().path() + ": traverse '" + traverse.name + "' has no frames of rig '" + rig.rig.name +
-                       "' on sol " + std::to_string(*options.sol) + (options.frame_indices.empty() ? "" : " among --frames"));
+                       "' on " + options.sol->Describe() + (options.frame_indices.empty() ? "" : " among --frames"));
   }
   MapRunSummary summary;
   summary.frames_total = static_cast<int>(frames.size());

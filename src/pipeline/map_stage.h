@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "pipeline/pose_source.h"
+#include "pipeline/sol_range.h"
 #include "store/store.h"
 
 namespace rovernav::pipeline {
@@ -14,7 +15,7 @@ struct MapRunOptions {
   std::string traverse;          // empty: the store's only traverse
   std::string rig;  // empty: the traverse's primary rig
   std::vector<int> frame_indices;  // positions in the rig's frame list; empty = all
-  std::optional<int> sol;          // only the frames (of those) on this sol
+  std::optional<SolRange> sol;     // only the frames (of those) on these sols
   bool restart = false;
   bool ground_parallel = true;   // ground-parallel planes from the rover's attitude (the paper's gain)
   int num_planes = 160;            // ground planes span the height range: ~1 cm steps

@@ -4,6 +4,7 @@
 #include "pipeline/stage_config.h"
 
 #include <chrono>
+#include <set>
 
 #include "core/error.h"
 #include "core/progress.h"
@@ -74,10 +75,27 @@ VoRunSummary RunVisualOdometry(store::Store& store, const VoRunOptions& options)
   if (options.sol) {
     // A sol is a run of its own (a mission's localization resets per drive): the frames of that
     // sol only, so that sols are independent and can run in parallel (rovernav batch).
-    std::erase_if(listed, [&](const store::FrameInfo& f) { return f.sol != *options.sol; });
+    std::erase_if(listed, [&](const store::FrameInfo& f) { return !options.sol->Contains(f.sol); });
     if (listed.empty())
       throw InputError(store.db().path() + ": traverse '" + traverse.name + "' has no frames of rig '" + rig.rig.name +
-                       "' on sol " + std::to_string(*options.sol));
+                       "' on " + options.sol->Describe());
+    if (options.sol->first != options.sol->last) {
+      // A range is its sols one after another, each the run `--sol N` alone would make.
+      std::set<int> sols;
+      for (const store::FrameInfo& f : listed) sols.insert(f.sol);
+      VoRunSummary total;
+      for (int sol : sols) {
+        VoRunOptions one = options;
+        one.sol = SolRange{sol, sol};
+        const VoRunSummary s = RunVisualOdometry(store, one);
+        total.frames_total += s.frames_total;
+        total.frames_processed += s.frames_processed;
+        total.frames_already_done += s.frames_already_done;
+        total.frames_lost += s.frames_lost;
+      }
+      total.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return total;
+    }
   }
   const std::vector<store::FrameInfo> frames = StereoFramesOnly(store, listed, "vo", &rig.rig);
   VoRunSummary summary;

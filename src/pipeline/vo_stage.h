@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 
+#include "pipeline/sol_range.h"
 #include "store/store.h"
 #include "vo/stereo_odometry.h"
 
@@ -15,7 +16,7 @@ struct VoRunOptions {
   std::string traverse;           // empty: the store's only traverse
   std::string rig;                // empty: the traverse's primary rig
   bool restart = false;           // drop stored VO rows and recompute from the first frame
-  std::optional<int> sol;         // only this sol's frames, from the prior pose of its first frame (docs/cli.md)
+  std::optional<SolRange> sol;    // only these sols' frames, each sol from the prior pose of its first frame (docs/cli.md)
   vo::StereoOdometryOptions odometry;  // the tracker (its keys: docs/config.md; KITTI's profile: datasets/profiles/kitti.json)
   bool odometry_prior = true;     // predict each step with the frames' wheel-odometry/IMU prior poses
   InitialPose initial_pose = InitialPose::kPrior;  // pose of the first frame (falls back to truth, identity)

@@ -161,6 +161,29 @@ TEST_F(BatchTest, LocalProcessesGiveThePerSolRowsAndASecondRunRunsNothing) {
   EXPECT_EQ(VoRows(StoreOf(plan)), before);
 }
 
+// Two sols to a task: 2 tasks ("sols 1-2", "sol 3"), each `vo --sol A-B`, give the rows of the
+// per-sol runs; a per-sol map after them waits for the task whose range holds its sol.
+TEST_F(BatchTest, SolsPerTaskGroupsConsecutiveSolsIntoOneTask) {
+  json plan_json = PerSolVoPlan();
+  plan_json["stages"][0]["sols_per_task"] = 2;
+  plan_json["stages"].push_back(
+      {{"stage", "map"}, {"per", "sol"}, {"after", {"vo"}}, {"args", {"--frames", "0", "4", "8"}}});
+  const fs::path plan = MakePlan("sols-per-task", plan_json);
+  const auto run = Batch(plan, "--local 2");
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  EXPECT_NE(run.out.find("5 tasks, 5 run now; 5 done, 0 failed"), std::string::npos) << run.out;
+  EXPECT_EQ(VoRows(StoreOf(plan)), *reference_rows_);
+  const json tasks = ReadJson(fs::path(plan.string() + ".d") / "tasks.json")["tasks"];
+  ASSERT_EQ(tasks.size(), 5u);
+  EXPECT_EQ(tasks[0]["name"], "vo traverse " + *traverse_ + " sols 1-2");
+  EXPECT_EQ(tasks[1]["name"], "vo traverse " + *traverse_ + " sol 3");
+  EXPECT_EQ(tasks[0]["sol"], "1-2");
+  EXPECT_EQ(tasks[2]["after"], json::array({0}));  // map sol 1
+  EXPECT_EQ(tasks[3]["after"], json::array({0}));  // map sol 2
+  EXPECT_EQ(tasks[4]["after"], json::array({1}));  // map sol 3
+  for (int id = 0; id < 5; ++id) EXPECT_EQ(TaskState(plan, id)["state"], "done") << id;
+}
+
 TEST_F(BatchTest, AFailedTaskIsListedWithItsErrorAndReRunsAlone) {
   const fs::path plan = MakePlan("failed", PerSolVoPlan());
   {
@@ -340,6 +363,17 @@ TEST_F(BatchTest, BadPlansExitOneWithOneLineAndSubmitNothing) {
       {"no-traverse",
        json{{"store", "store.sqlite"}, {"traverses", {"elsewhere"}}, {"stages", {stage}}}.dump(),
        "traverse 'elsewhere' is not in store"},
+      {"sols-per-task-zero",
+       json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"per", "sol"}, {"sols_per_task", 0}}}}}
+           .dump(),
+       "\"sols_per_task\" must be a whole number from 1 to 100000"},
+      {"sols-per-task-text",
+       json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"per", "sol"}, {"sols_per_task", "2"}}}}}
+           .dump(),
+       "\"sols_per_task\" must be a whole number"},
+      {"sols-per-task-per-traverse",
+       json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"sols_per_task", 2}}}}}.dump(),
+       "\"sols_per_task\" needs \"per\": \"sol\""},
   };
   for (const auto& c : cases) {
     const fs::path plan = MakePlan("bad-" + c.name, json::object());
@@ -413,6 +447,20 @@ TEST_F(BatchTest, SolSelectorsTakeTheirSolAndRefuseBadValues) {
   EXPECT_EQ(run.exit_code, 0) << run.err;
   EXPECT_NE(run.out.find("2 frames processed"), std::string::npos)
       << run.out;  // positions 4 and 5 are on sol 2
+  // A range of sols is the per-sol runs one after another; bad ranges are refused naming --sol.
+  run = RunCommand(kBinary + " --store '" + store + "' vo --sol 1-3");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("9 frames processed"), std::string::npos) << run.out;
+  EXPECT_EQ(VoRows(store), *reference_rows_);
+  for (const std::string bad : {"2-1", "x", "1-", "-1", "1-2-3"}) {
+    run = RunCommand(kBinary + " --store '" + store + "' vo --sol " + bad);
+    EXPECT_EQ(run.exit_code, 2) << bad << ": " << run.err;  // a usage error, as CLI11's others
+    EXPECT_EQ(run.err.rfind("--sol: '" + bad + "' is not", 0), 0u) << run.err;
+    EXPECT_NE(run.err.find("--sol: '" + bad + "' is not a sol N or a range A-B"), std::string::npos) << run.err;
+  }
+  run = RunCommand(kBinary + " --store '" + store + "' map --sol 7-9");
+  EXPECT_EQ(run.exit_code, 1);
+  EXPECT_NE(run.err.find("has no frames of rig 'locam' on sols 7-9"), std::string::npos) << run.err;
   run = RunCommand(kBinary + " simulate --preset tiny --frames-per-sol -1 --out '" +
                    (*dir_ / "nowhere").string() + "'");
   EXPECT_EQ(run.exit_code, 1);
