@@ -83,6 +83,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(LibXml2 REQUIRED)  # PDS4 labels (src/io/pds4_label.cpp); pkg-config's libxml-2.0
 find_package(flann REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 of stored products (src/core/sha256.cpp)
 find_package(Threads REQUIRED)
 
 include(RovernavModule)

@@ -12,6 +12,7 @@ DEBIAN_PACKAGES=(
   libopencv-dev libeigen3-dev libceres-dev libsqlite3-dev libgeographiclib-dev libflann-dev
   libcli11-dev libgtest-dev libgmock-dev libgdal-dev libbenchmark-dev nlohmann-json3-dev
   libxml2-dev  # src/io: PDS4 XML labels
+  libssl-dev   # src/core: SHA-256 (libcrypto) of every stored product
   lld  # faster links (CMakeLists.txt uses it when present)
   libcairo2-dev fonts-dejavu-core  # src/plot: figures as PNG and SVG
   chromium                         # tests/cli/report_test renders the report headless

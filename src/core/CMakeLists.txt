@@ -1,6 +1,7 @@
 rovernav_module(core
   SOURCES sha256.cpp progress.cpp file_util.cpp config_json.cpp
-  PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json)
+  PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE_DEPS OpenSSL::Crypto)
 # The git commit of the checkout at configure time, recorded with every stage run (issue 26).
 execute_process(COMMAND git -C ${CMAKE_SOURCE_DIR} describe --always --dirty --abbrev=12
   OUTPUT_VARIABLE ROVERNAV_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE git_status)

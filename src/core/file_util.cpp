@@ -9,9 +9,23 @@
 namespace rovernav {
 
 std::vector<std::uint8_t> ReadFileBytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) {  // a pipe or device: read to its end
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path.string() + ": cannot open file");
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  }
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw InputError(path.string() + ": cannot open file");
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  // One read of the whole file (a byte-wise istreambuf_iterator copy was a third of ingest's reading).
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw InputError(path.string() + ": cannot read file");
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
+  in.seekg(0);
+  if (!in.read(reinterpret_cast<char*>(bytes.data()), size)) throw InputError(path.string() + ": cannot read file");
+  // A file that grew while read keeps its tail: read on to the end.
+  for (char c; in.get(c);) bytes.push_back(static_cast<std::uint8_t>(c));
+  return bytes;
 }
 
 std::string ReadFileText(const std::filesystem::path& path) {

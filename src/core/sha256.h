@@ -1,6 +1,7 @@
 #pragma once
-// SHA-256 (FIPS 180-4) of a byte buffer, as lowercase hex. Used to fingerprint downlinked
-// images and orbital rasters so that re-ingesting the same data is recognised.
+// SHA-256 (FIPS 180-4, OpenSSL's libcrypto) of a byte buffer, as lowercase hex. Used to
+// fingerprint downlinked images and orbital rasters so that re-ingesting the same data is
+// recognised.
 #include <cstdint>
 #include <span>
 #include <string>

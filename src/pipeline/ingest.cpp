@@ -2,8 +2,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <exception>
 #include <map>
+
+#include <opencv2/core/utility.hpp>
 
 #include "core/error.h"
 #include "core/file_util.h"
@@ -22,6 +26,12 @@ namespace fs = std::filesystem;
 struct CheckedImage {
   std::string sha256;
   io::DecodedImage decoded;
+};
+
+// What pass 1 learnt of a frame's pair: what pass 3 stores without decoding again.
+struct CheckedPair {
+  std::string left_sha256, right_sha256;
+  int width = 0, height = 0, bit_depth = 8, channels = 1;  // the left image's
 };
 
 CheckedImage ReadAndCheckImage(const fs::path& path, const std::string& role) {
@@ -119,11 +129,11 @@ IngestSummary IngestManifest(store::Store& store, const io::TraverseManifest& ma
   }
 
   // Pass 1: every image readable, complete, left/right of the same size and of the calibrated size.
-  std::vector<std::pair<std::string, std::string>> sha256s;  // left, right per frame
+  // Frames are checked in parallel, a chunk at a time; the error reported is the first frame's.
+  std::vector<CheckedPair> checked(manifest.frames.size());
   {
-    std::optional<Progress> progress;
-    if (options.show_progress) progress.emplace("check images", manifest.frames.size());
-    for (const io::ManifestFrame& frame : manifest.frames) {
+    auto check = [&](std::size_t i) {
+      const io::ManifestFrame& frame = manifest.frames[i];
       const StereoRig& rig = *manifest.FindRig(frame.rig);
       const fs::path left_path = traverse_dir / frame.left_path;
       const fs::path right_path = traverse_dir / frame.right_path;
@@ -136,8 +146,27 @@ IngestSummary IngestManifest(store::Store& store, const io::TraverseManifest& ma
       }
       CheckSize(left.decoded, rig.left, left_path, rig.name, "left");
       CheckSize(right.decoded, rig.right, right_path, rig.name, "right");
-      sha256s.emplace_back(left.sha256, right.sha256);
-      if (progress) progress->Advance();
+      checked[i] = {left.sha256, right.sha256, left.decoded.width, left.decoded.height, left.decoded.bit_depth,
+                    left.decoded.channels};
+    };
+    std::optional<Progress> progress;
+    if (options.show_progress) progress.emplace("check images", manifest.frames.size());
+    constexpr std::size_t kChunkFrames = 32;
+    for (std::size_t first = 0; first < manifest.frames.size(); first += kChunkFrames) {
+      const std::size_t count = std::min(kChunkFrames, manifest.frames.size() - first);
+      std::vector<std::exception_ptr> errors(count);
+      cv::parallel_for_(cv::Range(0, static_cast<int>(count)), [&](const cv::Range& range) {
+        for (int k = range.start; k < range.end; ++k) {
+          try {
+            check(first + static_cast<std::size_t>(k));
+          } catch (...) {
+            errors[static_cast<std::size_t>(k)] = std::current_exception();
+          }
+        }
+      });
+      for (const std::exception_ptr& error : errors)
+        if (error) std::rethrow_exception(error);
+      if (progress) progress->Advance(count);
     }
   }
 
@@ -192,7 +221,7 @@ IngestSummary IngestManifest(store::Store& store, const io::TraverseManifest& ma
       const io::ManifestFrame& frame = manifest.frames[i];
       if (auto frame_id = store.FindFrame(summary.traverse_id, rig_ids[frame.rig], frame.timestamp_s)) {
         const store::FrameRecord stored = store.GetFrame(*frame_id);
-        if (stored.left_sha256 != sha256s[i].first || stored.right_sha256 != sha256s[i].second) {
+        if (stored.left_sha256 != checked[i].left_sha256 || stored.right_sha256 != checked[i].right_sha256) {
           throw InputError((traverse_dir / frame.left_path).string() + ": frame at timestamp_s " +
                            std::to_string(frame.timestamp_s) + " of rig '" + frame.rig +
                            "' is already stored with different images");
@@ -202,47 +231,73 @@ IngestSummary IngestManifest(store::Store& store, const io::TraverseManifest& ma
     transaction.Commit();
   }
 
-  // Pass 3: the frames, in batches; frames already stored are skipped.
+  // Pass 3: the frames, in batches; frames already stored are skipped. A batch's files are read
+  // and hashed in parallel before its write transaction, so that writers side by side on a
+  // PostgreSQL store (rovernav batch) read while another writes; the transaction checks again
+  // which frames are stored.
   std::optional<Progress> progress;
   if (options.show_progress) progress.emplace("ingest frames", manifest.frames.size());
   std::size_t next = 0;
   while (next < manifest.frames.size()) {
     const std::size_t batch_start = next;
-    store::Transaction transaction(store.db());
     const std::size_t end = std::min(manifest.frames.size(), next + static_cast<std::size_t>(options.batch_frames));
-    for (; next < end; ++next) {
-      const io::ManifestFrame& frame = manifest.frames[next];
+    std::vector<std::size_t> todo;
+    for (std::size_t i = batch_start; i < end; ++i) {
+      const io::ManifestFrame& frame = manifest.frames[i];
+      if (!store.FindFrame(summary.traverse_id, rig_ids[frame.rig], frame.timestamp_s)) todo.push_back(i);
+    }
+    std::vector<store::FrameRecord> records(todo.size());
+    std::vector<std::exception_ptr> errors(todo.size());
+    cv::parallel_for_(cv::Range(0, static_cast<int>(todo.size())), [&](const cv::Range& range) {
+      for (int k = range.start; k < range.end; ++k) {
+        const std::size_t i = todo[static_cast<std::size_t>(k)];
+        const io::ManifestFrame& frame = manifest.frames[i];
+        store::FrameRecord& record = records[static_cast<std::size_t>(k)];
+        try {
+          record.left_image = ReadFileBytes(traverse_dir / frame.left_path);
+          record.right_image = ReadFileBytes(traverse_dir / frame.right_path);
+          // The files must not have changed since pass 1.
+          record.left_sha256 = Sha256Hex(record.left_image);
+          record.right_sha256 = Sha256Hex(record.right_image);
+          if (record.left_sha256 != checked[i].left_sha256 || record.right_sha256 != checked[i].right_sha256) {
+            throw InputError((traverse_dir / frame.left_path).string() + ": image changed during ingest");
+          }
+        } catch (...) {
+          errors[static_cast<std::size_t>(k)] = std::current_exception();
+        }
+      }
+    });
+    for (const std::exception_ptr& error : errors)
+      if (error) std::rethrow_exception(error);
+    store::Transaction transaction(store.db());
+    summary.frames_already_stored += static_cast<int>(end - batch_start - todo.size());
+    for (std::size_t k = 0; k < todo.size(); ++k) {
+      const std::size_t i = todo[k];
+      const io::ManifestFrame& frame = manifest.frames[i];
       const store::RigId rig_id = rig_ids[frame.rig];
-      if (store.FindFrame(summary.traverse_id, rig_id, frame.timestamp_s)) {
+      if (store.FindFrame(summary.traverse_id, rig_id, frame.timestamp_s)) {  // another writer's, meanwhile
         ++summary.frames_already_stored;
         continue;
       }
-      store::FrameRecord record;
+      store::FrameRecord& record = records[k];
       record.traverse_id = summary.traverse_id;
       record.rig_id = rig_id;
       record.sol = frame.sol;
       record.timestamp_s = frame.timestamp_s;
       record.left_path = frame.left_path;
       record.right_path = frame.right_path;
-      record.left_image = ReadFileBytes(traverse_dir / frame.left_path);
-      record.right_image = ReadFileBytes(traverse_dir / frame.right_path);
-      // The files must not have changed since pass 1.
-      record.left_sha256 = Sha256Hex(record.left_image);
-      record.right_sha256 = Sha256Hex(record.right_image);
-      if (record.left_sha256 != sha256s[next].first || record.right_sha256 != sha256s[next].second) {
-        throw InputError((traverse_dir / frame.left_path).string() + ": image changed during ingest");
-      }
-      const io::DecodedImage info = io::DecodeImage(record.left_image, frame.left_path);
-      record.width = info.width;
-      record.height = info.height;
-      record.bit_depth = info.bit_depth;
-      record.channels = info.channels;
+      // The same bytes as in pass 1 (same SHA-256), so the header pass 1 decoded.
+      record.width = checked[i].width;
+      record.height = checked[i].height;
+      record.bit_depth = checked[i].bit_depth;
+      record.channels = checked[i].channels;
       record.T_site_body_prior = frame.T_site_body_prior;
       record.T_site_body_truth = frame.T_site_body_truth;
       store.InsertFrame(record);
       ++summary.frames_added;
     }
     transaction.Commit();
+    next = end;
     if (progress) progress->Advance(end - batch_start);
   }
   return summary;

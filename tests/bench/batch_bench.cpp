@@ -143,8 +143,11 @@ const fs::path& Archive() {
 fs::path WritePlan(const std::string& store) {
   const fs::path plan = BenchDir() / "plan.json";
   fs::remove_all(plan.string() + ".d");
+  // ROVERNAV_BENCH_TASKS tasks (default 2, one per core), consecutive sols grouped.
+  const int sols = EnvInt("ROVERNAV_BENCH_SOLS", 10), tasks = std::max(1, EnvInt("ROVERNAV_BENCH_TASKS", 2));
   std::ofstream(plan) << "{\"store\": \"" << store
-                      << "\", \"stages\": [{\"stage\": \"vo\", \"per\": \"sol\"}]}\n";
+                      << "\", \"stages\": [{\"stage\": \"vo\", \"per\": \"sol\", \"sols_per_task\": "
+                      << (sols + tasks - 1) / tasks << "}]}\n";
   return plan;
 }
 
