@@ -134,6 +134,15 @@ class PgConnection final : public Connection {
       Rethrow(name_);
     }
     if (mode == OpenMode::kReadWrite) {
+      // The blobs (PNG bytes, keypoints, descriptors) hardly compress: pglz, the default, spent half
+      // the server's CPU of a vo run failing to; lz4 gives up fast. A server built without lz4
+      // refuses the setting and keeps pglz.
+      try {
+        work_->exec("SET default_toast_compression = 'lz4'");
+      } catch (const pqxx::sql_error&) {
+      }
+    }
+    if (mode == OpenMode::kReadWrite) {
       TakeWriterLock(StoreWaitSeconds());
       if (exclusive_) SyncIdentities();  // after a killed writer
     }

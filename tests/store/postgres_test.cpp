@@ -193,6 +193,16 @@ TEST_F(PostgresDialectTest, ValuesRoundTripThroughTheStoreApi) {
   ASSERT_TRUE(b->Step());
   EXPECT_FALSE(b->IsNull(0));
   EXPECT_TRUE(b->Blob(0).empty());
+  // A writer's blobs are compressed with lz4, not pglz (which spent the server's CPU on them).
+  auto setting = s.db().Cached("SELECT current_setting('default_toast_compression')");
+  ASSERT_TRUE(setting->Step());
+  EXPECT_EQ(setting->Text(0), "lz4");
+  const std::vector<std::uint8_t> compressible(1 << 16, 7);
+  s.db().Cached("INSERT INTO blobs VALUES (3, ?)")->Bind(1, std::span<const std::uint8_t>(compressible)).Run();
+  auto method = s.db().Cached("SELECT pg_column_compression(b), length(b) FROM blobs WHERE n = 3");
+  ASSERT_TRUE(method->Step());
+  EXPECT_EQ(method->Text(0), "lz4");
+  EXPECT_EQ(method->Int(1), 1 << 16);
 
   // A broken constraint: one line naming the store, and the transaction rolled back.
   {
