@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -24,6 +25,7 @@
 
 #include "common/postgres_server.h"
 #include "common/shared_scene.h"
+#include "common/slurm_cluster.h"
 #include "common/test_traverse.h"
 #include "core/error.h"
 #include "store/migrations.h"
@@ -596,6 +598,75 @@ TEST_F(PostgresCliTest, AKilledIngestReRunGivesTheRowsOfAnUninterruptedOne) {
   for (const std::string table : {"sites", "rovers", "camera_rigs", "traverses", "frames", "frame_images"}) {
     ExpectSameRows(ReadTable(uninterrupted, schema, table), ReadTable(resumed, schema, table), table, 0.0);
   }
+}
+
+// Issue 32 item 3: a traverse of 3 sols processed by `rovernav batch` on PostGIS (a vo task of
+// sols 1-2 killed a moment into its run by --local, then the plan re-submitted to a real Slurm
+// array) gives the rows of the same stages run one after another on SQLite.
+TEST_F(PostgresCliTest, ASlurmArrayOnPostgisGivesTheRowsOfSqliteAfterAKilledTask) {
+  if (const std::string missing = testing::SlurmCluster::Missing(); !missing.empty()) GTEST_SKIP() << missing;
+  const auto scene = rovernav::testing::SharedSceneOrSimulateWith(kBinary, "tiny_sols", *dir_ / "sols-scene");
+  ASSERT_EQ(scene.simulation.exit_code, 0) << scene.simulation.err;
+  const std::string traverse_dir = ShellQuoted((scene.dir / "traverse").string());
+  const std::string reference = (*dir_ / "sols.sqlite").string();
+  for (const std::string& stage : {"ingest " + traverse_dir, std::string("vo --sol 1-3"),
+                                   std::string("map --sol 1 --frames 0 4 8"), std::string("map --sol 2 --frames 0 4 8"),
+                                   std::string("map --sol 3 --frames 0 4 8")}) {
+    const auto r = RunCommand(kBinary + " --store " + ShellQuoted(reference) + " " + stage);
+    ASSERT_EQ(r.exit_code, 0) << stage << ": " << r.err;
+  }
+  const std::string url = NewDatabase("sols");
+  ASSERT_EQ(RunCommand(kBinary + " --store " + ShellQuoted(url) + " ingest " + traverse_dir).exit_code, 0);
+  const fs::path plan = *dir_ / "sols-plan.json";
+  std::ofstream(plan) << nlohmann::json{
+      {"store", url},
+      {"stages",
+       {{{"stage", "vo"}, {"per", "sol"}, {"sols_per_task", 2}},
+        {{"stage", "map"}, {"per", "sol"}, {"after", {"vo"}}, {"args", {"--frames", "0", "4", "8"}}}}}}
+                             .dump();
+
+  // --local 1, its first task's stage killed once it has opened the store as a writer.
+  Child batch(kBinary + " batch " + ShellQuoted(plan.string()) + " --local 1", *dir_, "sols-batch");
+  const fs::path state = fs::path(plan.string() + ".d") / "tasks" / "0.json";
+  long child = 0;
+  for (int i = 0; i < 1500 && child == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    try {
+      if (fs::exists(state)) child = nlohmann::json::parse(ReadTextOrEmpty(state)).value("child_pid", 0L);
+    } catch (const nlohmann::json::exception&) {
+    }
+  }
+  ASSERT_GT(child, 0) << "task 0 never started its stage";
+  for (int i = 0; i < 5000 && !store::CurrentWriter(url); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ASSERT_EQ(kill(static_cast<pid_t>(child), SIGKILL), 0) << "the stage had ended before the kill";
+  EXPECT_EQ(batch.Wait(), 1) << batch.Out() << batch.Err();
+  EXPECT_NE(ReadTextOrEmpty(state).find("\"exit_code\": 137"), std::string::npos) << ReadTextOrEmpty(state);
+
+  // The rest through Slurm: the killed task, and the map tasks that waited for it.
+  testing::SlurmCluster cluster(*dir_ / "sols-slurm");
+  ASSERT_TRUE(cluster.up()) << cluster.error();
+  const auto submit = RunCommand(kBinary + " batch " + ShellQuoted(plan.string()));
+  ASSERT_EQ(submit.exit_code, 0) << submit.out << submit.err;
+  ASSERT_TRUE(cluster.WaitForEmptyQueue(300)) << "Slurm jobs still queued after 300 s";
+  const auto status = RunCommand(kBinary + " batch --status " + ShellQuoted(plan.string()));
+  ASSERT_NE(status.out.find("5 tasks: 5 done, 0 running, 0 queued, 0 failed, 0 to do"), std::string::npos)
+      << status.out << status.err;
+  EXPECT_NE(ReadTextOrEmpty(state).find("\"attempts\": 2"), std::string::npos) << ReadTextOrEmpty(state);
+
+  store::Database schema(reference, store::OpenMode::kReadOnly);
+  store::Database postgres(url, store::OpenMode::kReadOnly);
+  for (const std::string table : {"frames", "frame_images", "vo_frames", "workload_counters", "map_frames",
+                                  "elevation_maps"}) {
+    const TableRows a = ReadTable(schema, schema, table);
+    EXPECT_FALSE(a.rows.empty()) << table;
+    ExpectSameRows(a, ReadTable(postgres, schema, table), table);
+  }
+  // One stage run per sol and stage, in the order the tasks happened to run: compared as sets.
+  TableRows a = ReadTable(schema, schema, "stage_runs"), b = ReadTable(postgres, schema, "stage_runs");
+  std::sort(a.rows.begin(), a.rows.end());
+  std::sort(b.rows.begin(), b.rows.end());
+  EXPECT_EQ(a.rows.size(), 6u);
+  ExpectSameRows(a, b, "stage_runs");
 }
 
 TEST_F(PostgresCliTest, EightConcurrentIngestsLoseNoRow) {
