@@ -7,6 +7,7 @@
 #include "pipeline/ingest.h"
 #include "pipeline/kitti_import.h"
 #include "pipeline/pds_ingest.h"
+#include "stage_config.h"
 
 namespace rovernav::cli {
 namespace {
@@ -65,7 +66,11 @@ Command RegisterIngestCommand(CLI::App& root, const GlobalOptions& global) {
       ->capture_default_str();
   app->add_option("--max-frames", options->max_frames, "With --format kitti: import only the first N frames");
   app->add_option("--traverse", options->traverse, "With --format pds: the traverse name (default pds-<mission>)");
+  AddSolOption(app, options->ingest.sol, "Only the manifest's frames on this sol (or sols A-B)");
   return {app, [options, &global] {
+            if (options->ingest.sol && options->format != "traverse")
+              throw InputError("ingest --sol takes a traverse directory (--format traverse), not --format " +
+                               options->format);
             if (options->format == "pds") {
               return RunPdsIngest(options->paths, options->traverse, options->ingest.show_progress, global);
             }
@@ -84,9 +89,10 @@ Command RegisterIngestCommand(CLI::App& root, const GlobalOptions& global) {
               std::printf("traverse %s: already in %s, nothing added (%d frames)\n", summary.traverse_name.c_str(),
                           store::StoreDisplayName(global.store_path).c_str(), summary.frames_already_stored);
             } else {
-              std::printf("traverse %s: %d frames added to %s (%d already stored, %d in manifest)\n",
+              std::printf("traverse %s: %d frames added to %s (%d already stored, %d in manifest%s)\n",
                           summary.traverse_name.c_str(), summary.frames_added, store::StoreDisplayName(global.store_path).c_str(),
-                          summary.frames_already_stored, summary.frames_in_manifest);
+                          summary.frames_already_stored, summary.frames_in_manifest,
+                          options->ingest.sol ? (" on " + options->ingest.sol->Describe()).c_str() : "");
             }
             return 0;
           }};

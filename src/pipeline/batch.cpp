@@ -21,6 +21,7 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "io/traverse_manifest.h"
 #include "store/store.h"
 
 extern char** environ;
@@ -32,8 +33,8 @@ using nlohmann::json;
 namespace {
 
 // Stages a plan may name, and those that take --sol (a task per sol).
-const std::set<std::string> kStages = {"vo", "map", "hazard", "roi", "localize"};
-const std::set<std::string> kPerSolStages = {"vo", "map"};
+const std::set<std::string> kStages = {"ingest", "vo", "map", "hazard", "roi", "localize"};
+const std::set<std::string> kPerSolStages = {"ingest", "vo", "map"};
 // Arguments batch itself gives each task.
 const std::set<std::string> kReservedArgs = {"--store", "--traverse", "--sol", "--config"};
 
@@ -429,12 +430,20 @@ Plan ReadPlan(const fs::path& file) {
     const json& s = j["stages"][i];
     const std::string where = "stages[" + std::to_string(i) + "]: ";
     if (!s.is_object()) Fail(plan, where + "must be an object");
-    CheckKeys(plan, s, {"stage", "name", "per", "after", "args", "sols_per_task"}, where);
+    CheckKeys(plan, s, {"stage", "name", "per", "after", "args", "sols_per_task", "from"}, where);
     PlanStage stage;
     if (!s.contains("stage") || !s["stage"].is_string()) Fail(plan, where + "\"stage\" is required");
     stage.stage = s["stage"].get<std::string>();
     if (!kStages.contains(stage.stage))
-      Fail(plan, where + "unknown stage '" + stage.stage + "' (vo, map, hazard, roi or localize)");
+      Fail(plan, where + "unknown stage '" + stage.stage + "' (ingest, vo, map, hazard, roi or localize)");
+    if (stage.stage == "ingest") {
+      if (!s.contains("from")) Fail(plan, where + "stage 'ingest' needs \"from\", its traverse folders");
+      for (const std::string& dir : StringList(plan, s["from"], where + "\"from\""))
+        stage.from.push_back((folder / dir).lexically_normal().string());
+      if (stage.from.empty()) Fail(plan, where + "\"from\" names no traverse folder");
+    } else if (s.contains("from")) {
+      Fail(plan, where + "\"from\" is for stage 'ingest'");
+    }
     stage.name = stage.stage;
     if (s.contains("name")) {
       if (!s["name"].is_string()) Fail(plan, where + "\"name\" must be a string");
@@ -450,7 +459,7 @@ Plan ReadPlan(const fs::path& file) {
       Fail(plan, where + "\"per\" must be \"sol\" or \"traverse\"");
     if (stage.per == "sol" && !kPerSolStages.contains(stage.stage))
       Fail(plan,
-           where + "stage '" + stage.stage + "' runs per traverse only (\"per\": \"sol\" is for vo and map)");
+           where + "stage '" + stage.stage + "' runs per traverse only (\"per\": \"sol\" is for ingest, vo and map)");
     if (s.contains("sols_per_task")) {
       if (!s["sols_per_task"].is_number_integer() || s["sols_per_task"].get<long long>() < 1 ||
           s["sols_per_task"].get<long long>() > 100000)
@@ -471,53 +480,128 @@ Plan ReadPlan(const fs::path& file) {
   return plan;
 }
 
+namespace {
+
+// The stage's --rig among its arguments (empty: the traverse's primary rig).
+std::string RigArgument(const PlanStage& stage) {
+  std::string rig_name;
+  for (std::size_t i = 0; i < stage.args.size(); ++i) {
+    if (stage.args[i] == "--rig" && i + 1 < stage.args.size()) rig_name = stage.args[i + 1];
+    if (stage.args[i].rfind("--rig=", 0) == 0) rig_name = stage.args[i].substr(6);
+  }
+  return rig_name;
+}
+
+// Consecutive sols, sols_per_task to a task: no other sol of the set lies inside a range.
+std::vector<std::optional<SolRange>> GroupSols(const std::set<int>& distinct, int sols_per_task) {
+  std::vector<std::optional<SolRange>> sols;
+  int in_task = 0;
+  for (int sol : distinct) {
+    if (in_task == 0) sols.push_back(SolRange{sol, sol});
+    sols.back()->last = sol;
+    in_task = (in_task + 1) % sols_per_task;
+  }
+  return sols;
+}
+
+// A traverse the plan runs over: stored, to be ingested by the plan, or both.
+struct PlanTraverse {
+  std::string name;
+  std::optional<store::TraverseRecord> stored;
+  const io::TraverseManifest* manifest = nullptr;  // the ingest stage's, when it ingests it
+  std::string folder;                               // of that manifest
+};
+
+}  // namespace
+
 std::vector<Task> ExpandPlan(const Plan& plan) {
-  if (!IsUrl(plan.store) && !fs::exists(plan.store)) Fail(plan, "store '" + plan.store + "' does not exist");
+  // The ingest stages' manifests first: a bad one fails the plan before the store is touched.
+  std::vector<io::TraverseManifest> manifests;
+  std::vector<std::string> manifest_folders;
+  for (const PlanStage& stage : plan.stages) {
+    for (const std::string& folder : stage.from) {
+      try {
+        manifests.push_back(io::ReadTraverseManifest(folder));
+      } catch (const Error& e) {
+        Fail(plan, "stage '" + stage.name + "': " + e.what());
+      }
+      manifest_folders.push_back(folder);
+    }
+  }
+  const bool ingests = !manifests.empty();
+  if (!IsUrl(plan.store) && !fs::exists(plan.store) && !ingests)
+    Fail(plan, "store '" + plan.store + "' does not exist");
   std::unique_ptr<store::Store> store;
   try {
+    // A plan that ingests may start from no store: made here as its first ingest task would make it.
+    if (ingests) store::Store create(plan.store);
     store = std::make_unique<store::Store>(plan.store, store::OpenMode::kReadOnly);
   } catch (const Error& e) {
     Fail(plan, std::string("store: ") + e.what());
   }
-  std::vector<store::TraverseRecord> traverses;
-  if (plan.traverses.empty()) {
-    traverses = store->ListTraverses();
-    if (traverses.empty()) Fail(plan, "store '" + plan.store + "' has no traverse");
-  } else {
-    for (const std::string& name : plan.traverses) {
-      const auto t = store->FindTraverse(name);
-      if (!t) Fail(plan, "traverse '" + name + "' is not in store '" + plan.store + "'");
-      traverses.push_back(*t);
+  std::vector<PlanTraverse> traverses;
+  auto find = [&](const std::string& name) -> PlanTraverse* {
+    for (PlanTraverse& t : traverses)
+      if (t.name == name) return &t;
+    return nullptr;
+  };
+  for (const store::TraverseRecord& t : store->ListTraverses()) traverses.push_back({t.name, t, nullptr, ""});
+  for (std::size_t i = 0; i < manifests.size(); ++i) {
+    PlanTraverse* known = find(manifests[i].name);
+    if (known == nullptr) {
+      traverses.push_back({manifests[i].name, std::nullopt, nullptr, ""});
+      known = &traverses.back();
     }
+    if (known->manifest != nullptr)
+      Fail(plan, "traverse '" + known->name + "' is ingested from two folders (" + known->folder + ", " +
+                     manifest_folders[i] + ")");
+    known->manifest = &manifests[i];
+    known->folder = manifest_folders[i];
   }
+  if (!plan.traverses.empty()) {
+    std::vector<PlanTraverse> chosen;
+    for (const std::string& name : plan.traverses) {
+      const PlanTraverse* t = find(name);
+      if (t == nullptr) Fail(plan, "traverse '" + name + "' is not in store '" + plan.store + "'");
+      chosen.push_back(*t);
+    }
+    traverses = chosen;
+  }
+  if (traverses.empty()) Fail(plan, "store '" + plan.store + "' has no traverse");
+
   std::vector<Task> tasks;
   std::map<std::string, std::vector<int>> tasks_of_stage;
   for (const PlanStage& stage : plan.stages) {
-    for (const store::TraverseRecord& traverse : traverses) {
+    const bool ingest = stage.stage == "ingest";
+    for (const PlanTraverse& traverse : traverses) {
+      // ingest runs over the traverses of its own folders.
+      if (ingest && (traverse.manifest == nullptr ||
+                     std::find(stage.from.begin(), stage.from.end(), traverse.folder) == stage.from.end()))
+        continue;
       std::vector<std::optional<SolRange>> sols = {std::nullopt};
       if (stage.per == "sol") {
-        // The sols of the rig the stage runs on: its --rig, else the traverse's primary rig.
-        std::string rig_name;
-        for (std::size_t i = 0; i < stage.args.size(); ++i) {
-          if (stage.args[i] == "--rig" && i + 1 < stage.args.size()) rig_name = stage.args[i + 1];
-          if (stage.args[i].rfind("--rig=", 0) == 0) rig_name = stage.args[i].substr(6);
-        }
-        store::RigRecord rig;
-        try {
-          rig = store->ResolveRig(traverse, rig_name);
-        } catch (const Error& e) {
-          Fail(plan, std::string("stage '") + stage.name + "': " + e.what());
-        }
+        // The sols of the rig the stage runs on (its --rig, else the traverse's primary rig), stored
+        // or in the manifest the plan ingests; ingest's: of every rig of its manifest.
+        const std::string rig_name = RigArgument(stage);
         std::set<int> distinct;
-        for (const store::FrameInfo& f : store->ListFrames(traverse.id, rig.id)) distinct.insert(f.sol);
-        // Consecutive stored sols, sols_per_task to a task: no other stored sol lies inside a range.
-        sols.clear();
-        int in_task = 0;
-        for (int sol : distinct) {
-          if (in_task == 0) sols.push_back(SolRange{sol, sol});
-          sols.back()->last = sol;
-          in_task = (in_task + 1) % stage.sols_per_task;
+        if (traverse.stored && !ingest) {
+          store::RigRecord rig;
+          try {
+            rig = store->ResolveRig(*traverse.stored, rig_name);
+          } catch (const Error& e) {
+            if (traverse.manifest == nullptr) Fail(plan, std::string("stage '") + stage.name + "': " + e.what());
+          }
+          if (rig.id.value != 0)
+            for (const store::FrameInfo& f : store->ListFrames(traverse.stored->id, rig.id)) distinct.insert(f.sol);
         }
+        if (traverse.manifest != nullptr) {
+          const std::string rig = rig_name.empty() ? traverse.manifest->primary_rig : rig_name;
+          if (!ingest && traverse.manifest->FindRig(rig) == nullptr)
+            Fail(plan, "stage '" + stage.name + "': traverse '" + traverse.name + "' has no rig '" + rig + "'");
+          for (const io::ManifestFrame& f : traverse.manifest->frames)
+            if (ingest || f.rig == rig) distinct.insert(f.sol);
+        }
+        sols = GroupSols(distinct, stage.sols_per_task);
       }
       for (const std::optional<SolRange>& sol : sols) {
         Task task;
@@ -533,9 +617,14 @@ std::vector<Task> ExpandPlan(const Plan& plan) {
               task.after.push_back(id);
           }
         }
-        task.args = {"--store", plan.store, stage.stage, "--traverse", traverse.name};
-        if (sol) task.args.insert(task.args.end(), {"--sol", sol->ToString()});
-        if (!plan.config.empty()) task.args.insert(task.args.end(), {"--config", plan.config});
+        if (ingest) {
+          task.args = {"--store", plan.store, "ingest", traverse.folder};
+          if (sol) task.args.insert(task.args.end(), {"--sol", sol->ToString()});
+        } else {
+          task.args = {"--store", plan.store, stage.stage, "--traverse", traverse.name};
+          if (sol) task.args.insert(task.args.end(), {"--sol", sol->ToString()});
+          if (!plan.config.empty()) task.args.insert(task.args.end(), {"--config", plan.config});
+        }
         task.args.insert(task.args.end(), stage.args.begin(), stage.args.end());
         tasks_of_stage[stage.name].push_back(task.id);
         tasks.push_back(task);

@@ -17,11 +17,12 @@ namespace rovernav::pipeline::batch {
 
 struct PlanStage {
   std::string name;                // what "after" refers to; default: the stage
-  std::string stage;               // vo, map, hazard, roi, localize
-  std::string per = "traverse";    // "sol" (vo only) or "traverse"
+  std::string stage;               // ingest, vo, map, hazard, roi, localize
+  std::string per = "traverse";    // "sol" (ingest, vo, map) or "traverse"
   std::vector<std::string> after;  // names of the stages this one waits for
   std::vector<std::string> args;   // extra arguments of the stage command (--rig, --tile, ...)
   int sols_per_task = 1;           // per sol: consecutive sols grouped into one task (--sol A-B)
+  std::vector<std::string> from;   // ingest: the traverse folders (absolute)
 };
 
 struct Plan {

@@ -112,8 +112,18 @@ IngestSummary IngestTraverse(store::Store& store, const fs::path& traverse_dir, 
   return IngestManifest(store, io::ReadTraverseManifest(traverse_dir), options);
 }
 
-IngestSummary IngestManifest(store::Store& store, const io::TraverseManifest& manifest, const IngestOptions& options) {
+IngestSummary IngestManifest(store::Store& store, const io::TraverseManifest& whole, const IngestOptions& options) {
   if (const std::string problem = options.Validate(); !problem.empty()) throw InputError(problem);
+  // --sol: the frames of those sols only (a downlink a sol at a time, or a rovernav batch task);
+  // the traverse's header rows are those of the whole manifest.
+  io::TraverseManifest selected;
+  if (options.sol) {
+    selected = whole;
+    std::erase_if(selected.frames, [&](const io::ManifestFrame& f) { return !options.sol->Contains(f.sol); });
+    if (selected.frames.empty())
+      throw InputError(whole.manifest_path.string() + ": no frames on " + options.sol->Describe());
+  }
+  const io::TraverseManifest& manifest = options.sol ? selected : whole;
   const fs::path& traverse_dir = manifest.directory;
   IngestSummary summary;
   summary.traverse_name = manifest.name;
@@ -211,7 +221,7 @@ IngestSummary IngestManifest(store::Store& store, const io::TraverseManifest& ma
       record.rover_id = rover_id;
       record.source_dir = fs::absolute(traverse_dir).lexically_normal().string();
       record.manifest_sha256 = manifest.manifest_sha256;
-      record.frames_expected = static_cast<int>(manifest.frames.size());
+      record.frames_expected = static_cast<int>(whole.frames.size());
       record.primary_rig = manifest.primary_rig.empty() ? manifest.rigs.front().name : manifest.primary_rig;
       summary.traverse_id = store.InsertTraverse(record);
       summary.traverse_was_new = true;

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "io/traverse_manifest.h"
+#include "pipeline/sol_range.h"
 #include "store/store.h"
 
 namespace rovernav::pipeline {
@@ -14,6 +15,7 @@ namespace rovernav::pipeline {
 struct IngestOptions {
   int batch_frames = 32;  // frames per transaction
   bool show_progress = true;
+  std::optional<SolRange> sol;  // only the manifest's frames on these sols (rovernav batch)
 
   std::string Validate() const;
 };

@@ -69,6 +69,7 @@ class BatchTest : public ::testing::Test {
     dir_ = new fs::path(rovernav::testing::MakeScratchDir("batch"));
     const auto scene = rovernav::testing::SharedSceneOrSimulateWith(kBinary, "tiny_sols", *dir_ / "scene");
     ASSERT_EQ(scene.simulation.exit_code, 0) << scene.simulation.err;
+    scene_traverse_ = new fs::path(scene.dir / "traverse");
     base_ = new std::string((*dir_ / "base.sqlite").string());
     const auto ingest =
         RunCommand(kBinary + " --store '" + *base_ + "' ingest '" + (scene.dir / "traverse").string() + "'");
@@ -90,6 +91,7 @@ class BatchTest : public ::testing::Test {
     delete base_;
     delete reference_rows_;
     delete traverse_;
+    delete scene_traverse_;
   }
 
   // A folder of this test's own with a copy of the ingested store and PLAN (plan.json) over it.
@@ -116,7 +118,9 @@ class BatchTest : public ::testing::Test {
   static std::string* base_;            // the ingested scene, copied by each test
   static std::string* reference_rows_;  // vo --sol 1, 2, 3 on a copy
   static std::string* traverse_;
+  static fs::path* scene_traverse_;  // the scene's traverse folder (traverse.json)
 };
+fs::path* BatchTest::scene_traverse_ = nullptr;
 fs::path* BatchTest::dir_ = nullptr;
 std::string* BatchTest::base_ = nullptr;
 std::string* BatchTest::reference_rows_ = nullptr;
@@ -182,6 +186,60 @@ TEST_F(BatchTest, SolsPerTaskGroupsConsecutiveSolsIntoOneTask) {
   EXPECT_EQ(tasks[3]["after"], json::array({0}));  // map sol 2
   EXPECT_EQ(tasks[4]["after"], json::array({1}));  // map sol 3
   for (int id = 0; id < 5; ++id) EXPECT_EQ(TaskState(plan, id)["state"], "done") << id;
+}
+
+// An ingest stage from the traverse's folder, two sols to a task, into a store that does not exist
+// yet; vo per sol after it. Run one task at a time, the rows are those of one ingest and vo --sol N.
+TEST_F(BatchTest, AnIngestStageIngestsBySolAndTheStagesAfterItWaitForTheirSols) {
+  const fs::path folder = *dir_ / "ingest-plan";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  const fs::path plan = folder / "plan.json";
+  std::ofstream(plan) << json{{"store", "new.sqlite"},
+                              {"stages",
+                               {{{"stage", "ingest"},
+                                 {"from", {fs::relative(*scene_traverse_, folder).string()}},
+                                 {"per", "sol"},
+                                 {"sols_per_task", 2}},
+                                {{"stage", "vo"}, {"per", "sol"}, {"after", {"ingest"}}}}}}
+                             .dump(2);
+  const auto run = Batch(plan, "--local 1");
+  ASSERT_EQ(run.exit_code, 0) << run.out << run.err;
+  EXPECT_NE(run.out.find("5 tasks, 5 run now; 5 done, 0 failed"), std::string::npos) << run.out;
+  const json tasks = ReadJson(fs::path(plan.string() + ".d") / "tasks.json")["tasks"];
+  ASSERT_EQ(tasks.size(), 5u);
+  EXPECT_EQ(tasks[0]["name"], "ingest traverse " + *traverse_ + " sols 1-2");
+  EXPECT_EQ(tasks[1]["name"], "ingest traverse " + *traverse_ + " sol 3");
+  EXPECT_EQ(tasks[2]["after"], json::array({0}));  // vo sol 1
+  EXPECT_EQ(tasks[4]["after"], json::array({1}));  // vo sol 3
+  const std::string store = (folder / "new.sqlite").string();
+  EXPECT_EQ(VoRows(store), *reference_rows_);
+  // Every column but the clock's ingested_at, blobs byte for byte.
+  store::Database a(*base_, store::OpenMode::kReadOnly), b(store, store::OpenMode::kReadOnly);
+  for (const std::string table : {"traverses", "frames", "frame_images"}) {
+    std::string columns;
+    for (const auto& c : store::RunReadOnlyQuery(a, "SELECT name, type FROM pragma_table_info('" + table + "')").rows)
+      if (c[0].text != "ingested_at") columns += (columns.empty() ? "" : ", ") + (c[1].text == "BLOB" ? "hex(" + c[0].text + ")" : c[0].text);
+    const std::string sql = "SELECT " + columns + " FROM " + table + " ORDER BY 1";
+    auto rows = [&](store::Database& db) {
+      std::string all;
+      for (const auto& r : store::RunReadOnlyQuery(db, sql).rows) {
+        for (const auto& cell : r) all += cell.text + "|";
+        all += "\n";
+      }
+      return all;
+    };
+    const std::string expected = rows(a);
+    EXPECT_GT(Lines(expected), 0) << sql;
+    EXPECT_EQ(rows(b), expected) << sql;
+  }
+  // The per-sol ingest itself: a sol without frames is refused.
+  const auto none = RunCommand(kBinary + " --store '" + store + "' ingest '" + scene_traverse_->string() + "' --sol 8");
+  EXPECT_EQ(none.exit_code, 1);
+  EXPECT_EQ(Lines(none.err), 1) << none.err;
+  EXPECT_NE(none.err.find("traverse.json: no frames on sol 8"), std::string::npos) << none.err;
+  const auto again = Batch(plan, "--local 2");
+  EXPECT_NE(again.out.find("all 5 tasks done; nothing to run"), std::string::npos) << again.out;
 }
 
 TEST_F(BatchTest, AFailedTaskIsListedWithItsErrorAndReRunsAlone) {
@@ -371,6 +429,15 @@ TEST_F(BatchTest, BadPlansExitOneWithOneLineAndSubmitNothing) {
        json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"per", "sol"}, {"sols_per_task", "2"}}}}}
            .dump(),
        "\"sols_per_task\" must be a whole number"},
+      {"ingest-without-from", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "ingest"}}}}}.dump(),
+       "stage 'ingest' needs \"from\", its traverse folders"},
+      {"from-on-vo", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"from", {"x"}}}}}}.dump(),
+       "\"from\" is for stage 'ingest'"},
+      {"from-empty", json{{"store", "store.sqlite"}, {"stages", {{{"stage", "ingest"}, {"from", json::array()}}}}}.dump(),
+       "\"from\" names no traverse folder"},
+      {"from-missing",
+       json{{"store", "store.sqlite"}, {"stages", {{{"stage", "ingest"}, {"from", {"no-such-folder"}}}}}}.dump(),
+       "stage 'ingest': "},
       {"sols-per-task-per-traverse",
        json{{"store", "store.sqlite"}, {"stages", {{{"stage", "vo"}, {"sols_per_task", 2}}}}}.dump(),
        "\"sols_per_task\" needs \"per\": \"sol\""},
