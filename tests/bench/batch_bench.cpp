@@ -1,11 +1,11 @@
 // rovernav batch (issue 32 item 4): ingest and vo of a simulated archive of 1000 LocCam frames
 // on 10 sols, as one process (`ingest`, then one `vo` over the traverse), as `batch --local 1` and
-// `--local 2` (a vo task per sol, 1 or 2 processes at a time) and as a Slurm array (the same
-// tasks, `batch PLAN`) on a single-node cluster of 2 CPUs that the bench starts itself
-// (tests/common/slurm_cluster.h), 2 tasks at a time. Wall time of the whole (ingest included,
-// one process in every back end) and the store's size after it. Each repetition starts from an
-// empty store. The medians and the ratios against one process are printed last, measured in the
-// same run, for the whole and for the part after ingest (vo, or the batch of vo tasks).
+// `--local 2` and as a Slurm array on a single-node cluster of 2 CPUs that the bench starts itself
+// (tests/common/slurm_cluster.h). The batch modes run one plan: an ingest stage from the archive's
+// folder and a vo stage after it, both per sol in 2 tasks of 5 sols (a vo task waits for the
+// ingest of its sols), 2 processes at a time for --local 2 and Slurm. Wall time of the whole and
+// the store's size after it; each repetition starts from an empty store. The medians and the
+// ratios against one process are printed last, measured in the same run.
 //
 // Environment:
 //   ROVERNAV_BENCH_STORE   a folder for the SQLite store (default: a temporary folder), a
@@ -15,6 +15,7 @@
 //   ROVERNAV_BENCH_FRAMES  frames (default 1000); ROVERNAV_BENCH_SOLS sols (default 10)
 //   ROVERNAV_BENCH_PRESET  the simulator's preset (default tiny: 160x120 LocCam frames; rocky has
 //                          the LocCam's 512x384, whose VO work per frame is a real task's)
+//   ROVERNAV_BENCH_TASKS   tasks per stage in the batch modes (default 2)
 // Run: build-bench/tests/bench/batch_bench --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 #include <unistd.h>
@@ -140,14 +141,18 @@ const fs::path& Archive() {
   return dir;
 }
 
-fs::path WritePlan(const std::string& store) {
+// The batch modes' plan: ingest from the archive's folder and vo after it, both per sol, in
+// ROVERNAV_BENCH_TASKS tasks each (default 2, one per core), consecutive sols grouped; a vo task
+// waits for the ingest task of its sols only.
+fs::path WritePlan(const std::string& store, const fs::path& archive) {
   const fs::path plan = BenchDir() / "plan.json";
   fs::remove_all(plan.string() + ".d");
-  // ROVERNAV_BENCH_TASKS tasks (default 2, one per core), consecutive sols grouped.
   const int sols = EnvInt("ROVERNAV_BENCH_SOLS", 10), tasks = std::max(1, EnvInt("ROVERNAV_BENCH_TASKS", 2));
-  std::ofstream(plan) << "{\"store\": \"" << store
-                      << "\", \"stages\": [{\"stage\": \"vo\", \"per\": \"sol\", \"sols_per_task\": "
-                      << (sols + tasks - 1) / tasks << "}]}\n";
+  const std::string per_task = std::to_string((sols + tasks - 1) / tasks);
+  std::ofstream(plan) << "{\"store\": \"" << store << "\", \"stages\": [{\"stage\": \"ingest\", \"from\": [\""
+                      << (archive / "traverse").string() << "\"], \"per\": \"sol\", \"sols_per_task\": " << per_task
+                      << "}, {\"stage\": \"vo\", \"per\": \"sol\", \"sols_per_task\": " << per_task
+                      << ", \"after\": [\"ingest\"]}]}\n";
   return plan;
 }
 
@@ -167,9 +172,9 @@ std::map<std::string, std::vector<double>>& Seconds() {
   return seconds;
 }
 
-// The part after ingest (vo: one process, or the batch), per mode.
-std::map<std::string, std::vector<double>>& VoSeconds() {
-  static std::map<std::string, std::vector<double>> seconds;
+// One process's ingest (the batch modes ingest inside their plan).
+std::vector<double>& IngestSeconds() {
+  static std::vector<double> seconds;
   return seconds;
 }
 
@@ -189,12 +194,13 @@ void BM_IngestAndVo(benchmark::State& state, Mode mode) {
   double megabytes = 0;
   for (auto _ : state) {
     ResetStore(store);
-    const fs::path plan = WritePlan(store);
+    const fs::path plan = WritePlan(store, archive);
     const auto start = std::chrono::steady_clock::now();
-    bool ok =
-        Run(kBinary + " --store " + Quoted(store) + " ingest " + Quoted((archive / "traverse").string()));
-    const double ingest_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    bool ok = true;
+    double ingest_s = 0;
     if (mode == Mode::kOneProcess) {
+      ok = Run(kBinary + " --store " + Quoted(store) + " ingest " + Quoted((archive / "traverse").string()));
+      ingest_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       ok = ok && Run(kBinary + " --store " + Quoted(store) + " vo");
     } else if (mode == Mode::kLocal1 || mode == Mode::kLocal2) {
       ok = ok && Run(kBinary + " batch " + Quoted(plan.string()) +
@@ -216,7 +222,7 @@ void BM_IngestAndVo(benchmark::State& state, Mode mode) {
                        : mode == Mode::kLocal2   ? "--local 2"
                                                  : "slurm array";
     Seconds()[name].push_back(seconds);
-    VoSeconds()[name].push_back(seconds - ingest_s);
+    if (mode == Mode::kOneProcess) IngestSeconds().push_back(ingest_s);
   }
   state.counters["store_MB"] = megabytes;
   state.SetLabel(IsUrl(store) ? "postgresql" : "sqlite");
@@ -253,14 +259,11 @@ int main(int argc, char** argv) {
   const double one = Median(Seconds()["1 process"]);
   std::printf("\nbatch_bench: store %s, %d %s frames on %d sols\n", StoreUrl().c_str(),
               EnvInt("ROVERNAV_BENCH_FRAMES", 1000), Preset().c_str(), EnvInt("ROVERNAV_BENCH_SOLS", 10));
-  const double one_vo = Median(VoSeconds()["1 process"]);
+  std::printf("  1 process: ingest %.1f s of it (median)\n", Median(IngestSeconds()));
   for (const auto& [mode, seconds] : Seconds()) {
-    const double median = Median(seconds), vo = Median(VoSeconds()[mode]);
-    std::printf(
-        "  %-12s median %.1f s over %zu runs, vo part %.1f s; speed-up over 1 process %.2fx, "
-        "vo part %.2fx\n",
-        mode.c_str(), median, seconds.size(), vo, median > 0 && one > 0 ? one / median : 0.0,
-        vo > 0 && one_vo > 0 ? one_vo / vo : 0.0);
+    const double median = Median(seconds);
+    std::printf("  %-12s median %.1f s over %zu runs; speed-up over 1 process %.2fx\n", mode.c_str(), median,
+                seconds.size(), median > 0 && one > 0 ? one / median : 0.0);
   }
   g_cluster.reset();
   fs::remove_all(BenchDir());
