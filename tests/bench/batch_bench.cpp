@@ -16,6 +16,7 @@
 //   ROVERNAV_BENCH_PRESET  the simulator's preset (default tiny: 160x120 LocCam frames; rocky has
 //                          the LocCam's 512x384, whose VO work per frame is a real task's)
 //   ROVERNAV_BENCH_TASKS   tasks per stage in the batch modes (default 2)
+//   ROVERNAV_BENCH_INGEST  `process`: the batch modes ingest as one process and run a plan of vo only
 // Run: build-bench/tests/bench/batch_bench --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 #include <unistd.h>
@@ -141,6 +142,13 @@ const fs::path& Archive() {
   return dir;
 }
 
+// ROVERNAV_BENCH_INGEST=process: the batch modes ingest as one process first, and their plan is vo
+// only (the part after ingest is then timed on its own too).
+bool IngestInPlan() {
+  const char* env = std::getenv("ROVERNAV_BENCH_INGEST");
+  return env == nullptr || std::string(env) != "process";
+}
+
 // The batch modes' plan: ingest from the archive's folder and vo after it, both per sol, in
 // ROVERNAV_BENCH_TASKS tasks each (default 2, one per core), consecutive sols grouped; a vo task
 // waits for the ingest task of its sols only.
@@ -149,10 +157,13 @@ fs::path WritePlan(const std::string& store, const fs::path& archive) {
   fs::remove_all(plan.string() + ".d");
   const int sols = EnvInt("ROVERNAV_BENCH_SOLS", 10), tasks = std::max(1, EnvInt("ROVERNAV_BENCH_TASKS", 2));
   const std::string per_task = std::to_string((sols + tasks - 1) / tasks);
-  std::ofstream(plan) << "{\"store\": \"" << store << "\", \"stages\": [{\"stage\": \"ingest\", \"from\": [\""
-                      << (archive / "traverse").string() << "\"], \"per\": \"sol\", \"sols_per_task\": " << per_task
-                      << "}, {\"stage\": \"vo\", \"per\": \"sol\", \"sols_per_task\": " << per_task
-                      << ", \"after\": [\"ingest\"]}]}\n";
+  std::ofstream out(plan);
+  out << "{\"store\": \"" << store << "\", \"stages\": [";
+  if (IngestInPlan())
+    out << "{\"stage\": \"ingest\", \"from\": [\"" << (archive / "traverse").string()
+        << "\"], \"per\": \"sol\", \"sols_per_task\": " << per_task << "}, ";
+  out << "{\"stage\": \"vo\", \"per\": \"sol\", \"sols_per_task\": " << per_task
+      << (IngestInPlan() ? ", \"after\": [\"ingest\"]" : "") << "}]}\n";
   return plan;
 }
 
@@ -172,9 +183,15 @@ std::map<std::string, std::vector<double>>& Seconds() {
   return seconds;
 }
 
-// One process's ingest (the batch modes ingest inside their plan).
+// One process's ingest (the batch modes ingest inside their plan, unless ROVERNAV_BENCH_INGEST=process).
 std::vector<double>& IngestSeconds() {
   static std::vector<double> seconds;
+  return seconds;
+}
+
+// The part after a one-process ingest, per mode.
+std::map<std::string, std::vector<double>>& AfterIngestSeconds() {
+  static std::map<std::string, std::vector<double>> seconds;
   return seconds;
 }
 
@@ -198,9 +215,11 @@ void BM_IngestAndVo(benchmark::State& state, Mode mode) {
     const auto start = std::chrono::steady_clock::now();
     bool ok = true;
     double ingest_s = 0;
-    if (mode == Mode::kOneProcess) {
+    if (mode == Mode::kOneProcess || !IngestInPlan()) {
       ok = Run(kBinary + " --store " + Quoted(store) + " ingest " + Quoted((archive / "traverse").string()));
       ingest_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+    if (mode == Mode::kOneProcess) {
       ok = ok && Run(kBinary + " --store " + Quoted(store) + " vo");
     } else if (mode == Mode::kLocal1 || mode == Mode::kLocal2) {
       ok = ok && Run(kBinary + " batch " + Quoted(plan.string()) +
@@ -222,6 +241,7 @@ void BM_IngestAndVo(benchmark::State& state, Mode mode) {
                        : mode == Mode::kLocal2   ? "--local 2"
                                                  : "slurm array";
     Seconds()[name].push_back(seconds);
+    if (ingest_s > 0) AfterIngestSeconds()[name].push_back(seconds - ingest_s);
     if (mode == Mode::kOneProcess) IngestSeconds().push_back(ingest_s);
   }
   state.counters["store_MB"] = megabytes;
@@ -260,11 +280,18 @@ int main(int argc, char** argv) {
   std::printf("\nbatch_bench: store %s, %d %s frames on %d sols\n", StoreUrl().c_str(),
               EnvInt("ROVERNAV_BENCH_FRAMES", 1000), Preset().c_str(), EnvInt("ROVERNAV_BENCH_SOLS", 10));
   std::printf("  1 process: ingest %.1f s of it (median)\n", Median(IngestSeconds()));
+  const double one_after = Median(AfterIngestSeconds()["1 process"]);
   for (const auto& [mode, seconds] : Seconds()) {
     const double median = Median(seconds);
-    std::printf("  %-12s median %.1f s over %zu runs; speed-up over 1 process %.2fx\n", mode.c_str(), median,
+    std::printf("  %-12s median %.1f s over %zu runs; speed-up over 1 process %.2fx", mode.c_str(), median,
                 seconds.size(), median > 0 && one > 0 ? one / median : 0.0);
+    const double after = Median(AfterIngestSeconds()[mode]);
+    if (!IngestInPlan() && after > 0)
+      std::printf("; vo part %.1f s, %.2fx", after, one_after > 0 ? one_after / after : 0.0);
+    std::printf("\n");
   }
+  std::printf("  (%s)\n", IngestInPlan() ? "batch modes: ingest and vo tasks in one plan"
+                                          : "batch modes: ingest as one process, then a plan of vo tasks");
   g_cluster.reset();
   fs::remove_all(BenchDir());
   return 0;
