@@ -669,6 +669,33 @@ TEST_F(PostgresCliTest, ASlurmArrayOnPostgisGivesTheRowsOfSqliteAfterAKilledTask
   ExpectSameRows(a, b, "stage_runs");
 }
 
+// Mission products (../shared/data/mars-rover/vicar-rs: MSL and MER, CAHV to CAHVORE, detached
+// and embedded labels) ingest into PostgreSQL as into SQLite: the same frames, products and models.
+TEST_F(PostgresCliTest, PdsIngestGivesTheRowsOfSqlite) {
+  const fs::path products = fs::path(ROVERNAV_SHARED_DATA) / "mars-rover" / "vicar-rs";
+  if (!fs::exists(products)) GTEST_SKIP() << "../shared/data/mars-rover is absent on this machine";
+  const std::string url = NewDatabase("pds");
+  const std::string sqlite = (*dir_ / "pds.sqlite").string();
+  for (const std::string* store : {&url, &sqlite}) {
+    const auto r = Run(*store, "ingest --format pds " + ShellQuoted(products.string()));
+    ASSERT_EQ(r.exit_code, 0) << *store << ": " << r.err;
+  }
+  store::Database schema(sqlite, store::OpenMode::kReadOnly);
+  store::Database postgres(url, store::OpenMode::kReadOnly);
+  for (const std::string table : {"sites", "rovers", "camera_rigs", "traverses", "frames", "frame_images",
+                                  "frame_products"}) {
+    const TableRows a = ReadTable(schema, schema, table);
+    EXPECT_FALSE(a.rows.empty()) << table;
+    ExpectSameRows(a, ReadTable(postgres, schema, table), table);
+  }
+  const std::string cameras = "sql --csv \"SELECT frame_id, eye, instrument, model_type, model_json FROM frame_cameras "
+                              "ORDER BY frame_id, eye\"";
+  const auto on_sqlite = Run(sqlite, cameras), on_postgres = Run(url, cameras);
+  ASSERT_EQ(on_postgres.exit_code, 0) << on_postgres.err;
+  EXPECT_GT(Lines(on_sqlite.out), 5u) << on_sqlite.out;
+  EXPECT_EQ(on_postgres.out, on_sqlite.out);
+}
+
 TEST_F(PostgresCliTest, EightConcurrentIngestsLoseNoRow) {
   const std::string url = NewDatabase("eight");
   std::vector<std::unique_ptr<Child>> children;
