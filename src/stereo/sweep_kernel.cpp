@@ -6,6 +6,9 @@
 #include <limits>
 #include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
+
+#include "stereo/plane_warp.h"
 
 namespace rovernav::stereo::internal {
 namespace {
@@ -194,16 +197,20 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
     *u = (c[0] * x + c[1] * y + c[2]) / den;
     *v = (c[3] * x + c[4] * y + c[5]) / den;
   };
-  // The right image warped through every plane, a strip of rows at a time (cv::warpPerspective:
-  // vectorised bilinear resampling; 8-bit output keeps the window sums integer and exact).
+  // The right image warped through every plane, a strip of rows at a time (PlaneWarper: the bytes
+  // of cv::warpPerspective's bilinear resampling; 8-bit output keeps the window sums integer and exact).
   // Strips start at multiples of kStripRows (the warp of a row depends on its strip's origin in
   // the last bits); two are kept, since the row leaving the window is up to ws rows behind.
   const int kStripRows = ws <= 16 ? 16 : 32;
   std::array<std::vector<cv::Mat>, 2> strips;
   std::array<int, 2> strip_index{-1, -1};
   if (!fast) strips[0].resize(K), strips[1].resize(K);
-  cv::Mat right_8u;
-  if (!fast) right.convertTo(right_8u, CV_8U, 1.0, 128.0);
+  std::optional<PlaneWarper> warper;
+  if (!fast) {
+    cv::Mat right_8u;
+    right.convertTo(right_8u, CV_8U, 1.0, 128.0);
+    warper.emplace(right_8u);
+  }
   // Row y of the right image warped through plane k.
   auto warped_row = [&](int k, int y) -> const std::uint8_t* {
     const int index = y / kStripRows, slot = index % 2;
@@ -215,8 +222,7 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
         const cv::Matx33d M(H[j](0, 0), H[j](0, 1), H[j](0, 2) + H[j](0, 1) * y0,  // H * shift(0, y0)
                             H[j](1, 0), H[j](1, 1), H[j](1, 2) + H[j](1, 1) * y0, H[j](2, 0), H[j](2, 1),
                             H[j](2, 2) + H[j](2, 1) * y0);
-        cv::warpPerspective(right_8u, strips[slot][j], M, size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
-                            cv::BORDER_REPLICATE);
+        warper->Warp(M, size, &strips[slot][j]);
       }
     }
     return strips[slot][k].ptr<std::uint8_t>(y - index * kStripRows);
