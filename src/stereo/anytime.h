@@ -14,13 +14,13 @@ struct AnytimeModel {
   // Seconds per evaluated (pixel, plane) on one core: cost, 5-path aggregation and WTA, each sweep
   // (the left-right check's second sweep counts again). Measured by tests/bench/stereo_bench.cpp
   // ("without refinement and speckles": the map pass's two ground-parallel sweeps of 160 planes on a
-  // 1024x1024 pair, clang Release, one thread, 2026-12-25).
-  double seconds_per_pixel_plane_warped = 8.2e-9;   // unrectified pairs: homography resampling
+  // 1024x1024 pair, clang Release, one thread, 2026-12-25, with PlaneWarper's resampling).
+  double seconds_per_pixel_plane_warped = 5.4e-9;   // unrectified pairs: homography resampling
   double seconds_per_pixel_plane_shifted = 3.0e-9;  // rectified pairs: whole-disparity shifts (older figure)
   bool rectified = false;                           // which of the two applies
   // Raw-ZNCC sub-plane refinement (SweepOptions::refine_step_px > 0) and its post-passes, as a
   // factor on the sweeps (the bench's map pass against the same pass without them).
-  double refinement_factor = 1.2;
+  double refinement_factor = 1.33;
   int min_planes = 16;                              // never sweep fewer planes than this
 
   std::string Validate() const;
