@@ -533,9 +533,17 @@ std::vector<Task> ExpandPlan(const Plan& plan) {
     Fail(plan, "store '" + plan.store + "' does not exist");
   std::unique_ptr<store::Store> store;
   try {
-    // A plan that ingests may start from no store: made here as its first ingest task would make it.
-    if (ingests) store::Store create(plan.store);
-    store = std::make_unique<store::Store>(plan.store, store::OpenMode::kReadOnly);
+    // A plan that ingests may start from no store (a missing file, an empty database): made here as
+    // its first ingest task would make it. A store that exists is only read, so that --status and a
+    // refused re-submission never wait for the tasks writing it.
+    if (ingests && !IsUrl(plan.store) && !fs::exists(plan.store)) store::Store create(plan.store);
+    try {
+      store = std::make_unique<store::Store>(plan.store, store::OpenMode::kReadOnly);
+    } catch (const Error&) {
+      if (!ingests || !IsUrl(plan.store)) throw;
+      { store::Store create(plan.store); }
+      store = std::make_unique<store::Store>(plan.store, store::OpenMode::kReadOnly);
+    }
   } catch (const Error& e) {
     Fail(plan, std::string("store: ") + e.what());
   }

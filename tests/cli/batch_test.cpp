@@ -240,6 +240,11 @@ TEST_F(BatchTest, AnIngestStageIngestsBySolAndTheStagesAfterItWaitForTheirSols) 
   EXPECT_NE(none.err.find("traverse.json: no frames on sol 8"), std::string::npos) << none.err;
   const auto again = Batch(plan, "--local 2");
   EXPECT_NE(again.out.find("all 5 tasks done; nothing to run"), std::string::npos) << again.out;
+  // The store exists now: --status only reads it, even while a writer holds it.
+  store::Store writer(store);
+  const auto status = RunCommand("ROVERNAV_STORE_WAIT_S=0 " + kBinary + " batch '" + plan.string() + "' --status");
+  EXPECT_EQ(status.exit_code, 0) << status.err;
+  EXPECT_NE(status.out.find("5 tasks: 5 done"), std::string::npos) << status.out;
 }
 
 TEST_F(BatchTest, AFailedTaskIsListedWithItsErrorAndReRunsAlone) {
