@@ -1,6 +1,7 @@
 #include "stereo/plane_warp.h"
 
 #include <algorithm>
+#include <atomic>
 #include <climits>
 #include <cmath>
 #include <immintrin.h>
@@ -44,9 +45,11 @@ __attribute__((target("avx2"))) int SampleAvx2(const std::uint8_t* padded, int s
   return i;
 }
 
+std::atomic<bool> g_avx2_allowed{true};  // PlaneWarper::UseAvx2ForTesting
+
 bool HasAvx2() {
   static const bool has = (__builtin_cpu_init(), __builtin_cpu_supports("avx2"));
-  return has;
+  return has && g_avx2_allowed.load(std::memory_order_relaxed);
 }
 
 // The positions' loop vectorises (AVX2 clone: four doubles per instruction; no FMA, which would
@@ -97,6 +100,8 @@ PlaneWarper::PlaneWarper(const cv::Mat& src) : width_(src.cols), height_(src.row
   // Three columns after: the gathers read four bytes from the last square's left column.
   cv::copyMakeBorder(src, padded_, 1, 1, 1, 3, cv::BORDER_REPLICATE);
 }
+
+void PlaneWarper::UseAvx2ForTesting(bool use) { g_avx2_allowed.store(use, std::memory_order_relaxed); }
 
 void PlaneWarper::Warp(const cv::Matx33d& M, cv::Size size, cv::Mat* dst) const {
   dst->create(size, CV_8UC1);

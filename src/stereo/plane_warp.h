@@ -20,6 +20,9 @@ class PlaneWarper {
   // dst (CV_8UC1, reallocated to size) gets src at M * (x, y, 1) for every dst pixel (x, y).
   void Warp(const cv::Matx33d& M, cv::Size size, cv::Mat* dst) const;
 
+  // Tests: false samples with the scalar code a CPU without AVX2 runs (the same bytes).
+  static void UseAvx2ForTesting(bool use);
+
  private:
   cv::Mat padded_;  // src with one replicated row and column before, one row and three columns after
   int width_ = 0, height_ = 0;

@@ -11,7 +11,7 @@ namespace {
 // Strips as the sweep warps them (16 or 32 rows, shorter at the bottom, full width) and odd
 // sizes, through homographies that move parts of the strip far outside the source (the
 // replicated border) or shrink and enlarge it.
-TEST(PlaneWarp, SameBytesAsWarpPerspectiveInsideAndBeyondTheBorder) {
+void ExpectSameBytesAsWarpPerspective() {
   cv::RNG rng(29);
   for (const cv::Size source_size : {cv::Size(300, 200), cv::Size(7, 5), cv::Size(1, 1)}) {
     cv::Mat source(source_size, CV_8UC1);
@@ -34,6 +34,15 @@ TEST(PlaneWarp, SameBytesAsWarpPerspectiveInsideAndBeyondTheBorder) {
           << "source " << source_size << ", trial " << trial << ", M " << M;
     }
   }
+}
+
+TEST(PlaneWarp, SameBytesAsWarpPerspectiveInsideAndBeyondTheBorder) { ExpectSameBytesAsWarpPerspective(); }
+
+// The scalar sampling of CPUs without AVX2 (here it runs only for each block's last pixels).
+TEST(PlaneWarp, SameBytesWithoutAvx2) {
+  PlaneWarper::UseAvx2ForTesting(false);
+  ExpectSameBytesAsWarpPerspective();
+  PlaneWarper::UseAvx2ForTesting(true);
 }
 
 }  // namespace
