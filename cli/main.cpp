@@ -1,6 +1,5 @@
 // rovernav: the ground-segment localization tool. Exit codes: 0 success, 1 bad input or
 // failure (one line on stderr), 2 bad usage.
-#include <cctype>
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -9,20 +8,6 @@
 #include "commands.h"
 #include "core/error.h"
 #include "core/version.h"
-
-namespace {
-
-// An error is one line: a library message that spans lines (OpenCV's what() ends in a newline) is
-// joined, and trailing white space dropped.
-std::string OneLine(std::string message) {
-  while (!message.empty() && std::isspace(static_cast<unsigned char>(message.back()))) message.pop_back();
-  for (char& c : message) {
-    if (c == '\n' || c == '\r') c = ' ';
-  }
-  return message;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   using namespace rovernav::cli;
@@ -50,10 +35,10 @@ int main(int argc, char** argv) {
     try {
       return command.run();
     } catch (const rovernav::Error& e) {
-      std::fprintf(stderr, "rovernav %s: %s\n", name.c_str(), OneLine(e.what()).c_str());
+      std::fprintf(stderr, "rovernav %s: %s\n", name.c_str(), rovernav::OneLine(e.what()).c_str());
       return 1;
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "rovernav %s: internal error: %s\n", name.c_str(), OneLine(e.what()).c_str());
+      std::fprintf(stderr, "rovernav %s: internal error: %s\n", name.c_str(), rovernav::OneLine(e.what()).c_str());
       return 1;
     }
   }

@@ -1,6 +1,7 @@
 #pragma once
 // Typed errors. Bad user input raises InputError (the CLI prints it and exits 1); a missing row
 // raises NotFoundError; programmer errors use assertions, never these.
+#include <cctype>
 #include <stdexcept>
 #include <string>
 
@@ -28,5 +29,15 @@ class StoreError : public Error {
  public:
   using Error::Error;
 };
+
+// An error as one line: a message that spans lines (OpenCV's what() ends in a newline) is joined,
+// trailing white space dropped.
+inline std::string OneLine(std::string message) {
+  for (char& c : message) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  while (!message.empty() && std::isspace(static_cast<unsigned char>(message.back()))) message.pop_back();
+  return message;
+}
 
 }  // namespace rovernav

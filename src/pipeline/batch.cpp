@@ -291,13 +291,6 @@ std::optional<std::set<std::string>> LiveSlurmJobs() {
   return jobs;
 }
 
-std::string OneLine(std::string text) {
-  for (char& c : text)
-    if (c == '\n' || c == '\r') c = ' ';
-  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
-  return text;
-}
-
 // The refusals and failures of the current attempt: its log's last "rovernav ..." line after `offset`.
 std::string ErrorLineOf(const fs::path& log, std::uintmax_t offset) {
   std::ifstream in(log, std::ios::binary);
@@ -308,12 +301,6 @@ std::string ErrorLineOf(const fs::path& log, std::uintmax_t offset) {
     if (line.rfind("rovernav ", 0) == 0) last = line;
   }
   return OneLine(last);
-}
-
-std::string Quoted(const std::string& text) {
-  std::string out = "'";
-  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
 }
 
 // Refuses a submission while any task of the plan's last submission still runs or waits in Slurm.
@@ -844,7 +831,7 @@ SubmitSummary SubmitSlurm(const Plan& plan, const std::string& binary) {
       argv.push_back(after);
       argv.push_back("--kill-on-invalid-dep=yes");
     }
-    argv.push_back("--wrap=exec " + Quoted(binary) + " batch " + Quoted(plan.file.string()) +
+    argv.push_back("--wrap=exec " + ShellQuoted(binary) + " batch " + ShellQuoted(plan.file.string()) +
                    " --run-task \"$SLURM_ARRAY_TASK_ID\"");
     const Captured submitted = RunCaptured(argv);
     std::string job = OneLine(submitted.out);

@@ -19,7 +19,8 @@ foreach(source IN LISTS bench_sources)
 endforeach()
 # store_bench starts a throwaway PostgreSQL server as the tests do.
 if(TARGET store_bench)
-  target_sources(store_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/common/postgres_server.cpp)
+  target_sources(store_bench PRIVATE ${CMAKE_SOURCE_DIR}/tests/common/postgres_server.cpp
+                                     ${CMAKE_SOURCE_DIR}/tests/common/test_traverse.cpp)
 endif()
 # batch_bench runs whole commands, one of them on a single-node Slurm cluster of its own.
 if(TARGET batch_bench)

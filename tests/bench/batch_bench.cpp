@@ -35,10 +35,12 @@
 
 #include "common/postgres_server.h"
 #include "common/slurm_cluster.h"
+#include "core/file_util.h"
 
 namespace {
 
 namespace fs = std::filesystem;
+using rovernav::ShellQuoted;
 
 const std::string kBinary = ROVERNAV_BINARY;
 
@@ -57,8 +59,6 @@ fs::path BenchDir() {
   return dir;
 }
 
-std::string Quoted(const std::string& s) { return "'" + s + "'"; }
-
 std::string Output(const std::string& command) {
   std::string out;
   FILE* pipe = popen(command.c_str(), "r");
@@ -70,7 +70,7 @@ std::string Output(const std::string& command) {
 }
 
 bool Run(const std::string& command) {
-  const std::string full = command + " >>" + Quoted((BenchDir() / "commands.log").string()) + " 2>&1";
+  const std::string full = command + " >>" + ShellQuoted((BenchDir() / "commands.log").string()) + " 2>&1";
   return std::system(full.c_str()) == 0;
 }
 
@@ -102,7 +102,7 @@ std::string StoreUrl() {
 
 void ResetStore(const std::string& store) {
   if (IsUrl(store)) {
-    Run("psql " + Quoted(store) + " -qc 'DROP SCHEMA IF EXISTS public CASCADE; CREATE SCHEMA public'");
+    Run("psql " + ShellQuoted(store) + " -qc 'DROP SCHEMA IF EXISTS public CASCADE; CREATE SCHEMA public'");
     return;
   }
   for (const char* suffix : {"", "-wal", "-shm", "-lock"}) fs::remove(store + suffix);
@@ -112,7 +112,7 @@ double StoreMegabytes(const std::string& store) {
   double bytes = 0;
   if (IsUrl(store)) {
     bytes = std::atof(
-        Output("psql " + Quoted(store) + " -Atc 'SELECT pg_database_size(current_database())'").c_str());
+        Output("psql " + ShellQuoted(store) + " -Atc 'SELECT pg_database_size(current_database())'").c_str());
   } else {
     for (const char* suffix : {"", "-wal"})
       if (fs::exists(store + suffix)) bytes += static_cast<double>(fs::file_size(store + suffix));
@@ -134,7 +134,7 @@ const fs::path& Archive() {
     const std::string command =
         kBinary + " simulate --preset " + Preset() + " --seed 1 --no-orbital --no-navcam --no-depth" +
         " --frame-spacing-m 0.1 --length-m " + std::to_string((frames - 0.5) * spacing_m) +
-        " --frames-per-sol " + std::to_string((frames + sols - 1) / sols) + " --out " + Quoted(d.string());
+        " --frames-per-sol " + std::to_string((frames + sols - 1) / sols) + " --out " + ShellQuoted(d.string());
     if (!Run(command))
       std::fprintf(stderr, "batch_bench: simulate failed (%s)\n", (BenchDir() / "commands.log").c_str());
     return d;
@@ -216,17 +216,17 @@ void BM_IngestAndVo(benchmark::State& state, Mode mode) {
     bool ok = true;
     double ingest_s = 0;
     if (mode == Mode::kOneProcess || !IngestInPlan()) {
-      ok = Run(kBinary + " --store " + Quoted(store) + " ingest " + Quoted((archive / "traverse").string()));
+      ok = Run(kBinary + " --store " + ShellQuoted(store) + " ingest " + ShellQuoted((archive / "traverse").string()));
       ingest_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
     if (mode == Mode::kOneProcess) {
-      ok = ok && Run(kBinary + " --store " + Quoted(store) + " vo");
+      ok = ok && Run(kBinary + " --store " + ShellQuoted(store) + " vo");
     } else if (mode == Mode::kLocal1 || mode == Mode::kLocal2) {
-      ok = ok && Run(kBinary + " batch " + Quoted(plan.string()) +
+      ok = ok && Run(kBinary + " batch " + ShellQuoted(plan.string()) +
                      (mode == Mode::kLocal1 ? " --local 1" : " --local 2"));
     } else {
-      ok = ok && Run(kBinary + " batch " + Quoted(plan.string())) && Cluster()->WaitForEmptyQueue(3600);
-      ok = ok && Output(kBinary + " batch --status " + Quoted(plan.string())).find(" 0 failed, 0 to do") !=
+      ok = ok && Run(kBinary + " batch " + ShellQuoted(plan.string())) && Cluster()->WaitForEmptyQueue(3600);
+      ok = ok && Output(kBinary + " batch --status " + ShellQuoted(plan.string())).find(" 0 failed, 0 to do") !=
                      std::string::npos;
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

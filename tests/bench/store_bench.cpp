@@ -9,11 +9,10 @@
 #include <filesystem>
 #include <map>
 #include <memory>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <unistd.h>
 
 #include "common/postgres_server.h"
+#include "common/test_traverse.h"
 #include "pipeline/ingest.h"
 #include "store/store.h"
 
@@ -40,45 +39,10 @@ testing::PostgresServer& Server() {
   return server;
 }
 
+// kFrames LocCam pairs of kSize x kSize random texture on one sol (tests/common/test_traverse.h).
 const io::TraverseManifest& Manifest() {
-  static const io::TraverseManifest manifest = [] {
-    io::TraverseManifest m;
-    m.directory = BenchDir() / "manifest";
-    fs::create_directories(m.directory / "locam");
-    m.manifest_path = m.directory / "traverse.json";
-    m.manifest_sha256 = "bench";
-    m.name = "bench";
-    m.site = {"bench-site", "Mars", 3396190.0, 0.0, 18.4, 77.5, -2500.0};
-    m.rover_name = "bench-rover";
-    StereoRig rig;
-    rig.name = "locam";
-    for (PinholeIntrinsics* k : {&rig.left, &rig.right}) {
-      k->width = k->height = kSize;
-      k->fx = k->fy = 50.0;
-      k->cx = k->cy = 31.5;
-    }
-    rig.T_right_left = MakeRigid({-0.12, 0, 0}, Eigen::Quaterniond::Identity());
-    m.rigs.push_back(rig);
-    cv::Mat image(kSize, kSize, CV_8UC1);
-    cv::RNG rng(7);
-    for (int i = 0; i < kFrames; ++i) {
-      io::ManifestFrame frame;
-      frame.rig = "locam";
-      frame.sol = 1;
-      frame.timestamp_s = i;
-      char left[64], right[64];
-      std::snprintf(left, sizeof left, "locam/%06d_L.png", i);
-      std::snprintf(right, sizeof right, "locam/%06d_R.png", i);
-      rng.fill(image, cv::RNG::UNIFORM, 0, 255);
-      cv::imwrite((m.directory / left).string(), image);
-      rng.fill(image, cv::RNG::UNIFORM, 0, 255);
-      cv::imwrite((m.directory / right).string(), image);
-      frame.left_path = left;
-      frame.right_path = right;
-      m.frames.push_back(frame);
-    }
-    return m;
-  }();
+  static const io::TraverseManifest manifest = testing::WriteTestTraverse(
+      BenchDir() / "manifest", {.name = "bench", .frames = kFrames, .width = kSize, .height = kSize, .sols = 1});
   return manifest;
 }
 

@@ -9,16 +9,12 @@
 #include <stdexcept>
 #include <sys/wait.h>
 
+#include "core/file_util.h"
+
 namespace rovernav::testing {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Quoted(const std::string& text) {
-  std::string quoted = "'";
-  for (char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
-}
 
 }  // namespace
 
@@ -67,15 +63,15 @@ PostgresServer::PostgresServer() {
   }
   const std::string data = (dir_ / "data").string();
   const std::string log = (dir_ / "server.log").string();
-  if (std::system((as_server_user_ + bin_ + "/initdb -D " + Quoted(data) +
-                   " -A trust -U postgres -E UTF8 --locale=C --no-sync >" + Quoted((dir_ / "initdb.log").string()) +
+  if (std::system((as_server_user_ + bin_ + "/initdb -D " + ShellQuoted(data) +
+                   " -A trust -U postgres -E UTF8 --locale=C --no-sync >" + ShellQuoted((dir_ / "initdb.log").string()) +
                    " 2>&1").c_str()) != 0) {
     missing_ = "initdb failed (" + (dir_ / "initdb.log").string() + ")";
     return;
   }
   const std::string options = "-c listen_addresses='' -c unix_socket_directories=" + dir_.string() +
                               " -c fsync=off -c synchronous_commit=off -c full_page_writes=off -c max_connections=40";
-  if (std::system((as_server_user_ + bin_ + "/pg_ctl -D " + Quoted(data) + " -o " + Quoted(options) + " -l " + Quoted(log) +
+  if (std::system((as_server_user_ + bin_ + "/pg_ctl -D " + ShellQuoted(data) + " -o " + ShellQuoted(options) + " -l " + ShellQuoted(log) +
                    " -w -t 60 start >/dev/null 2>&1").c_str()) != 0) {
     missing_ = "the PostgreSQL server did not start (" + log + ")";
     return;
@@ -86,7 +82,7 @@ PostgresServer::PostgresServer() {
 PostgresServer::~PostgresServer() {
   if (started_) {
     [[maybe_unused]] const int stopped = std::system(
-        (as_server_user_ + bin_ + "/pg_ctl -D " + Quoted((dir_ / "data").string()) + " -m immediate -w stop >/dev/null 2>&1")
+        (as_server_user_ + bin_ + "/pg_ctl -D " + ShellQuoted((dir_ / "data").string()) + " -m immediate -w stop >/dev/null 2>&1")
             .c_str());
   }
   std::error_code ignored;
@@ -116,8 +112,8 @@ std::string PostgresServer::Run(const std::string& command) const {
 }
 
 std::string PostgresServer::Psql(const std::string& name, const std::string& sql) const {
-  return Run("psql -h " + Quoted(dir_.string()) + " -U postgres -d " + Quoted(name) +
-             " -X -q -A -t -v ON_ERROR_STOP=1 -c " + Quoted(sql) + " 2>&1");
+  return Run("psql -h " + ShellQuoted(dir_.string()) + " -U postgres -d " + ShellQuoted(name) +
+             " -X -q -A -t -v ON_ERROR_STOP=1 -c " + ShellQuoted(sql) + " 2>&1");
 }
 
 }  // namespace rovernav::testing

@@ -1,5 +1,6 @@
 #include "common/test_traverse.h"
 
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -97,11 +98,31 @@ std::string StoreFingerprint(const std::string& store_path) {
   return Sha256Hex({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
 }
 
-std::string ShellQuoted(const std::string& text) {
-  std::string quoted = "'";
-  for (char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
+BackgroundCommand::BackgroundCommand(const std::string& line, const std::filesystem::path& dir, const std::string& tag)
+    : out_(dir / (tag + ".out")), err_(dir / (tag + ".err")) {
+  pid_ = fork();
+  if (pid_ == 0) {
+    const int out = open(out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int err = open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(out, 1);
+    dup2(err, 2);
+    execl("/bin/sh", "sh", "-c", line.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
 }
+
+CommandResult BackgroundCommand::Wait() {
+  int status = 0;
+  waitpid(pid_, &status, 0);
+  CommandResult result;
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+  result.out = Out();
+  result.err = Err();
+  return result;
+}
+
+std::string BackgroundCommand::Out() const { return ReadTextOrEmpty(out_); }
+std::string BackgroundCommand::Err() const { return ReadTextOrEmpty(err_); }
 
 std::string ReadTextOrEmpty(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);

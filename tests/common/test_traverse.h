@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <string>
 
+#include "core/file_util.h"
 #include "io/traverse_manifest.h"
 
 namespace rovernav::testing {
@@ -33,8 +34,23 @@ struct CommandResult {
   std::string err;
 };
 CommandResult RunCommand(const std::string& command_line);
-// text in single quotes for sh, its own single quotes escaped.
-std::string ShellQuoted(const std::string& text);
+
+// A command running in the background: `sh -c LINE`, stdout and stderr in DIR/TAG.out and .err.
+// Start LINE with `exec` to signal the command itself rather than its shell.
+class BackgroundCommand {
+ public:
+  BackgroundCommand(const std::string& line, const std::filesystem::path& dir, const std::string& tag);
+  // exit_code: the exit status, or -N when signal N ended it.
+  CommandResult Wait();
+  std::string Out() const;
+  std::string Err() const;
+  int pid() const { return pid_; }
+
+ private:
+  int pid_ = -1;
+  std::filesystem::path out_, err_;
+};
+using ::rovernav::ShellQuoted;  // core/file_util.h: text in single quotes for sh
 // A file's text; empty when it cannot be read (a child's output file not yet written).
 std::string ReadTextOrEmpty(const std::filesystem::path& path);
 

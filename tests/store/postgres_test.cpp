@@ -379,35 +379,7 @@ std::vector<std::string> TablesOf(store::Database& schema) {
   return tables;
 }
 
-// A command running in the background: `sh -c LINE` with stdout and stderr in files.
-class Child {
- public:
-  Child(const std::string& line, const fs::path& dir, const std::string& tag)
-      : out_(dir / (tag + ".out")), err_(dir / (tag + ".err")) {
-    pid_ = fork();
-    if (pid_ == 0) {
-      const int out = open(out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      const int err = open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      dup2(out, 1);
-      dup2(err, 2);
-      execl("/bin/sh", "sh", "-c", ("exec " + line).c_str(), static_cast<char*>(nullptr));
-      _exit(127);
-    }
-  }
-  // exit code, or -signal
-  int Wait() {
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
-  }
-  std::string Err() const { return ReadTextOrEmpty(err_); }
-  std::string Out() const { return ReadTextOrEmpty(out_); }
-  pid_t pid() const { return pid_; }
-
- private:
-  pid_t pid_ = -1;
-  fs::path out_, err_;
-};
+using Child = rovernav::testing::BackgroundCommand;
 
 // The chain of stages the kill harness runs, on a SQLite store and on a PostgreSQL store.
 const std::vector<std::string> kChain = {"ingest SCENE/traverse --batch-frames 3",
@@ -576,13 +548,13 @@ TEST_F(PostgresCliTest, SqlOnlyReads) {
 TEST_F(PostgresCliTest, AKilledIngestReRunGivesTheRowsOfAnUninterruptedOne) {
   const std::string url = NewDatabase("killed");
   // Commits a frame at a time; killed once its second frame is committed, or soon after.
-  Child ingest(Command(url, "ingest SCENE/traverse --batch-frames 1"), *dir_, "killed-ingest");
+  Child ingest("exec " + Command(url, "ingest SCENE/traverse --batch-frames 1"), *dir_, "killed-ingest");
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (ingest.Err().find("ingest frames: 2/10") == std::string::npos && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   kill(ingest.pid(), SIGKILL);
-  const int status = ingest.Wait();
+  const int status = ingest.Wait().exit_code;
   ASSERT_EQ(status, -SIGKILL) << "ingest ended before it was killed: " << ingest.Err();
   {
     store::Store partial(url, store::OpenMode::kReadOnly);
@@ -639,7 +611,7 @@ TEST_F(PostgresCliTest, ASlurmArrayOnPostgisGivesTheRowsOfSqliteAfterAKilledTask
   ASSERT_GT(child, 0) << "task 0 never started its stage";
   for (int i = 0; i < 5000 && !store::CurrentWriter(url); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(2));
   ASSERT_EQ(kill(static_cast<pid_t>(child), SIGKILL), 0) << "the stage had ended before the kill";
-  EXPECT_EQ(batch.Wait(), 1) << batch.Out() << batch.Err();
+  EXPECT_EQ(batch.Wait().exit_code, 1) << batch.Out() << batch.Err();
   EXPECT_NE(ReadTextOrEmpty(state).find("\"exit_code\": 137"), std::string::npos) << ReadTextOrEmpty(state);
 
   // The rest through Slurm: the killed task, and the map tasks that waited for it.
@@ -705,7 +677,7 @@ TEST_F(PostgresCliTest, EightConcurrentIngestsLoseNoRow) {
     children.push_back(std::make_unique<Child>("env ROVERNAV_STORE_WAIT_S=120 " + Command(url, "ingest " + ShellQuoted(traverse.string())),
                                                *dir_, "eight-" + std::to_string(i)));
   }
-  for (auto& child : children) EXPECT_EQ(child->Wait(), 0) << child->Err();
+  for (auto& child : children) EXPECT_EQ(child->Wait().exit_code, 0) << child->Err();
   store::Store s(url, store::OpenMode::kReadOnly);
   const auto counts = store::RunReadOnlyQuery(
       s.db(), "SELECT (SELECT count(*) FROM traverses), (SELECT count(*) FROM frames), (SELECT count(*) FROM frame_images), "

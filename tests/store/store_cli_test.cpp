@@ -34,36 +34,7 @@ const std::string kBinary = ROVERNAV_BINARY;
 
 std::size_t Lines(const std::string& text) { return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')); }
 
-// A command running in the background: `sh -c LINE` with stdout and stderr in files.
-class Child {
- public:
-  Child(const std::string& line, const fs::path& dir, const std::string& tag)
-      : out_(dir / (tag + ".out")), err_(dir / (tag + ".err")) {
-    pid_ = fork();
-    if (pid_ == 0) {
-      const int out = open(out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      const int err = open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      dup2(out, 1);
-      dup2(err, 2);
-      execl("/bin/sh", "sh", "-c", line.c_str(), static_cast<char*>(nullptr));
-      _exit(127);
-    }
-  }
-  CommandResult Wait() {
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    CommandResult result;
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    result.out = ReadTextOrEmpty(out_);
-    result.err = ReadTextOrEmpty(err_);
-    return result;
-  }
-  pid_t pid() const { return pid_; }
-
- private:
-  pid_t pid_ = -1;
-  fs::path out_, err_;
-};
+using Child = rovernav::testing::BackgroundCommand;
 
 // Every row of every table, each value exact (reals to 17 digits, blobs in hex), rows sorted: equal
 // for two stores that hold the same rows whatever order they were written in.
