@@ -83,8 +83,14 @@ std::string SweepOptions::Validate() const {
   if (!(refine_step_px == 0 || (refine_step_px >= 0.05 && refine_step_px <= 10))) {
     return "refine_step_px must be 0 (off) or in [0.05, 10]";
   }
+  if (refine_window_size < 0 || refine_window_size > 31 || (refine_window_size > 0 && refine_window_size % 2 == 0)) {
+    return "refine_window_size must be 0 (window_size) or odd, 1..31";
+  }
   if (!(min_refined_zncc >= -1 && min_refined_zncc <= 1)) return "min_refined_zncc must be in [-1, 1]";
   if (speckle_max_px < 0) return "speckle_max_px must be >= 0";
+  if (fill_max_px < 0 || fill_max_px > 10000) return "fill_max_px must be in [0, 10000]";
+  if (fill_min_directions < 1 || fill_min_directions > 8) return "fill_min_directions must be in [1, 8]";
+  if (!(fill_max_spread_planes >= 0)) return "fill_max_spread_planes must be >= 0";
   if (!(speckle_max_diff_planes > 0)) return "speckle_max_diff_planes must be positive";
   if (family == PlaneFamily::kFrontoParallel) {
     if (!(min_depth_m > 0 && max_depth_m > min_depth_m && std::isfinite(max_depth_m))) {
@@ -175,7 +181,7 @@ DepthResult SweepOnce(const cv::Mat& left, const cv::Mat& right, const StereoRig
   internal::KernelOutput k_out = internal::RunSweepKernel(L, R, H, params);
   if (o.refine_step_px > 0) {
     internal::RefineParams refine;
-    refine.window_size = o.window_size;
+    refine.window_size = o.refine_window_size > 0 ? o.refine_window_size : o.window_size;
     refine.step_px = o.refine_step_px;
     refine.min_zncc = o.min_refined_zncc;
     refine.reject_at_edge = o.refine_reject_at_edge;
@@ -314,28 +320,31 @@ DepthResult SpaceSweep::Run(const cv::Mat& left, const cv::Mat& right, const Ste
       const double s_step = std::abs(1.0 / result.plane_distance_m.back() - 1.0 / result.plane_distance_m.front()) /
                             (result.plane_distance_m.size() - 1);
       const float nan = std::numeric_limits<float>::quiet_NaN();
-      for (int y = 0; y < result.depth_m.rows; ++y) {
-        for (int x = 0; x < result.depth_m.cols; ++x) {
-          float& z = result.depth_m.at<float>(y, x);
-          if (std::isnan(z)) continue;
-          const Eigen::Vector3d p_right = rig.T_right_left * (z * (K_inv * Eigen::Vector3d(x, y, 1)));
-          bool consistent = false;
-          if (p_right.z() > 0) {
-            const Eigen::Vector3d uv = K_right * p_right / p_right.z();
-            const int u = static_cast<int>(std::lround(uv.x())), v = static_cast<int>(std::lround(uv.y()));
-            if (u >= 0 && v >= 0 && u < other.depth_m.cols && v < other.depth_m.rows) {
-              const float z_right = other.depth_m.at<float>(v, u);
-              consistent = std::isfinite(z_right) && std::abs(1.0 / z_right - 1.0 / p_right.z()) <=
-                                                                options_.left_right_max_planes * s_step;
+      // Each pixel is tested alone: rows in parallel (cv::parallel_for_), the same result.
+      cv::parallel_for_(cv::Range(0, result.depth_m.rows), [&](const cv::Range& rows) {
+        for (int y = rows.start; y < rows.end; ++y) {
+          for (int x = 0; x < result.depth_m.cols; ++x) {
+            float& z = result.depth_m.at<float>(y, x);
+            if (std::isnan(z)) continue;
+            const Eigen::Vector3d p_right = rig.T_right_left * (z * (K_inv * Eigen::Vector3d(x, y, 1)));
+            bool consistent = false;
+            if (p_right.z() > 0) {
+              const Eigen::Vector3d uv = K_right * p_right / p_right.z();
+              const int u = static_cast<int>(std::lround(uv.x())), v = static_cast<int>(std::lround(uv.y()));
+              if (u >= 0 && v >= 0 && u < other.depth_m.cols && v < other.depth_m.rows) {
+                const float z_right = other.depth_m.at<float>(v, u);
+                consistent = std::isfinite(z_right) && std::abs(1.0 / z_right - 1.0 / p_right.z()) <=
+                                                                  options_.left_right_max_planes * s_step;
+              }
+            }
+            if (!consistent) {
+              z = nan;
+              result.plane.at<float>(y, x) = nan;
+              reason_map.at<std::uint8_t>(y, x) = internal::kOccluded;
             }
           }
-          if (!consistent) {
-            z = nan;
-            result.plane.at<float>(y, x) = nan;
-            reason_map.at<std::uint8_t>(y, x) = internal::kOccluded;
-          }
         }
-      }
+      });
       result.workload.pixel_planes += other.workload.pixel_planes;
     }
   }
@@ -365,6 +374,37 @@ DepthResult SpaceSweep::Run(const cv::Mat& left, const cv::Mat& right, const Ste
       }
     }
   }
+  // Hole filling comes after the counts above: they are the checks' verdict, and the filled
+  // pixels are counted apart (of the invalid ones).
+  if (options_.fill_max_px > 0) {
+    // Rays that meet the plane family (n . r > 0), the only ones a plane index gives a depth.
+    const Eigen::Vector3d a = result.camera.K().inverse().transpose() * result.plane_normal_left;
+    cv::Mat fillable(result.plane.size(), CV_8U);
+    for (int y = 0; y < fillable.rows; ++y) {
+      std::uint8_t* can = fillable.ptr<std::uint8_t>(y);
+      for (int x = 0; x < fillable.cols; ++x) can[x] = a.x() * x + a.y() * y + a.z() > 1e-9 ? 1 : 0;
+    }
+    internal::FillParams fill;
+    fill.max_px = options_.fill_max_px >> options_.pyramid_level;
+    fill.min_directions = options_.fill_min_directions;
+    fill.max_spread_planes = options_.fill_max_spread_planes;
+    const cv::Mat before = result.plane.clone();
+    result.filled_pixels = internal::FillHoles(fill, fillable, &result.plane, &reason_map).filled;
+    const double s_far = 1.0 / result.plane_distance_m.front();
+    const double s_step = (1.0 / result.plane_distance_m.back() - s_far) / (result.plane_distance_m.size() - 1);
+    for (int y = 0; y < result.depth_m.rows; ++y) {
+      const float* old_plane = before.ptr<float>(y);
+      const float* plane = result.plane.ptr<float>(y);
+      float* depth = result.depth_m.ptr<float>(y);
+      float* confidence = result.confidence.ptr<float>(y);
+      for (int x = 0; x < result.depth_m.cols; ++x) {
+        if (!std::isnan(old_plane[x]) || std::isnan(plane[x])) continue;
+        depth[x] = static_cast<float>(1.0 / ((s_far + plane[x] * s_step) * (a.x() * x + a.y() * y + a.z())));
+        confidence[x] = 0.f;
+      }
+    }
+  }
+
   return result;
 }
 

@@ -63,10 +63,21 @@ struct SweepOptions {
   // refine_step_px apart. Left-reference sweep only. 0 = off: the parabola on the three
   // aggregated costs only (the default here; `rovernav map` turns it on).
   double refine_step_px = 0.0;
+  // The refinement's window (odd; 0: window_size). The aggregation needs a wide window where the
+  // ground texture is fine for the near field; the refinement, within one plane of a winner the
+  // wide window chose, keeps its accuracy with a small one, at a fraction of its cost (window^2).
+  int refine_window_size = 0;
   bool refine_reject_at_edge = true;  // raw optimum at the end of the +-1 plane interval: invalid
   double min_refined_zncc = -1.0;     // refined ZNCC below this: invalid (-1 = keep all)
   int speckle_max_px = 0;             // speckle removal: regions smaller than this are invalid (0 = off)
   double speckle_max_diff_planes = 1.0;  // neighbours within this many planes belong to one region
+  // Hole filling after every check (sub_plane.h FillHoles): an invalid pixel whose ray meets the
+  // planes takes its neighbours' winner when valid ones lie within fill_max_px along at least
+  // fill_min_directions of eight directions and span at most fill_max_spread_planes. Filled
+  // pixels get confidence 0: interpolated, not measured.
+  int fill_max_px = 0;  // 0 = off
+  int fill_min_directions = 6;
+  double fill_max_spread_planes = 4.0;
 
   std::string Validate() const;  // empty when valid
 };
@@ -95,6 +106,9 @@ struct DepthResult {
   int invalid_texture = 0, invalid_unique = 0, invalid_occluded = 0, invalid_unobserved = 0;
   int invalid_refine = 0;   // of invalid_unique: refinement's edge or low-score tests (left sweep)
   int invalid_speckle = 0;  // of invalid_unique: removed as speckles
+  // Of the invalid ones above (the counts are the checks' verdict): filled from their neighbours
+  // after the checks (confidence 0, a depth in depth_m).
+  int filled_pixels = 0;
 };
 
 class SpaceSweep {

@@ -37,4 +37,19 @@ RefineCounts RefineSubPlane(const cv::Mat& left, const cv::Mat& right, const Eig
 // (reason kNotUnique). Returns the number of pixels removed.
 int RemoveSpeckles(int max_size_px, double max_diff_planes, cv::Mat* plane, cv::Mat* reason);
 
+// Hole filling: an invalid pixel that `fillable` allows (its ray meets the plane family) takes
+// the winners found nearest along eight directions within max_px, when at least min_directions
+// find one and they span at most max_spread_planes: the second-lowest for a pixel hidden in the
+// right view (reason kOccluded: the background, lower on ground-parallel planes), else the median.
+// Filled pixels become kValid.
+struct FillParams {
+  int max_px = 0;                   // 0: off
+  int min_directions = 6;
+  double max_spread_planes = 4.0;
+};
+struct FillCounts {
+  int filled = 0, too_spread = 0;
+};
+FillCounts FillHoles(const FillParams& params, const cv::Mat& fillable, cv::Mat* plane, cv::Mat* reason);
+
 }  // namespace rovernav::stereo::internal

@@ -342,6 +342,41 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
     for (int i = 1; i < ws; ++i) sum = sum + cv::v_load(g + x + i);
     return sum;
   };
+  // Wide windows: the horizontal sums of a plane's row at once, by doubling: s_b[x], the sum of
+  // 2^b values from x, is s_(b-1)[x] + s_(b-1)[x + 2^(b-1)], and the window is the sum of the s_b
+  // its binary digits name (the highest formed in the last pass itself): about log2(ws) + its
+  // number of one digits passes instead of ws adds per sum. Every partial sum is a window sum, an
+  // exact integer in float, so the sums are box4's bit for bit.
+  const bool wide = ws >= 9;
+  int top_bit = 0;
+  while ((2 << top_bit) <= ws) ++top_bit;
+  std::vector<std::vector<float>> doubling(wide ? top_bit : 0, std::vector<float>(padded));
+  std::array<std::vector<float>, 3> row_sums;
+  for (int q = 0; q < nq && wide; ++q) row_sums[q].assign(W, 0.f);
+  auto horizontal_sums = [&](const float* __restrict g, float* __restrict out) {
+    // levels[b] = s_b for b < top_bit (levels[0] = g itself).
+    const float* levels[8] = {g};
+    int len = padded;  // s_b is defined for x < padded - 2^b + 1
+    for (int b = 1; b < top_bit; ++b) {
+      const int half = 1 << (b - 1);
+      const float* __restrict prev = levels[b - 1];
+      float* __restrict next = doubling[b].data();
+      len -= half;
+      for (int x = 0; x < len; ++x) next[x] = prev[x] + prev[x + half];
+      levels[b] = next;
+    }
+    // The highest digit, s_top = s_(top-1) pair, after the lower digits' offsets.
+    const int half = 1 << (top_bit - 1), top_offset = ws - (1 << top_bit);
+    const float* __restrict last = levels[top_bit - 1];
+    for (int x = 0; x < W; ++x) out[x] = last[x + top_offset] + last[x + top_offset + half];
+    int offset = 0;
+    for (int b = 0; b < top_bit; ++b) {
+      if (!((ws >> b) & 1)) continue;
+      const float* __restrict term = levels[b];
+      for (int x = 0; x < W; ++x) out[x] += term[x + offset];
+      offset += 1 << b;
+    }
+  };
   auto cost_general = [&](int y, const float* __restrict SL, const float* __restrict QL) ROVERNAV_INLINE {
     const float yf = static_cast<float>(y), u_max = W - 0.5f, v_max = Ht - 0.5f;
     const float min_var = n * n * static_cast<float>(params.min_texture_std * params.min_texture_std);
@@ -363,6 +398,14 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
       const float* g1 = g0 + static_cast<std::size_t>(K) * padded;
       const float* g2 = g1 + static_cast<std::size_t>(K) * padded;
       Cost* __restrict out_k = cost_pm.data() + static_cast<std::size_t>(k) * W;
+      if (wide) {
+        horizontal_sums(g0, row_sums[0].data());
+        if (zncc) horizontal_sums(g1, row_sums[1].data()), horizontal_sums(g2, row_sums[2].data());
+      }
+      // The window sum of quantity q at x..x+3.
+      auto sum4 = [&](int q, const float* g, int xp) ROVERNAV_INLINE {
+        return wide ? cv::v_load(row_sums[q].data() + xp) : box4(g, xp);
+      };
       cv::v_float32x4 xf(0.f, 1.f, 2.f, 3.f);
       int x = 0;
       for (; x + 8 <= W; x += 8) {
@@ -375,7 +418,7 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
           const cv::v_float32x4 inside = (u >= v_half) & (u <= v_u_max) & (vv >= v_half) & (vv <= v_v_max);
           cv::v_float32x4 value;
           if (zncc) {
-            const cv::v_float32x4 sl = box4(g0, xp), sw = box4(g1, xp), sww = box4(g2, xp);
+            const cv::v_float32x4 sl = sum4(0, g0, xp), sw = sum4(1, g1, xp), sww = sum4(2, g2, xp);
             const cv::v_float32x4 var = v_n * sww - sw * sw;
             const cv::v_float32x4 root = cv::v_sqrt(cv::v_max(var, v_min_var));
             const cv::v_float32x4 rho =
@@ -383,7 +426,7 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
                              ((v_n * sl - cv::v_load(SL + xp) * sw) * cv::v_load(QL + xp)) / root, v_zero);
             value = cv::v_min(cv::v_max((v_one - rho) * v_512, v_zero), v_max_cost);
           } else {
-            value = cv::v_min(box4(g0, xp) * v_sad, v_max_cost);
+            value = cv::v_min(sum4(0, g0, xp) * v_sad, v_max_cost);
           }
           half[part] = cv::v_trunc(cv::v_select(inside, value, v_neutral));
         }
@@ -396,9 +439,14 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
         const float vv = (c[3] * xs + c[4] * yf + c[5]) / den;
         const bool inside = u >= -0.5f && u <= u_max && vv >= -0.5f && vv <= v_max;
         float sl = 0, sw = 0, sww = 0;
-        for (int i = 0; i < ws; ++i) {
-          sl += g0[x + i];
-          if (zncc) sw += g1[x + i], sww += g2[x + i];
+        if (wide) {
+          sl = row_sums[0][x];
+          if (zncc) sw = row_sums[1][x], sww = row_sums[2][x];
+        } else {
+          for (int i = 0; i < ws; ++i) {
+            sl += g0[x + i];
+            if (zncc) sw += g1[x + i], sww += g2[x + i];
+          }
         }
         float value;
         if (zncc) {

@@ -9,6 +9,7 @@
 
 #include "common/synthetic_stereo.h"
 #include "core/error.h"
+#include "stereo/ground_fit.h"
 #include "stereo/sub_plane.h"
 #include "stereo/sweep_kernel.h"
 
@@ -65,6 +66,16 @@ Pair GroundScene() {
   return pair;
 }
 
+// Ground-parallel planes on the scene's ground, 5 cm either side.
+SweepOptions GroundSweep() {
+  SweepOptions o;
+  o.family = PlaneFamily::kGroundParallel;
+  o.ground.up_left = UpLeft();
+  o.ground.camera_height_m = kHeightM;
+  o.min_height_m = -0.05, o.max_height_m = 0.05, o.num_planes = 24;
+  return o;
+}
+
 // Pixels away from the image border and the band the right camera cannot see.
 cv::Mat InteriorMask(int band_px) {
   cv::Mat mask(180, 240, CV_8U, cv::Scalar(0));
@@ -114,11 +125,7 @@ TEST(SpaceSweep, RectifiedPairAtWholeDisparitiesTakesTheShiftPath) {
 
 TEST(SpaceSweep, RecoversTiltedGroundPlaneToSubCentimetre) {
   const Pair pair = GroundScene();
-  SweepOptions o;
-  o.family = PlaneFamily::kGroundParallel;
-  o.ground.up_left = UpLeft();
-  o.ground.camera_height_m = kHeightM;
-  o.min_height_m = -0.05, o.max_height_m = 0.05, o.num_planes = 24;
+  SweepOptions o = GroundSweep();
   const DepthResult result = SpaceSweep(o).Run(pair.left, pair.right, pair.rig);
   const auto error = CompareDepth(result.depth_m, pair.depth, InteriorMask(56));
   EXPECT_GT(error.valid, 0.95 * error.considered);
@@ -249,10 +256,7 @@ bool SameBits(const cv::Mat& a, const cv::Mat& b) {
 // resampling path), refinement, left-right check, speckles.
 TEST(SpaceSweepThreads, SameOutputBitForBitWithOneAndTwoThreads) {
   const Pair pair = GroundScene();
-  SweepOptions o;
-  o.family = PlaneFamily::kGroundParallel;
-  o.ground.up_left = UpLeft();
-  o.ground.camera_height_m = kHeightM;
+  SweepOptions o = GroundSweep();
   o.min_height_m = -0.1, o.max_height_m = 0.1, o.num_planes = 32;
   o.refine_step_px = 0.5;
   o.speckle_max_px = 20;
@@ -276,11 +280,7 @@ TEST(SpaceSweepThreads, SameOutputBitForBitWithOneAndTwoThreads) {
 // must still be in one of the two strips kept).
 TEST(SpaceSweep, WindowsWiderThanAWarpStripStillRecoverTheGround) {
   const Pair pair = GroundScene();
-  SweepOptions o;
-  o.family = PlaneFamily::kGroundParallel;
-  o.ground.up_left = UpLeft();
-  o.ground.camera_height_m = kHeightM;
-  o.min_height_m = -0.05, o.max_height_m = 0.05, o.num_planes = 24;
+  SweepOptions o = GroundSweep();
   o.window_size = 21;
   const DepthResult result = SpaceSweep(o).Run(pair.left, pair.right, pair.rig);
   const auto error = CompareDepth(result.depth_m, pair.depth, InteriorMask(56));
@@ -304,6 +304,103 @@ TEST(SpaceSweep, SpeckleRemovalDropsSmallRegionsOnly) {
   EXPECT_FLOAT_EQ(plane.at<float>(0, 0), 10.f);
   EXPECT_NEAR(plane.at<float>(50, 79), 10.79f, 1e-5);
   EXPECT_EQ(reason.at<std::uint8_t>(0, 0), internal::kValid);
+}
+
+// Holes take their neighbours' winner: the median inside a region, the lower side (the
+// background) where the right camera could not see; holes that span two surfaces too far apart,
+// lie too far from valid pixels, or that `fillable` excludes stay invalid.
+TEST(SpaceSweep, HoleFillingTakesTheMedianOrTheBackgroundAndLeavesWhatItCannotTell) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  cv::Mat plane(60, 120, CV_32F, cv::Scalar(10.f));
+  plane(cv::Rect(60, 0, 30, 60)).setTo(13.f);  // a step of 3 planes at x = 60
+  plane(cv::Rect(90, 0, 30, 60)).setTo(30.f);  // a step of 17 planes at x = 90
+  cv::Mat reason(plane.size(), CV_8U, cv::Scalar(internal::kValid));
+  auto hole = [&](cv::Rect r, internal::Reason why) {
+    plane(r).setTo(nan);
+    reason(r).setTo(why);
+  };
+  hole(cv::Rect(20, 20, 6, 6), internal::kNotUnique);  // inside the 10 region
+  hole(cv::Rect(57, 30, 6, 6), internal::kOccluded);   // on the 10 | 13 step
+  hole(cv::Rect(87, 30, 6, 6), internal::kOccluded);   // on the 13 | 30 step: too far apart
+  hole(cv::Rect(20, 45, 6, 6), internal::kNotUnique);  // not fillable (say, sky)
+  hole(cv::Rect(2, 2, 14, 14), internal::kNotUnique);  // wider than max_px from most sides
+  cv::Mat fillable(plane.size(), CV_8U, cv::Scalar(1));
+  fillable(cv::Rect(20, 45, 6, 6)).setTo(0);
+  internal::FillParams params;
+  params.max_px = 4, params.min_directions = 6, params.max_spread_planes = 4;
+  const internal::FillCounts counts = internal::FillHoles(params, fillable, &plane, &reason);
+
+  EXPECT_EQ(plane.at<float>(22, 22), 10.f);
+  EXPECT_EQ(reason.at<std::uint8_t>(22, 22), internal::kValid);
+  for (int x = 57; x < 63; ++x) EXPECT_EQ(plane.at<float>(32, x), 10.f) << x;  // the background side
+  EXPECT_TRUE(std::isnan(plane.at<float>(32, 89)));
+  EXPECT_EQ(reason.at<std::uint8_t>(32, 89), internal::kOccluded);
+  EXPECT_TRUE(std::isnan(plane.at<float>(47, 22)));
+  EXPECT_TRUE(std::isnan(plane.at<float>(9, 9)));  // its centre: 7 px from every valid pixel
+  EXPECT_GT(counts.too_spread, 0);
+  EXPECT_EQ(counts.filled, cv::countNonZero(reason == internal::kValid) - (60 * 120 - 4 * 36 - 14 * 14));
+
+  // Off: nothing changes.
+  cv::Mat untouched = plane.clone();
+  params.max_px = 0;
+  EXPECT_EQ(internal::FillHoles(params, fillable, &untouched, &reason).filled, 0);
+  EXPECT_TRUE(std::isnan(untouched.at<float>(9, 9)));
+}
+
+// In the sweep: a textureless patch on the ground has no depth, and hole filling gives it the
+// ground's, marked with confidence 0.
+TEST(SpaceSweep, HoleFillingGivesATexturelessPatchTheGroundAroundIt) {
+  Pair pair = GroundScene();
+  const cv::Rect patch(150, 80, 12, 12);
+  pair.left(patch).setTo(128);
+  SweepOptions o = GroundSweep();
+  const DepthResult holes = SpaceSweep(o).Run(pair.left, pair.right, pair.rig);
+  EXPECT_TRUE(std::isnan(holes.depth_m.at<float>(86, 156)));
+  EXPECT_EQ(holes.filled_pixels, 0);
+  o.fill_max_px = 32;
+  const DepthResult filled = SpaceSweep(o).Run(pair.left, pair.right, pair.rig);
+  const float z = filled.depth_m.at<float>(86, 156), z_truth = pair.depth.at<float>(86, 156);
+  EXPECT_NEAR(z, z_truth, 0.01);
+  EXPECT_EQ(filled.confidence.at<float>(86, 156), 0.f);
+  EXPECT_GE(filled.filled_pixels, 8 * 8);
+  EXPECT_EQ(filled.valid_pixels, holes.valid_pixels);  // measured ones; the filled are counted apart
+}
+
+// A wide aggregation window with the refinement on a narrow one recovers the ground as the
+// narrow window alone does.
+TEST(SpaceSweep, ARefinementWindowOfItsOwnKeepsTheGroundAccurate) {
+  const Pair pair = GroundScene();
+  SweepOptions o = GroundSweep();
+  o.window_size = 17, o.refine_window_size = 5, o.refine_step_px = 0.5;
+  const DepthResult result = SpaceSweep(o).Run(pair.left, pair.right, pair.rig);
+  const auto error = CompareDepth(result.depth_m, pair.depth, InteriorMask(56));
+  EXPECT_GT(error.valid, 0.9 * error.considered);
+  EXPECT_LT(error.mean_abs_m, 0.005);
+}
+
+// The coarse sweep's dominant plane is the ground in view, whatever the attitude said (within
+// the tilt bound); beyond the bound there is no fit.
+TEST(GroundFit, RecoversTheGroundInViewFromATiltedAttitude) {
+  const Pair pair = GroundScene();
+  GroundPlane attitude;
+  const Eigen::AngleAxisd tilt(15 * M_PI / 180, Eigen::Vector3d::UnitX());
+  attitude.up_left = tilt * UpLeft();
+  attitude.camera_height_m = 1.2;
+  GroundFitOptions options;
+  options.pyramid_level = 1;
+  options.max_range_m = 3.0;
+  const std::optional<GroundFit> fit = FitGroundPlane(pair.left, pair.right, pair.rig, attitude, options);
+  ASSERT_TRUE(fit.has_value());
+  EXPECT_LT(std::acos(std::min(1.0, fit->plane.up_left.dot(UpLeft()))) * 180 / M_PI, 1.5);
+  EXPECT_NEAR(fit->plane.camera_height_m, kHeightM, 0.02);
+  EXPECT_NEAR(fit->tilt_deg, 15, 1.5);
+  EXPECT_GT(fit->inliers, fit->points / 2);
+  EXPECT_LT(fit->high_height_m - fit->low_height_m, 0.05);  // all of the view is that plane
+
+  options.max_tilt_deg = 5;
+  EXPECT_FALSE(FitGroundPlane(pair.left, pair.right, pair.rig, attitude, options).has_value());
+  options.iterations = 0;
+  EXPECT_THROW(FitGroundPlane(pair.left, pair.right, pair.rig, attitude, options), std::invalid_argument);
 }
 
 TEST(SpaceSweep, HandlesLensDistortionAndPyramidLevels) {
@@ -371,6 +468,18 @@ TEST(SpaceSweep, ValidatesOptionsAndInputs) {
   o = {};
   o.occlusion_max_planes = -1;
   EXPECT_EQ(o.Validate(), "occlusion_max_planes must be >= 0");
+  o = {};
+  o.refine_window_size = 4;
+  EXPECT_EQ(o.Validate(), "refine_window_size must be 0 (window_size) or odd, 1..31");
+  o = {};
+  o.fill_max_px = -1;
+  EXPECT_EQ(o.Validate(), "fill_max_px must be in [0, 10000]");
+  o = {};
+  o.fill_min_directions = 9;
+  EXPECT_EQ(o.Validate(), "fill_min_directions must be in [1, 8]");
+  o = {};
+  o.fill_max_spread_planes = -0.5;
+  EXPECT_EQ(o.Validate(), "fill_max_spread_planes must be >= 0");
   o = {};
   o.family = PlaneFamily::kGroundParallel;
   o.ground.camera_height_m = 0.3, o.max_height_m = 0.5;
