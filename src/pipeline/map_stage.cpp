@@ -15,6 +15,7 @@
 #include "store/map_table.h"
 #include "store/vo_table.h"
 #include "stereo/anytime.h"
+#include "stereo/ground_fit.h"
 #include "stereo/points.h"
 #include "stereo/space_sweep.h"
 
@@ -91,12 +92,16 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
   sweep.min_height_m = options.min_height_m;
   sweep.max_height_m = options.max_height_m;
   sweep.refine_step_px = options.refine_step_px;
+  sweep.refine_window_size = options.refine_window_px;
   sweep.refine_reject_at_edge = options.refine_reject_at_edge;
   sweep.min_refined_zncc = options.min_refined_zncc;
   sweep.left_right_max_planes = options.left_right_max_planes;
   sweep.occlusion_max_planes = options.occlusion_max_planes;
   sweep.speckle_max_px = options.speckle_max_px;
   sweep.speckle_max_diff_planes = options.speckle_max_diff_planes;
+  sweep.fill_max_px = options.fill_max_px;
+  sweep.fill_min_directions = options.fill_min_directions;
+  sweep.fill_max_spread_planes = options.fill_max_spread_planes;
   sweep.uniqueness_ratio = options.uniqueness_ratio;
   sweep.min_depth_m = 0.5;
   sweep.max_depth_m = 2.5 * options.max_range_m;
@@ -124,15 +129,26 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
     stereo::SweepOptions frame_sweep = sweep;
     frame_sweep.ground.up_left = T_site_left.linear().transpose() * Eigen::Vector3d::UnitZ();
     frame_sweep.ground.camera_height_m = (pose.T_site_body.linear() * rig.rig.T_body_left.translation()).z();
-    // A plane through the camera centre images to a line: the highest plane stays below the camera
-    // (max_height_m suits a 1 m NavCam mast; a 0.5 m LocCam gets 0.45 m).
-    frame_sweep.max_height_m = std::min(sweep.max_height_m, 0.9 * frame_sweep.ground.camera_height_m);
 
     const store::FrameRecord frame = store.GetFrame(info.id);
     const std::string name = "frame " + std::to_string(info.id.value);
     const cv::Mat left = rectifier.Left(io::ToGray8(io::DecodeImage(frame.left_image, name + " left image").pixels));
     const cv::Mat right = rectifier.Right(io::ToGray8(io::DecodeImage(frame.right_image, name + " right image").pixels));
     const auto sweep_start = std::chrono::steady_clock::now();
+    // Facing a slope the terrain leaves the plane the rover stands on: the planes follow the
+    // terrain in view where a coarse sweep finds its plane (stereo/ground_fit.h).
+    bool ground_fitted = false;
+    if (options.ground_parallel && options.fit_ground) {
+      stereo::GroundFitOptions fit_options;
+      fit_options.max_range_m = options.max_range_m;
+      if (const auto fit = stereo::FitGroundPlane(left, right, rig.rig, frame_sweep.ground, fit_options)) {
+        frame_sweep = stereo::WithFittedGround(frame_sweep, *fit);
+        ground_fitted = true;
+      }
+    }
+    // A plane through the camera centre images to a line: the highest plane stays below the camera
+    // (max_height_m suits a 1 m NavCam mast; a 0.5 m LocCam gets 0.45 m).
+    frame_sweep.max_height_m = std::min(frame_sweep.max_height_m, 0.9 * frame_sweep.ground.camera_height_m);
     const stereo::DepthResult depth = stereo::SpaceSweep(frame_sweep).Run(left, right, rig.rig);
     const double sweep_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - sweep_start).count();
 
@@ -207,7 +223,9 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
                                    {"invalid_refine", depth.invalid_refine},
                                    {"invalid_speckle", depth.invalid_speckle},
                                    {"invalid_unobserved", depth.invalid_unobserved},
-                                   {"invalid_occluded", depth.invalid_occluded}});
+                                   {"invalid_occluded", depth.invalid_occluded},
+                                   {"filled_pixels", depth.filled_pixels},
+                                   {"ground_fitted", ground_fitted ? 1 : 0}});
     transaction.Commit();
     ++summary.frames_processed;
     valid_fraction_sum += static_cast<double>(depth.valid_pixels) / std::max(1, depth.camera.width * depth.camera.height);

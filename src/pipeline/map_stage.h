@@ -18,21 +18,26 @@ struct MapRunOptions {
   std::optional<SolRange> sol;     // only the frames (of those) on these sols
   bool restart = false;
   bool ground_parallel = true;   // ground-parallel planes from the rover's attitude (the paper's gain)
+  bool fit_ground = true;        // ground-parallel planes fitted to the terrain in view (stereo/ground_fit.h)
   int num_planes = 160;            // ground planes span the height range: ~1 cm steps
   int pyramid_level = 0;
-  int window_px = 5;
+  int window_px = 17;            // aggregation window: near-field ground needs it (docs/accuracy.md)
   bool zncc = true;              // false: SAD
   bool aggregate = true;         // semi-global aggregation over the sweep volume
   // Accuracy post-passes (stereo::SweepOptions): sub-plane refinement on the raw ZNCC, its
   // optimum-at-edge and score tests, left-right tolerance, speckle removal. Defaults chosen on the
   // simulated rocky/flat NavCam frames (docs/accuracy.md, "Mapping").
   double refine_step_px = 0.5;
+  int refine_window_px = 5;      // the refinement's own window (0: window_px)
   bool refine_reject_at_edge = true;
   double min_refined_zncc = -1.0;
   double left_right_max_planes = 2.0;
   double occlusion_max_planes = 1.0;  // z-buffer test tolerance (stereo::SweepOptions)
   int speckle_max_px = 100;
   double speckle_max_diff_planes = 1.0;
+  int fill_max_px = 64;          // hole filling (stereo::SweepOptions): 0 off
+  int fill_min_directions = 6;
+  double fill_max_spread_planes = 4.0;
   double uniqueness_ratio = 0.05;  // best aggregated cost must beat non-neighbouring planes by this fraction
   double budget_s = 0;           // > 0: pick pyramid level and planes to fit (anytime)
   double min_height_m = -0.3;    // ground-parallel sweep range around the ground plane

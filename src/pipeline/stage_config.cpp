@@ -30,6 +30,8 @@ void Visit(config::Visitor& v, MapRunOptions& o) {
   v.Choice("planes", planes, {{PlaneChoice::kGround, "ground"}, {PlaneChoice::kFronto, "fronto"}},
            "plane family: ground (parallel to the ground from the attitude, the paper's gain) or fronto-parallel");
   o.ground_parallel = planes == PlaneChoice::kGround;
+  v.Flag("fit_ground", o.fit_ground,
+         "ground planes parallel to the terrain in view, fitted on a coarse sweep (false: the rover's attitude)");
   v.Integer("num_planes", o.num_planes, "", AtLeast(2), "planes swept");
   v.Integer("pyramid_level", o.pyramid_level, "", Between(0, 6), "0 full resolution, 1 half, ...");
   v.Integer("window_px", o.window_px, "px", AtLeast(1), "photo-consistency window side (odd)");
@@ -39,6 +41,8 @@ void Visit(config::Visitor& v, MapRunOptions& o) {
   v.Flag("aggregate", o.aggregate, "semi-global aggregation over the sweep volume (false: the paper's plain winner-take-all)");
   v.Number("refine_step_px", o.refine_step_px, "px", AtLeast(0),
            "sub-plane refinement on the raw ZNCC: image motion per sample (0: parabola on aggregated costs)");
+  v.Integer("refine_window_px", o.refine_window_px, "px", Between(0, 31),
+            "sub-plane refinement's window side (odd; 0: window_px)");
   v.Flag("refine_reject_at_edge", o.refine_reject_at_edge, "invalidate pixels whose raw optimum is one plane off the winner");
   v.Number("min_refined_zncc", o.min_refined_zncc, "", Between(-1, 1), "refined ZNCC below this: invalid (-1: keep all)");
   v.Number("left_right_max_planes", o.left_right_max_planes, "plane steps", AtLeast(0), "left-right check tolerance");
@@ -49,6 +53,13 @@ void Visit(config::Visitor& v, MapRunOptions& o) {
             "speckle removal: regions smaller than this many full-resolution pixels (0: off)");
   v.Number("speckle_max_diff_planes", o.speckle_max_diff_planes, "plane steps", AtLeast(0),
            "speckle removal: neighbours within this many planes are one region");
+  v.Integer("fill_max_px", o.fill_max_px, "px", Between(0, 10000),
+            "hole filling: an invalid pixel takes its neighbours' plane when valid ones lie this near (full-resolution "
+            "pixels) along enough directions (0: off)");
+  v.Integer("fill_min_directions", o.fill_min_directions, "", Between(1, 8),
+            "hole filling: of eight directions, how many must find a valid pixel");
+  v.Number("fill_max_spread_planes", o.fill_max_spread_planes, "plane steps", AtLeast(0),
+           "hole filling: the neighbours found span at most this many planes");
   v.Number("uniqueness_ratio", o.uniqueness_ratio, "", AtLeast(0), "uniqueness ratio on the aggregated costs (0: off)");
   v.Number("budget_s", o.budget_s, "s", AtLeast(0),
            "time budget per frame: picks pyramid level and planes (anytime; 0: off; also --budget-s)");

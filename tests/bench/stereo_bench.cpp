@@ -1,7 +1,8 @@
 // Space sweep on one unrectified 1024x1024 pair with 128 planes against OpenCV's StereoSGBM on the
 // rectified version of the same pair (128 disparities), one thread each, in the same run.
-// Then the whole pass `rovernav map` runs by default (160 ground-parallel planes, left-right check,
-// sub-plane refinement, speckles) against SGBM, both with two threads, in wall time (issue 29's
+// Then the whole pass `rovernav map` runs by default (the ground fit's coarse sweep, 160
+// ground-parallel planes with a 17 px window, left-right check, sub-plane refinement on 5 px,
+// speckles, hole filling) against SGBM, both with two threads, in wall time (issue 29's
 // target: <= 1.5 s a NavCam pair on the 2-core machine).
 // Prints the median times, their ratios, the process's peak resident memory after each method and
 // the kernel's streamed bytes per pixel-plane against the minimum of one 16-bit cost.
@@ -19,6 +20,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "common/synthetic_stereo.h"
+#include "stereo/ground_fit.h"
 #include "stereo/middlebury.h"
 #include "stereo/space_sweep.h"
 
@@ -151,9 +153,11 @@ SweepOptions MapDefaults() {
   o.ground.up_left = Eigen::Vector3d(0, -std::cos(pitch), -std::sin(pitch));
   o.ground.camera_height_m = 1.5;
   o.min_height_m = -0.3, o.max_height_m = 0.8, o.num_planes = 160;
+  o.window_size = 17, o.refine_window_size = 5;
   o.refine_step_px = 0.5;
   o.speckle_max_px = 100;
   o.uniqueness_ratio = 0.05;
+  o.fill_max_px = 64;
   return o;
 }
 
@@ -172,25 +176,30 @@ void TimedWall(benchmark::State& state, const std::string& name, int threads, F&
   cv::setNumThreads(1);
 }
 
+// `rovernav map`'s pass: the planes fitted to the ground in view (stereo/ground_fit.h), then the sweep.
+DepthResult MapPass(const Scene& s) {
+  SweepOptions o = MapDefaults();
+  if (const auto fit = FitGroundPlane(s.left, s.right, s.rig, o.ground)) o = WithFittedGround(o, *fit);
+  return SpaceSweep(o).Run(s.left, s.right, s.rig);
+}
+
 int g_map_valid = 0;
 void BM_MapPassTwoThreads(benchmark::State& state) {
   const Scene& s = GetScene();
-  const SpaceSweep sweep(MapDefaults());
-  TimedWall(state, "map2", 2, [&] { g_map_valid = sweep.Run(s.left, s.right, s.rig).valid_pixels; });
+  TimedWall(state, "map2", 2, [&] { g_map_valid = MapPass(s).valid_pixels; });
   state.counters["valid_frac"] = g_map_valid / (1024.0 * 1024.0);
 }
 
 void BM_MapPassOneThread(benchmark::State& state) {
   const Scene& s = GetScene();
-  const SpaceSweep sweep(MapDefaults());
-  Timed(state, "map1", [&] { benchmark::DoNotOptimize(sweep.Run(s.left, s.right, s.rig)); });
+  Timed(state, "map1", [&] { benchmark::DoNotOptimize(MapPass(s)); });
 }
 
 // The same pass without the sub-plane refinement and speckles: the anytime model's refinement factor.
 void BM_MapPassNoRefinementOneThread(benchmark::State& state) {
   const Scene& s = GetScene();
   SweepOptions o = MapDefaults();
-  o.refine_step_px = 0, o.speckle_max_px = 0;
+  o.refine_step_px = 0, o.speckle_max_px = 0, o.fill_max_px = 0;
   const SpaceSweep sweep(o);
   Timed(state, "map1_plain", [&] { benchmark::DoNotOptimize(sweep.Run(s.left, s.right, s.rig)); });
 }
@@ -236,8 +245,8 @@ int main(int argc, char** argv) {
   const double map2 = Median(g_times_s["map2"]), map1 = Median(g_times_s["map1"]),
                sgbm2 = Median(g_times_s["sgbm2"]);
   std::printf(
-      "\nThe map's whole pass (160 ground-parallel planes, both sweeps, refinement, left-right check,\n"
-      "speckles), wall time with cv::setNumThreads(2), medians of 5 (one thread: thread CPU, of 3):\n");
+      "\nThe map's whole pass (ground fit, 160 ground-parallel planes, both sweeps, refinement, left-right\n"
+      "check, speckles, filling), wall time with cv::setNumThreads(2), medians of 5 (one thread: thread CPU, of 3):\n");
   std::printf("  map pass, 2 threads                    %.3f s   (%.0f %% of pixels valid)\n", map2,
               100.0 * g_map_valid / (1024.0 * 1024.0));
   const double map1_plain = Median(g_times_s["map1_plain"]);

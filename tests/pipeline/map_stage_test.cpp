@@ -85,11 +85,25 @@ TEST_F(MapStageTest, StoresDepthPointsElevationAndCounters) {
             counters.at("level_width") * counters.at("level_height"));
   EXPECT_LE(counters.at("invalid_refine") + counters.at("invalid_speckle"), counters.at("invalid_unique"));
   EXPECT_GT(counters.at("valid_pixels"), 0);
+  // Hole filling fills some of the rejected pixels, after the counts; the planes followed the
+  // terrain fitted in view (the simulator's ground around the rover).
+  EXPECT_GT(counters.at("filled_pixels"), 0);
+  EXPECT_LE(counters.at("filled_pixels"), counters.at("level_width") * counters.at("level_height") -
+                                              counters.at("valid_pixels"));
+  EXPECT_EQ(counters.at("ground_fitted"), 1);
 
   // Resumable: a second run adds nothing; --restart recomputes.
   EXPECT_EQ(RunMapping(*store_, options_).frames_already_done, 2);
   options_.restart = true;
   EXPECT_EQ(RunMapping(*store_, options_).frames_processed, 2);
+}
+
+TEST_F(MapStageTest, WithoutTheGroundFitThePlanesFollowTheAttitude) {
+  options_.frame_indices = {0};
+  options_.fit_ground = false;
+  ASSERT_EQ(RunMapping(*store_, options_).frames_processed, 1);
+  const auto frames = Frames("navcam");
+  EXPECT_EQ(store::GetWorkloadCounters(*store_, frames[0].id, "map").at("ground_fitted"), 0);
 }
 
 TEST_F(MapStageTest, EvaluatesAgainstTheSimulatorDepth) {

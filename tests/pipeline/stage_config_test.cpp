@@ -159,6 +159,8 @@ TEST(StageConfigTest, UnknownKeysAndBadValuesAreRefusedNamingTheKey) {
   expect_error(R"({"harris": {"k": 0.25}})", "harris.k: 0.25 is outside (0, 0.25)", VoRunOptions{});
   expect_error(R"({"odometry_prior": 1})", "odometry_prior: expected true or false, not 1", VoRunOptions{});
   expect_error(R"({"pyramid_level": 7})", "pyramid_level: 7 is outside [0, 6]", MapRunOptions{});
+  expect_error(R"({"fill_min_directions": 9})", "fill_min_directions: 9 is outside [1, 8]", MapRunOptions{});
+  expect_error(R"({"refine_window_px": 33})", "refine_window_px: 33 is outside [0, 31]", MapRunOptions{});
   expect_error(R"({"planes": "tilted"})", "planes: \"tilted\" is not one of ground, fronto", MapRunOptions{});
   expect_error(R"({"detector": {"corners": {"fast_threshold": 0}}})", "detector.corners.fast_threshold: 0 is outside [1, 255]", HazardRunOptions{});
   expect_error(R"({"grid": {"origin_xy_m": [0, 0]}})", "grid.origin_xy_m: unknown key", HazardRunOptions{});
