@@ -77,7 +77,8 @@ FillCounts FillHoles(const FillParams& params, const cv::Mat& fillable, cv::Mat*
         continue;
       }
       // Hidden in the right view: the background, the lower side (second-lowest, against one
-      // outlier); otherwise the median (Hirschmueller 2008, section 3.4's interpolation).
+      // outlier; planes run far to near); otherwise the median, as Hirschmueller's (2008) SGM
+      // interpolates occlusions and mismatches apart.
       p[x] = why[x] == kOccluded ? values[std::min<std::size_t>(1, values.size() - 1)] : values[values.size() / 2];
       why[x] = kValid;
       ++counts.filled;
