@@ -219,6 +219,9 @@ SweepOptions MiddleburyOptions(const MiddleburyCalib& calib, int num_disparities
   o.left_right_check = false;
   o.uniqueness_ratio = 0.0;
   o.min_texture_std = 0.0;
+  // A one-disparity step costs 3x the map's (P2 as the map's): chosen on Adirondack..Piano,
+  // confirmed on PianoL..Teddy (docs/experiments.md).
+  o.p1 = 192;
   return o;
 }
 
