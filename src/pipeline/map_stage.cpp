@@ -85,7 +85,13 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
   stereo::SweepOptions sweep;
   sweep.num_planes = options.num_planes;
   sweep.pyramid_level = options.pyramid_level;
-  sweep.window_size = options.window_px;
+  // window_px 0: the window follows the image width at the sweep's pyramid level.
+  auto window_for_level = [&](int level) {
+    int width = rig.rig.left.width;
+    for (int i = 0; i < level; ++i) width = (width + 1) / 2;
+    return std::clamp(static_cast<int>(std::lround(17.0 * width / 1024)) | 1, 5, 31);
+  };
+  sweep.window_size = options.window_px > 0 ? options.window_px : window_for_level(options.pyramid_level);
   sweep.cost = options.zncc ? stereo::CostKind::kZncc : stereo::CostKind::kSad;
   sweep.aggregate = options.aggregate;
   sweep.family = options.ground_parallel ? stereo::PlaneFamily::kGroundParallel : stereo::PlaneFamily::kFrontoParallel;
@@ -107,6 +113,7 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
   sweep.max_depth_m = 2.5 * options.max_range_m;
   if (options.budget_s > 0) {
     sweep = stereo::AnytimeOptionsForBudget(options.budget_s, cv::Size(rig.rig.left.width, rig.rig.left.height), sweep);
+    if (options.window_px == 0) sweep.window_size = window_for_level(sweep.pyramid_level);
   }
   // The speckle size is in full-resolution pixels: a region covers 4x fewer per pyramid level.
   if (sweep.speckle_max_px > 0) sweep.speckle_max_px = std::max(1, sweep.speckle_max_px >> (2 * sweep.pyramid_level));
@@ -141,6 +148,9 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
     if (options.ground_parallel && options.fit_ground) {
       stereo::GroundFitOptions fit_options;
       fit_options.max_range_m = options.max_range_m;
+      // The coarse sweep about 256 px wide: a quarter of a 1024 px NavCam, all of a small camera.
+      fit_options.pyramid_level =
+          std::clamp(static_cast<int>(std::lround(std::log2(rig.rig.left.width / 256.0))), 0, 4);
       if (const auto fit = stereo::FitGroundPlane(left, right, rig.rig, frame_sweep.ground, fit_options)) {
         frame_sweep = stereo::WithFittedGround(frame_sweep, *fit);
         ground_fitted = true;

@@ -21,7 +21,9 @@ struct MapRunOptions {
   bool fit_ground = true;        // ground-parallel planes fitted to the terrain in view (stereo/ground_fit.h)
   int num_planes = 160;            // ground planes span the height range: ~1 cm steps
   int pyramid_level = 0;
-  int window_px = 17;            // aggregation window: near-field ground needs it (docs/accuracy.md)
+  // Aggregation window; 0: 17 px per 1024 px of image width at the sweep's level (odd, 5..31),
+  // the 1024 px NavCam's choice (docs/experiments.md), a narrower camera's pixel seeing more ground.
+  int window_px = 0;
   bool zncc = true;              // false: SAD
   bool aggregate = true;         // semi-global aggregation over the sweep volume
   // Accuracy post-passes (stereo::SweepOptions): sub-plane refinement on the raw ZNCC, its

@@ -34,7 +34,8 @@ void Visit(config::Visitor& v, MapRunOptions& o) {
          "ground planes parallel to the terrain in view, fitted on a coarse sweep (false: the rover's attitude)");
   v.Integer("num_planes", o.num_planes, "", AtLeast(2), "planes swept");
   v.Integer("pyramid_level", o.pyramid_level, "", Between(0, 6), "0 full resolution, 1 half, ...");
-  v.Integer("window_px", o.window_px, "px", AtLeast(1), "photo-consistency window side (odd)");
+  v.Integer("window_px", o.window_px, "px", Between(0, 31),
+            "photo-consistency window side (odd; 0: 17 px per 1024 px of image width at the sweep's level, at least 5)");
   CostChoice cost = o.zncc ? CostChoice::kZncc : CostChoice::kSad;
   v.Choice("cost", cost, {{CostChoice::kZncc, "zncc"}, {CostChoice::kSad, "sad"}}, "photo-consistency measure");
   o.zncc = cost == CostChoice::kZncc;

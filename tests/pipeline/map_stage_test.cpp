@@ -78,7 +78,9 @@ TEST_F(MapStageTest, StoresDepthPointsElevationAndCounters) {
   EXPECT_LT(static_cast<double>(elevation->rows) * elevation->cols, 0.6 * side * side);
   const auto counters = store::GetWorkloadCounters(*store_, frames[2].id, "map");
   EXPECT_GT(counters.at("pixel_planes"), 0);
-  EXPECT_EQ(counters.at("window_px"), options_.window_px);
+  // window_px 0: 17 px per 1024 px of width, at least 5 (the tiny scene's NavCam is 128 px wide).
+  EXPECT_EQ(options_.window_px, 0);
+  EXPECT_EQ(counters.at("window_px"), 5);
   // Every pixel is valid or rejected by exactly one reason (refinement and speckles are of "unique").
   EXPECT_EQ(counters.at("valid_pixels") + counters.at("invalid_texture") + counters.at("invalid_unique") +
                 counters.at("invalid_unobserved") + counters.at("invalid_occluded"),
