@@ -87,8 +87,7 @@ MapRunSummary RunMapping(store::Store& store, const MapRunOptions& options) {
   sweep.pyramid_level = options.pyramid_level;
   // window_px 0: the window follows the image width at the sweep's pyramid level.
   auto window_for_level = [&](int level) {
-    int width = rig.rig.left.width;
-    for (int i = 0; i < level; ++i) width = (width + 1) / 2;
+    const int width = stereo::IntrinsicsAtLevel(rig.rig.left, level).width;
     return std::clamp(static_cast<int>(std::lround(17.0 * width / 1024)) | 1, 5, 31);
   };
   sweep.window_size = options.window_px > 0 ? options.window_px : window_for_level(options.pyramid_level);

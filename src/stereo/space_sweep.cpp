@@ -388,17 +388,17 @@ DepthResult SpaceSweep::Run(const cv::Mat& left, const cv::Mat& right, const Ste
     fill.max_px = options_.fill_max_px >> options_.pyramid_level;
     fill.min_directions = options_.fill_min_directions;
     fill.max_spread_planes = options_.fill_max_spread_planes;
-    const cv::Mat before = result.plane.clone();
     result.filled_pixels = internal::FillHoles(fill, fillable, &result.plane, &reason_map).filled;
     const double s_far = 1.0 / result.plane_distance_m.front();
     const double s_step = (1.0 / result.plane_distance_m.back() - s_far) / (result.plane_distance_m.size() - 1);
+    // Every pass before keeps depth NaN exactly where the plane is: a filled pixel has a plane
+    // and no depth yet.
     for (int y = 0; y < result.depth_m.rows; ++y) {
-      const float* old_plane = before.ptr<float>(y);
       const float* plane = result.plane.ptr<float>(y);
       float* depth = result.depth_m.ptr<float>(y);
       float* confidence = result.confidence.ptr<float>(y);
       for (int x = 0; x < result.depth_m.cols; ++x) {
-        if (!std::isnan(old_plane[x]) || std::isnan(plane[x])) continue;
+        if (std::isnan(plane[x]) || !std::isnan(depth[x])) continue;
         depth[x] = static_cast<float>(1.0 / ((s_far + plane[x] * s_step) * (a.x() * x + a.y() * y + a.z())));
         confidence[x] = 0.f;
       }

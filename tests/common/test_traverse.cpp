@@ -98,17 +98,26 @@ std::string StoreFingerprint(const std::string& store_path) {
   return Sha256Hex({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()});
 }
 
-BackgroundCommand::BackgroundCommand(const std::string& line, const std::filesystem::path& dir, const std::string& tag)
-    : out_(dir / (tag + ".out")), err_(dir / (tag + ".err")) {
-  pid_ = fork();
-  if (pid_ == 0) {
-    const int out = open(out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int err = open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    dup2(out, 1);
-    dup2(err, 2);
-    execl("/bin/sh", "sh", "-c", line.c_str(), static_cast<char*>(nullptr));
+int StartWithOutput(const std::vector<std::string>& argv, const std::filesystem::path& out,
+                    const std::filesystem::path& err) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int out_fd = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int err_fd = open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(out_fd, 1);
+    dup2(err_fd, 2);
+    std::vector<char*> args;
+    for (const std::string& arg : argv) args.push_back(const_cast<char*>(arg.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
     _exit(127);
   }
+  return pid;
+}
+
+BackgroundCommand::BackgroundCommand(const std::string& line, const std::filesystem::path& dir, const std::string& tag)
+    : out_(dir / (tag + ".out")), err_(dir / (tag + ".err")) {
+  pid_ = StartWithOutput({"/bin/sh", "-c", line}, out_, err_);
 }
 
 CommandResult BackgroundCommand::Wait() {

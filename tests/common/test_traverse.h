@@ -2,6 +2,7 @@
 // Small traverses written by the tests themselves: random-texture stereo pairs and a manifest.
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "core/file_util.h"
 #include "io/traverse_manifest.h"
@@ -34,6 +35,11 @@ struct CommandResult {
   std::string err;
 };
 CommandResult RunCommand(const std::string& command_line);
+
+// Starts argv[0] (a path) with argv in a child process, its stdout and stderr in the two files;
+// returns the child's pid.
+int StartWithOutput(const std::vector<std::string>& argv, const std::filesystem::path& out,
+                    const std::filesystem::path& err);
 
 // A command running in the background: `sh -c LINE`, stdout and stderr in DIR/TAG.out and .err.
 // Start LINE with `exec` to signal the command itself rather than its shell.

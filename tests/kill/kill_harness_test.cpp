@@ -22,7 +22,6 @@
 // ROVERNAV_KILLS_PER_STAGE sets the kills per stage (default 2: ctest's kill_harness; 20:
 // kill_harness_long, scripts/kill-harness); ROVERNAV_KILL_SEED the base seed (default 31).
 #include <gtest/gtest.h>
-#include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -189,18 +188,7 @@ class StageProcess {
  public:
   StageProcess(const std::vector<std::string>& args, const fs::path& log_stem)
       : out_(log_stem.string() + ".out"), err_(log_stem.string() + ".err") {
-    pid_ = fork();
-    if (pid_ == 0) {
-      const int out = open(out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      const int err = open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      dup2(out, 1);
-      dup2(err, 2);
-      std::vector<char*> argv;
-      for (const std::string& arg : args) argv.push_back(const_cast<char*>(arg.c_str()));
-      argv.push_back(nullptr);
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
+    pid_ = testing::StartWithOutput(args, out_, err_);
   }
   void Kill() const { kill(pid_, SIGKILL); }
   // The exit code, or -signal when a signal ended it.
