@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "stereo/sweep_kernel.h"
 
@@ -85,6 +86,42 @@ FillCounts FillHoles(const FillParams& params, const cv::Mat& fillable, cv::Mat*
     }
   }
   return counts;
+}
+
+int MedianFilterPlanes(int window_px, int passes, cv::Mat* plane) {
+  CV_Assert(plane->type() == CV_32F && (window_px == 3 || window_px == 5) && passes >= 1);
+  cv::Mat filtered = plane->clone();
+  for (int y = 0; y < filtered.rows; ++y) {  // gaps take the row's nearest valid winner
+    float* row = filtered.ptr<float>(y);
+    const int W = filtered.cols;
+    int last = -1;
+    for (int x = 0; x < W; ++x) {
+      if (std::isnan(row[x])) continue;
+      const int gap_start = last + 1;
+      for (int g = gap_start; g < x; ++g) row[g] = (last < 0 || x - g < g - last) ? row[x] : row[last];
+      last = x;
+    }
+    for (int g = last + 1; g < W; ++g) row[g] = last < 0 ? 0.f : row[last];
+  }
+  for (int i = 0; i < passes; ++i) {
+    cv::Mat next;
+    cv::medianBlur(filtered, next, window_px);
+    filtered = next;
+  }
+  int changed = 0;
+  for (int y = 0; y < filtered.rows; ++y) {
+    const float* before = plane->ptr<float>(y);
+    float* after = filtered.ptr<float>(y);
+    for (int x = 0; x < filtered.cols; ++x) {
+      if (std::isnan(before[x])) {
+        after[x] = before[x];  // invalid stays invalid
+      } else {
+        changed += after[x] != before[x];
+      }
+    }
+  }
+  *plane = filtered;
+  return changed;
 }
 
 }  // namespace rovernav::stereo::internal

@@ -74,8 +74,11 @@ std::string SweepOptions::Validate() const {
   if (pyramid_level < 0 || pyramid_level > 6) return "pyramid_level must be in [0, 6]";
   if (max_cost < 1 || max_cost > 4096) return "max_cost must be in [1, 4096]";
   if (p1 < 0 || p2 < p1) return "SGM penalties need 0 <= p1 <= p2";
-  // Five paths of at most max_cost + p2 each are summed in 16 bits (sweep_kernel.cpp).
-  if (5 * (max_cost + p2) > 32767 || p1 > 16000) return "max_cost + p2 must not exceed 6553";
+  if (aggregation_paths != 5 && aggregation_paths != 8) return "aggregation_paths must be 5 or 8";
+  // The paths, of at most max_cost + p2 each, are summed in 16 bits (sweep_kernel.cpp).
+  if (aggregation_paths * (max_cost + p2) > 32767 || p1 > 16000) {
+    return "max_cost + p2 must not exceed " + std::to_string(32767 / aggregation_paths);
+  }
   if (!(uniqueness_ratio >= 0 && uniqueness_ratio < 1)) return "uniqueness_ratio must be in [0, 1)";
   if (!(min_texture_std >= 0)) return "min_texture_std must be >= 0";
   if (!(left_right_max_planes > 0)) return "left_right_max_planes must be positive";
@@ -91,6 +94,8 @@ std::string SweepOptions::Validate() const {
   if (fill_max_px < 0 || fill_max_px > 10000) return "fill_max_px must be in [0, 10000]";
   if (fill_min_directions < 1 || fill_min_directions > 8) return "fill_min_directions must be in [1, 8]";
   if (!(fill_max_spread_planes >= 0)) return "fill_max_spread_planes must be >= 0";
+  if (median_px != 0 && median_px != 3 && median_px != 5) return "median_px must be 0, 3 or 5";
+  if (median_passes < 1 || median_passes > 10) return "median_passes must be in [1, 10]";
   if (!(speckle_max_diff_planes > 0)) return "speckle_max_diff_planes must be positive";
   if (family == PlaneFamily::kFrontoParallel) {
     if (!(min_depth_m > 0 && max_depth_m > min_depth_m && std::isfinite(max_depth_m))) {
@@ -175,6 +180,7 @@ DepthResult SweepOnce(const cv::Mat& left, const cv::Mat& right, const StereoRig
   params.aggregate = o.aggregate;
   params.p1 = o.p1;
   params.p2 = o.p2;
+  params.paths = o.aggregation_paths;
   params.uniqueness_ratio = o.uniqueness_ratio;
   params.min_texture_std = o.min_texture_std;
   params.fill_unobserved = o.fill_unobserved;
@@ -374,11 +380,17 @@ DepthResult SpaceSweep::Run(const cv::Mat& left, const cv::Mat& right, const Ste
       }
     }
   }
+  // A plane index's depth along pixel (x, y)'s ray: rays that meet the plane family (n . r > 0)
+  // are the only ones a plane index gives a depth.
+  const Eigen::Vector3d a = result.camera.K().inverse().transpose() * result.plane_normal_left;
+  const double s_far = 1.0 / result.plane_distance_m.front();
+  const double s_step = (1.0 / result.plane_distance_m.back() - s_far) / (result.plane_distance_m.size() - 1);
+  auto depth_of = [&](int x, int y, float plane) {
+    return static_cast<float>(1.0 / ((s_far + plane * s_step) * (a.x() * x + a.y() * y + a.z())));
+  };
   // Hole filling comes after the counts above: they are the checks' verdict, and the filled
   // pixels are counted apart (of the invalid ones).
   if (options_.fill_max_px > 0) {
-    // Rays that meet the plane family (n . r > 0), the only ones a plane index gives a depth.
-    const Eigen::Vector3d a = result.camera.K().inverse().transpose() * result.plane_normal_left;
     cv::Mat fillable(result.plane.size(), CV_8U);
     for (int y = 0; y < fillable.rows; ++y) {
       std::uint8_t* can = fillable.ptr<std::uint8_t>(y);
@@ -389,8 +401,6 @@ DepthResult SpaceSweep::Run(const cv::Mat& left, const cv::Mat& right, const Ste
     fill.min_directions = options_.fill_min_directions;
     fill.max_spread_planes = options_.fill_max_spread_planes;
     result.filled_pixels = internal::FillHoles(fill, fillable, &result.plane, &reason_map).filled;
-    const double s_far = 1.0 / result.plane_distance_m.front();
-    const double s_step = (1.0 / result.plane_distance_m.back() - s_far) / (result.plane_distance_m.size() - 1);
     // Every pass before keeps depth NaN exactly where the plane is: a filled pixel has a plane
     // and no depth yet.
     for (int y = 0; y < result.depth_m.rows; ++y) {
@@ -399,8 +409,20 @@ DepthResult SpaceSweep::Run(const cv::Mat& left, const cv::Mat& right, const Ste
       float* confidence = result.confidence.ptr<float>(y);
       for (int x = 0; x < result.depth_m.cols; ++x) {
         if (std::isnan(plane[x]) || !std::isnan(depth[x])) continue;
-        depth[x] = static_cast<float>(1.0 / ((s_far + plane[x] * s_step) * (a.x() * x + a.y() * y + a.z())));
+        depth[x] = depth_of(x, y, plane[x]);
         confidence[x] = 0.f;
+      }
+    }
+  }
+  if (options_.median_px > 0) {
+    const cv::Mat before = result.plane.clone();
+    internal::MedianFilterPlanes(options_.median_px, options_.median_passes, &result.plane);
+    for (int y = 0; y < result.depth_m.rows; ++y) {
+      const float* plane = result.plane.ptr<float>(y);
+      const float* old = before.ptr<float>(y);
+      float* depth = result.depth_m.ptr<float>(y);
+      for (int x = 0; x < result.depth_m.cols; ++x) {
+        if (plane[x] != old[x] && !std::isnan(plane[x])) depth[x] = depth_of(x, y, plane[x]);
       }
     }
   }

@@ -6,7 +6,8 @@
 //
 // Memory: the sweep streams rows; it holds O(width x planes) cost and path buffers (about
 // 12 x width x planes x 2 bytes), never the whole cost volume. Aggregation is semi-global over
-// five paths (left, right, up-left, up, up-right), the single-pass variant of Hirschmueller's SGM.
+// five paths (left, right, up-left, up, up-right), the single-pass variant of Hirschmueller's SGM,
+// or over all eight (aggregation_paths), which holds the volume (4 x width x height x planes bytes).
 #include <opencv2/core.hpp>
 
 #include <Eigen/Core>
@@ -50,6 +51,9 @@ struct SweepOptions {
   bool aggregate = true;            // semi-global aggregation over the sweep volume; off = plain WTA
   int p1 = 64;                      // SGM penalty for a one-plane step (cost units)
   int p2 = 1024;                    // SGM penalty for a larger step (cost units)
+  // SGM paths: 5 (left, right, up-left, up, up-right) in one top-down pass over streamed rows, or
+  // all 8 (Hirschmueller 2008), which holds the whole volume twice (W x H x planes x 4 bytes).
+  int aggregation_paths = 5;
   double uniqueness_ratio = 0.05;   // best cost must beat every non-neighbouring plane by this fraction
   double min_texture_std = 2.0;     // left windows with a grey-level std below this are invalid
   bool occlusion_check = true;      // invalidate pixels hidden in the right view (z-buffer test)
@@ -78,6 +82,10 @@ struct SweepOptions {
   int fill_max_px = 0;  // 0 = off
   int fill_min_directions = 6;
   double fill_max_spread_planes = 4.0;
+  // Median filter of the winners after filling (sub_plane.h MedianFilterPlanes): window 3 or 5 px,
+  // `median_passes` times; invalid pixels stay invalid. 0 = off.
+  int median_px = 0;
+  int median_passes = 1;
 
   std::string Validate() const;  // empty when valid
 };

@@ -52,4 +52,10 @@ struct FillCounts {
 };
 FillCounts FillHoles(const FillParams& params, const cv::Mat& fillable, cv::Mat* plane, cv::Mat* reason);
 
+// Median filter of the valid winners, window_px (3 or 5) square, `passes` times: an invalid pixel
+// enters the window as its row's nearest valid winner (OpenCV's median has no missing values) and
+// stays invalid. Removes the isolated wrong winners aggregation leaves behind (Hirschmueller 2008,
+// section 4: post-filtering of the disparity image). Returns the pixels whose winner changed.
+int MedianFilterPlanes(int window_px, int passes, cv::Mat* plane);
+
 }  // namespace rovernav::stereo::internal

@@ -6,7 +6,10 @@
 #include <limits>
 #include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
+#include <cstdlib>
+#include <new>
 #include <optional>
+#include <sys/mman.h>
 
 #include "stereo/plane_warp.h"
 
@@ -85,6 +88,18 @@ inline void AddPath(const Cost* __restrict e, Cost* __restrict s, int K) {
   for (; k < K; ++k) s[k] = static_cast<Cost>(s[k] + e[k]);
 }
 
+// s[k] += a[k] + b[k] + d[k], int16 wrapping.
+inline void AddPaths(const Cost* __restrict a, const Cost* __restrict b, const Cost* __restrict d,
+                     Cost* __restrict s, int K) {
+  int k = 0;
+  for (; k + 8 <= K; k += 8) {
+    const cv::v_int16x8 sum =
+        cv::v_add_wrap(cv::v_add_wrap(cv::v_load(a + k), cv::v_load(b + k)), cv::v_load(d + k));
+    cv::v_store(s + k, cv::v_add_wrap(sum, cv::v_load(s + k)));
+  }
+  for (; k < K; ++k) s[k] = static_cast<Cost>(s[k] + a[k] + b[k] + d[k]);
+}
+
 // The first plane of least cost; *best_cost gets that cost.
 inline int FirstMinimum(const Cost* s, int K, Cost* best_cost) {
   int k = 0;
@@ -114,6 +129,29 @@ inline Cost MinimumOf(const Cost* s, int K) {
 }
 
 constexpr Cost kNoCost = std::numeric_limits<Cost>::max();
+
+// The eight-path volumes, tens of MB written a row at a time before they are read: not zeroed,
+// in 2 MB pages where the kernel allows them (transparent huge pages on madvise), and kept by the
+// calling thread from one sweep to the next, as StereoSGBM keeps its buffer, since faulting in
+// fresh pages cost as much as the aggregation itself.
+Cost* VolumeScratch(std::size_t count) {
+  struct Buffer {
+    Cost* data = nullptr;
+    std::size_t count = 0;
+    ~Buffer() { std::free(data); }
+  };
+  thread_local Buffer buffer;
+  if (count > buffer.count) {
+    constexpr std::size_t kHuge = std::size_t{2} << 20;
+    const std::size_t bytes = (count * sizeof(Cost) + kHuge - 1) / kHuge * kHuge;
+    std::free(buffer.data);
+    buffer.data = static_cast<Cost*>(std::aligned_alloc(kHuge, bytes));
+    buffer.count = buffer.data ? bytes / sizeof(Cost) : 0;
+    if (!buffer.data) throw std::bad_alloc();
+    madvise(buffer.data, bytes, MADV_HUGEPAGE);  // advice only: without it the pages are 4 KB
+  }
+  return buffer.data;
+}
 
 // Unnormalised box sums with replicated borders (exact for integer images).
 cv::Mat BoxSum(const cv::Mat& image, int window) {
@@ -491,98 +529,15 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
   out.reason.create(Ht, W, CV_8U);
   const float nan = std::numeric_limits<float>::quiet_NaN();
 
-  for (int v = -r; v < Ht + r; ++v) {
-    // Slide the vertical window: drop the oldest row, add row v (replicated at the borders).
-    if (fast) {
-      std::vector<float>& oldest = ring[(v + r) % ws];
-      slide_fast(std::clamp(v, 0, Ht - 1), oldest.data());
-      std::swap(oldest, fresh);
-    } else {
-      slide_general(std::clamp(v, 0, Ht - 1), v - ws >= -r ? std::clamp(v - ws, 0, Ht - 1) : -1);
-    }
-    const int y = v - r;
-    if (y < 0) continue;
-
-    // Cost of row y (cost units, truncated at max_cost).
-    const float* SL = sum_left.ptr<float>(y);
+  // Winner-take-all, uniqueness against every non-neighbouring plane, parabolic refinement, on
+  // row y's summed costs (sums: the row's path layout).
+  auto finish_row = [&](int y, Cost* sums) {
     const float* QL = q_left.ptr<float>(y);
-    if (fast) {
-      fill_reversed(y);
-      for (int x = 0; x < W; ++x) {
-        const float* V = vsum.data() + static_cast<std::size_t>(x) * K;
-        Cost* c = at(cost_row, x);
-        const int j = W - 1 - x;
-        const float* mean = rev_mean.data() + j;
-        const float* q = rev_q.data() + j;
-        const float* valid = rev_valid.data() + j;
-        if (zncc) {
-          const float a = n * QL[x], sl = SL[x];
-          for (int k = 0; k < K; ++k) {
-            const float rho = (V[k] - sl * mean[k]) * a * q[k];
-            c[k] = static_cast<Cost>(std::clamp((1.f - rho) * 512.f, 0.f, max_cost));
-          }
-        } else {
-          for (int k = 0; k < K; ++k) {
-            const float sad = std::min(V[k] * (4.f / n), max_cost);
-            c[k] = static_cast<Cost>(valid[k] * sad + (1.f - valid[k]) * neutral);
-          }
-        }
-      }
-    } else {
-      cost_general(y, SL, QL);
-      // Transpose in tiles of 16 x 16 (both sides stay in cache lines).
-      constexpr int kTile = 16;
-      for (int x0 = 0; x0 < W; x0 += kTile) {
-        const int x1 = std::min(W, x0 + kTile);
-        for (int k0 = 0; k0 < K; k0 += kTile) {
-          const int k1 = std::min(K, k0 + kTile);
-          for (int x = x0; x < x1; ++x) {
-            Cost* c = at(cost_row, x);
-            for (int k = k0; k < k1; ++k) c[k] = cost_pm[static_cast<std::size_t>(k) * W + x];
-          }
-        }
-      }
-    }
-
-    // Aggregation: four paths from the previous row and the current row, then right-to-left.
-    std::vector<Cost>& S = params.aggregate ? sum_row : cost_row;
-    if (params.aggregate) {
-      std::fill(h_prev.begin(), h_prev.end(), 0);
-      h_prev[0] = h_prev[K + 1] = h_cur[0] = h_cur[K + 1] = kSentinel;
-      Cost h_min = 0;
-      for (int x = 0; x < W; ++x) {
-        const Cost* c = at(cost_row, x);
-        cur_min[0][x + 1] = PathStep(c, at(prev[0], x - 1), prev_min[0][x], at(cur[0], x), K, p1, p2);
-        cur_min[1][x + 1] = PathStep(c, at(prev[1], x), prev_min[1][x + 1], at(cur[1], x), K, p1, p2);
-        cur_min[2][x + 1] = PathStep(c, at(prev[2], x + 1), prev_min[2][x + 2], at(cur[2], x), K, p1, p2);
-        h_min = PathStep(c, h_prev.data() + 1, h_min, h_cur.data() + 1, K, p1, p2);
-        std::swap(h_prev, h_cur);
-        Cost* s = at(sum_row, x);
-        const Cost *a = at(cur[0], x), *b = at(cur[1], x), *d = at(cur[2], x), *e = h_prev.data() + 1;
-        SumPaths(a, b, d, e, s, K);
-      }
-      std::fill(h_prev.begin(), h_prev.end(), 0);
-      h_prev[0] = h_prev[K + 1] = kSentinel;
-      h_min = 0;
-      for (int x = W - 1; x >= 0; --x) {
-        h_min = PathStep(at(cost_row, x), h_prev.data() + 1, h_min, h_cur.data() + 1, K, p1, p2);
-        std::swap(h_prev, h_cur);
-        Cost* s = at(sum_row, x);
-        const Cost* e = h_prev.data() + 1;
-        AddPath(e, s, K);
-      }
-      for (int p = 0; p < 3; ++p) {
-        std::swap(prev[p], cur[p]);
-        std::swap(prev_min[p], cur_min[p]);
-      }
-    }
-
-    // Winner-take-all, uniqueness against every non-neighbouring plane, parabolic refinement.
     float* plane_out = out.plane.ptr<float>(y);
     float* conf_out = out.confidence.ptr<float>(y);
     std::uint8_t* reason_out = out.reason.ptr<std::uint8_t>(y);
     for (int x = 0; x < W; ++x) {
-      Cost* s = S.data() + static_cast<std::size_t>(x + 1) * Kp + 1;
+      Cost* s = sums + static_cast<std::size_t>(x + 1) * Kp + 1;
       // The first plane of least cost (ties: the farthest plane, as before).
       Cost least = 0;
       const int best = FirstMinimum(s, K, &least);
@@ -619,6 +574,129 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
       reason_out[x] = reason;
       conf_out[x] = confidence;
       plane_out[x] = reason == kValid ? sub : nan;
+    }
+  };
+
+  // Eight paths need the whole volume: each row's costs and its five forward paths' sum.
+  const bool eight_paths = params.aggregate && params.paths == 8;
+  Cost* const volume_cost = eight_paths ? VolumeScratch(2 * Ht * path_row) : nullptr;
+  Cost* const volume_sum = eight_paths ? volume_cost + Ht * path_row : nullptr;
+  // Pixel x of a row in the path layout.
+  auto px = [&](Cost* row, int x) ROVERNAV_INLINE { return row + static_cast<std::size_t>(x + 1) * Kp + 1; };
+  for (int v = -r; v < Ht + r; ++v) {
+    // Slide the vertical window: drop the oldest row, add row v (replicated at the borders).
+    if (fast) {
+      std::vector<float>& oldest = ring[(v + r) % ws];
+      slide_fast(std::clamp(v, 0, Ht - 1), oldest.data());
+      std::swap(oldest, fresh);
+    } else {
+      slide_general(std::clamp(v, 0, Ht - 1), v - ws >= -r ? std::clamp(v - ws, 0, Ht - 1) : -1);
+    }
+    const int y = v - r;
+    if (y < 0) continue;
+
+    // Cost of row y (cost units, truncated at max_cost).
+    // The row's costs and path sums: in the volume with eight paths, else in the row buffers.
+    Cost* const cost_base = eight_paths ? volume_cost + y * path_row : cost_row.data();
+    Cost* const sum_base = eight_paths ? volume_sum + y * path_row : sum_row.data();
+    const float* SL = sum_left.ptr<float>(y);
+    const float* QL = q_left.ptr<float>(y);
+    if (fast) {
+      fill_reversed(y);
+      for (int x = 0; x < W; ++x) {
+        const float* V = vsum.data() + static_cast<std::size_t>(x) * K;
+        Cost* c = px(cost_base, x);
+        const int j = W - 1 - x;
+        const float* mean = rev_mean.data() + j;
+        const float* q = rev_q.data() + j;
+        const float* valid = rev_valid.data() + j;
+        if (zncc) {
+          const float a = n * QL[x], sl = SL[x];
+          for (int k = 0; k < K; ++k) {
+            const float rho = (V[k] - sl * mean[k]) * a * q[k];
+            c[k] = static_cast<Cost>(std::clamp((1.f - rho) * 512.f, 0.f, max_cost));
+          }
+        } else {
+          for (int k = 0; k < K; ++k) {
+            const float sad = std::min(V[k] * (4.f / n), max_cost);
+            c[k] = static_cast<Cost>(valid[k] * sad + (1.f - valid[k]) * neutral);
+          }
+        }
+      }
+    } else {
+      cost_general(y, SL, QL);
+      // Transpose in tiles of 16 x 16 (both sides stay in cache lines).
+      constexpr int kTile = 16;
+      for (int x0 = 0; x0 < W; x0 += kTile) {
+        const int x1 = std::min(W, x0 + kTile);
+        for (int k0 = 0; k0 < K; k0 += kTile) {
+          const int k1 = std::min(K, k0 + kTile);
+          for (int x = x0; x < x1; ++x) {
+            Cost* c = px(cost_base, x);
+            for (int k = k0; k < k1; ++k) c[k] = cost_pm[static_cast<std::size_t>(k) * W + x];
+          }
+        }
+      }
+    }
+
+    // Aggregation: four paths from the previous row and the current row, then right-to-left.
+    Cost* const S = params.aggregate ? sum_base : cost_base;
+    if (params.aggregate) {
+      std::fill(h_prev.begin(), h_prev.end(), 0);
+      h_prev[0] = h_prev[K + 1] = h_cur[0] = h_cur[K + 1] = kSentinel;
+      Cost h_min = 0;
+      for (int x = 0; x < W; ++x) {
+        const Cost* c = px(cost_base, x);
+        cur_min[0][x + 1] = PathStep(c, at(prev[0], x - 1), prev_min[0][x], at(cur[0], x), K, p1, p2);
+        cur_min[1][x + 1] = PathStep(c, at(prev[1], x), prev_min[1][x + 1], at(cur[1], x), K, p1, p2);
+        cur_min[2][x + 1] = PathStep(c, at(prev[2], x + 1), prev_min[2][x + 2], at(cur[2], x), K, p1, p2);
+        h_min = PathStep(c, h_prev.data() + 1, h_min, h_cur.data() + 1, K, p1, p2);
+        std::swap(h_prev, h_cur);
+        Cost* s = px(sum_base, x);
+        const Cost *a = at(cur[0], x), *b = at(cur[1], x), *d = at(cur[2], x), *e = h_prev.data() + 1;
+        SumPaths(a, b, d, e, s, K);
+      }
+      std::fill(h_prev.begin(), h_prev.end(), 0);
+      h_prev[0] = h_prev[K + 1] = kSentinel;
+      h_min = 0;
+      for (int x = W - 1; x >= 0; --x) {
+        h_min = PathStep(px(cost_base, x), h_prev.data() + 1, h_min, h_cur.data() + 1, K, p1, p2);
+        std::swap(h_prev, h_cur);
+        Cost* s = px(sum_base, x);
+        const Cost* e = h_prev.data() + 1;
+        AddPath(e, s, K);
+      }
+      for (int p = 0; p < 3; ++p) {
+        std::swap(prev[p], cur[p]);
+        std::swap(prev_min[p], cur_min[p]);
+      }
+    }
+
+    if (!eight_paths) finish_row(y, S);  // else the backward pass adds three paths first
+  }
+
+  // Eight paths: rows stream bottom to top for the down-left, down and down-right paths.
+  if (eight_paths) {
+    for (int p = 0; p < 3; ++p) {
+      std::fill(prev[p].begin(), prev[p].end(), 0);
+      std::fill(prev_min[p].begin(), prev_min[p].end(), 0);
+      set_sentinels(prev[p]);
+    }
+    for (int y = Ht - 1; y >= 0; --y) {
+      Cost* c_row = volume_cost + y * path_row;
+      Cost* s_row = volume_sum + y * path_row;
+      for (int x = 0; x < W; ++x) {
+        const Cost* c = px(c_row, x);
+        cur_min[0][x + 1] = PathStep(c, at(prev[0], x - 1), prev_min[0][x], at(cur[0], x), K, p1, p2);
+        cur_min[1][x + 1] = PathStep(c, at(prev[1], x), prev_min[1][x + 1], at(cur[1], x), K, p1, p2);
+        cur_min[2][x + 1] = PathStep(c, at(prev[2], x + 1), prev_min[2][x + 2], at(cur[2], x), K, p1, p2);
+        AddPaths(at(cur[0], x), at(cur[1], x), at(cur[2], x), px(s_row, x), K);
+      }
+      for (int p = 0; p < 3; ++p) {
+        std::swap(prev[p], cur[p]);
+        std::swap(prev_min[p], cur_min[p]);
+      }
+      finish_row(y, s_row);
     }
   }
   return out;

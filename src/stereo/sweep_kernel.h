@@ -5,6 +5,8 @@
 // right image warped through the plane homography is formed, its window sums are kept with running
 // sums over a ring of rows (O(1) per pixel and plane, exact: integer grey levels keep every float
 // sum below 2^24), the row's cost is aggregated along five SGM paths and reduced by winner-take-all.
+// With eight paths the rows' costs and sums are kept, and a bottom-up pass adds the other three
+// paths before winner-take-all.
 #include <opencv2/core.hpp>
 
 #include <Eigen/Core>
@@ -18,6 +20,7 @@ struct KernelParams {
   bool zncc = true;          // else SAD
   int max_cost = 1024;       // truncation, cost units
   bool aggregate = true;
+  int paths = 5;             // 5: one top-down pass; 8: and a bottom-up pass over the held volume
   int p1 = 64, p2 = 1024;
   double uniqueness_ratio = 0.05;
   double min_texture_std = 2.0;

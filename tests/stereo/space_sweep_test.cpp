@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <thread>
 #include <opencv2/imgproc.hpp>
 
 #include "common/synthetic_stereo.h"
@@ -251,6 +253,102 @@ bool SameBits(const cv::Mat& a, const cv::Mat& b) {
   return true;
 }
 
+// Planes at disparities 30..61 px on the rectified fronto scene (the shift path), left sweep only.
+SweepOptions RectifiedSweep(int paths) {
+  SweepOptions o;
+  o.num_planes = 32;
+  o.min_depth_m = 400 * 0.25 / 61, o.max_depth_m = 400 * 0.25 / 30;
+  o.left_right_check = false, o.occlusion_check = false;
+  o.aggregation_paths = paths;
+  return o;
+}
+
+cv::Mat FlippedUpDown(const cv::Mat& image) {
+  cv::Mat flipped;
+  cv::flip(image, flipped, 0);
+  return flipped;
+}
+
+// The eight paths are symmetric under a vertical flip (up-left and down-left trade places, and so
+// on) and their sums are exact integers: the winners of the flipped pair are the flipped winners,
+// bit for bit. The five top-down paths are not, so the test can tell the two apart.
+TEST(SpaceSweep, EightPathsCommuteWithAVerticalFlip) {
+  Pair pair = FrontoScene(2.1, 0.0);
+  // A nearer textured square: depth edges, where the paths disagree most.
+  TexturedPlane box;
+  box.texel_m = 0.004;
+  box.texture = testing::RandomTexture(100, 100, 3);
+  box.e1 = Eigen::Vector3d::UnitX(), box.e2 = Eigen::Vector3d::UnitY();
+  box.origin = Eigen::Vector3d(-0.2, -0.25, 1.75);
+  testing::DrawPlane(box, pair.rig.left, Rigid3d::Identity(), &pair.left, nullptr);
+  testing::DrawPlane(box, pair.rig.right, pair.rig.T_right_left, &pair.right, nullptr);
+  for (const int paths : {8, 5}) {
+    const SpaceSweep sweep(RectifiedSweep(paths));
+    const DepthResult upright = sweep.Run(pair.left, pair.right, pair.rig);
+    const DepthResult flipped = sweep.Run(FlippedUpDown(pair.left), FlippedUpDown(pair.right), pair.rig);
+    EXPECT_TRUE(upright.workload.rectified_fast_path);
+    EXPECT_GT(upright.valid_pixels, 240 * 180 * 3 / 4);
+    if (paths == 8) {
+      EXPECT_TRUE(SameBits(FlippedUpDown(upright.plane), flipped.plane));
+      EXPECT_TRUE(SameBits(FlippedUpDown(upright.confidence), flipped.confidence));
+    } else {
+      EXPECT_FALSE(SameBits(FlippedUpDown(upright.plane), flipped.plane));
+    }
+  }
+}
+
+// Eight paths recover the plane as five do, and the volume each thread keeps between runs carries
+// nothing over: a pair gives the same bits before and after a larger one, and on another thread.
+TEST(SpaceSweep, EightPathsRecoverThePlaneAndKeepNothingBetweenRuns) {
+  const Pair small = FrontoScene(2.1, 0.0);
+  const SpaceSweep sweep(RectifiedSweep(8));
+  const DepthResult first = sweep.Run(small.left, small.right, small.rig);
+  const auto error = CompareDepth(first.depth_m, small.depth, InteriorMask(70));
+  EXPECT_GT(error.valid, 0.95 * error.considered);
+  EXPECT_LT(error.mean_abs_m, 0.01);
+
+  Pair large = FrontoScene(2.4, 0.0);
+  cv::resize(large.left, large.left, cv::Size(), 2, 2);  // a different size and scene
+  cv::resize(large.right, large.right, cv::Size(), 2, 2);
+  PinholeIntrinsics twice = large.rig.left;
+  twice.width = 480, twice.height = 360, twice.fx = twice.fy = 800, twice.cx = 239.5, twice.cy = 179.5;
+  large.rig.left = large.rig.right = twice;
+  const DepthResult big = sweep.Run(large.left, large.right, large.rig);
+  EXPECT_EQ(big.depth_m.cols, 480);
+  const DepthResult again = sweep.Run(small.left, small.right, small.rig);
+  EXPECT_TRUE(SameBits(first.plane, again.plane));
+  DepthResult elsewhere;
+  std::thread([&] { elsewhere = sweep.Run(small.left, small.right, small.rig); }).join();
+  EXPECT_TRUE(SameBits(first.plane, elsewhere.plane));
+}
+
+// The median removes a few wrong winners inside a surface, keeps a straight depth edge where it
+// is, and leaves invalid pixels invalid without letting them pull their neighbours.
+TEST(SpaceSweep, MedianFilterRemovesStrayWinnersAndKeepsEdgesAndGaps) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  cv::Mat plane(40, 60, CV_32F, cv::Scalar(10.f));
+  plane(cv::Rect(30, 0, 30, 40)).setTo(20.f);  // a vertical edge at x = 30
+  plane.at<float>(10, 10) = 25.f;               // a stray winner
+  plane(cv::Rect(12, 25, 2, 2)).setTo(3.f);     // a stray 2 x 2 patch
+  plane(cv::Rect(40, 15, 3, 3)).setTo(nan);     // a gap on the far side
+  const int changed = internal::MedianFilterPlanes(5, 2, &plane);
+  EXPECT_EQ(changed, 1 + 4);
+  EXPECT_EQ(plane.at<float>(10, 10), 10.f);
+  EXPECT_EQ(plane.at<float>(25, 12), 10.f);
+  for (int y = 0; y < 40; ++y) {
+    EXPECT_EQ(plane.at<float>(y, 29), 10.f) << y;
+    EXPECT_EQ(plane.at<float>(y, 30), 20.f) << y;
+  }
+  EXPECT_TRUE(std::isnan(plane.at<float>(16, 41)));
+  EXPECT_EQ(plane.at<float>(16, 39), 20.f);
+  EXPECT_EQ(plane.at<float>(14, 41), 20.f);
+  int invalid = 0;
+  for (int y = 0; y < 40; ++y) {
+    for (int x = 0; x < 60; ++x) invalid += std::isnan(plane.at<float>(y, x));
+  }
+  EXPECT_EQ(invalid, 9);  // the gap, nothing more
+}
+
 // The two sweeps of the left-right check and the refinement's row stripes run on two threads when
 // OpenCV may use two; the output must not depend on it. Every pass is on: ground planes (the
 // resampling path), refinement, left-right check, speckles.
@@ -480,6 +578,20 @@ TEST(SpaceSweep, ValidatesOptionsAndInputs) {
   o = {};
   o.fill_max_spread_planes = -0.5;
   EXPECT_EQ(o.Validate(), "fill_max_spread_planes must be >= 0");
+  o = {};
+  o.aggregation_paths = 6;
+  EXPECT_EQ(o.Validate(), "aggregation_paths must be 5 or 8");
+  o = {};
+  o.p2 = 3500;  // five paths of 1024 + 3500 fit 16 bits, eight do not
+  EXPECT_EQ(o.Validate(), "");
+  o.aggregation_paths = 8;
+  EXPECT_EQ(o.Validate(), "max_cost + p2 must not exceed 4095");
+  o = {};
+  o.median_px = 4;
+  EXPECT_EQ(o.Validate(), "median_px must be 0, 3 or 5");
+  o = {};
+  o.median_passes = 0;
+  EXPECT_EQ(o.Validate(), "median_passes must be in [1, 10]");
   o = {};
   o.family = PlaneFamily::kGroundParallel;
   o.ground.camera_height_m = 0.3, o.max_height_m = 0.5;
