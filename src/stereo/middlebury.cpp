@@ -222,6 +222,12 @@ SweepOptions MiddleburyOptions(const MiddleburyCalib& calib, int num_disparities
   // A one-disparity step costs 3x the map's (P2 as the map's): chosen on Adirondack..Piano,
   // confirmed on PianoL..Teddy (docs/experiments.md).
   o.p1 = 192;
+  // All eight SGM paths (the pair is small enough to hold its volume) and two passes of a 5 px
+  // median over the winners: passes chosen on the same five scenes within the time budget (1.5x
+  // SGBM), each further pass gaining under 0.05 points of bad2 for 0.03 of SGBM's time.
+  o.aggregation_paths = 8;
+  o.median_px = 5;
+  o.median_passes = 2;
   return o;
 }
 
@@ -254,14 +260,21 @@ DisparityScores ScoreDisparity(const cv::Mat& disparity, const cv::Mat& gt, cons
   return s;
 }
 
-cv::Mat RunSgbmPeer(const cv::Mat& left, const cv::Mat& right, int num_disparities) {
-  auto sgbm = cv::StereoSGBM::create(0, num_disparities, 5, 8 * 3 * 25, 32 * 3 * 25, 1, 0, 10, 100, 2,
-                                     cv::StereoSGBM::MODE_SGBM_3WAY);
+cv::Ptr<cv::StereoSGBM> MakeSgbmPeer(int num_disparities) {
+  return cv::StereoSGBM::create(0, num_disparities, 5, 8 * 3 * 25, 32 * 3 * 25, 1, 0, 10, 100, 2,
+                                cv::StereoSGBM::MODE_SGBM_3WAY);
+}
+
+cv::Mat RunSgbmPeer(cv::StereoSGBM& sgbm, const cv::Mat& left, const cv::Mat& right) {
   cv::Mat fixed, disparity;
-  sgbm->compute(left, right, fixed);
+  sgbm.compute(left, right, fixed);
   fixed.convertTo(disparity, CV_32F, 1.0 / 16);
   disparity.setTo(std::numeric_limits<float>::quiet_NaN(), fixed < 0);
   return disparity;
+}
+
+cv::Mat RunSgbmPeer(const cv::Mat& left, const cv::Mat& right, int num_disparities) {
+  return RunSgbmPeer(*MakeSgbmPeer(num_disparities), left, right);
 }
 
 MiddleburyEvaluation EvaluateMiddlebury(const std::filesystem::path& scene_dir, int repeats) {
@@ -276,9 +289,10 @@ MiddleburyEvaluation EvaluateMiddlebury(const std::filesystem::path& scene_dir, 
   cv::setNumThreads(1);
   DepthResult depth;
   ev.ours.time_s = MedianTime(repeats, [&] { depth = sweep.Run(scene.left, scene.right, rig); });
+  // The matcher is made once and kept, as the sweep keeps its volume from run to run.
+  const cv::Ptr<cv::StereoSGBM> sgbm = MakeSgbmPeer(ev.num_disparities);
   cv::Mat sgbm_disparity;
-  ev.sgbm.time_s =
-      MedianTime(repeats, [&] { sgbm_disparity = RunSgbmPeer(scene.left, scene.right, ev.num_disparities); });
+  ev.sgbm.time_s = MedianTime(repeats, [&] { sgbm_disparity = RunSgbmPeer(*sgbm, scene.left, scene.right); });
   cv::setNumThreads(threads);
 
   // Depth back to disparity: d = f B / Z - doffs.

@@ -2,6 +2,7 @@
 // Middlebury v3 stereo scenes (Scharstein et al., GCPR 2014) as a real-data check of the space
 // sweep: a rectified pair is a rig whose fronto-parallel planes are whole disparities, and
 // OpenCV's StereoSGBM runs on the same pair as the peer.
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
 #include <Eigen/Core>
@@ -62,7 +63,9 @@ struct MiddleburyEvaluation {
 // speckle 100 / 2, disp12MaxDiff 1) with cv::setNumThreads(1) on the same disparity range.
 MiddleburyEvaluation EvaluateMiddlebury(const std::filesystem::path& scene_dir, int repeats = 3);
 
-// StereoSGBM disparity (CV_32F, NaN where invalid) with the parameters above.
-cv::Mat RunSgbmPeer(const cv::Mat& left, const cv::Mat& right, int num_disparities);
+// StereoSGBM with the parameters above, and its disparity (CV_32F, NaN where invalid).
+cv::Ptr<cv::StereoSGBM> MakeSgbmPeer(int num_disparities);
+cv::Mat RunSgbmPeer(cv::StereoSGBM& sgbm, const cv::Mat& left, const cv::Mat& right);
+cv::Mat RunSgbmPeer(const cv::Mat& left, const cv::Mat& right, int num_disparities);  // a new matcher
 
 }  // namespace rovernav::stereo
