@@ -211,7 +211,7 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
     right_mean = sum_right / n;
   }
   std::vector<float> rev_grey(rev_len), rev_mean(rev_len), rev_q(rev_len), rev_valid(rev_len);
-  auto fill_reversed = [&](int y) {
+  auto fill_reversed = [&](int y) ROVERNAV_INLINE {
     const float *grey = right.ptr<float>(y), *mean = right_mean.ptr<float>(y), *q = q_right.ptr<float>(y);
     for (int j = 0; j < rev_len; ++j) {
       const int u = W - 1 + s0 - j;
@@ -250,7 +250,7 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
     warper.emplace(right_8u);
   }
   // Row y of the right image warped through plane k.
-  auto warped_row = [&](int k, int y) -> const std::uint8_t* {
+  auto warped_row = [&](int k, int y) ROVERNAV_INLINE -> const std::uint8_t* {
     const int index = y / kStripRows, slot = index % 2;
     if (strip_index[slot] != index) {
       strip_index[slot] = index;
@@ -331,7 +331,7 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
 
   // General path: add row y_new's products to graw and remove row y_old's (y_old < 0: none).
   std::vector<float> l_pad_new(padded), l_pad_old(padded), w_pad_new(padded), w_pad_old(padded);
-  auto pad_left = [&](int y, std::vector<float>& out) {
+  auto pad_left = [&](int y, std::vector<float>& out) ROVERNAV_INLINE {
     const float* L = left.ptr<float>(y);
     for (int j = 0; j < padded; ++j) out[j] = L[std::clamp(j - r, 0, W - 1)];
   };
@@ -391,7 +391,7 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
   std::vector<std::vector<float>> doubling(wide ? top_bit : 0, std::vector<float>(padded));
   std::array<std::vector<float>, 3> row_sums;
   for (int q = 0; q < nq && wide; ++q) row_sums[q].assign(W, 0.f);
-  auto horizontal_sums = [&](const float* __restrict g, float* __restrict out) {
+  auto horizontal_sums = [&](const float* __restrict g, float* __restrict out) ROVERNAV_INLINE {
     // levels[b] = s_b for b < top_bit (levels[0] = g itself).
     const float* levels[8] = {g};
     int len = padded;  // s_b is defined for x < padded - 2^b + 1
@@ -531,7 +531,7 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
 
   // Winner-take-all, uniqueness against every non-neighbouring plane, parabolic refinement, on
   // row y's summed costs (sums: the row's path layout).
-  auto finish_row = [&](int y, Cost* sums) {
+  auto finish_row = [&](int y, Cost* sums) ROVERNAV_INLINE {
     const float* QL = q_left.ptr<float>(y);
     float* plane_out = out.plane.ptr<float>(y);
     float* conf_out = out.confidence.ptr<float>(y);
