@@ -36,6 +36,10 @@ Command RegisterLocalizeCommand(CLI::App& root, const GlobalOptions& global) {
             std::printf("  %d keyframes, %d landmarks (%d observations), %d orbital ROIs, %d ties; association %.2f s, "
                         "solve %.2f s\n",
                         s.keyframes, s.landmarks, s.observations, s.rois, s.ties, s.association_s, s.solve_s);
+            if (s.rejected_landmarks > 0) {
+              std::printf("  %d landmarks left without a position: none of their observations fits (merged rocks)\n",
+                          s.rejected_landmarks);
+            }
             return 0;  // not_localized is an answer, not a failure
           }};
 }

@@ -231,6 +231,7 @@ LocalizationResult Localize(const LocalizationInput& input, const LocalizeOption
     result.landmark_map.clear();
     for (const RoverLandmark& l : input.landmarks) result.landmark_map.push_back(l.p_site);
     result.landmark_covariance.assign(n_lm, Eigen::Matrix3d::Zero());
+    result.landmark_rejected.assign(n_lm, 0);
     return result;
   };
   if (result.anchor_window < 0) {
@@ -409,6 +410,7 @@ LocalizationResult Localize(const LocalizationInput& input, const LocalizeOption
   result.yaw_sigma_rad = refined.yaw_sigma_rad;
   for (std::size_t l = 0; l < n_lm; ++l) result.landmark_map.push_back(T_map_site * state.p_site[l]);
   result.landmark_covariance = refined.landmark_covariance;
+  result.landmark_rejected = refined.landmark_rejected;
   return result;
 }
 

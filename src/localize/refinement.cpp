@@ -48,6 +48,9 @@ Rigid3d AlignmentTransform(const Eigen::Vector4d& alignment) {
   return T;
 }
 
+// An observation this many Huber widths out is rejected (its weight under a fifth of an inlier's).
+constexpr double kRejectedHuberWidths = 3.0;
+
 RefinementOutput Refine(const LocalizationInput& input, const RefinementState& initial,
                         const std::vector<std::pair<int, int>>& ties, const LocalizeOptions& options,
                         bool compute_covariance) {
@@ -147,6 +150,30 @@ RefinementOutput Refine(const LocalizationInput& input, const RefinementState& i
   out.position_covariance.assign(n_kf, Eigen::Matrix3d::Zero());
   out.yaw_sigma_rad.assign(n_kf, 0.0);
   out.landmark_covariance.assign(n_lm, Eigen::Matrix3d::Zero());
+
+  // A landmark whose every observation lies beyond the robust loss at the solution (one that
+  // merged two rocks) has lost its pull: the solver leaves it drifting along its rays, towards
+  // infinity, where its Jacobian vanishes and the marginal covariance is rank-deficient. It
+  // informs no pose, so it leaves the problem before the covariance and gets no position. A tied
+  // landmark stays: the tie holds it.
+  out.landmark_rejected.assign(n_lm, 0);
+  std::vector<char> tied(n_lm, 0);
+  for (auto [l, r] : ties) tied[static_cast<std::size_t>(l)] = 1;
+  const double reject_sigmas = kRejectedHuberWidths * options.huber_sigmas;
+  for (std::size_t l = 0; l < n_lm; ++l) {
+    if (!in_problem[l] || tied[l]) continue;
+    bool all_rejected = true;
+    for (const Observation& o : input.landmarks[l].observations) {
+      const auto k = static_cast<std::size_t>(o.keyframe);
+      Eigen::Vector3d r;
+      const bool in_front = StereoReprojectionCost(input.camera, o)(q[k].coeffs().data(), t[k].data(), p[l].data(), r.data());
+      if (in_front && r.norm() <= reject_sigmas) all_rejected = false;
+    }
+    if (!all_rejected) continue;
+    out.landmark_rejected[l] = 1;
+    in_problem[l] = 0;
+    if (out.usable) problem.RemoveParameterBlock(p[l].data());
+  }
   if (!compute_covariance || !out.usable || ties.empty()) return out;
 
   const auto covariance_start = std::chrono::steady_clock::now();

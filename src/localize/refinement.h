@@ -30,6 +30,9 @@ struct RefinementOutput {
   std::vector<Eigen::Matrix3d> position_covariance;   // map frame, per keyframe
   std::vector<double> yaw_sigma_rad;                  // map frame, per keyframe
   std::vector<Eigen::Matrix3d> landmark_covariance;   // map frame, per landmark
+  // Per landmark: every observation beyond the robust loss at the solution, untied: out of the
+  // covariance (and zero there), no localized position.
+  std::vector<char> landmark_rejected;
   // Per keyframe (0 for the first): the whitened VO residual's squared norm at the solution, 6 dof.
   std::vector<double> vo_chi2;
 };

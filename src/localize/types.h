@@ -141,6 +141,9 @@ struct LocalizationResult {
   std::vector<double> yaw_sigma_rad;
   std::vector<Eigen::Vector3d> landmark_map;        // per landmark
   std::vector<Eigen::Matrix3d> landmark_covariance;
+  // Per landmark: every observation beyond the robust loss at the solution (a landmark that
+  // merged two rocks): left out of the covariance, no localized position.
+  std::vector<char> landmark_rejected;
   std::vector<Tie> ties;
   std::vector<WindowEvidence> windows;
   int anchor_window = -1;

@@ -1,6 +1,7 @@
 #include "pipeline/localize_stage.h"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -350,6 +351,7 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
       store::InsertLocalizedPose(store, run_id, p);
     }
     for (std::size_t l = 0; l < input.landmarks.size(); ++l) {
+      if (result.landmark_rejected[l]) continue;  // its observations fit nowhere: no position
       store::LandmarkPositionRecord p;
       p.landmark_id = landmark_ids[l];
       p.p_map = result.landmark_map[l];
@@ -379,6 +381,8 @@ LocalizeRunSummary RunLocalization(store::Store& store, const LocalizeRunOptions
   summary.observations = observations_total;
   summary.rois = static_cast<int>(input.rois.size());
   summary.ties = run.n_ties;
+  summary.rejected_landmarks =
+      static_cast<int>(std::count(result.landmark_rejected.begin(), result.landmark_rejected.end(), 1));
   summary.association_s = result.association_s;
   summary.solve_s = result.solve_s;
   return summary;

@@ -48,6 +48,7 @@ struct LocalizeRunSummary {
   std::int64_t run_id = 0;
   std::string decision, reason;
   int keyframes = 0, landmarks = 0, observations = 0, rois = 0, ties = 0;
+  int rejected_landmarks = 0;  // every observation beyond the robust loss: no position (localized runs)
   double association_s = 0, solve_s = 0;
 };
 

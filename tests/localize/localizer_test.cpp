@@ -2,6 +2,7 @@
 // with noise, covariances against the spread over seeds, no confident wrong answer.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
@@ -53,6 +54,44 @@ TEST(LocalizerTest, NoisyConstellationWithinSigma) {
   const Eigen::Vector2d d = (r.T_map_body[last].translation() - s.truth_T_map_body[last].translation()).head<2>();
   const Eigen::Matrix2d P = r.position_covariance[last].topLeftCorner<2, 2>();
   EXPECT_LT(std::sqrt(d.dot(P.inverse() * d)), 3.5);
+  const auto e = HorizontalErrors(r.T_map_body, s.truth_T_map_body);
+  EXPECT_LT(e.rms_m, 0.25);
+}
+
+// Found on simulated 100 m traverses: a rover landmark that merged two rocks seen from different
+// keyframes has no position that fits its observations; under the Huber loss the solver pushes it
+// along its rays towards infinity, where its Jacobian vanishes and the marginal covariance is
+// rank-deficient, which made a sound localization "not_localized". Such a landmark is left out of
+// the covariance and gets no localized position; the traverse still localizes.
+TEST(LocalizerTest, ALandmarkEveryObservationRejectsIsLeftOutOfTheCovariance) {
+  SyntheticOptions o;
+  o.path_length_m = 150;
+  o.seed = 12;
+  auto s = MakeSyntheticTraverse(o);
+  // Two rocks 3 m or more apart, seen first from keyframes at most 3 apart: their first
+  // observations joined as one landmark (in front of both cameras, as a tracking mix-up is).
+  const std::vector<RoverLandmark>& lms = s.input.landmarks;
+  std::size_t a = 0, b = 0;
+  for (std::size_t i = 0; i < lms.size() && b == 0; ++i) {
+    for (std::size_t j = 0; j < lms.size() && b == 0; ++j) {
+      if (lms[i].observations.empty() || lms[j].observations.empty()) continue;
+      const int di = lms[j].observations.front().keyframe - lms[i].observations.front().keyframe;
+      if (di >= 1 && di <= 3 && (lms[i].p_site - lms[j].p_site).norm() > 3.0) a = i, b = j;
+    }
+  }
+  ASSERT_NE(b, 0u);
+  RoverLandmark merged = lms[a];
+  merged.landmark_id = 1000000;
+  merged.observations = {lms[a].observations.front(), lms[b].observations.front()};
+  s.input.landmarks.push_back(merged);
+  const std::size_t m = s.input.landmarks.size() - 1;
+
+  const LocalizationResult r = Localize(s.input, LocalizeOptions{});
+  ASSERT_TRUE(r.localized) << r.reason;
+  EXPECT_TRUE(r.covariance_ok);
+  ASSERT_EQ(r.landmark_rejected.size(), s.input.landmarks.size());
+  EXPECT_TRUE(r.landmark_rejected[m]);
+  EXPECT_EQ(std::count(r.landmark_rejected.begin(), r.landmark_rejected.end(), 1), 1);
   const auto e = HorizontalErrors(r.T_map_body, s.truth_T_map_body);
   EXPECT_LT(e.rms_m, 0.25);
 }
