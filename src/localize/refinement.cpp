@@ -48,7 +48,8 @@ Rigid3d AlignmentTransform(const Eigen::Vector4d& alignment) {
   return T;
 }
 
-// An observation this many Huber widths out is rejected (its weight under a fifth of an inlier's).
+// An observation this many Huber widths out is rejected: its Huber weight is a third of an
+// inlier's or less, and a landmark with only such observations is held by none of them.
 constexpr double kRejectedHuberWidths = 3.0;
 
 RefinementOutput Refine(const LocalizationInput& input, const RefinementState& initial,
