@@ -599,6 +599,12 @@ __attribute__((target_clones("avx2", "default"))) KernelOutput RunSweepKernel(co
     // The row's costs and path sums: in the volume with eight paths, else in the row buffers.
     Cost* const cost_base = eight_paths ? volume_cost + y * path_row : cost_row.data();
     Cost* const sum_base = eight_paths ? volume_sum + y * path_row : sum_row.data();
+    if (eight_paths) {  // the volume is not zeroed; the winner search reads (and restores) the padding
+      for (int x = 0; x < W + 2; ++x) {
+        sum_base[static_cast<std::size_t>(x) * Kp] = 0;
+        sum_base[static_cast<std::size_t>(x) * Kp + K + 1] = 0;
+      }
+    }
     const float* SL = sum_left.ptr<float>(y);
     const float* QL = q_left.ptr<float>(y);
     if (fast) {
