@@ -15,7 +15,7 @@ constexpr int kMaxWindow = 31;
 }  // namespace
 
 // Compiled for AVX2 and for the baseline, chosen at run time (as the sweep kernel): the same
-// operations without FMA, so the same bits, in 0.72 of the time on the map's refinement.
+// operations without FMA, so the same bits.
 __attribute__((target_clones("avx2", "default"))) RefineCounts RefineSubPlane(const cv::Mat& left, const cv::Mat& right, const Eigen::Matrix3d& H0,
                             const Eigen::Matrix3d& dH, int num_planes, const RefineParams& params,
                             cv::Mat* plane, cv::Mat* reason) {
