@@ -14,9 +14,7 @@ constexpr int kMaxWindow = 31;
 
 }  // namespace
 
-// Compiled for AVX2 and for the baseline, chosen at run time (as the sweep kernel): the same
-// operations without FMA, so the same bits.
-__attribute__((target_clones("avx2", "default"))) RefineCounts RefineSubPlane(const cv::Mat& left, const cv::Mat& right, const Eigen::Matrix3d& H0,
+RefineCounts RefineSubPlane(const cv::Mat& left, const cv::Mat& right, const Eigen::Matrix3d& H0,
                             const Eigen::Matrix3d& dH, int num_planes, const RefineParams& params,
                             cv::Mat* plane, cv::Mat* reason) {
   CV_Assert(left.type() == CV_32F && right.type() == CV_32F && plane->type() == CV_32F &&
@@ -30,9 +28,7 @@ __attribute__((target_clones("avx2", "default"))) RefineCounts RefineSubPlane(co
   // taken as affine (its Jacobian at the centre): the second-order term of a NavCam homography
   // over +-15 px is far below a thousandth of a pixel.
   const std::size_t right_step = right.step1();
-  // Inlined into the parallel body, which each clone of this function compiles for its own
-  // instruction set.
-  const auto zncc_at = [&](const float* l0, int x, int y, double t, float norm_l) __attribute__((always_inline)) {
+  const auto zncc_at = [&](const float* l0, int x, int y, double t, float norm_l) {
     const Eigen::Matrix3d H = H0 + t * dH;
     const Eigen::Vector3d hc = H * Eigen::Vector3d(x, y, 1.0);
     const double uc = hc.x() / hc.z(), vc = hc.y() / hc.z();
