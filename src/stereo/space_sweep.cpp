@@ -137,6 +137,25 @@ PinholeIntrinsics IntrinsicsAtLevel(const PinholeIntrinsics& intrinsics, int lev
 
 namespace {
 
+// Planes n . p = D_t with 1 / D_t = s_far + t s_step (t the sub-plane index): pixel (x, y) meets
+// plane t at depth z = 1 / ((s_far + t s_step) (n . r)), r = K^-1 (x, y, 1); a ray with n . r <= 0
+// never meets the family.
+struct PlaneDepth {
+  PlaneDepth(const PinholeIntrinsics& camera, const Eigen::Vector3d& normal_left, double s_far, double s_step)
+      : a(camera.K().inverse().transpose() * normal_left), s_far(s_far), s_step(s_step) {}
+  explicit PlaneDepth(const DepthResult& r)  // from a result's plane distances
+      : PlaneDepth(r.camera, r.plane_normal_left, 1.0 / r.plane_distance_m.front(),
+                   (1.0 / r.plane_distance_m.back() - 1.0 / r.plane_distance_m.front()) /
+                       static_cast<double>(r.plane_distance_m.size() - 1)) {}
+  double NDotRay(int x, int y) const { return a.x() * x + a.y() * y + a.z(); }
+  bool Meets(int x, int y) const { return NDotRay(x, y) > 1e-9; }
+  float Depth(int x, int y, float plane) const {
+    return static_cast<float>(1.0 / ((s_far + plane * s_step) * NDotRay(x, y)));
+  }
+  Eigen::Vector3d a;  // n . r = a . (x, y, 1)
+  double s_far, s_step;
+};
+
 // One sweep with the left camera as reference; reason gets internal::Reason per pixel.
 DepthResult SweepOnce(const cv::Mat& left, const cv::Mat& right, const StereoRig& rig, const SweepOptions& o,
                       cv::Mat* reason) {
@@ -210,18 +229,17 @@ DepthResult SweepOnce(const cv::Mat& left, const cv::Mat& right, const StereoRig
   result.confidence = k_out.confidence;
   result.depth_m.create(L.size(), CV_32F);
   const Eigen::Matrix3d K_inv = K_left.inverse();
-  const Eigen::Vector3d a = K_inv.transpose() * result.plane_normal_left;  // n . r = a . (x, y, 1)
+  const PlaneDepth plane_depth(result.camera, result.plane_normal_left, s_far, s_step);
   for (int y = 0; y < L.rows; ++y) {
     float* plane = result.plane.ptr<float>(y);
     float* depth = result.depth_m.ptr<float>(y);
     std::uint8_t* reason = k_out.reason.ptr<std::uint8_t>(y);
     for (int x = 0; x < L.cols; ++x) {
-      const double n_dot_r = a.x() * x + a.y() * y + a.z();
-      if (!std::isnan(plane[x]) && n_dot_r <= 1e-9) {  // ray never meets the plane family
+      if (!std::isnan(plane[x]) && !plane_depth.Meets(x, y)) {
         plane[x] = nan;
         reason[x] = internal::kUnobserved;
       }
-      depth[x] = std::isnan(plane[x]) ? nan : static_cast<float>(1.0 / ((s_far + plane[x] * s_step) * n_dot_r));
+      depth[x] = std::isnan(plane[x]) ? nan : plane_depth.Depth(x, y, plane[x]);
     }
   }
 
@@ -380,21 +398,14 @@ DepthResult SpaceSweep::Run(const cv::Mat& left, const cv::Mat& right, const Ste
       }
     }
   }
-  // A plane index's depth along pixel (x, y)'s ray: rays that meet the plane family (n . r > 0)
-  // are the only ones a plane index gives a depth.
-  const Eigen::Vector3d a = result.camera.K().inverse().transpose() * result.plane_normal_left;
-  const double s_far = 1.0 / result.plane_distance_m.front();
-  const double s_step = (1.0 / result.plane_distance_m.back() - s_far) / (result.plane_distance_m.size() - 1);
-  auto depth_of = [&](int x, int y, float plane) {
-    return static_cast<float>(1.0 / ((s_far + plane * s_step) * (a.x() * x + a.y() * y + a.z())));
-  };
+  const PlaneDepth plane_depth(result);
   // Hole filling comes after the counts above: they are the checks' verdict, and the filled
   // pixels are counted apart (of the invalid ones).
   if (options_.fill_max_px > 0) {
     cv::Mat fillable(result.plane.size(), CV_8U);
     for (int y = 0; y < fillable.rows; ++y) {
       std::uint8_t* can = fillable.ptr<std::uint8_t>(y);
-      for (int x = 0; x < fillable.cols; ++x) can[x] = a.x() * x + a.y() * y + a.z() > 1e-9 ? 1 : 0;
+      for (int x = 0; x < fillable.cols; ++x) can[x] = plane_depth.Meets(x, y) ? 1 : 0;
     }
     internal::FillParams fill;
     fill.max_px = options_.fill_max_px >> options_.pyramid_level;
@@ -409,7 +420,7 @@ DepthResult SpaceSweep::Run(const cv::Mat& left, const cv::Mat& right, const Ste
       float* confidence = result.confidence.ptr<float>(y);
       for (int x = 0; x < result.depth_m.cols; ++x) {
         if (std::isnan(plane[x]) || !std::isnan(depth[x])) continue;
-        depth[x] = depth_of(x, y, plane[x]);
+        depth[x] = plane_depth.Depth(x, y, plane[x]);
         confidence[x] = 0.f;
       }
     }
@@ -422,7 +433,7 @@ DepthResult SpaceSweep::Run(const cv::Mat& left, const cv::Mat& right, const Ste
       const float* old = before.ptr<float>(y);
       float* depth = result.depth_m.ptr<float>(y);
       for (int x = 0; x < result.depth_m.cols; ++x) {
-        if (plane[x] != old[x] && !std::isnan(plane[x])) depth[x] = depth_of(x, y, plane[x]);
+        if (plane[x] != old[x] && !std::isnan(plane[x])) depth[x] = plane_depth.Depth(x, y, plane[x]);
       }
     }
   }
