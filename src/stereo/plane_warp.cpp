@@ -45,22 +45,54 @@ __attribute__((target("avx2"))) int SampleAvx2(const std::uint8_t* padded, int s
   return i;
 }
 
-std::atomic<bool> g_avx2_allowed{true};  // PlaneWarper::UseAvx2ForTesting
+// SampleAvx2's arithmetic on sixteen pixels at once; the values fit a byte (at most
+// (32 x 32 x 255 + 512) >> 10 = 255), so they are truncated to bytes, not saturated.
+__attribute__((target("avx512f"))) int SampleAvx512(const std::uint8_t* padded, int step, const int* offset,
+                                                   const int* fx, const int* fy, int count, std::uint8_t* out) {
+  const __m512i low_byte = _mm512_set1_epi32(0xFF), full = _mm512_set1_epi32(kTabSize),
+                half = _mm512_set1_epi32(512);
+  int i = 0;
+  for (; i + 16 <= count; i += 16) {
+    const __m512i o = _mm512_loadu_si512(offset + i);
+    const __m512i row0 = _mm512_i32gather_epi32(o, padded, 1);
+    const __m512i row1 = _mm512_i32gather_epi32(o, padded + step, 1);
+    const __m512i ax = _mm512_loadu_si512(fx + i), ay = _mm512_loadu_si512(fy + i);
+    const __m512i bx = _mm512_sub_epi32(full, ax), by = _mm512_sub_epi32(full, ay);
+    const __m512i top =
+        _mm512_add_epi32(_mm512_mullo_epi32(bx, _mm512_and_si512(row0, low_byte)),
+                         _mm512_mullo_epi32(ax, _mm512_and_si512(_mm512_srli_epi32(row0, 8), low_byte)));
+    const __m512i bottom =
+        _mm512_add_epi32(_mm512_mullo_epi32(bx, _mm512_and_si512(row1, low_byte)),
+                         _mm512_mullo_epi32(ax, _mm512_and_si512(_mm512_srli_epi32(row1, 8), low_byte)));
+    const __m512i value = _mm512_srli_epi32(
+        _mm512_add_epi32(_mm512_add_epi32(_mm512_mullo_epi32(by, top), _mm512_mullo_epi32(ay, bottom)), half), 10);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i), _mm512_cvtepi32_epi8(value));
+  }
+  return i;
+}
+
+std::atomic<bool> g_simd_allowed{true};  // PlaneWarper::UseSimdForTesting
 
 bool HasAvx2() {
   static const bool has = (__builtin_cpu_init(), __builtin_cpu_supports("avx2"));
-  return has && g_avx2_allowed.load(std::memory_order_relaxed);
+  return has && g_simd_allowed.load(std::memory_order_relaxed);
 }
 
-// The positions' loop vectorises (AVX2 clone: four doubles per instruction; no FMA, which would
-// change the rounding).
-__attribute__((target_clones("avx2", "default"))) void WarpRows(const cv::Mat& padded, int width, int height,
+bool HasAvx512() {
+  static const bool has = (__builtin_cpu_init(), __builtin_cpu_supports("avx512f"));
+  return has && g_simd_allowed.load(std::memory_order_relaxed);
+}
+
+// The positions' loop vectorises (AVX-512 clone: eight doubles per instruction, AVX2 four; no
+// FMA, which would change the rounding: the file compiles with -ffp-contract=off, since AVX-512
+// implies FMA).
+__attribute__((target_clones("avx512f", "avx2", "default"))) void WarpRows(const cv::Mat& padded, int width, int height,
                                                                 const double* M, cv::Mat* dst) {
   const std::uint8_t* source = padded.ptr<std::uint8_t>(0);
   const int step = static_cast<int>(padded.step);
   const int rows = dst->rows, cols = dst->cols;
   const int block_cols = std::min(kBlockArea / std::min(kBlockRows, rows), cols);
-  const bool avx2 = HasAvx2();
+  const bool avx2 = HasAvx2(), avx512 = HasAvx512();
   alignas(32) int offset[kBlockArea], fx[kBlockArea], fy[kBlockArea];
   for (int y = 0; y < rows; ++y) {
     std::uint8_t* out = dst->ptr<std::uint8_t>(y);
@@ -82,7 +114,8 @@ __attribute__((target_clones("avx2", "default"))) void WarpRows(const cv::Mat& p
         fy[i] = Y & (kTabSize - 1);
       }
       std::uint8_t* o = out + x0;
-      int i = avx2 ? SampleAvx2(source, step, offset, fx, fy, n, o) : 0;
+      int i = avx512 ? SampleAvx512(source, step, offset, fx, fy, n, o) : 0;
+      if (avx2) i += SampleAvx2(source, step, offset + i, fx + i, fy + i, n - i, o + i);
       for (; i < n; ++i) {
         const std::uint8_t* p = source + offset[i];
         const int ax = fx[i], bx = kTabSize - ax;
@@ -101,7 +134,7 @@ PlaneWarper::PlaneWarper(const cv::Mat& src) : width_(src.cols), height_(src.row
   cv::copyMakeBorder(src, padded_, 1, 1, 1, 3, cv::BORDER_REPLICATE);
 }
 
-void PlaneWarper::UseAvx2ForTesting(bool use) { g_avx2_allowed.store(use, std::memory_order_relaxed); }
+void PlaneWarper::UseSimdForTesting(bool use) { g_simd_allowed.store(use, std::memory_order_relaxed); }
 
 void PlaneWarper::Warp(const cv::Matx33d& M, cv::Size size, cv::Mat* dst) const {
   dst->create(size, CV_8UC1);

@@ -21,7 +21,7 @@ class PlaneWarper {
   void Warp(const cv::Matx33d& M, cv::Size size, cv::Mat* dst) const;
 
   // Tests: false samples with the scalar code a CPU without AVX2 runs (the same bytes).
-  static void UseAvx2ForTesting(bool use);
+  static void UseSimdForTesting(bool use);
 
  private:
   cv::Mat padded_;  // src with one replicated row and column before, one row and three columns after

@@ -38,11 +38,11 @@ void ExpectSameBytesAsWarpPerspective() {
 
 TEST(PlaneWarp, SameBytesAsWarpPerspectiveInsideAndBeyondTheBorder) { ExpectSameBytesAsWarpPerspective(); }
 
-// The scalar sampling of CPUs without AVX2 (here it runs only for each block's last pixels).
+// The scalar sampling of CPUs without AVX2 (with it, it runs only for each block's last pixels).
 TEST(PlaneWarp, SameBytesWithoutAvx2) {
-  PlaneWarper::UseAvx2ForTesting(false);
+  PlaneWarper::UseSimdForTesting(false);
   ExpectSameBytesAsWarpPerspective();
-  PlaneWarper::UseAvx2ForTesting(true);
+  PlaneWarper::UseSimdForTesting(true);
 }
 
 }  // namespace
