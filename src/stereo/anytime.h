@@ -14,15 +14,15 @@ struct AnytimeModel {
   // Seconds per evaluated (pixel, plane) on one core: cost, 5-path aggregation and WTA, each sweep
   // (the left-right check's second sweep counts again). Measured by tests/bench/stereo_bench.cpp
   // ("without refinement and speckles": the map pass's two ground-parallel sweeps of 160 planes on a
-  // 1024x1024 pair with the map's 17 px window, clang Release, one thread, 2026-12-25, median of
-  // five runs).
-  double seconds_per_pixel_plane_warped = 6.1e-9;   // unrectified pairs: homography resampling
+  // 1024x1024 pair with the map's 17 px window, clang Release, one thread, AVX-512 plane warp,
+  // 2026-12-25, the middle of five runs' medians: 5.44-5.64e-9).
+  double seconds_per_pixel_plane_warped = 5.5e-9;   // unrectified pairs: homography resampling
   double seconds_per_pixel_plane_shifted = 3.0e-9;  // rectified pairs: whole-disparity shifts (older figure)
   bool rectified = false;                           // which of the two applies
   // Raw-ZNCC sub-plane refinement (SweepOptions::refine_step_px > 0) and the post-passes (speckles,
   // hole filling, and the map's ground fit before the sweep), as a factor on the sweeps (the
   // bench's map pass against the same pass without them).
-  double refinement_factor = 1.38;
+  double refinement_factor = 1.43;  // 1.42-1.44 in the same runs
   int min_planes = 16;                              // never sweep fewer planes than this
 
   std::string Validate() const;
