@@ -114,6 +114,7 @@ json TaskJson(const Task& t) {
   json j = {{"id", t.id},       {"name", t.name}, {"stage", t.stage}, {"traverse", t.traverse},
             {"after", t.after}, {"args", t.args}};
   if (t.sol) j["sol"] = t.sol->ToString();
+  if (t.chained_after >= 0) j["chained_after"] = t.chained_after;
   return j;
 }
 
@@ -147,6 +148,7 @@ std::vector<Task> ReadTaskList(const Plan& plan) {
       }
       t.after = j.at("after").get<std::vector<int>>();
       t.args = j.at("args").get<std::vector<std::string>>();
+      t.chained_after = j.value("chained_after", -1);
       tasks.push_back(t);
     }
     return tasks;
@@ -340,8 +342,10 @@ Attempt StartAttempt(const Plan& plan, const std::string& binary, const Task& ta
   s.host = HostName();
   s.pid = getpid();
   s.child_pid = 0;
+  // The array task this process runs in (a chained task runs in its chain's first task's).
   const char* array_job = std::getenv("SLURM_ARRAY_JOB_ID");
-  s.job_id = array_job != nullptr ? std::string(array_job) + "_" + std::to_string(task.id) : "";
+  const char* array_task = std::getenv("SLURM_ARRAY_TASK_ID");
+  s.job_id = array_job != nullptr && array_task != nullptr ? std::string(array_job) + "_" + array_task : "";
   ++s.attempts;
   std::error_code ec;
   const fs::path log = LogPath(plan, task.id);
@@ -795,6 +799,26 @@ SubmitSummary RunLocal(const Plan& plan, const std::string& binary, int processe
   return summary;
 }
 
+namespace {
+
+// Marks the tasks to be run in the array task of the one they wait for (Task::chained_after). A
+// task is chained when it waits for exactly one task, which is to be run now and waited for by no other
+// task, so that running both in one array task delays nothing and saves Slurm a launch (about a
+// second each on docs/batch.md's cluster) and the wait for the whole array before it.
+void ChainTasks(const std::vector<TaskStatus>& status, std::vector<Task>* tasks) {
+  std::map<int, int> waiting_for;  // task -> how many tasks wait for it
+  for (const Task& t : *tasks)
+    for (int before : t.after) ++waiting_for[before];
+  for (Task& t : *tasks) {
+    if (status[static_cast<std::size_t>(t.id)].state == TaskState::kDone || t.after.size() != 1) continue;
+    const int before = t.after.front();
+    if (status[static_cast<std::size_t>(before)].state != TaskState::kDone && waiting_for[before] == 1)
+      t.chained_after = before;
+  }
+}
+
+}  // namespace
+
 SubmitSummary SubmitSlurm(const Plan& plan, const std::string& binary) {
   std::vector<Task> tasks = ExpandPlan(plan);
   if (!HaveCommand("sbatch"))
@@ -805,6 +829,7 @@ SubmitSummary SubmitSlurm(const Plan& plan, const std::string& binary) {
   summary.tasks = static_cast<int>(tasks.size());
   for (const TaskStatus& s : status) summary.done += s.state == TaskState::kDone;
   if (summary.done == summary.tasks) return summary;
+  ChainTasks(status, &tasks);
   WriteTaskList(plan, tasks);
   std::map<int, std::string> job_of_task;  // this submission's array job per task
   for (const PlanStage& stage : plan.stages) {
@@ -812,6 +837,21 @@ SubmitSummary SubmitSlurm(const Plan& plan, const std::string& binary) {
     std::set<std::string> dependencies;
     for (const Task& t : tasks) {
       if (t.stage != stage.name || status[static_cast<std::size_t>(t.id)].state == TaskState::kDone) continue;
+      if (t.chained_after >= 0) {
+        int first = t.chained_after;  // the chain's first task: its array task runs this one
+        while (tasks[static_cast<std::size_t>(first)].chained_after >= 0)
+          first = tasks[static_cast<std::size_t>(first)].chained_after;
+        job_of_task[t.id] = job_of_task.at(first);
+        StateFile s;
+        if (const auto previous = ReadStateFile(plan, t)) s = *previous;
+        s.task = t.name;
+        s.state = "queued";
+        s.job_id = job_of_task[t.id] + "_" + std::to_string(first);
+        s.pid = 0;
+        WriteStateFile(plan, t.id, s);
+        ++summary.submitted;
+        continue;
+      }
       ids.push_back(t.id);
       for (int before : t.after)
         if (job_of_task.contains(before)) dependencies.insert(job_of_task[before]);
@@ -865,8 +905,23 @@ int RunTask(const Plan& plan, const std::string& binary, int task_id) {
   const Task& task = tasks[static_cast<std::size_t>(task_id)];
   std::fflush(stdout);
   Attempt attempt = StartAttempt(plan, binary, task, STDOUT_FILENO);
-  const int exit_code = WaitExitCode(attempt.child);
+  int exit_code = WaitExitCode(attempt.child);
   FinishAttempt(plan, task, attempt, exit_code, STDOUT_FILENO);
+  // The tasks SubmitSlurm chained after this one, each into its own log.
+  for (int previous = task_id; exit_code == 0;) {
+    const auto next = std::find_if(tasks.begin(), tasks.end(), [&](const Task& t) { return t.chained_after == previous; });
+    if (next == tasks.end()) break;
+    const fs::path log = LogPath(plan, next->id);
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (fd < 0) Fail(plan, log.string() + ": cannot open (" + std::strerror(errno) + ")");
+    dprintf(STDOUT_FILENO, "== rovernav batch: task %d (%s) runs next in this array task; its log: %s\n", next->id,
+            next->name.c_str(), log.c_str());
+    Attempt chained = StartAttempt(plan, binary, *next, fd);
+    exit_code = WaitExitCode(chained.child);
+    FinishAttempt(plan, *next, chained, exit_code, fd);
+    close(fd);
+    previous = next->id;
+  }
   return exit_code;
 }
 

@@ -46,6 +46,7 @@ struct Task {
   std::optional<SolRange> sol;   // per-sol stages: the task's sol or sols
   std::vector<int> after;         // ids of the tasks it waits for
   std::vector<std::string> args;  // the child command's arguments after the binary
+  int chained_after = -1;  // Slurm: runs in this task's array task, after it (-1: an array task of its own)
 };
 
 // The tasks of a plan over its store (opened read-only): per-sol stages get a task per sol of the
@@ -87,12 +88,15 @@ struct SubmitSummary {
 SubmitSummary RunLocal(const Plan& plan, const std::string& binary, int processes);
 
 // Submits the tasks not done yet as one Slurm array job per stage (`sbatch --array`), a stage
-// after the arrays of the stages it waits for (`--dependency=afterok`). Nothing when all are done.
+// after the arrays of the stages it waits for (`--dependency=afterok`). A task that waits for one
+// task, which no other task waits for, runs in that task's array task after it (a chain of
+// per-sol stages is then one array task per sol). Nothing when all are done.
 SubmitSummary SubmitSlurm(const Plan& plan, const std::string& binary);
 
 // Runs one task of the last submission (rovernav batch PLAN --run-task ID): records it running,
-// runs the child with this process's stdout and stderr (the task's log), records how it ended.
-// Returns the child's exit code (128 + signal when killed).
+// runs the child with this process's stdout and stderr (the task's log), records how it ended;
+// then, while they succeed, the tasks chained after it, each with its own log. Returns the last
+// child's exit code (128 + signal when killed).
 int RunTask(const Plan& plan, const std::string& binary, int task_id);
 
 }  // namespace rovernav::pipeline::batch

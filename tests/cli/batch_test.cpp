@@ -591,5 +591,76 @@ TEST_F(BatchTest, SlurmArrayGivesThePerSolRows) {
   EXPECT_TRUE(cluster.WaitForEmptyQueue(1));
 }
 
+// A per-sol stage after a per-sol stage, through a real Slurm: each map task waits for its sol's
+// vo task alone, so it runs in that vo task's array task (one array job, no launch between
+// them), with a log of its own. When the vo task fails, its map task is left to do, and the next
+// submission runs the two again in one array task.
+TEST_F(BatchTest, SlurmRunsAChainOfPerSolStagesInOneArrayTask) {
+  if (const std::string missing = testing::SlurmCluster::Missing(); !missing.empty()) GTEST_SKIP() << missing;
+  testing::SlurmCluster cluster(*dir_ / "slurm-chain-cluster");
+  ASSERT_TRUE(cluster.up()) << cluster.error();
+  json plan_json = PerSolVoPlan();
+  plan_json["stages"].push_back(
+      {{"stage", "map"}, {"per", "sol"}, {"after", {"vo"}}, {"args", {"--frames", "0", "4", "8"}}});
+  const fs::path plan = MakePlan("slurm-chain", plan_json);
+  {
+    // Sol 2's left images unreadable; kept aside to restore.
+    store::Store store(StoreOf(plan).string());
+    store.db().Exec(
+        "CREATE TABLE kept_images AS SELECT frame_id, left_image FROM frame_images "
+        "WHERE frame_id IN (SELECT frame_id FROM frames WHERE sol = 2)");
+    store.db().Exec(
+        "UPDATE frame_images SET left_image = X'00' WHERE frame_id IN (SELECT frame_id FROM kept_images)");
+  }
+  const auto submit = Batch(plan, "");
+  ASSERT_EQ(submit.exit_code, 0) << submit.out << submit.err;
+  const std::string prefix = "6 of 6 tasks submitted (Slurm array jobs ";
+  const std::size_t at = submit.out.find(prefix);
+  ASSERT_NE(at, std::string::npos) << submit.out;
+  const std::string job = submit.out.substr(at + prefix.size(), submit.out.find(')', at) - at - prefix.size());
+  EXPECT_EQ(job.find(' '), std::string::npos) << "more than one array job: " << submit.out;
+  ASSERT_TRUE(cluster.WaitForEmptyQueue(300)) << "Slurm jobs still queued after 300 s";
+  const auto status = Batch(plan, "--status");
+  ASSERT_EQ(status.exit_code, 0) << status.err;
+  EXPECT_NE(status.out.find("6 tasks: 4 done, 0 running, 0 queued, 1 failed, 1 to do"), std::string::npos)
+      << status.out;
+  EXPECT_EQ(TaskState(plan, 1)["state"], "failed");  // vo sol 2
+  EXPECT_EQ(TaskState(plan, 4)["state"], "queued");  // map sol 2: never ran
+  for (int sol = 0; sol < kSols; ++sol) {
+    const int vo = sol, map = kSols + sol;
+    EXPECT_EQ(TaskState(plan, map)["job_id"], job + "_" + std::to_string(vo)) << sol;
+    if (sol == 1) continue;
+    EXPECT_EQ(TaskState(plan, map)["state"], "done") << sol;
+    EXPECT_GE(TaskState(plan, map)["started_unix"].get<double>(), TaskState(plan, vo)["ended_unix"].get<double>())
+        << sol;
+    const fs::path logs = fs::path(plan.string() + ".d") / "logs";
+    const std::string vo_log = ReadFileText(logs / (std::to_string(vo) + ".log"));
+    const std::string map_log = ReadFileText(logs / (std::to_string(map) + ".log"));
+    EXPECT_NE(vo_log.find("task " + std::to_string(map) + " (map traverse " + *traverse_ + " sol " +
+                          std::to_string(sol + 1) + ") runs next in this array task"),
+              std::string::npos)
+        << vo_log;
+    EXPECT_NE(map_log.find("task " + std::to_string(map) + " done (exit 0)"), std::string::npos) << map_log;
+    EXPECT_EQ(map_log.find("task " + std::to_string(vo) + " "), std::string::npos) << map_log;
+  }
+
+  {
+    store::Store store(StoreOf(plan).string());
+    store.db().Exec(
+        "UPDATE frame_images SET left_image = (SELECT left_image FROM kept_images k "
+        "WHERE k.frame_id = frame_images.frame_id) WHERE frame_id IN (SELECT frame_id FROM kept_images)");
+    store.db().Exec("DROP TABLE kept_images");
+  }
+  const auto again = Batch(plan, "");
+  ASSERT_EQ(again.exit_code, 0) << again.out << again.err;
+  EXPECT_NE(again.out.find("2 of 6 tasks submitted"), std::string::npos) << again.out;
+  ASSERT_TRUE(cluster.WaitForEmptyQueue(300)) << "Slurm jobs still queued after 300 s";
+  const auto done = Batch(plan, "--status");
+  EXPECT_NE(done.out.find("6 tasks: 6 done, 0 running, 0 queued, 0 failed, 0 to do"), std::string::npos)
+      << done.out;
+  EXPECT_EQ(TaskState(plan, 4)["job_id"].get<std::string>(), TaskState(plan, 1)["job_id"].get<std::string>());
+  EXPECT_EQ(VoRows(StoreOf(plan)), *reference_rows_);
+}
+
 }  // namespace
 }  // namespace rovernav
