@@ -113,6 +113,22 @@ class BatchTest : public ::testing::Test {
   static json TaskState(const fs::path& plan, int id) {
     return ReadJson(fs::path(plan.string() + ".d") / "tasks" / (std::to_string(id) + ".json"));
   }
+  // Sol 2's left images made unreadable in the plan's store, kept aside in a table to restore.
+  static void BreakSol2Images(const fs::path& plan) {
+    store::Store store(StoreOf(plan).string());
+    store.db().Exec(
+        "CREATE TABLE kept_images AS SELECT frame_id, left_image FROM frame_images "
+        "WHERE frame_id IN (SELECT frame_id FROM frames WHERE sol = 2)");
+    store.db().Exec(
+        "UPDATE frame_images SET left_image = X'00' WHERE frame_id IN (SELECT frame_id FROM kept_images)");
+  }
+  static void RestoreSol2Images(const fs::path& plan) {
+    store::Store store(StoreOf(plan).string());
+    store.db().Exec(
+        "UPDATE frame_images SET left_image = (SELECT left_image FROM kept_images k "
+        "WHERE k.frame_id = frame_images.frame_id) WHERE frame_id IN (SELECT frame_id FROM kept_images)");
+    store.db().Exec("DROP TABLE kept_images");
+  }
 
   static fs::path* dir_;
   static std::string* base_;            // the ingested scene, copied by each test
@@ -249,15 +265,7 @@ TEST_F(BatchTest, AnIngestStageIngestsBySolAndTheStagesAfterItWaitForTheirSols) 
 
 TEST_F(BatchTest, AFailedTaskIsListedWithItsErrorAndReRunsAlone) {
   const fs::path plan = MakePlan("failed", PerSolVoPlan());
-  {
-    // Sol 2's left images unreadable; kept aside to restore.
-    store::Store store(StoreOf(plan).string());
-    store.db().Exec(
-        "CREATE TABLE kept_images AS SELECT frame_id, left_image FROM frame_images "
-        "WHERE frame_id IN (SELECT frame_id FROM frames WHERE sol = 2)");
-    store.db().Exec(
-        "UPDATE frame_images SET left_image = X'00' WHERE frame_id IN (SELECT frame_id FROM kept_images)");
-  }
+  BreakSol2Images(plan);
   const auto run = Batch(plan, "--local 2");
   EXPECT_EQ(run.exit_code, 1) << run.out;
   EXPECT_EQ(Lines(run.err), 1) << run.err;
@@ -272,13 +280,7 @@ TEST_F(BatchTest, AFailedTaskIsListedWithItsErrorAndReRunsAlone) {
   EXPECT_NE(status.out.find("left image"), std::string::npos) << status.out;
   EXPECT_EQ(TaskState(plan, 1)["state"], "failed");
 
-  {
-    store::Store store(StoreOf(plan).string());
-    store.db().Exec(
-        "UPDATE frame_images SET left_image = (SELECT left_image FROM kept_images k "
-        "WHERE k.frame_id = frame_images.frame_id) WHERE frame_id IN (SELECT frame_id FROM kept_images)");
-    store.db().Exec("DROP TABLE kept_images");
-  }
+  RestoreSol2Images(plan);
   const auto rerun = Batch(plan, "--local 2");
   ASSERT_EQ(rerun.exit_code, 0) << rerun.out << rerun.err;
   EXPECT_NE(rerun.out.find("3 tasks, 1 run now; 3 done, 0 failed"), std::string::npos) << rerun.out;
@@ -603,15 +605,7 @@ TEST_F(BatchTest, SlurmRunsAChainOfPerSolStagesInOneArrayTask) {
   plan_json["stages"].push_back(
       {{"stage", "map"}, {"per", "sol"}, {"after", {"vo"}}, {"args", {"--frames", "0", "4", "8"}}});
   const fs::path plan = MakePlan("slurm-chain", plan_json);
-  {
-    // Sol 2's left images unreadable; kept aside to restore.
-    store::Store store(StoreOf(plan).string());
-    store.db().Exec(
-        "CREATE TABLE kept_images AS SELECT frame_id, left_image FROM frame_images "
-        "WHERE frame_id IN (SELECT frame_id FROM frames WHERE sol = 2)");
-    store.db().Exec(
-        "UPDATE frame_images SET left_image = X'00' WHERE frame_id IN (SELECT frame_id FROM kept_images)");
-  }
+  BreakSol2Images(plan);
   const auto submit = Batch(plan, "");
   ASSERT_EQ(submit.exit_code, 0) << submit.out << submit.err;
   const std::string prefix = "6 of 6 tasks submitted (Slurm array jobs ";
@@ -644,13 +638,7 @@ TEST_F(BatchTest, SlurmRunsAChainOfPerSolStagesInOneArrayTask) {
     EXPECT_EQ(map_log.find("task " + std::to_string(vo) + " "), std::string::npos) << map_log;
   }
 
-  {
-    store::Store store(StoreOf(plan).string());
-    store.db().Exec(
-        "UPDATE frame_images SET left_image = (SELECT left_image FROM kept_images k "
-        "WHERE k.frame_id = frame_images.frame_id) WHERE frame_id IN (SELECT frame_id FROM kept_images)");
-    store.db().Exec("DROP TABLE kept_images");
-  }
+  RestoreSol2Images(plan);
   const auto again = Batch(plan, "");
   ASSERT_EQ(again.exit_code, 0) << again.out << again.err;
   EXPECT_NE(again.out.find("2 of 6 tasks submitted"), std::string::npos) << again.out;
