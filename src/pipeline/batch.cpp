@@ -909,13 +909,14 @@ int RunTask(const Plan& plan, const std::string& binary, int task_id) {
   FinishAttempt(plan, task, attempt, exit_code, STDOUT_FILENO);
   // The tasks SubmitSlurm chained after this one, each into its own log.
   for (int previous = task_id; exit_code == 0;) {
-    const auto next = std::find_if(tasks.begin(), tasks.end(), [&](const Task& t) { return t.chained_after == previous; });
+    const auto next =
+        std::find_if(tasks.begin(), tasks.end(), [&](const Task& t) { return t.chained_after == previous; });
     if (next == tasks.end()) break;
     const fs::path log = LogPath(plan, next->id);
     const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
     if (fd < 0) Fail(plan, log.string() + ": cannot open (" + std::strerror(errno) + ")");
-    dprintf(STDOUT_FILENO, "== rovernav batch: task %d (%s) runs next in this array task; its log: %s\n", next->id,
-            next->name.c_str(), log.c_str());
+    dprintf(STDOUT_FILENO, "== rovernav batch: task %d (%s) runs next in this array task; its log: %s\n",
+            next->id, next->name.c_str(), log.c_str());
     Attempt chained = StartAttempt(plan, binary, *next, fd);
     exit_code = WaitExitCode(chained.child);
     FinishAttempt(plan, *next, chained, exit_code, fd);

@@ -48,7 +48,8 @@ __attribute__((target("avx2"))) int SampleAvx2(const std::uint8_t* padded, int s
 // SampleAvx2's arithmetic on sixteen pixels at once; the values fit a byte (at most
 // (32 x 32 x 255 + 512) >> 10 = 255), so they are truncated to bytes, not saturated.
 __attribute__((target("avx512f"))) int SampleAvx512(const std::uint8_t* padded, int step, const int* offset,
-                                                   const int* fx, const int* fy, int count, std::uint8_t* out) {
+                                                    const int* fx, const int* fy, int count,
+                                                    std::uint8_t* out) {
   const __m512i low_byte = _mm512_set1_epi32(0xFF), full = _mm512_set1_epi32(kTabSize),
                 half = _mm512_set1_epi32(512);
   int i = 0;
@@ -65,7 +66,8 @@ __attribute__((target("avx512f"))) int SampleAvx512(const std::uint8_t* padded, 
         _mm512_add_epi32(_mm512_mullo_epi32(bx, _mm512_and_si512(row1, low_byte)),
                          _mm512_mullo_epi32(ax, _mm512_and_si512(_mm512_srli_epi32(row1, 8), low_byte)));
     const __m512i value = _mm512_srli_epi32(
-        _mm512_add_epi32(_mm512_add_epi32(_mm512_mullo_epi32(by, top), _mm512_mullo_epi32(ay, bottom)), half), 10);
+        _mm512_add_epi32(_mm512_add_epi32(_mm512_mullo_epi32(by, top), _mm512_mullo_epi32(ay, bottom)), half),
+        10);
     _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i), _mm512_cvtepi32_epi8(value));
   }
   return i;
@@ -86,8 +88,9 @@ bool HasAvx512() {
 // The positions' loop vectorises (AVX-512 clone: eight doubles per instruction, AVX2 four; no
 // FMA, which would change the rounding: the file compiles with -ffp-contract=off, since AVX-512
 // implies FMA).
-__attribute__((target_clones("avx512f", "avx2", "default"))) void WarpRows(const cv::Mat& padded, int width, int height,
-                                                                const double* M, cv::Mat* dst) {
+__attribute__((target_clones("avx512f", "avx2", "default"))) void WarpRows(const cv::Mat& padded, int width,
+                                                                           int height, const double* M,
+                                                                           cv::Mat* dst) {
   const std::uint8_t* source = padded.ptr<std::uint8_t>(0);
   const int step = static_cast<int>(padded.step);
   const int rows = dst->rows, cols = dst->cols;

@@ -611,7 +611,8 @@ TEST_F(BatchTest, SlurmRunsAChainOfPerSolStagesInOneArrayTask) {
   const std::string prefix = "6 of 6 tasks submitted (Slurm array jobs ";
   const std::size_t at = submit.out.find(prefix);
   ASSERT_NE(at, std::string::npos) << submit.out;
-  const std::string job = submit.out.substr(at + prefix.size(), submit.out.find(')', at) - at - prefix.size());
+  const std::string job =
+      submit.out.substr(at + prefix.size(), submit.out.find(')', at) - at - prefix.size());
   EXPECT_EQ(job.find(' '), std::string::npos) << "more than one array job: " << submit.out;
   ASSERT_TRUE(cluster.WaitForEmptyQueue(300)) << "Slurm jobs still queued after 300 s";
   const auto status = Batch(plan, "--status");
@@ -625,7 +626,8 @@ TEST_F(BatchTest, SlurmRunsAChainOfPerSolStagesInOneArrayTask) {
     EXPECT_EQ(TaskState(plan, map)["job_id"], job + "_" + std::to_string(vo)) << sol;
     if (sol == 1) continue;
     EXPECT_EQ(TaskState(plan, map)["state"], "done") << sol;
-    EXPECT_GE(TaskState(plan, map)["started_unix"].get<double>(), TaskState(plan, vo)["ended_unix"].get<double>())
+    EXPECT_GE(TaskState(plan, map)["started_unix"].get<double>(),
+              TaskState(plan, vo)["ended_unix"].get<double>())
         << sol;
     const fs::path logs = fs::path(plan.string() + ".d") / "logs";
     const std::string vo_log = ReadFileText(logs / (std::to_string(vo) + ".log"));
