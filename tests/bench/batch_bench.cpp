@@ -226,10 +226,13 @@ void BM_IngestAndVo(benchmark::State& state, Mode mode) {
                      (mode == Mode::kLocal1 ? " --local 1" : " --local 2"));
     } else {
       ok = ok && Run(kBinary + " batch " + ShellQuoted(plan.string())) && Cluster()->WaitForEmptyQueue(3600);
-      ok = ok && Output(kBinary + " batch --status " + ShellQuoted(plan.string())).find(" 0 failed, 0 to do") !=
-                     std::string::npos;
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    // Slurm: that every task succeeded is checked after the clock stops, as --local's exit code
+    // says it before.
+    if (mode == Mode::kSlurm)
+      ok = ok && Output(kBinary + " batch --status " + ShellQuoted(plan.string())).find(" 0 failed, 0 to do") !=
+                     std::string::npos;
     if (!ok) {
       state.SkipWithError(("a command failed; see " + (BenchDir() / "commands.log").string()).c_str());
       break;
