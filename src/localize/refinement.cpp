@@ -2,6 +2,7 @@
 
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <set>
@@ -163,14 +164,15 @@ RefinementOutput Refine(const LocalizationInput& input, const RefinementState& i
   const double reject_sigmas = kRejectedHuberWidths * options.huber_sigmas;
   for (std::size_t l = 0; l < n_lm; ++l) {
     if (!in_problem[l] || tied[l]) continue;
-    bool all_rejected = true;
-    for (const Observation& o : input.landmarks[l].observations) {
+    const auto& observations = input.landmarks[l].observations;
+    const bool one_fits = std::any_of(observations.begin(), observations.end(), [&](const Observation& o) {
       const auto k = static_cast<std::size_t>(o.keyframe);
       Eigen::Vector3d r;
-      const bool in_front = StereoReprojectionCost(input.camera, o)(q[k].coeffs().data(), t[k].data(), p[l].data(), r.data());
-      if (in_front && r.norm() <= reject_sigmas) all_rejected = false;
-    }
-    if (!all_rejected) continue;
+      const bool in_front =
+          StereoReprojectionCost(input.camera, o)(q[k].coeffs().data(), t[k].data(), p[l].data(), r.data());
+      return in_front && r.norm() <= reject_sigmas;
+    });
+    if (one_fits) continue;
     out.landmark_rejected[l] = 1;
     in_problem[l] = 0;
     if (out.usable) problem.RemoveParameterBlock(p[l].data());

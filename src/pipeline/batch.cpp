@@ -110,6 +110,14 @@ fs::path StatePath(const Plan& plan, int id) {
 }
 fs::path LogPath(const Plan& plan, int id) { return plan.state_dir / "logs" / (std::to_string(id) + ".log"); }
 
+// The task's log, opened for appending (an attempt's lines follow the earlier attempts').
+int OpenLog(const Plan& plan, int id) {
+  const fs::path log = LogPath(plan, id);
+  const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd < 0) throw InputError(log.string() + ": cannot open (" + std::strerror(errno) + ")");
+  return fd;
+}
+
 json TaskJson(const Task& t) {
   json j = {{"id", t.id},       {"name", t.name}, {"stage", t.stage}, {"traverse", t.traverse},
             {"after", t.after}, {"args", t.args}};
@@ -760,9 +768,7 @@ SubmitSummary RunLocal(const Plan& plan, const std::string& binary, int processe
         continue;
       }
       if (static_cast<int>(running.size()) >= processes || !ready(t)) continue;
-      const fs::path log = LogPath(plan, t.id);
-      const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-      if (fd < 0) throw InputError(log.string() + ": cannot open (" + std::strerror(errno) + ")");
+      const int fd = OpenLog(plan, t.id);
       Attempt attempt = StartAttempt(plan, binary, t, fd);
       running[attempt.child] = {t.id, fd, attempt};
       state[i] = TaskState::kRunning;
@@ -831,25 +837,27 @@ SubmitSummary SubmitSlurm(const Plan& plan, const std::string& binary) {
   if (summary.done == summary.tasks) return summary;
   ChainTasks(status, &tasks);
   WriteTaskList(plan, tasks);
-  std::map<int, std::string> job_of_task;  // this submission's array job per task
+  std::map<int, std::string> job_of_task;         // this submission's array job per task
+  std::map<int, std::string> array_task_of_task;  // ... and the array task ("JOB_INDEX") it runs in
+  auto queue = [&](const Task& t, const std::string& job, const std::string& array_task) {
+    job_of_task[t.id] = job;
+    array_task_of_task[t.id] = array_task;
+    StateFile s;
+    if (const auto previous = ReadStateFile(plan, t)) s = *previous;
+    s.task = t.name;
+    s.state = "queued";
+    s.job_id = array_task;
+    s.pid = 0;
+    WriteStateFile(plan, t.id, s);
+    ++summary.submitted;
+  };
   for (const PlanStage& stage : plan.stages) {
     std::vector<int> ids;
     std::set<std::string> dependencies;
     for (const Task& t : tasks) {
       if (t.stage != stage.name || status[static_cast<std::size_t>(t.id)].state == TaskState::kDone) continue;
-      if (t.chained_after >= 0) {
-        int first = t.chained_after;  // the chain's first task: its array task runs this one
-        while (tasks[static_cast<std::size_t>(first)].chained_after >= 0)
-          first = tasks[static_cast<std::size_t>(first)].chained_after;
-        job_of_task[t.id] = job_of_task.at(first);
-        StateFile s;
-        if (const auto previous = ReadStateFile(plan, t)) s = *previous;
-        s.task = t.name;
-        s.state = "queued";
-        s.job_id = job_of_task[t.id] + "_" + std::to_string(first);
-        s.pid = 0;
-        WriteStateFile(plan, t.id, s);
-        ++summary.submitted;
+      if (t.chained_after >= 0) {  // runs in the array task of the task before it (an earlier stage)
+        queue(t, job_of_task.at(t.chained_after), array_task_of_task.at(t.chained_after));
         continue;
       }
       ids.push_back(t.id);
@@ -882,17 +890,7 @@ SubmitSummary SubmitSlurm(const Plan& plan, const std::string& binary) {
       Fail(plan, "sbatch failed for stage '" + stage.name + "' (exit " + std::to_string(submitted.exit_code) +
                      "): " + OneLine(submitted.out));
     summary.job_ids.push_back(job);
-    for (int id : ids) {
-      job_of_task[id] = job;
-      StateFile s;
-      if (const auto previous = ReadStateFile(plan, tasks[static_cast<std::size_t>(id)])) s = *previous;
-      s.task = tasks[static_cast<std::size_t>(id)].name;
-      s.state = "queued";
-      s.job_id = job + "_" + std::to_string(id);
-      s.pid = 0;
-      WriteStateFile(plan, id, s);
-      ++summary.submitted;
-    }
+    for (int id : ids) queue(tasks[static_cast<std::size_t>(id)], job, job + "_" + std::to_string(id));
   }
   return summary;
 }
@@ -912,11 +910,9 @@ int RunTask(const Plan& plan, const std::string& binary, int task_id) {
     const auto next =
         std::find_if(tasks.begin(), tasks.end(), [&](const Task& t) { return t.chained_after == previous; });
     if (next == tasks.end()) break;
-    const fs::path log = LogPath(plan, next->id);
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
-    if (fd < 0) Fail(plan, log.string() + ": cannot open (" + std::strerror(errno) + ")");
+    const int fd = OpenLog(plan, next->id);
     dprintf(STDOUT_FILENO, "== rovernav batch: task %d (%s) runs next in this array task; its log: %s\n",
-            next->id, next->name.c_str(), log.c_str());
+            next->id, next->name.c_str(), LogPath(plan, next->id).c_str());
     Attempt chained = StartAttempt(plan, binary, *next, fd);
     exit_code = WaitExitCode(chained.child);
     FinishAttempt(plan, *next, chained, exit_code, fd);
